@@ -1,0 +1,1 @@
+//! Deictic (pointing) behaviour selection, thesis ch. 4.

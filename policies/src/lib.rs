@@ -1,0 +1,12 @@
+//! Pure computation of the hri system: abstraction of interactions into
+//! actions, the behaviour predictors and their ONNX form, and deictic
+//! selection.
+//!
+//! Architecture invariant: nothing in this crate does I/O, reads a clock or
+//! draws unseeded randomness. Time is an argument, randomness is a seeded
+//! generator passed in, so every result is reproducible in a test.
+
+pub mod deictic;
+pub mod motion;
+pub mod nn;
+pub mod text;
