@@ -1,1 +1,13 @@
-//! placeholder
+//! The vocabulary every `hri` crate shares: the session record (the fleet
+//! learner's only input), the Zenoh wire envelope, key expressions and the
+//! project's configuration files.
+//!
+//! Architecture invariant: this is the only crate that defines a file or
+//! wire format. It knows nothing of Zenoh sessions, models or clocks and
+//! stays dependency-light so that every tool can read a record.
+
+pub mod config;
+pub mod envelope;
+pub mod ids;
+pub mod keys;
+pub mod record;

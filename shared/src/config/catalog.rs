@@ -1,0 +1,163 @@
+//! The product catalog: the cameras every store sells and the features a
+//! customer can ask about, shared by all stores so that records from
+//! different shops speak of the same products.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{ConfigError, check_ids, read_toml};
+
+/// Fewer features than this leave too little to talk about for the
+/// customer and clerk models.
+pub const MIN_FEATURES: usize = 10;
+
+/// Which direction of a numeric feature is better, for comparisons such as
+/// "which one is lighter".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Better {
+    Lower,
+    Higher,
+}
+
+/// A feature a customer can ask about.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureDef {
+    pub id: String,
+    /// How people call it ("optical zoom").
+    pub name: String,
+    /// Numeric features compare; `None` for descriptive ones like colors.
+    #[serde(default)]
+    pub better: Option<Better>,
+    /// The adjective a customer uses when this feature matters
+    /// ("cheap", "light"), if there is one.
+    #[serde(default)]
+    pub need: Option<String>,
+}
+
+/// A product's value of one feature.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureValue {
+    /// What a clerk says ("304 grams").
+    pub text: String,
+    /// The number that compares, for features with a `better` direction.
+    #[serde(default)]
+    pub value: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Product {
+    pub id: String,
+    pub name: String,
+    /// The short name used in speech ("the canon").
+    pub spoken: String,
+    pub features: BTreeMap<String, FeatureValue>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Catalog {
+    #[serde(rename = "feature")]
+    pub features: Vec<FeatureDef>,
+    #[serde(rename = "product")]
+    pub products: Vec<Product>,
+}
+
+impl Catalog {
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let c: Catalog = read_toml(path)?;
+        c.check(path)?;
+        Ok(c)
+    }
+
+    pub fn product(&self, id: &str) -> Option<&Product> {
+        self.products.iter().find(|p| p.id == id)
+    }
+
+    pub fn feature(&self, id: &str) -> Option<&FeatureDef> {
+        self.features.iter().find(|f| f.id == id)
+    }
+
+    /// Every product defines every declared feature and nothing else, so
+    /// any question about any product has an answer.
+    pub fn check(&self, path: &Path) -> Result<(), ConfigError> {
+        check_ids(
+            path,
+            "feature",
+            "feature",
+            self.features.iter().map(|f| f.id.as_str()),
+        )?;
+        check_ids(
+            path,
+            "product",
+            "product",
+            self.products.iter().map(|p| p.id.as_str()),
+        )?;
+        if self.features.len() < MIN_FEATURES {
+            return Err(ConfigError::invalid(
+                path,
+                "feature",
+                format!(
+                    "expected at least {MIN_FEATURES} features, found {}",
+                    self.features.len()
+                ),
+            ));
+        }
+        if self.products.is_empty() {
+            return Err(ConfigError::invalid(
+                path,
+                "product",
+                "expected at least one product",
+            ));
+        }
+        for (i, p) in self.products.iter().enumerate() {
+            for f in &self.features {
+                let Some(v) = p.features.get(&f.id) else {
+                    return Err(ConfigError::invalid(
+                        path,
+                        format!("product[{i}].features"),
+                        format!("product {:?} lacks feature {:?}", p.id, f.id),
+                    ));
+                };
+                let key = format!("product[{i}].features.{}", f.id);
+                if v.text.trim().is_empty() {
+                    return Err(ConfigError::invalid(
+                        path,
+                        key,
+                        "expected the spoken value, found an empty text",
+                    ));
+                }
+                match (f.better, v.value) {
+                    (Some(_), None) => {
+                        return Err(ConfigError::invalid(
+                            path,
+                            key,
+                            "a comparable feature expects a numeric `value`",
+                        ));
+                    }
+                    (_, Some(x)) if !x.is_finite() => {
+                        return Err(ConfigError::invalid(
+                            path,
+                            key,
+                            format!("expected a finite value, found {x}"),
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(extra) = p.features.keys().find(|k| self.feature(k).is_none()) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("product[{i}].features.{extra}"),
+                    format!("feature {extra:?} is not declared in a [[feature]] table"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,181 @@
+//! The fleet learner's settings (`configs/fleet.toml`).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{ConfigError, read_toml};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetConfig {
+    /// Key-expression prefix shared by every agent of this fleet.
+    #[serde(default = "default_prefix")]
+    pub prefix: String,
+    /// Where sessions, bundles and run records are kept, relative to the
+    /// config file's folder unless absolute.
+    pub data_dir: PathBuf,
+    #[serde(default)]
+    pub zenoh: ZenohEndpoints,
+    pub train: TrainConfig,
+    #[serde(default)]
+    pub gate: GateConfig,
+    #[serde(default)]
+    pub rollout: RolloutConfig,
+}
+
+fn default_prefix() -> String {
+    crate::keys::DEFAULT_PREFIX.to_owned()
+}
+
+/// Explicit endpoints: scouting is off in every `hri` process, so a fleet
+/// never joins a network by accident.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZenohEndpoints {
+    #[serde(default)]
+    pub connect: Vec<String>,
+    #[serde(default)]
+    pub listen: Vec<String>,
+    /// A Zenoh JSON5 file to start from, for TLS and authentication.
+    #[serde(default)]
+    pub config: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// One of nb-1, nb-3, dnn-1, dnn-3, dnn-3-am, nn.
+    pub predictor: String,
+    /// Retrain after this many new training sessions (0: never by count).
+    #[serde(default)]
+    pub every_sessions: usize,
+    /// Retrain at these times of day, "HH:MM" in UTC.
+    #[serde(default)]
+    pub at: Vec<String>,
+    /// Train on the robot's own (human-robot) sessions too. Off by default
+    /// so that a robot never silently learns from itself.
+    #[serde(default)]
+    pub include_robot_sessions: bool,
+    /// Share of sessions held out for the promotion gate.
+    #[serde(default = "default_holdout")]
+    pub holdout: f64,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_holdout() -> f64 {
+    0.2
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateConfig {
+    /// Promote a candidate whose held-out accuracy is at least production's
+    /// minus this margin (0: never worse).
+    #[serde(default)]
+    pub max_drop: f64,
+}
+
+impl Default for GateConfig {
+    fn default() -> Self {
+        Self { max_drop: 0.0 }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RolloutConfig {
+    /// Robots (`store/robot`) that get a new version first.
+    #[serde(default)]
+    pub canary: Vec<String>,
+    /// Seconds canaries must report healthy decisions before everyone
+    /// gets the version.
+    #[serde(default = "default_window")]
+    pub window_secs: u64,
+}
+
+fn default_window() -> u64 {
+    300
+}
+
+impl Default for RolloutConfig {
+    fn default() -> Self {
+        Self {
+            canary: Vec::new(),
+            window_secs: default_window(),
+        }
+    }
+}
+
+const PREDICTORS: &[&str] = &["nb-1", "nb-3", "dnn-1", "dnn-3", "dnn-3-am", "nn"];
+
+impl FleetConfig {
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let mut c: FleetConfig = read_toml(path)?;
+        if c.data_dir.is_relative() {
+            c.data_dir = path.parent().unwrap_or(Path::new(".")).join(&c.data_dir);
+        }
+        c.check(path)?;
+        Ok(c)
+    }
+
+    fn check(&self, path: &Path) -> Result<(), ConfigError> {
+        crate::keys::Keys::new(&self.prefix)
+            .map_err(|e| ConfigError::invalid(path, "prefix", e.to_string()))?;
+        if !PREDICTORS.contains(&self.train.predictor.as_str()) {
+            return Err(ConfigError::invalid(
+                path,
+                "train.predictor",
+                format!(
+                    "expected one of {}, found {:?}",
+                    PREDICTORS.join(", "),
+                    self.train.predictor
+                ),
+            ));
+        }
+        for (i, t) in self.train.at.iter().enumerate() {
+            let ok = t.split_once(':').is_some_and(|(h, m)| {
+                h.len() == 2
+                    && m.len() == 2
+                    && h.parse::<u8>().is_ok_and(|h| h < 24)
+                    && m.parse::<u8>().is_ok_and(|m| m < 60)
+            });
+            if !ok {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("train.at[{i}]"),
+                    format!("expected a time \"HH:MM\", found {t:?}"),
+                ));
+            }
+        }
+        if !(0.0..1.0).contains(&self.train.holdout) {
+            return Err(ConfigError::invalid(
+                path,
+                "train.holdout",
+                format!("expected a share in [0, 1), found {}", self.train.holdout),
+            ));
+        }
+        if !(self.gate.max_drop.is_finite() && self.gate.max_drop >= 0.0) {
+            return Err(ConfigError::invalid(
+                path,
+                "gate.max_drop",
+                "expected a non-negative share",
+            ));
+        }
+        for (i, c) in self.rollout.canary.iter().enumerate() {
+            let ok = c.split_once('/').is_some_and(|(s, r)| {
+                crate::ids::check_chunk("store", s).is_ok()
+                    && crate::ids::check_chunk("robot", r).is_ok()
+            });
+            if !ok {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("rollout.canary[{i}]"),
+                    format!("expected \"store/robot\", found {c:?}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

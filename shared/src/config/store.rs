@@ -1,0 +1,181 @@
+//! A store layout: the floor plan of one shop (its size, door, counter,
+//! product displays and named areas) and the catalog it sells.
+//!
+//! Records name landmarks by id only, so a model trained in one store can
+//! serve another whose displays stand elsewhere.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{Catalog, ConfigError, check_ids, read_toml};
+
+/// The landmark id the record spec reserves for the clerk's counter.
+pub const SERVICE_COUNTER: &str = "service_counter";
+pub const DOOR: &str = "door";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LandmarkKind {
+    Door,
+    Counter,
+    /// A product display; its id is the product's catalog id.
+    Display,
+    /// Any other named area ("middle", "window").
+    Area,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Landmark {
+    pub id: String,
+    pub kind: LandmarkKind,
+    /// Metres, in the store's map frame.
+    pub x: f64,
+    pub y: f64,
+    /// Direction (radians) a person standing here faces, e.g. towards the
+    /// display; `None` where it does not matter.
+    #[serde(default)]
+    pub facing: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Size {
+    pub width: f64,
+    pub depth: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoreLayout {
+    pub store: String,
+    pub name: String,
+    pub size: Size,
+    pub landmarks: Vec<Landmark>,
+    pub catalog: Catalog,
+    /// The file the catalog came from, resolved against the layout's folder.
+    pub catalog_path: PathBuf,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LayoutFile {
+    store: String,
+    name: String,
+    catalog: PathBuf,
+    size: Size,
+    #[serde(rename = "landmark")]
+    landmarks: Vec<Landmark>,
+}
+
+impl StoreLayout {
+    /// Loads a layout and the catalog it names (relative to the layout file).
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let f: LayoutFile = read_toml(path)?;
+        let catalog_path = path.parent().unwrap_or(Path::new(".")).join(&f.catalog);
+        let catalog = Catalog::load(&catalog_path)?;
+        let layout = StoreLayout {
+            store: f.store,
+            name: f.name,
+            size: f.size,
+            landmarks: f.landmarks,
+            catalog,
+            catalog_path,
+        };
+        layout.check(path)?;
+        Ok(layout)
+    }
+
+    pub fn landmark(&self, id: &str) -> Option<&Landmark> {
+        self.landmarks.iter().find(|l| l.id == id)
+    }
+
+    /// The landmark ids, in file order: the `landmarks` of a record header.
+    pub fn landmark_ids(&self) -> Vec<String> {
+        self.landmarks.iter().map(|l| l.id.clone()).collect()
+    }
+
+    pub fn displays(&self) -> impl Iterator<Item = &Landmark> {
+        self.landmarks
+            .iter()
+            .filter(|l| l.kind == LandmarkKind::Display)
+    }
+
+    fn check(&self, path: &Path) -> Result<(), ConfigError> {
+        crate::ids::check_chunk("store", &self.store)
+            .map_err(|e| ConfigError::invalid(path, "store", e.to_string()))?;
+        let Size { width, depth } = self.size;
+        if !(width.is_finite() && depth.is_finite() && width > 0.0 && depth > 0.0) {
+            return Err(ConfigError::invalid(
+                path,
+                "size",
+                format!("expected positive width and depth in metres, found {width} x {depth}"),
+            ));
+        }
+        check_ids(
+            path,
+            "landmark",
+            "landmark",
+            self.landmarks.iter().map(|l| l.id.as_str()),
+        )?;
+        for (i, l) in self.landmarks.iter().enumerate() {
+            let inside = (0.0..=width).contains(&l.x) && (0.0..=depth).contains(&l.y);
+            if !inside {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("landmark[{i}]"),
+                    format!(
+                        "{:?} at ({}, {}) is outside the store (0..{width}, 0..{depth})",
+                        l.id, l.x, l.y
+                    ),
+                ));
+            }
+            if l.facing.is_some_and(|f| !f.is_finite()) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("landmark[{i}].facing"),
+                    "expected a finite angle in radians",
+                ));
+            }
+            if l.kind == LandmarkKind::Display && self.catalog.product(&l.id).is_none() {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("landmark[{i}].id"),
+                    format!(
+                        "display {:?} is not a product of {}",
+                        l.id,
+                        self.catalog_path.display()
+                    ),
+                ));
+            }
+        }
+        for (id, kind) in [
+            (DOOR, LandmarkKind::Door),
+            (SERVICE_COUNTER, LandmarkKind::Counter),
+        ] {
+            if !self.landmarks.iter().any(|l| l.id == id && l.kind == kind) {
+                return Err(ConfigError::invalid(
+                    path,
+                    "landmark",
+                    format!("expected a landmark {id:?} of kind {kind:?}"),
+                ));
+            }
+        }
+        if let Some(p) = self
+            .catalog
+            .products
+            .iter()
+            .find(|p| self.landmark(&p.id).is_none())
+        {
+            return Err(ConfigError::invalid(
+                path,
+                "landmark",
+                format!(
+                    "product {:?} of the catalog has no display in this store",
+                    p.id
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,269 @@
+//! The session record, version 1 (`spec/session-record.md`): one customer's
+//! visit after abstraction, as a header and a time-ordered list of actions.
+//!
+//! The same types travel on Zenoh (postcard, inside an envelope) and sit on
+//! disk as JSON Lines. Readers accept unknown extra fields and reject a
+//! `record` value they do not know.
+
+mod jsonl;
+mod problem;
+mod stats;
+mod validate;
+
+pub use jsonl::{
+    FileRead, collect_record_files, parse_session, read_session, read_sessions, write_session,
+    write_session_file,
+};
+pub use problem::{Problem, RecordError};
+pub use stats::{RecordStats, clerk_gaps};
+pub use validate::validate;
+
+use serde::{Deserialize, Serialize};
+
+/// The only `record` value this version reads and writes.
+pub const RECORD_V1: &str = "hri.session/1";
+
+/// The `record` field of a header. An enum with one variant so that serde
+/// itself rejects another version with "unknown variant ..., expected
+/// `hri.session/1`".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum RecordVersion {
+    #[default]
+    #[serde(rename = "hri.session/1")]
+    V1,
+}
+
+/// Who served the customer, which decides whether a record is training data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Source {
+    /// A human clerk served: the learner's training data.
+    #[serde(rename = "human-human")]
+    HumanHuman,
+    /// The robot served: its own decisions are in the actions.
+    #[serde(rename = "human-robot")]
+    HumanRobot,
+}
+
+/// Line 1 of a record file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionHeader {
+    pub record: RecordVersion,
+    pub session: String,
+    pub store: String,
+    pub robot: Option<String>,
+    pub source: Source,
+    pub demonstrator: Option<String>,
+    pub started: f64,
+    pub ended: f64,
+    pub landmarks: Vec<String>,
+}
+
+/// Who acted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Actor {
+    Customer,
+    /// A human clerk.
+    Shopkeeper,
+    Robot,
+}
+
+impl Actor {
+    /// Shopkeeper and robot both fill the clerk's role in the interaction.
+    pub fn is_clerk(self) -> bool {
+        !matches!(self, Actor::Customer)
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Actor::Customer => "customer",
+            Actor::Shopkeeper => "shopkeeper",
+            Actor::Robot => "robot",
+        }
+    }
+}
+
+/// A recognized utterance that ended at the action's time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Speech {
+    /// The recognizer's hypothesis, errors included.
+    pub text: String,
+    /// Absent when the edge extracted none; the learner then extracts its own.
+    #[serde(default)]
+    pub keywords: Option<Vec<String>>,
+}
+
+/// Where a participant is: stopped `at` a landmark, or moving `from` one
+/// `to` another (`to` unknown while the estimate is not yet confident).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct SpatialState {
+    pub at: Option<String>,
+    pub from: Option<String>,
+    pub to: Option<String>,
+}
+
+impl SpatialState {
+    pub fn stopped(at: &str) -> Self {
+        Self {
+            at: Some(at.to_owned()),
+            from: None,
+            to: None,
+        }
+    }
+
+    pub fn moving(from: &str, to: Option<&str>) -> Self {
+        Self {
+            at: None,
+            from: Some(from.to_owned()),
+            to: to.map(str::to_owned),
+        }
+    }
+
+    pub fn is_moving(&self) -> bool {
+        self.at.is_none()
+    }
+
+    /// Every landmark this state names, for checks against the header.
+    pub fn landmarks(&self) -> impl Iterator<Item = (&'static str, &str)> {
+        [("at", &self.at), ("from", &self.from), ("to", &self.to)]
+            .into_iter()
+            .filter_map(|(k, v)| v.as_deref().map(|v| (k, v)))
+    }
+}
+
+/// The kind of spatial formation of customer and clerk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FormationKind {
+    /// Both at the same product.
+    PresentObject,
+    /// Within 1.5 m of each other, not at a product.
+    FaceToFace,
+    /// The clerk at the service counter, the customer not.
+    Waiting,
+    None,
+}
+
+impl FormationKind {
+    pub const ALL: [FormationKind; 4] = [
+        FormationKind::PresentObject,
+        FormationKind::FaceToFace,
+        FormationKind::Waiting,
+        FormationKind::None,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FormationKind::PresentObject => "present_object",
+            FormationKind::FaceToFace => "face_to_face",
+            FormationKind::Waiting => "waiting",
+            FormationKind::None => "none",
+        }
+    }
+}
+
+/// A formation and its target (the product for `present_object`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Formation {
+    pub kind: FormationKind,
+    pub target: Option<String>,
+}
+
+impl Formation {
+    pub fn none() -> Self {
+        Self {
+            kind: FormationKind::None,
+            target: None,
+        }
+    }
+
+    pub fn present(product: &str) -> Self {
+        Self {
+            kind: FormationKind::PresentObject,
+            target: Some(product.to_owned()),
+        }
+    }
+
+    pub fn of(kind: FormationKind) -> Self {
+        Self { kind, target: None }
+    }
+}
+
+/// One (intent, topic, product) meaning: what an utterance means, used by
+/// simulators and evaluators, never by the learner.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Meaning {
+    pub intent: String,
+    #[serde(default)]
+    pub topic: Option<String>,
+    #[serde(default)]
+    pub product: Option<String>,
+}
+
+/// The closed-loop simulator's judgement of an action, so anyone can
+/// recount the online figures from the record alone.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// Customer action: it was answered acceptably. Robot action: it was an
+    /// acceptable response.
+    pub acceptable: bool,
+    /// Robot action: it followed a customer yield (proactive behaviour).
+    #[serde(default)]
+    pub after_yield: bool,
+}
+
+/// Ground truth a simulator attaches to an action. Architecture invariant:
+/// nothing reads this except evaluation.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Truth {
+    #[serde(default)]
+    pub intent: Option<String>,
+    #[serde(default)]
+    pub topic: Option<String>,
+    #[serde(default)]
+    pub product: Option<String>,
+    /// The utterance before speech-recognition noise.
+    #[serde(default)]
+    pub clean_text: Option<String>,
+    /// On clerk actions: every meaning that would have been a correct
+    /// response at that moment.
+    #[serde(default)]
+    pub acceptable: Vec<Meaning>,
+    #[serde(default)]
+    pub verdict: Option<Verdict>,
+}
+
+/// One action line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Action {
+    pub t: f64,
+    pub actor: Actor,
+    pub speech: Option<Speech>,
+    pub moved: bool,
+    pub customer: SpatialState,
+    pub shopkeeper: SpatialState,
+    pub formation: Formation,
+    /// On clerk and robot actions: the formation reached when the movement
+    /// this action starts ends. Always `None` on customer actions.
+    pub target_formation: Option<Formation>,
+    #[serde(default)]
+    pub truth: Option<Truth>,
+}
+
+/// A whole record: the header and its actions in time order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Session {
+    pub header: SessionHeader,
+    pub actions: Vec<Action>,
+}
+
+impl Session {
+    /// The record without any ground truth: what a learner may see.
+    pub fn without_truth(&self) -> Session {
+        let mut s = self.clone();
+        for a in &mut s.actions {
+            a.truth = None;
+        }
+        s
+    }
+}
