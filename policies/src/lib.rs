@@ -6,6 +6,7 @@
 //! draws unseeded randomness. Time is an argument, randomness is a seeded
 //! generator passed in, so every result is reproducible in a test.
 
+pub mod actions;
 pub mod deictic;
 pub mod motion;
 pub mod nn;
