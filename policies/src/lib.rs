@@ -6,8 +6,14 @@
 //! draws unseeded randomness. Time is an argument, randomness is a seeded
 //! generator passed in, so every result is reproducible in a test.
 
+// Numeric kernels index several arrays by the same counter; iterator
+// chains would hide the maths.
+#![allow(clippy::needless_range_loop)]
+
 pub mod actions;
+pub mod bayes;
 pub mod deictic;
+pub mod knn;
 pub mod motion;
 pub mod nn;
 pub mod text;

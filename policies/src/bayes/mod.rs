@@ -1,0 +1,232 @@
+//! NB-1 and NB-3 (ch. 2.4.4.3, eq. 2.4.2): naive Bayes over the joint state
+//! vector, each feature weighted by its gain ratio so that the features
+//! that tell robot actions apart count for more.
+//!
+//! Dense inputs are discretized per dimension: dimensions that only ever
+//! hold 0 or 1 (one-hots) stay binary, others are cut at training
+//! quantiles. NB-3 is the same model over the concatenated three steps.
+
+mod discretize;
+mod gain;
+
+use std::ops::Range;
+
+use serde::{Deserialize, Serialize};
+
+pub use discretize::Coder;
+pub use gain::gain_ratio;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NbConfig {
+    /// Bins for a continuous dimension.
+    pub bins: usize,
+    /// Laplace smoothing count, so an unseen value never zeroes a class.
+    pub alpha: f64,
+    /// Dimension ranges that form one feature of eq. 2.4.2 and share one
+    /// weight (e.g. the utterance vector). Dimensions outside every group
+    /// are features of their own.
+    pub groups: Vec<Range<usize>>,
+}
+
+impl Default for NbConfig {
+    fn default() -> Self {
+        Self {
+            bins: 4,
+            alpha: 1.0,
+            groups: Vec::new(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum NbError {
+    #[error("no training examples")]
+    Empty,
+    #[error("{x} input values for {n} examples of dimension {dim}")]
+    Shape { x: usize, n: usize, dim: usize },
+    #[error("label {label} of example {index} is not below the class count {classes}")]
+    Label {
+        index: usize,
+        label: u32,
+        classes: usize,
+    },
+    #[error("group {start}..{end} lies outside the input dimension {dim}")]
+    Group {
+        start: usize,
+        end: usize,
+        dim: usize,
+    },
+}
+
+/// A trained classifier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NaiveBayes {
+    dim: usize,
+    classes: usize,
+    coders: Vec<Coder>,
+    /// Offsets of each dimension's bins in a class row of `log_lik`.
+    offsets: Vec<usize>,
+    row: usize,
+    log_prior: Vec<f64>,
+    /// `[class][offset(dim) + bin]`: log P(value | class), smoothed.
+    log_lik: Vec<f32>,
+    /// Gain-ratio weight of each dimension (its group's weight).
+    weights: Vec<f32>,
+}
+
+impl NaiveBayes {
+    /// Fits on `n` rows of `dim` values in `x` with labels `y < classes`.
+    pub fn fit(
+        x: &[f32],
+        dim: usize,
+        y: &[u32],
+        classes: usize,
+        cfg: &NbConfig,
+    ) -> Result<Self, NbError> {
+        let n = y.len();
+        if n == 0 {
+            return Err(NbError::Empty);
+        }
+        if x.len() != n * dim {
+            return Err(NbError::Shape { x: x.len(), n, dim });
+        }
+        if let Some((index, &label)) = y.iter().enumerate().find(|(_, l)| **l as usize >= classes) {
+            return Err(NbError::Label {
+                index,
+                label,
+                classes,
+            });
+        }
+        if let Some(g) = cfg.groups.iter().find(|g| g.end > dim || g.start > g.end) {
+            return Err(NbError::Group {
+                start: g.start,
+                end: g.end,
+                dim,
+            });
+        }
+        let coders: Vec<Coder> = (0..dim)
+            .map(|d| Coder::fit((0..n).map(|i| x[i * dim + d]), cfg.bins))
+            .collect();
+        let mut offsets = Vec::with_capacity(dim);
+        let mut row = 0;
+        for c in &coders {
+            offsets.push(row);
+            row += c.bins();
+        }
+        let mut counts = vec![0u32; classes * row];
+        let mut class_n = vec![0usize; classes];
+        for i in 0..n {
+            let c = y[i] as usize;
+            class_n[c] += 1;
+            let base = c * row;
+            for d in 0..dim {
+                counts[base + offsets[d] + coders[d].code(x[i * dim + d])] += 1;
+            }
+        }
+        let ratios: Vec<f64> = (0..dim)
+            .map(|d| {
+                let b = coders[d].bins();
+                gain_ratio(classes, b, |c, v| counts[c * row + offsets[d] + v] as f64)
+            })
+            .collect();
+        let weights = group_weights(&ratios, &cfg.groups);
+        let total = n as f64 + cfg.alpha * classes as f64;
+        let log_prior = class_n
+            .iter()
+            .map(|&k| ((k as f64 + cfg.alpha) / total).ln())
+            .collect();
+        let mut log_lik = vec![0f32; classes * row];
+        for c in 0..classes {
+            for d in 0..dim {
+                let b = coders[d].bins();
+                let denom = class_n[c] as f64 + cfg.alpha * b as f64;
+                for v in 0..b {
+                    let k = c * row + offsets[d] + v;
+                    log_lik[k] = ((counts[k] as f64 + cfg.alpha) / denom).ln() as f32;
+                }
+            }
+        }
+        Ok(Self {
+            dim,
+            classes,
+            coders,
+            offsets,
+            row,
+            log_prior,
+            log_lik,
+            weights,
+        })
+    }
+
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    pub fn classes(&self) -> usize {
+        self.classes
+    }
+
+    /// The gain-ratio weight of each input dimension.
+    pub fn weights(&self) -> &[f32] {
+        &self.weights
+    }
+
+    /// Class probabilities for one input of `dim` values (softmax of the
+    /// weighted log joint). A wrong length or NaN values code as the
+    /// lowest bin, never a panic.
+    pub fn predict_proba(&self, x: &[f32]) -> Vec<f32> {
+        let codes: Vec<usize> = (0..self.dim)
+            .map(|d| self.offsets[d] + self.coders[d].code(x.get(d).copied().unwrap_or(0.0)))
+            .collect();
+        let scores: Vec<f64> = (0..self.classes)
+            .map(|c| {
+                let base = c * self.row;
+                self.log_prior[c]
+                    + codes
+                        .iter()
+                        .zip(&self.weights)
+                        .map(|(&k, &w)| w as f64 * self.log_lik[base + k] as f64)
+                        .sum::<f64>()
+            })
+            .collect();
+        let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let exp: Vec<f64> = scores.iter().map(|s| (s - max).exp()).collect();
+        let z: f64 = exp.iter().sum();
+        exp.iter().map(|e| (e / z) as f32).collect()
+    }
+}
+
+/// Weights of eq. 2.4.2: a group's weight is the mean gain ratio of its
+/// dimensions, scaled so that the weights average 1 over features (with no
+/// information anywhere every weight is 1, plain naive Bayes).
+fn group_weights(ratios: &[f64], groups: &[Range<usize>]) -> Vec<f32> {
+    let dim = ratios.len();
+    let mut feature_of: Vec<Option<usize>> = vec![None; dim];
+    for (g, r) in groups.iter().enumerate() {
+        for f in &mut feature_of[r.clone()] {
+            *f = Some(g);
+        }
+    }
+    let mut feature_ratio: Vec<f64> = groups
+        .iter()
+        .map(|r| {
+            if r.is_empty() {
+                0.0
+            } else {
+                ratios[r.clone()].iter().sum::<f64>() / r.len() as f64
+            }
+        })
+        .collect();
+    let singles: Vec<usize> = (0..dim).filter(|&d| feature_of[d].is_none()).collect();
+    for &d in &singles {
+        feature_of[d] = Some(feature_ratio.len());
+        feature_ratio.push(ratios[d]);
+    }
+    let mean = feature_ratio.iter().sum::<f64>() / feature_ratio.len().max(1) as f64;
+    (0..dim)
+        .map(|d| {
+            let r = feature_of[d].map_or(0.0, |f| feature_ratio[f]);
+            if mean > 0.0 { (r / mean) as f32 } else { 1.0 }
+        })
+        .collect()
+}
