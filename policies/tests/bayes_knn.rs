@@ -1,6 +1,8 @@
 //! Naive Bayes with gain-ratio weights and the k-d tree baseline, checked
 //! against what can be computed by hand or by brute force.
 
+use std::ops::Range;
+
 use hri_policies::bayes::{NaiveBayes, NbConfig, NbError, gain_ratio};
 use hri_policies::knn::KdTree;
 use rand::{Rng, SeedableRng};
@@ -64,7 +66,7 @@ fn groups_share_one_weight_and_probabilities_sum_to_one() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let (x, y) = planted(200, &mut rng);
     let cfg = NbConfig {
-        groups: [0..2].to_vec(),
+        groups: vec![Range { start: 0, end: 2 }],
         ..NbConfig::default()
     };
     let nb = NaiveBayes::fit(&x, 3, &y, 4, &cfg).unwrap();
@@ -91,7 +93,7 @@ fn bad_training_input_is_a_typed_error() {
         Err(NbError::Label { .. })
     ));
     let cfg = NbConfig {
-        groups: [2..9].to_vec(),
+        groups: vec![Range { start: 2, end: 9 }],
         ..NbConfig::default()
     };
     assert!(matches!(
