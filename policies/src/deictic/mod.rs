@@ -1,1 +1,51 @@
-//! Deictic (pointing) behaviour selection, thesis ch. 4.
+//! Deictic (pointing) behaviour selection, thesis ch. 4.4-4.7: which of
+//! gaze / casual / precise pointing, with or without a descriptive term, the
+//! robot uses to refer to a person or a product, and what it says.
+//!
+//! Architecture invariant: pure. Scenes come in as values, crowds are drawn
+//! from a generator the caller seeds; the file format is hri-shared's
+//! `deictic` module, this module only converts to and from it.
+
+pub mod crowd;
+pub mod curves;
+pub mod geometry;
+pub mod model;
+pub mod params;
+pub mod product;
+pub mod report;
+pub mod scenario;
+pub mod scene;
+pub mod speech;
+
+#[cfg(test)]
+mod tests;
+
+pub use geometry::{Point, Pose};
+pub use model::{
+    Behaviour, BehaviourTerms, Evaluation, Identity, Objective, Referent, Scene, Selection,
+    TrackedPerson, evaluate, select, select_by, select_object_reference,
+};
+pub use params::Params;
+pub use product::{ProductReference, refer_to_product};
+pub use speech::{ReferenceTerm, TermSource, compose, reference_term};
+
+/// Why a reference cannot be evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DeicticError {
+    #[error("{what} has a non-finite coordinate")]
+    NonFinite { what: String },
+    #[error(
+        "the referent is {distance} m from the robot: there is no direction to point (refer to it as \"here\")"
+    )]
+    ReferentAtRobot { distance: f64 },
+    #[error("parameter {name} = {value} is invalid, expected {expected}")]
+    BadParam {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error("referent {id} is known to the listener but has no name")]
+    KnownWithoutName { id: String },
+    #[error("unsupported scene version {found:?}, expected \"hri.deictic/1\"")]
+    Version { found: String },
+}
