@@ -234,3 +234,44 @@ pub fn crowd_report(seed: u64, scenes: usize, params: &Params) -> Result<CrowdRe
         sweep,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generator_is_seeded_and_stays_in_the_hall() {
+        let hall = Hall::default();
+        let draw = |seed| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            (0..200)
+                .map(|_| generate_scene(&mut rng, Scenario::OpenUnknown, &hall))
+                .collect::<Vec<_>>()
+        };
+        let scenes = draw(9);
+        assert_eq!(scenes, draw(9));
+        assert_ne!(scenes, draw(10));
+        let mean = scenes.iter().map(|s| s.people.len()).sum::<usize>() as f64 / 200.0;
+        assert!((mean - hall.mean_people).abs() < 1.0, "mean {mean}");
+        for s in &scenes {
+            let inside = |p: Point| (0.0..=hall.side).contains(&p.x) && (0.0..=hall.side).contains(&p.y);
+            assert!(s.people.iter().all(|p| inside(p.position)));
+            assert!(s.robot.position().distance(s.referent.position) >= MIN_REFERENT_RANGE);
+            assert_eq!(s.people[0].id, s.referent.id);
+        }
+    }
+
+    #[test]
+    fn empty_halls_still_hold_the_referent() {
+        let hall = Hall {
+            side: 15.0,
+            mean_people: 0.0,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let person = generate_scene(&mut rng, Scenario::ClosedKnown, &hall);
+        assert_eq!(person.people.len(), 1);
+        let object = generate_scene(&mut rng, Scenario::Object, &hall);
+        assert!(object.people.is_empty());
+        assert!(model::evaluate(&object, &Params::default()).is_ok());
+    }
+}

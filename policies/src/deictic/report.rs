@@ -21,8 +21,11 @@ fn share(s: Option<&Shares>, f: impl Fn(&Shares) -> f64) -> f64 {
 /// The trends, each with the figures it was judged on. "Majority" means
 /// more than half of the scenes.
 pub fn trends(report: &CrowdReport) -> Vec<Trend> {
+    // Sparse: a fifth of the mall's crowd; crowded: twice it; extreme: the
+    // densest batch of the sweep (0.7 people per square metre).
     let sparse = DENSITIES[0];
     let normal = report.hall.mean_people;
+    let crowded = DENSITIES[3];
     let dense = DENSITIES[DENSITIES.len() - 1];
     let gaze = |s: &Shares| s.ratios.pointing[0];
     let casual = |s: &Shares| s.ratios.pointing[1];
@@ -44,12 +47,21 @@ pub fn trends(report: &CrowdReport) -> Vec<Trend> {
         });
     }
     let ok_sparse = share(report.at(sparse, Scenario::OpenKnown), gaze);
-    let ok_dense = share(report.at(dense, Scenario::OpenKnown), casual);
+    let ok_crowded = share(report.at(crowded, Scenario::OpenKnown), casual);
     out.push(Trend {
         claim: "open/known -> gaze when sparse, casual when crowded",
-        holds: ok_sparse > 0.5 && ok_dense > 0.5,
+        holds: ok_sparse > 0.5 && ok_crowded > 0.5,
         detail: format!(
-            "gaze share {ok_sparse:.3} at {sparse} people, casual share {ok_dense:.3} at {dense}"
+            "gaze share {ok_sparse:.3} at {sparse} people, casual share {ok_crowded:.3} at {crowded}"
+        ),
+    });
+    let ok_p_normal = share(report.at(normal, Scenario::OpenKnown), precise);
+    let ok_p_dense = share(report.at(dense, Scenario::OpenKnown), precise);
+    out.push(Trend {
+        claim: "open/known -> precise only in extremely crowded halls",
+        holds: ok_p_normal < 0.05 && ok_p_dense > 0.5,
+        detail: format!(
+            "precise share {ok_p_normal:.3} at {normal} people, {ok_p_dense:.3} at {dense}"
         ),
     });
     let ou = report.at(normal, Scenario::OpenUnknown);
@@ -62,6 +74,12 @@ pub fn trends(report: &CrowdReport) -> Vec<Trend> {
     let ou_p_normal = share(ou, precise);
     let ou_p_dense = share(report.at(dense, Scenario::OpenUnknown), precise);
     let ou_desc_dense = share(report.at(dense, Scenario::OpenUnknown), desc);
+    let ou_desc_all = all_densities(Scenario::OpenUnknown, &desc);
+    out.push(Trend {
+        claim: "unknown referents -> always a descriptive term",
+        holds: ou_desc_all > 0.5 && all_densities(Scenario::ClosedUnknown, &desc) > 0.5,
+        detail: format!("lowest open/unknown term share {ou_desc_all:.3}"),
+    });
     out.push(Trend {
         claim: "open/unknown -> precise (with a term) when very crowded",
         holds: ou_p_dense > 0.5 && ou_p_dense > ou_p_normal && ou_desc_dense > 0.5,
@@ -149,4 +167,39 @@ pub fn to_markdown(report: &CrowdReport) -> String {
         let _ = writeln!(out, "| {} | {holds} | {} |", t.claim, t.detail);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::crowd::crowd_report;
+    use super::super::params::Params;
+    use super::*;
+
+    #[test]
+    fn simulated_crowds_show_the_trends_of_4_7_3() {
+        let report = crowd_report(11, 300, &Params::default()).expect("generated scenes are valid");
+        let trends = trends(&report);
+        assert_eq!(trends.len(), 8);
+        for t in &trends {
+            assert!(t.holds, "{}: {}", t.claim, t.detail);
+        }
+        // At the mall's density the open scenarios split the way table 4.2
+        // does: mostly casual, some gaze when the referent is known.
+        let ok = report.model.iter().find(|s| s.scenario == Scenario::OpenKnown);
+        let ok = ok.expect("all scenarios");
+        assert!(ok.ratios.pointing[1] > 0.5 && ok.ratios.pointing[0] > 0.1);
+        assert_eq!(ok.ratios.term[1], 1.0);
+        // The baseline never weighs politeness: precise for everyone.
+        assert!(report.baseline.iter().all(|s| s.ratios.pointing[2] == 1.0));
+    }
+
+    #[test]
+    fn reports_are_reproducible_by_seed() {
+        let p = Params::default();
+        let a = crowd_report(5, 20, &p).expect("valid");
+        let b = crowd_report(5, 20, &p).expect("valid");
+        let c = crowd_report(6, 20, &p).expect("valid");
+        assert_eq!(to_markdown(&a), to_markdown(&b));
+        assert_ne!(a, c);
+    }
 }
