@@ -49,7 +49,10 @@ pub struct DeicticArgs {
 fn parse_scenario(name: &str) -> Result<Scenario, String> {
     Scenario::parse(name).ok_or_else(|| {
         let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
-        format!("unknown scenario {name:?}, expected one of {}", names.join(", "))
+        format!(
+            "unknown scenario {name:?}, expected one of {}",
+            names.join(", ")
+        )
     })
 }
 
@@ -75,7 +78,11 @@ pub fn run(args: &DeicticArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&output)?);
         let (s, params) = scene::from_file(&file)?;
         let scenario = Scenario::of(&s.referent.identity, s.conversation);
-        plot_input = (scenario, s.robot.position().distance(s.referent.position), params);
+        plot_input = (
+            scenario,
+            s.robot.position().distance(s.referent.position),
+            params,
+        );
     }
     if let Some(out) = &args.plot {
         let (scenario, distance, params) = plot_input;
@@ -113,10 +120,18 @@ fn label(b: Behaviour) -> String {
 /// The utility curves as an SVG chart. The y axis shows the best three
 /// behaviours everywhere; worse ones may leave it at the bottom, as in
 /// fig. 4.10 of the thesis.
-fn plot(scenario: Scenario, distance: f64, max_people: u32, params: &Params) -> anyhow::Result<String> {
+fn plot(
+    scenario: Scenario,
+    distance: f64,
+    max_people: u32,
+    params: &Params,
+) -> anyhow::Result<String> {
     let curves = utility_curves(scenario, distance, max_people, params)?;
     let mut chart = LineChart::new(
-        format!("Behaviour utility, {} (referent at {distance:.2} m)", scenario.title()),
+        format!(
+            "Behaviour utility, {} (referent at {distance:.2} m)",
+            scenario.title()
+        ),
         "D_T of the gaze cone",
         "behaviour utility",
     );

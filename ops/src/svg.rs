@@ -86,7 +86,11 @@ fn usable_range(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 impl LineChart {
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Self {
             title: title.into(),
             x_label: x_label.into(),
@@ -113,7 +117,10 @@ impl LineChart {
     /// The whole chart as an SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = (self.width, self.height);
-        let (pw, ph) = (w - MARGIN_LEFT - MARGIN_RIGHT, h - MARGIN_TOP - MARGIN_BOTTOM);
+        let (pw, ph) = (
+            w - MARGIN_LEFT - MARGIN_RIGHT,
+            h - MARGIN_TOP - MARGIN_BOTTOM,
+        );
         let (x0, x1) = self.data_range(|p| p.0);
         let (y0, y1) = match self.y_range {
             Some((lo, hi)) => usable_range(lo, hi),
@@ -140,7 +147,11 @@ impl LineChart {
         self.write_axes(&mut out, (x0, x1), (y0, y1), &sx, &sy);
         for (i, s) in self.series.iter().enumerate() {
             let colour = s.colour.as_deref().unwrap_or(PALETTE[i % PALETTE.len()]);
-            let dash = if s.dashed { r#" stroke-dasharray="6 4""# } else { "" };
+            let dash = if s.dashed {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            };
             for segment in s.points.split(|p| !(p.0.is_finite() && p.1.is_finite())) {
                 if segment.is_empty() {
                     continue;
@@ -244,7 +255,13 @@ mod tests {
         let mut chart = LineChart::new("a < b", "x", "y");
         chart.series.push(Series::new(
             "s&1",
-            vec![(0.0, 1.0), (1.0, 2.0), (2.0, f64::NAN), (3.0, 1.0), (4.0, 0.0)],
+            vec![
+                (0.0, 1.0),
+                (1.0, 2.0),
+                (2.0, f64::NAN),
+                (3.0, 1.0),
+                (4.0, 0.0),
+            ],
         ));
         let svg = chart.to_svg();
         assert!(svg.starts_with("<svg"));

@@ -41,7 +41,11 @@ fn answers_a_scene_with_the_spec_output() {
         "--plot",
         plot.to_str().expect("utf-8"),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     assert_eq!(v["choice"]["pointing"], "casual");
     assert_eq!(v["choice"]["descriptive"], true);
@@ -54,7 +58,13 @@ fn answers_a_scene_with_the_spec_output() {
     assert_eq!(gaze["d_h"], 6);
     let d_e = gaze["d_e"].as_f64().expect("number");
     assert!((d_e - 26.33).abs() < 0.005, "{d_e}");
-    for key in ["d_t", "t_reaction", "understandability", "social_utility", "utility"] {
+    for key in [
+        "d_t",
+        "t_reaction",
+        "understandability",
+        "social_utility",
+        "utility",
+    ] {
         assert!(gaze[key].is_f64(), "{key}");
     }
     assert_eq!(rows[5]["pointing"], "precise");
@@ -93,7 +103,10 @@ fn broken_scene_files_fail_with_the_file_and_the_expectation() {
     let out = hri(&["deictic", "--scene", &future]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("future.json") && err.contains("hri.deictic/9"), "{err}");
+    assert!(
+        err.contains("future.json") && err.contains("hri.deictic/9"),
+        "{err}"
+    );
 
     let missing = dir.path().join("absent.json");
     let out = hri(&["deictic", "--scene", missing.to_str().expect("utf-8")]);

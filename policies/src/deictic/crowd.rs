@@ -198,7 +198,11 @@ impl CrowdReport {
 
 /// Builds the report; each batch draws from its own ChaCha8 stream of
 /// `seed`, so the figures do not depend on the order batches are run in.
-pub fn crowd_report(seed: u64, scenes: usize, params: &Params) -> Result<CrowdReport, DeicticError> {
+pub fn crowd_report(
+    seed: u64,
+    scenes: usize,
+    params: &Params,
+) -> Result<CrowdReport, DeicticError> {
     let hall = Hall::default();
     let mut stream = 0u64;
     let mut batch = |scenario, hall: &Hall, objective| {
@@ -254,7 +258,8 @@ mod tests {
         let mean = scenes.iter().map(|s| s.people.len()).sum::<usize>() as f64 / 200.0;
         assert!((mean - hall.mean_people).abs() < 1.0, "mean {mean}");
         for s in &scenes {
-            let inside = |p: Point| (0.0..=hall.side).contains(&p.x) && (0.0..=hall.side).contains(&p.y);
+            let inside =
+                |p: Point| (0.0..=hall.side).contains(&p.x) && (0.0..=hall.side).contains(&p.y);
             assert!(s.people.iter().all(|p| inside(p.position)));
             assert!(s.robot.position().distance(s.referent.position) >= MIN_REFERENT_RANGE);
             assert_eq!(s.people[0].id, s.referent.id);

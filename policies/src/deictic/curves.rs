@@ -72,8 +72,8 @@ mod tests {
 
     #[test]
     fn open_known_crosses_from_gaze_to_casual() {
-        let curves = utility_curves(Scenario::OpenKnown, 5.0, 60, &Params::default())
-            .expect("valid");
+        let curves =
+            utility_curves(Scenario::OpenKnown, 5.0, 60, &Params::default()).expect("valid");
         let utility = |b: Behaviour, i: usize| {
             let c = curves.iter().find(|c| c.behaviour == b).expect("all six");
             c.points[i].1.utility

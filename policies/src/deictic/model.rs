@@ -15,7 +15,9 @@ use super::speech::{self, ReferenceTerm};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Identity {
     /// The listener knows the referent: the name is used.
-    KnownPerson { name: String },
+    KnownPerson {
+        name: String,
+    },
     UnknownPerson,
     /// A product or landmark: no social cost.
     Object,

@@ -108,7 +108,11 @@ fn ratio_row(out: &mut String, scenario: &str, source: &str, r: &Ratios) {
 
 fn label(b: Behaviour) -> String {
     let p = format!("{:?}", b.pointing).to_lowercase();
-    if b.descriptive { format!("{p}+term") } else { p }
+    if b.descriptive {
+        format!("{p}+term")
+    } else {
+        p
+    }
 }
 
 /// The report as Markdown: tables beside 4.1/4.2, the density sweep, the
@@ -130,7 +134,12 @@ pub fn to_markdown(report: &CrowdReport) -> String {
     for s in &report.model {
         let t = s.scenario.title();
         ratio_row(&mut out, t, "this model", &s.ratios);
-        ratio_row(&mut out, t, "thesis model (4.2)", &s.scenario.thesis_predicted());
+        ratio_row(
+            &mut out,
+            t,
+            "thesis model (4.2)",
+            &s.scenario.thesis_predicted(),
+        );
         ratio_row(&mut out, t, "people (4.1)", &s.scenario.observed());
     }
     out.push_str(
@@ -185,7 +194,10 @@ mod tests {
         }
         // At the mall's density the open scenarios split the way table 4.2
         // does: mostly casual, some gaze when the referent is known.
-        let ok = report.model.iter().find(|s| s.scenario == Scenario::OpenKnown);
+        let ok = report
+            .model
+            .iter()
+            .find(|s| s.scenario == Scenario::OpenKnown);
         let ok = ok.expect("all scenarios");
         assert!(ok.ratios.pointing[1] > 0.5 && ok.ratios.pointing[0] > 0.1);
         assert_eq!(ok.ratios.term[1], 1.0);

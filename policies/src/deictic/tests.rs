@@ -88,15 +88,18 @@ fn scenarios_on_fig_4_4() {
     let closed = select(&fig_4_4(known(), Conversation::Closed), &p).expect("valid");
     assert_eq!(closed.choice, b(Pointing::Gaze, false));
     assert_eq!(closed.term.text, "Tanaka-san");
-    let closed_u = select(
-        &fig_4_4(Identity::UnknownPerson, Conversation::Closed),
-        &p,
-    )
-    .expect("valid");
+    let closed_u =
+        select(&fig_4_4(Identity::UnknownPerson, Conversation::Closed), &p).expect("valid");
     assert_eq!(closed_u.choice, b(Pointing::Gaze, true));
     let object = select(&fig_4_4(Identity::Object, Conversation::Closed), &p).expect("valid");
     assert_eq!(object.choice.pointing, Pointing::Precise);
-    assert!(object.evaluation.behaviours.iter().all(|t| t.social_utility == 0.0));
+    assert!(
+        object
+            .evaluation
+            .behaviours
+            .iter()
+            .all(|t| t.social_utility == 0.0)
+    );
     // The baseline maximises understandability: precise even at a person.
     let base = select_object_reference(&fig_4_4(known(), Conversation::Closed), &p).expect("ok");
     assert_eq!(base.choice, b(Pointing::Precise, false));
@@ -155,7 +158,11 @@ fn degenerate_scenes_have_defined_answers_or_errors() {
     let mut close = base.clone();
     close.referent.position = Point::new(0.01, 0.0);
     let e = evaluate(&close, &p).expect("defined");
-    assert!(e.behaviours.iter().all(|t| t.d_e >= 0.0 && t.utility.is_finite()));
+    assert!(
+        e.behaviours
+            .iter()
+            .all(|t| t.d_e >= 0.0 && t.utility.is_finite())
+    );
     // Referent on the robot: no direction.
     let mut on = base.clone();
     on.referent.position = Point::new(0.0, 0.0);
