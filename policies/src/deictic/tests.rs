@@ -61,6 +61,25 @@ fn fig_4_4_distractions() {
     assert!((e.distance - 5.72).abs() < 1e-12);
 }
 
+/// The referent distance of fig. 4.4 is pinned by the three D_e values:
+/// only about 5.66-5.76 m gives 26.33 / 17.43 / 4.08 to 2 decimals.
+#[test]
+fn fig_4_4_referent_distance() {
+    let p = Params::default();
+    let d_e = |d: f64| {
+        let t = super::geometry::referent_angle(p.w_ref, d);
+        [p.theta_gaze, p.theta_casual, p.theta_precise]
+            .map(|h| (super::geometry::environmental_distraction(p.tau, h, t) * 100.0).round())
+    };
+    let thesis = [2633.0, 1743.0, 408.0];
+    for d in [5.66, 5.72, 5.76] {
+        assert_eq!(d_e(d), thesis, "{d} m");
+    }
+    for d in [5.5, 5.62, 5.8, 6.0] {
+        assert_ne!(d_e(d), thesis, "{d} m");
+    }
+}
+
 #[test]
 fn fig_4_4_open_unknown_reproduces_the_spec_example() {
     let s = select(
