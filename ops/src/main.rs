@@ -1,7 +1,9 @@
 //! `hri`: the operator's command line. It parses arguments and wires the
 //! library crates together; no behaviour lives only here.
 
+mod deictic;
 mod records;
+mod svg;
 
 use std::process::ExitCode;
 
@@ -23,6 +25,8 @@ enum Command {
     /// Check and summarize session records (JSON Lines).
     #[command(subcommand)]
     Records(records::RecordsCommand),
+    /// Choose how to point to a person or product (thesis ch. 4).
+    Deictic(deictic::DeicticArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +39,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Records(c) => records::run(c),
+        Command::Deictic(args) => deictic::run(&args),
     };
     match result {
         Ok(code) => code,
