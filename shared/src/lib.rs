@@ -6,6 +6,7 @@
 //! wire format. It knows nothing of Zenoh sessions, models or clocks and
 //! stays dependency-light so that every tool can read a record.
 
+pub mod bundle;
 pub mod config;
 pub mod deictic;
 pub mod envelope;
