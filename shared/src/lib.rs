@@ -10,6 +10,7 @@ pub mod bundle;
 pub mod config;
 pub mod deictic;
 pub mod envelope;
+pub mod eval;
 pub mod ids;
 pub mod keys;
 pub mod record;

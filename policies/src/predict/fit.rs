@@ -1,0 +1,314 @@
+//! Fitting a model bundle from session records: the abstraction (text
+//! models, clerk speech clusters), the training set of decision points,
+//! and the predictor.
+//!
+//! Architecture invariant: fitting never reads `truth`. Records are
+//! stripped on entry, so the same records with or without truth give the
+//! same bundle bytes.
+
+use std::collections::BTreeMap;
+
+use hri_shared::bundle::{self, Manifest};
+use hri_shared::record::Session;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::encoder::StepInput;
+use super::model::{Core, Golden, KnnResponse, Model};
+use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
+use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
+use crate::actions::{self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel};
+use crate::bayes::{NaiveBayes, NbConfig};
+use crate::knn::KdTree;
+use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
+use crate::text::{ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances};
+
+/// The thesis's measured yield threshold, used when the data has no two
+/// clerk actions in a row to measure one.
+pub const DEFAULT_YIELD_THRESHOLD: f64 = 3.52;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitConfig {
+    pub predictor: PredictorKind,
+    /// Ch. 3 yields (default) or ch. 2 pairs.
+    pub yields: bool,
+    pub customer_text: TextConfig,
+    pub clerk_text: TextConfig,
+    pub keywords: KeywordConfig,
+    pub cluster: ClusterConfig,
+    pub nb: NbConfig,
+    pub net: NetConfig,
+    pub train: nn::TrainConfig,
+    pub seed: u64,
+    pub version: String,
+}
+
+impl FitConfig {
+    pub fn new(predictor: PredictorKind) -> Self {
+        Self {
+            predictor,
+            yields: true,
+            customer_text: TextConfig::default(),
+            clerk_text: TextConfig::default(),
+            keywords: KeywordConfig::default(),
+            cluster: ClusterConfig::default(),
+            nb: NbConfig::default(),
+            net: NetConfig::default(),
+            train: nn::TrainConfig::default(),
+            seed: 0,
+            version: "dev".into(),
+        }
+    }
+}
+
+/// What fitting reports as it goes, for a progress bar.
+pub enum Progress<'a> {
+    Stage(&'a str),
+    Epoch(&'a EpochReport),
+}
+
+/// The inputs of the step sequence for one decision point, oldest first.
+pub fn history_inputs<'a>(session: &'a Session, steps: &[Step], dp: &DecisionPoint) -> [StepInput<'a>; HISTORY] {
+    dp.history.map(|h| match h {
+        None => StepInput::Pad,
+        Some(k) => {
+            let st = steps[k];
+            match st.kind {
+                StepKind::Action(i) => StepInput::Action { side: st.side, action: &session.actions[i] },
+                StepKind::Yield { after } => StepInput::Yield { side: st.side, after: after.map(|i| &session.actions[i]) },
+            }
+        }
+    })
+}
+
+/// A decision point with everything the trainer needs about its response.
+struct Example {
+    session: usize,
+    dp: DecisionPoint,
+    action: Option<RobotAction>,
+    delay: f64,
+}
+
+/// The decision points of a set of sessions with their steps (one step
+/// list per session).
+pub fn training_set(sessions: &[Session], yields: bool, yield_threshold: f64) -> Vec<(Vec<Step>, Vec<DecisionPoint>)> {
+    let turn = if yields { TurnModel::Yields } else { TurnModel::Pairs };
+    sessions.iter().map(|s| actions::decision_points(s, turn, yield_threshold)).collect()
+}
+
+/// Fits a bundle; returns its manifest and bytes.
+pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progress)) -> Result<(Manifest, Vec<u8>), PredictError> {
+    let sessions: Vec<Session> = sessions.iter().map(Session::without_truth).collect();
+    if sessions.is_empty() {
+        return Err(PredictError::NoData("no sessions".into()));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let threshold = actions::yield_threshold(&sessions).unwrap_or(DEFAULT_YIELD_THRESHOLD);
+
+    progress(Progress::Stage("fitting text models"));
+    let (mut customer, mut clerk, mut clerk_refs) = (Vec::new(), Vec::new(), Vec::new());
+    for (si, s) in sessions.iter().enumerate() {
+        for (ai, a) in s.actions.iter().enumerate() {
+            if let Some(sp) = &a.speech {
+                if a.actor.is_clerk() {
+                    clerk.push(sp.text.as_str());
+                    clerk_refs.push((si, ai));
+                } else {
+                    customer.push(sp.text.as_str());
+                }
+            }
+        }
+    }
+    if customer.is_empty() || clerk.is_empty() {
+        return Err(PredictError::NoData(format!("{} customer and {} clerk utterances", customer.len(), clerk.len())));
+    }
+    let customer_text = TextModel::fit(&customer, &cfg.customer_text, &mut rng)?;
+    let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, &mut rng)?;
+    let all: Vec<&str> = customer.iter().chain(&clerk).copied().collect();
+    let keywords = KeywordModel::fit(&all, &cfg.keywords, &mut rng)?;
+
+    progress(Progress::Stage("clustering clerk utterances"));
+    let vectors: Vec<Vec<f32>> = clerk
+        .iter()
+        .map(|t| {
+            let mut v = clerk_text.embed(t);
+            v.extend(keywords.vector(t));
+            v
+        })
+        .collect();
+    let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, &mut rng)?;
+    let clusters: Vec<SpeechCluster> = clustering
+        .clusters
+        .iter()
+        .map(|c| {
+            let (si, ai) = clerk_refs[c.typical];
+            SpeechCluster {
+                typical: clerk[c.typical].to_owned(),
+                source: SourceRef { session: sessions[si].header.session.clone(), index: ai },
+                size: c.members.len(),
+                coherence: c.coherence,
+                speakable: c.speakable,
+            }
+        })
+        .collect();
+    let cluster_of: BTreeMap<(usize, usize), u32> =
+        clerk_refs.iter().zip(&clustering.labels).map(|(&r, &l)| (r, l as u32)).collect();
+
+    let encoder = Encoder::new(Encoder::landmarks_of(&sessions), customer_text, clerk_text, keywords);
+
+    progress(Progress::Stage("building decision points"));
+    let sets = training_set(&sessions, cfg.yields, threshold);
+    let mut examples = Vec::new();
+    for (si, (_, dps)) in sets.iter().enumerate() {
+        for dp in dps {
+            let (action, delay) = match dp.response {
+                Response::NoAction => (None, 0.0),
+                Response::Clerk { first, last, delay } => {
+                    let s = &sessions[si];
+                    let cluster = (first..=last)
+                        .find_map(|i| cluster_of.get(&(si, i)))
+                        .copied()
+                        .filter(|&c| clusters[c as usize].speakable);
+                    let target = FormationKey::from(&target_formation(s, last));
+                    (Some(RobotAction { cluster, target }), delay)
+                }
+            };
+            examples.push(Example { session: si, dp: dp.clone(), action, delay });
+        }
+    }
+    if examples.is_empty() {
+        return Err(PredictError::NoData("no decision points".into()));
+    }
+    let space = ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
+    let labels: Vec<u32> = examples.iter().map(|e| e.action.as_ref().and_then(|a| space.class_of(a)).unwrap_or(0)).collect();
+    let delays = DelayTable::fit(labels.iter().zip(&examples).filter(|(l, _)| **l > 0).map(|(l, e)| (*l, e.delay)));
+
+    let dim = encoder.dim();
+    let steps = cfg.predictor.steps();
+    let mut x = vec![0f32; examples.len() * steps * dim];
+    let mut buf = vec![0f32; dim];
+    for (n, e) in examples.iter().enumerate() {
+        let (st, _) = &sets[e.session];
+        let inputs = history_inputs(&sessions[e.session], st, &e.dp);
+        for (k, inp) in inputs[HISTORY - steps..].iter().enumerate() {
+            encoder.encode(*inp, &mut buf);
+            x[(n * steps + k) * dim..(n * steps + k + 1) * dim].copy_from_slice(&buf);
+        }
+    }
+
+    progress(Progress::Stage("training the predictor"));
+    let mut metrics = BTreeMap::new();
+    let core = match cfg.predictor {
+        PredictorKind::Nb1 | PredictorKind::Nb3 => {
+            let mut nb = cfg.nb.clone();
+            nb.groups = groups(&encoder, steps);
+            Core::Bayes(NaiveBayes::fit(&x, steps * dim, &labels, space.classes(), &nb)?)
+        }
+        PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
+            let arch = match cfg.predictor {
+                PredictorKind::Dnn1 => Arch::Dnn1,
+                PredictorKind::Dnn3 => Arch::Dnn3,
+                _ => Arch::Dnn3Am,
+            };
+            let mut net = Net::new(arch, dim, steps, space.classes(), &cfg.net, &mut rng)?;
+            let data = nn::Dataset { x: x.clone(), y: labels.clone(), steps, dim };
+            let mut tc = cfg.train.clone();
+            tc.seed = cfg.seed;
+            let report = nn::train(&mut net, &data, &tc, &mut |r| progress(Progress::Epoch(r)))?;
+            metrics.insert("epochs".into(), report.epochs as f64);
+            metrics.insert("val_accuracy".into(), report.best_val_accuracy as f64);
+            Core::Onnx(nn::onnx::export(&net))
+        }
+        PredictorKind::Nn => {
+            let responses = examples
+                .iter()
+                .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
+                .collect();
+            Core::Knn { tree: KdTree::build(&x, dim), responses }
+        }
+    };
+
+    let mut model = Model {
+        predictor: cfg.predictor,
+        yields: cfg.yields,
+        yield_threshold: threshold,
+        encoder,
+        space,
+        delays,
+        core,
+        golden: Vec::new(),
+    };
+    model.golden = golden(&model, &x, steps * dim)?;
+    let mut stores: Vec<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
+    stores.sort();
+    stores.dedup();
+    metrics.insert("yield_threshold".into(), threshold);
+    let manifest = Manifest {
+        version: cfg.version.clone(),
+        predictor: cfg.predictor.as_str().to_owned(),
+        body_schema: super::BODY_SCHEMA,
+        body_sha256: String::new(),
+        body_len: 0,
+        sessions: sessions.len(),
+        stores,
+        decision_points: examples.len(),
+        classes: model.space.classes(),
+        seed: cfg.seed,
+        metrics,
+    };
+    let bytes = bundle::encode(&manifest, &model.to_body());
+    let manifest = bundle::manifest(&bytes)?;
+    Ok((manifest, bytes))
+}
+
+/// One weight per slot of eq. 2.4.2: each step's utterance, keywords,
+/// spatial and formation parts are one feature each.
+fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
+    let dim = encoder.dim();
+    let dc = encoder.customer_text().dim();
+    let dk = encoder.clerk_text().dim();
+    let dw = encoder.keywords().dim();
+    let mut out = Vec::new();
+    for s in 0..steps {
+        let o = s * dim;
+        out.push(o..o + dc);
+        out.push(o + dc..o + dc + dk);
+        out.push(o + dc + dk..o + dc + dk + dw);
+    }
+    out
+}
+
+fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnResponse {
+    let id = &session.header.session;
+    match dp.response {
+        Response::NoAction => KnnResponse { text: None, source: None, target: None, delay: 0.0 },
+        Response::Clerk { first, last, .. } => {
+            let spoken = (first..=last).find(|&i| session.actions[i].speech.is_some());
+            KnnResponse {
+                text: spoken.and_then(|i| session.actions[i].speech.as_ref().map(|s| s.text.clone())),
+                source: spoken.map(|i| SourceRef { session: id.clone(), index: i }),
+                target: Some(FormationKey::from(&target_formation(session, last))),
+                delay,
+            }
+        }
+    }
+}
+
+/// Up to eight training inputs with the probabilities this build's runtime
+/// gives them; the edge checks its runtime against them on load.
+fn golden(model: &Model, x: &[f32], width: usize) -> Result<Vec<Golden>, PredictError> {
+    if matches!(model.core, Core::Knn { .. }) {
+        return Ok(Vec::new());
+    }
+    let rt = Runtime::from_model(model.clone())?;
+    let n = x.len() / width.max(1);
+    let pick: Vec<usize> = (0..8.min(n)).map(|k| k * n / 8.min(n).max(1)).collect();
+    pick.into_iter()
+        .map(|i| {
+            let xi = x[i * width..(i + 1) * width].to_vec();
+            let (probs, _) = rt.probabilities(&xi)?;
+            Ok(Golden { x: xi, probs })
+        })
+        .collect()
+}

@@ -1,0 +1,77 @@
+//! From records to a trained behaviour predictor and back to a robot
+//! action: the joint state encoder, the robot action space, fitting every
+//! predictor of table 3.1 into one model bundle, and the runtime that turns
+//! a three-step history into a decision.
+
+mod encoder;
+mod fit;
+mod model;
+mod runtime;
+mod space;
+
+pub use encoder::{Encoder, StepInput};
+pub use fit::{FitConfig, Progress, fit, history_inputs, training_set};
+pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model};
+pub use runtime::{Chosen, Decision, Runtime};
+pub use space::{ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, target_formation};
+
+use serde::{Deserialize, Serialize};
+
+/// The predictors compared in ch. 3.5 (table 3.1) plus ch. 2's baseline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum PredictorKind {
+    Nb1,
+    Nb3,
+    Dnn1,
+    Dnn3,
+    Dnn3Am,
+    /// Nearest neighbour over raw features, replaying the matched clerk
+    /// action verbatim (ch. 2.5.1, "without abstraction").
+    Nn,
+}
+
+impl PredictorKind {
+    pub const ALL: [PredictorKind; 6] =
+        [PredictorKind::Nb1, PredictorKind::Nb3, PredictorKind::Dnn1, PredictorKind::Dnn3, PredictorKind::Dnn3Am, PredictorKind::Nn];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PredictorKind::Nb1 => "nb-1",
+            PredictorKind::Nb3 => "nb-3",
+            PredictorKind::Dnn1 => "dnn-1",
+            PredictorKind::Dnn3 => "dnn-3",
+            PredictorKind::Dnn3Am => "dnn-3-am",
+            PredictorKind::Nn => "nn",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == s)
+    }
+
+    /// History steps the predictor reads (the last ones of the three).
+    pub fn steps(self) -> usize {
+        match self {
+            PredictorKind::Nb1 | PredictorKind::Dnn1 | PredictorKind::Nn => 1,
+            _ => crate::actions::HISTORY,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PredictError {
+    #[error("no training data: {0}")]
+    NoData(String),
+    #[error("text model: {0}")]
+    Text(#[from] crate::text::TextError),
+    #[error("naive Bayes: {0}")]
+    Bayes(#[from] crate::bayes::NbError),
+    #[error("network: {0}")]
+    Net(#[from] crate::nn::NnError),
+    #[error("model bundle: {0}")]
+    Bundle(#[from] hri_shared::bundle::BundleError),
+    #[error("model body: {0}")]
+    Body(String),
+    #[error("golden input {index} gives {got} where the bundle recorded {expected} (class {class})")]
+    Golden { index: usize, class: usize, expected: f32, got: f32 },
+}

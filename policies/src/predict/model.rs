@@ -1,0 +1,77 @@
+//! The body of a model bundle: everything the edge needs to go from an
+//! utterance and spatial states to a robot action with its text, delay and
+//! formation.
+
+use serde::{Deserialize, Serialize};
+
+use super::space::{FormationKey, SourceRef};
+use super::{ActionSpace, Encoder, PredictError, PredictorKind};
+use crate::actions::DelayTable;
+use crate::bayes::NaiveBayes;
+use crate::knn::KdTree;
+
+/// Bump when the postcard layout of [`Model`] changes.
+pub const BODY_SCHEMA: u16 = 1;
+
+/// The predictor proper.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Core {
+    Bayes(NaiveBayes),
+    /// An exported network, run by tract on the edge.
+    Onnx(Vec<u8>),
+    Knn { tree: KdTree, responses: Vec<KnnResponse> },
+}
+
+/// A training example's clerk response, replayed verbatim by the
+/// nearest-neighbour baseline (`None` text: move only; `None` target: no
+/// action).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KnnResponse {
+    pub text: Option<String>,
+    pub source: Option<SourceRef>,
+    pub target: Option<FormationKey>,
+    pub delay: f64,
+}
+
+/// An input with the probabilities the trainer saw for it, so a receiver
+/// can check that its runtime computes the same thing before using it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Golden {
+    pub x: Vec<f32>,
+    pub probs: Vec<f32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Model {
+    pub predictor: PredictorKind,
+    /// Whether the model was trained with derived yields (ch. 3) or on
+    /// customer-clerk pairs only (ch. 2).
+    pub yields: bool,
+    pub yield_threshold: f64,
+    pub encoder: Encoder,
+    pub space: ActionSpace,
+    pub delays: DelayTable,
+    pub core: Core,
+    pub golden: Vec<Golden>,
+}
+
+impl Model {
+    pub fn to_body(&self) -> Vec<u8> {
+        // Our own plain types always encode.
+        postcard::to_allocvec(self).unwrap_or_default()
+    }
+
+    pub fn from_body(schema: u16, body: &[u8]) -> Result<Self, PredictError> {
+        if schema != BODY_SCHEMA {
+            return Err(PredictError::Body(format!(
+                "body schema {schema} cannot be read by this build, which reads {BODY_SCHEMA}"
+            )));
+        }
+        postcard::from_bytes(body).map_err(|e| PredictError::Body(e.to_string()))
+    }
+
+    /// Steps of history the core reads.
+    pub fn steps(&self) -> usize {
+        self.predictor.steps()
+    }
+}

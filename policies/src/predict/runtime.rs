@@ -1,0 +1,148 @@
+//! Running a model: from a three-step history to a decision, the same code
+//! on the edge, in evaluation and in the closed-loop simulator.
+
+use hri_shared::bundle::{self, Manifest};
+use hri_shared::record::Formation;
+
+use super::encoder::StepInput;
+use super::model::{Core, Model};
+use super::space::SourceRef;
+use super::{NO_ACTION, PredictError};
+use crate::actions::HISTORY;
+use crate::nn::onnx::OnnxPredictor;
+
+/// How far a runtime may drift from the trainer's golden probabilities
+/// (tract and the training code agree to ~1e-6; this leaves room for
+/// another CPU's float kernels, not for a different model).
+const GOLDEN_TOLERANCE: f32 = 1e-4;
+
+/// What the robot should do, if anything.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// 0 is "no action".
+    pub class: u32,
+    pub probability: f32,
+    /// Attention over the history steps, oldest first (DNN-3-AM only).
+    pub attention: Option<Vec<f32>>,
+    pub chosen: Option<Chosen>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chosen {
+    pub cluster: Option<u32>,
+    /// What to say: the cluster's typical utterance (or, for the
+    /// nearest-neighbour baseline, the matched clerk's words).
+    pub text: Option<String>,
+    pub source: Option<SourceRef>,
+    pub target: Formation,
+    /// Seconds to wait before acting (the delay table).
+    pub delay: f64,
+}
+
+pub struct Runtime {
+    model: Model,
+    onnx: Option<OnnxPredictor>,
+}
+
+impl Runtime {
+    /// Verifies a bundle (format, hash, body schema, golden inputs) and
+    /// makes it runnable.
+    pub fn load(bytes: &[u8]) -> Result<(Manifest, Runtime), PredictError> {
+        let (manifest, body) = bundle::decode(bytes)?;
+        let model = Model::from_body(manifest.body_schema, body)?;
+        let rt = Runtime::from_model(model)?;
+        rt.check_golden()?;
+        Ok((manifest, rt))
+    }
+
+    pub fn from_model(model: Model) -> Result<Runtime, PredictError> {
+        let onnx = match &model.core {
+            Core::Onnx(bytes) => Some(OnnxPredictor::load(bytes)?),
+            _ => None,
+        };
+        Ok(Runtime { model, onnx })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Width of one input: the steps the core reads times the step width.
+    pub fn input_width(&self) -> usize {
+        self.model.steps() * self.model.encoder.dim()
+    }
+
+    /// Encodes the last `steps()` of a history (oldest first).
+    pub fn encode(&self, history: &[StepInput<'_>; HISTORY]) -> Vec<f32> {
+        let dim = self.model.encoder.dim();
+        let steps = self.model.steps();
+        let mut x = vec![0f32; steps * dim];
+        for (k, inp) in history[HISTORY - steps..].iter().enumerate() {
+            self.model.encoder.encode(*inp, &mut x[k * dim..(k + 1) * dim]);
+        }
+        x
+    }
+
+    /// Class probabilities and attention for one encoded input. The
+    /// nearest-neighbour baseline has no probabilities: its vector is
+    /// one-hot on nothing (empty).
+    pub fn probabilities(&self, x: &[f32]) -> Result<(Vec<f32>, Option<Vec<f32>>), PredictError> {
+        match (&self.model.core, &self.onnx) {
+            (Core::Bayes(nb), _) => Ok((nb.predict_proba(x), None)),
+            (Core::Onnx(_), Some(p)) => Ok(p.predict(x, 1)?),
+            _ => Ok((Vec::new(), None)),
+        }
+    }
+
+    pub fn decide(&self, history: &[StepInput<'_>; HISTORY]) -> Result<Decision, PredictError> {
+        let x = self.encode(history);
+        self.decide_encoded(&x)
+    }
+
+    pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
+        if let Core::Knn { tree, responses } = &self.model.core {
+            let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
+            let chosen = r.and_then(|r| {
+                r.target.as_ref().map(|t| Chosen {
+                    cluster: None,
+                    text: r.text.clone(),
+                    source: r.source.clone(),
+                    target: t.to_formation(),
+                    delay: r.delay,
+                })
+            });
+            let class = if chosen.is_some() { 1 } else { NO_ACTION };
+            return Ok(Decision { class, probability: 1.0, attention: None, chosen });
+        }
+        let (probs, attention) = self.probabilities(x)?;
+        let (class, probability) = probs
+            .iter()
+            .enumerate()
+            .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| if p > best.1 { (i, p) } else { best });
+        let class = class as u32;
+        let chosen = self.model.space.action(class).map(|a| {
+            let cluster = a.cluster.and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
+            Chosen {
+                cluster: cluster.map(|(c, _)| c),
+                text: cluster.map(|(_, k)| k.typical.clone()),
+                source: cluster.map(|(_, k)| k.source.clone()),
+                target: a.target.to_formation(),
+                delay: self.model.delays.delay(class),
+            }
+        });
+        Ok(Decision { class, probability: probability.max(0.0), attention, chosen })
+    }
+
+    /// Checks this runtime against the trainer's recorded outputs.
+    pub fn check_golden(&self) -> Result<(), PredictError> {
+        for (index, g) in self.model.golden.iter().enumerate() {
+            let (probs, _) = self.probabilities(&g.x)?;
+            for (class, (e, p)) in g.probs.iter().zip(probs.iter().chain(std::iter::repeat(&f32::NAN))).enumerate() {
+                if !((e - p).abs() <= GOLDEN_TOLERANCE) {
+                    return Err(PredictError::Golden { index, class, expected: *e, got: *p });
+                }
+            }
+        }
+        Ok(())
+    }
+}

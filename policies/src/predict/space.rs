@@ -1,0 +1,112 @@
+//! The robot action space (ch. 2.4.3.4): a clerk action becomes (speech
+//! cluster or none, target formation); class 0 is "no action".
+
+use std::collections::BTreeMap;
+
+use hri_shared::record::{Formation, Session};
+use serde::{Deserialize, Serialize};
+
+/// Where a typical utterance came from: a clerk action of the training
+/// data, so an evaluator can look up what it meant.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SourceRef {
+    pub session: String,
+    pub index: usize,
+}
+
+/// One speech cluster of clerk utterances.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeechCluster {
+    pub typical: String,
+    pub source: SourceRef,
+    pub size: usize,
+    pub coherence: f32,
+    /// False for clusters too incoherent to speak; an action in such a
+    /// cluster becomes a move-only action.
+    pub speakable: bool,
+}
+
+/// What the robot does for one class.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct RobotAction {
+    /// Index into [`ActionSpace::clusters`], `None` for a move-only action.
+    pub cluster: Option<u32>,
+    pub target: FormationKey,
+}
+
+/// A target formation in an orderable form.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct FormationKey {
+    pub kind: String,
+    pub target: Option<String>,
+}
+
+impl From<&Formation> for FormationKey {
+    fn from(f: &Formation) -> Self {
+        Self { kind: f.kind.as_str().to_owned(), target: f.target.clone() }
+    }
+}
+
+impl FormationKey {
+    pub fn to_formation(&self) -> Formation {
+        use hri_shared::record::FormationKind;
+        let kind = FormationKind::ALL.into_iter().find(|k| k.as_str() == self.kind).unwrap_or(FormationKind::None);
+        Formation { kind, target: self.target.clone() }
+    }
+}
+
+/// Classes: 0 is "no action", class `c > 0` is `actions[c - 1]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ActionSpace {
+    pub clusters: Vec<SpeechCluster>,
+    pub actions: Vec<RobotAction>,
+}
+
+pub const NO_ACTION: u32 = 0;
+
+impl ActionSpace {
+    pub fn classes(&self) -> usize {
+        self.actions.len() + 1
+    }
+
+    pub fn action(&self, class: u32) -> Option<&RobotAction> {
+        (class as usize).checked_sub(1).and_then(|i| self.actions.get(i))
+    }
+
+    /// Builds the classes from every (cluster, target formation) seen;
+    /// sorted, so the same data always numbers classes the same way.
+    pub fn from_actions(clusters: Vec<SpeechCluster>, seen: impl IntoIterator<Item = RobotAction>) -> Self {
+        let mut set: Vec<RobotAction> = seen.into_iter().collect();
+        set.sort();
+        set.dedup();
+        Self { clusters, actions: set }
+    }
+
+    pub fn class_of(&self, action: &RobotAction) -> Option<u32> {
+        self.actions.binary_search(action).ok().map(|i| i as u32 + 1)
+    }
+}
+
+/// The target formation of the clerk action `i`: the record's, or if
+/// unknown, the formation at the next action (where the move ended up).
+pub fn target_formation(session: &Session, i: usize) -> Formation {
+    let a = &session.actions[i];
+    if let Some(f) = &a.target_formation {
+        return f.clone();
+    }
+    if a.moved {
+        if let Some(next) = session.actions[i + 1..].iter().find(|n| !n.shopkeeper.is_moving()) {
+            return next.formation.clone();
+        }
+    }
+    a.formation.clone()
+}
+
+/// Counts per class, for reports.
+pub fn class_counts(labels: &[u32]) -> BTreeMap<u32, usize> {
+    let mut m = BTreeMap::new();
+    for &l in labels {
+        *m.entry(l).or_default() += 1;
+    }
+    m
+}
