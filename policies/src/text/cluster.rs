@@ -1,0 +1,215 @@
+//! Bottom-up clustering of clerk utterances by cosine similarity into
+//! speech actions, each with its typical utterance (thesis 2.4.2.1, 3.4.3).
+//!
+//! Scaling (the fleet holds hundreds of thousands of utterances; the
+//! condensed pairwise matrix of plain average linkage is 20 GB in f32 at
+//! 100k and 80 GB at 200k):
+//! 1. identical texts (after tokenising) collapse into one weighted leaf;
+//!    ASR text repeats a lot, and the weighted average linkage of step 3 is
+//!    exactly the linkage of the expanded set above height 0;
+//! 2. only if more than `max_leaves` distinct texts remain, seeded
+//!    spherical k-means groups them into `max_leaves` micro-clusters
+//!    (see `micro`): the one approximation, which keeps a micro-cluster's
+//!    members together;
+//! 3. exact weighted average linkage over the leaves (`linkage`), with the
+//!    mean cosine distance between leaves A and B computed exactly from the
+//!    sums of their unit vectors: 1 − s_A·s_B / (w_A w_B);
+//! 4. a dynamic cut (`cut`) and the typical utterance (`typical`).
+//!
+//! Memory is O(n d) for the vectors plus `max_leaves`² f64 for the matrix
+//! (128 MB at 4000), whatever n is.
+
+use std::collections::HashMap;
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::TextError;
+use super::cut::{CutConfig, dynamic_cut};
+use super::linkage::average_linkage;
+use super::micro::spherical_kmeans;
+use super::tokenize::tokens;
+use super::typical::{tf_vectors, typical};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ClusterConfig {
+    /// Most leaves given to exact linkage; above it, micro-clusters.
+    pub max_leaves: usize,
+    pub kmeans_iters: usize,
+    /// Width of the random projection used only for k-means assignment.
+    pub kmeans_dims: usize,
+    pub cut: CutConfig,
+    /// A cluster is speakable only with at least this many utterances...
+    pub min_speakable_size: usize,
+    /// ...and at least this coherence (mean TF cosine of the typical
+    /// utterance to the other members).
+    pub min_coherence: f32,
+}
+
+impl Default for ClusterConfig {
+    fn default() -> Self {
+        Self {
+            max_leaves: 4000,
+            kmeans_iters: 8,
+            kmeans_dims: 128,
+            cut: CutConfig::default(),
+            min_speakable_size: 2,
+            min_coherence: 0.2,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    /// Indices into the input texts, ascending.
+    pub members: Vec<usize>,
+    /// Index into the input texts of the typical utterance.
+    pub typical: usize,
+    pub coherence: f32,
+    /// False for clusters too small or too incoherent to be robot speech
+    /// (ch. 2's "yeah mazzy s ball night hours 515"), and for the cluster of
+    /// utterances with no usable vector.
+    pub speakable: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Clustering {
+    /// Cluster index per input utterance.
+    pub labels: Vec<usize>,
+    pub clusters: Vec<Cluster>,
+    /// Leaves of the linkage (distinct texts or micro-clusters).
+    pub leaves: usize,
+    /// True when micro-clusters were used (step 2 above).
+    pub approximate: bool,
+}
+
+/// Clusters `texts`, using `vectors[i]` (e.g. LSA ⊕ keyword vector) as the
+/// meaning of `texts[i]`. Zero or non-finite vectors (no known word) are
+/// gathered in one unspeakable cluster rather than rejected.
+pub fn cluster_utterances<V: AsRef<[f32]>>(
+    texts: &[&str],
+    vectors: &[V],
+    cfg: &ClusterConfig,
+    rng: &mut impl Rng,
+) -> Result<Clustering, TextError> {
+    if texts.len() != vectors.len() {
+        return Err(TextError::LengthMismatch { texts: texts.len(), vectors: vectors.len() });
+    }
+    let d = vectors.first().map_or(0, |v| v.as_ref().len());
+    if let Some((index, v)) = vectors.iter().enumerate().find(|(_, v)| v.as_ref().len() != d) {
+        return Err(TextError::RaggedVectors { index, got: v.as_ref().len(), expected: d });
+    }
+    // Step 1: distinct texts, each with a weight and the sum of the unit
+    // vectors of its occurrences.
+    let mut key_of: HashMap<String, usize> = HashMap::new();
+    let mut first: Vec<usize> = Vec::new();
+    let mut weight: Vec<f64> = Vec::new();
+    let mut sums: Vec<f32> = Vec::new();
+    let mut uniq_of = vec![usize::MAX; texts.len()];
+    let mut unusable: Vec<usize> = Vec::new();
+    for (i, v) in vectors.iter().enumerate() {
+        let v = v.as_ref();
+        let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            unusable.push(i);
+            continue;
+        }
+        let key = tokens(texts[i]).join(" ");
+        let u = *key_of.entry(key).or_insert_with(|| {
+            first.push(i);
+            weight.push(0.0);
+            sums.extend(std::iter::repeat_n(0.0, d));
+            first.len() - 1
+        });
+        weight[u] += 1.0;
+        for (s, x) in sums[u * d..(u + 1) * d].iter_mut().zip(v) {
+            *s += x / norm;
+        }
+        uniq_of[i] = u;
+    }
+    let n_uniq = first.len();
+    // Step 2: leaves.
+    let approximate = n_uniq > cfg.max_leaves.max(1);
+    let leaf_of_uniq: Vec<usize> = if approximate {
+        let unit: Vec<f32> = (0..n_uniq)
+            .flat_map(|u| {
+                let s = &sums[u * d..(u + 1) * d];
+                let nrm = s.iter().map(|x| x * x).sum::<f32>().sqrt().max(f32::MIN_POSITIVE);
+                s.iter().map(move |x| x / nrm)
+            })
+            .collect();
+        let k = cfg.max_leaves.max(1);
+        spherical_kmeans(&unit, d, &weight, k, cfg.kmeans_iters, cfg.kmeans_dims, rng)
+    } else {
+        (0..n_uniq).collect()
+    };
+    let n_leaves = leaf_of_uniq.iter().map(|&l| l + 1).max().unwrap_or(0);
+    let mut leaf_sum = Mat::<f64>::zeros(n_leaves, d);
+    let mut leaf_w = vec![0.0f64; n_leaves];
+    for (u, &l) in leaf_of_uniq.iter().enumerate() {
+        leaf_w[l] += weight[u];
+        for j in 0..d {
+            leaf_sum[(l, j)] += sums[u * d + j] as f64;
+        }
+    }
+    drop(sums);
+    // Step 3: exact mean cosine distances between leaves, then linkage.
+    let mut gram = Mat::<f64>::zeros(n_leaves, n_leaves);
+    matmul(gram.as_mut(), Accum::Replace, leaf_sum.as_ref(), leaf_sum.transpose(), 1.0, Par::Seq);
+    drop(leaf_sum);
+    let mut dist = vec![0.0f64; n_leaves * n_leaves];
+    let mut spread = vec![0.0f64; n_leaves];
+    for a in 0..n_leaves {
+        for b in 0..n_leaves {
+            dist[a * n_leaves + b] = (1.0 - gram[(a, b)] / (leaf_w[a] * leaf_w[b])).max(0.0);
+        }
+        spread[a] = dist[a * n_leaves + a];
+    }
+    drop(gram);
+    let merges = average_linkage(&mut dist, &leaf_w);
+    drop(dist);
+    // Step 4: cut, map back, typical utterances.
+    let groups = dynamic_cut(&merges, &leaf_w, &spread, &cfg.cut);
+    let mut cluster_of_leaf = vec![0usize; n_leaves];
+    for (c, g) in groups.iter().enumerate() {
+        for &l in g {
+            cluster_of_leaf[l] = c;
+        }
+    }
+    let mut uniq_members: Vec<Vec<usize>> = vec![Vec::new(); groups.len()];
+    for (u, &l) in leaf_of_uniq.iter().enumerate() {
+        uniq_members[cluster_of_leaf[l]].push(u);
+    }
+    let first_texts: Vec<&str> = first.iter().map(|&i| texts[i]).collect();
+    let tf = tf_vectors(&first_texts);
+    let mut scratch = Vec::new();
+    let mut clusters: Vec<Cluster> = Vec::with_capacity(groups.len() + 1);
+    let mut labels = vec![usize::MAX; texts.len()];
+    for um in &uniq_members {
+        let (k, coherence) = typical(um, &weight, &tf, &mut scratch);
+        let size: f64 = um.iter().map(|&u| weight[u]).sum();
+        let coherence = coherence as f32;
+        clusters.push(Cluster {
+            members: Vec::new(),
+            typical: first[um[k]],
+            coherence,
+            speakable: size >= cfg.min_speakable_size as f64 && coherence >= cfg.min_coherence,
+        });
+    }
+    for (i, &u) in uniq_of.iter().enumerate() {
+        if u != usize::MAX {
+            let c = cluster_of_leaf[leaf_of_uniq[u]];
+            labels[i] = c;
+            clusters[c].members.push(i);
+        }
+    }
+    if let Some(&t) = unusable.first() {
+        for &i in &unusable {
+            labels[i] = clusters.len();
+        }
+        clusters.push(Cluster { members: unusable, typical: t, coherence: 0.0, speakable: false });
+    }
+    Ok(Clustering { labels, clusters, leaves: n_leaves, approximate })
+}

@@ -1,0 +1,124 @@
+//! Tests of `cluster_utterances` end to end, on hand-made and synthetic data.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::synth::{GARBAGE_BASE, SynthConfig, clerk_utterances};
+use super::*;
+
+fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// Fits utterance + keyword LSA on synthetic clerk speech and clusters it.
+fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize) {
+    let data = clerk_utterances(n, &SynthConfig::default(), &mut rng(11));
+    let texts: Vec<&str> = data.iter().map(|u| u.text.as_str()).collect();
+    let text_cfg = TextConfig { dim: Dim::Fixed(60), ..TextConfig::default() };
+    let lsa = TextModel::fit(&texts, &text_cfg, &mut rng(1)).unwrap();
+    let kw_cfg = KeywordConfig {
+        lsa: TextConfig { dim: Dim::Fixed(20), ..TextConfig::default() },
+        ..KeywordConfig::default()
+    };
+    let kw = KeywordModel::fit(&texts, &kw_cfg, &mut rng(2)).unwrap();
+    let vectors: Vec<Vec<f32>> = texts
+        .iter()
+        .map(|t| {
+            let mut v = lsa.embed(t);
+            v.extend(kw.vector(t));
+            v
+        })
+        .collect();
+    let c = cluster_utterances(&texts, &vectors, cfg, &mut rng(3)).unwrap();
+    let labels: Vec<u32> = data.iter().map(|u| u.meaning).collect();
+    let present: std::collections::HashSet<u32> =
+        labels.iter().copied().filter(|&m| m < GARBAGE_BASE).collect();
+    (labels, c, present.len())
+}
+
+#[test]
+fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
+    for (max_leaves, approximate) in [(4000, false), (60, true)] {
+        let cfg = ClusterConfig { max_leaves, ..ClusterConfig::default() };
+        let (labels, c, meanings) = synthetic_run(500, &cfg);
+        assert_eq!(c.approximate, approximate);
+        let r = typical_agreement(&c, &labels).unwrap();
+        let speakable = r.speakable as f64;
+        assert!(r.speakable_share >= 0.9, "{max_leaves}: {r:?}");
+        assert!(
+            speakable >= 0.6 * meanings as f64 && speakable <= 2.0 * meanings as f64,
+            "{max_leaves}: {} speakable clusters for {meanings} meanings",
+            r.speakable
+        );
+        // Every utterance is labelled, with its cluster listing it.
+        for (i, &l) in c.labels.iter().enumerate() {
+            assert!(c.clusters[l].members.binary_search(&i).is_ok());
+        }
+    }
+}
+
+#[test]
+fn typical_of_a_hand_made_cluster_and_an_incoherent_one_flagged() {
+    // One direction for the help-offers, another for three nonsense
+    // utterances that the vectors (wrongly) call similar: the cluster forms,
+    // but its TF coherence is near zero, so it is not speakable.
+    let texts = [
+        "how may i help you",
+        "how may i help you today",
+        "how me i help you",
+        "may i help you",
+        "yeah mazzy s ball night hours 515",
+        "is the lens include north florida",
+        "kara soda nickel",
+    ];
+    let vectors: Vec<Vec<f32>> = (0..7)
+        .map(|i| if i < 4 { vec![1.0, 0.05 * i as f32, 0.0] } else { vec![0.0, 0.05 * i as f32, 1.0] })
+        .collect();
+    let c = cluster_utterances(&texts, &vectors, &ClusterConfig::default(), &mut rng(0)).unwrap();
+    assert_eq!(c.clusters.len(), 2);
+    let help = &c.clusters[c.labels[0]];
+    assert_eq!(help.members, [0, 1, 2, 3]);
+    assert_eq!(texts[help.typical], "how may i help you");
+    assert!(help.speakable);
+    let junk = &c.clusters[c.labels[4]];
+    assert_eq!(junk.members, [4, 5, 6]);
+    assert!(junk.coherence < 0.1);
+    assert!(!junk.speakable);
+}
+
+#[test]
+fn duplicates_collapse_and_bad_vectors_are_set_aside() {
+    let mut texts = vec!["can i help you"; 10];
+    texts.extend(["Can I help, you?", "", "the sony costs five dollars"]);
+    let mut vectors = vec![vec![1.0f32, 0.0]; 11];
+    vectors.push(vec![0.0, 0.0]);
+    vectors.push(vec![f32::NAN, 1.0]);
+    let c = cluster_utterances(&texts, &vectors, &ClusterConfig::default(), &mut rng(0)).unwrap();
+    assert_eq!(c.leaves, 1);
+    assert_eq!(c.clusters.len(), 2);
+    assert_eq!(c.clusters[0].members.len(), 11);
+    assert!(c.clusters[0].speakable);
+    let bad = &c.clusters[1];
+    assert_eq!(bad.members, [11, 12]);
+    assert!(!bad.speakable);
+}
+
+#[test]
+fn shape_errors_and_empty_input() {
+    let cfg = ClusterConfig::default();
+    let e = cluster_utterances(&["a"], &[vec![1.0f32], vec![1.0]], &cfg, &mut rng(0));
+    assert_eq!(e, Err(TextError::LengthMismatch { texts: 1, vectors: 2 }));
+    let e = cluster_utterances(&["a", "b"], &[vec![1.0f32], vec![1.0, 2.0]], &cfg, &mut rng(0));
+    assert!(matches!(e, Err(TextError::RaggedVectors { index: 1, .. })));
+    let empty: [Vec<f32>; 0] = [];
+    let c = cluster_utterances(&[], &empty, &cfg, &mut rng(0)).unwrap();
+    assert!(c.clusters.is_empty() && c.labels.is_empty());
+}
+
+#[test]
+fn seeded_clustering_is_deterministic() {
+    let cfg = ClusterConfig { max_leaves: 40, ..ClusterConfig::default() };
+    let (_, a, _) = synthetic_run(200, &cfg);
+    let (_, b, _) = synthetic_run(200, &cfg);
+    assert_eq!(a, b);
+}

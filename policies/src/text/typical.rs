@@ -1,0 +1,120 @@
+//! The typical utterance of a cluster (thesis 2.4.2.1): the member whose
+//! term-frequency vector has the highest summed cosine similarity to the
+//! other members, and how coherent the cluster is around it.
+//!
+//! Terms here are the surface words (lower-cased, stop words kept, not
+//! stemmed) and their bigrams: the robot speaks the surface form, so "how
+//! may I help you" should beat "how me I help you" even though both stem
+//! to the same content words. With unit TF vectors t_i and the cluster sum
+//! S = Σ w_j t_j, the similarity sum of i to all other members is
+//! t_i·S − 1, so a cluster of any size costs one pass over its members.
+
+use std::collections::HashMap;
+
+use super::tokenize::tokens;
+
+/// Unit-normalised sparse TF vectors over a vocabulary local to one call.
+pub struct TfVectors {
+    pub rows: Vec<Vec<(usize, f64)>>,
+    pub vocab_len: usize,
+}
+
+pub fn tf_vectors(texts: &[&str]) -> TfVectors {
+    let mut vocab: HashMap<String, usize> = HashMap::new();
+    let mut rows = Vec::with_capacity(texts.len());
+    for t in texts {
+        let w = tokens(t);
+        let mut terms: Vec<String> = w.clone();
+        terms.extend(w.windows(2).map(|p| p.join(" ")));
+        let mut idx: Vec<usize> = terms
+            .into_iter()
+            .map(|t| {
+                let next = vocab.len();
+                *vocab.entry(t).or_insert(next)
+            })
+            .collect();
+        idx.sort_unstable();
+        let mut row: Vec<(usize, f64)> = Vec::new();
+        for j in idx {
+            match row.last_mut() {
+                Some((k, c)) if *k == j => *c += 1.0,
+                _ => row.push((j, 1.0)),
+            }
+        }
+        let norm = row.iter().map(|(_, c)| c * c).sum::<f64>().sqrt();
+        for (_, c) in &mut row {
+            *c /= norm;
+        }
+        rows.push(row);
+    }
+    TfVectors { rows, vocab_len: vocab.len() }
+}
+
+/// Index into `members` of the typical one, and the coherence: its mean
+/// TF cosine similarity to the other utterances (0 for a lone utterance:
+/// nothing corroborates it). `weights[i]` is how many identical texts
+/// member `i` stands for. Ties go to the heavier, then the earlier member.
+pub fn typical(members: &[usize], weights: &[f64], tf: &TfVectors, scratch: &mut Vec<f64>)
+-> (usize, f64) {
+    scratch.resize(tf.vocab_len, 0.0);
+    let total: f64 = members.iter().map(|&m| weights[m]).sum();
+    for &m in members {
+        for &(j, v) in &tf.rows[m] {
+            scratch[j] += weights[m] * v;
+        }
+    }
+    let mut best = (0usize, f64::NEG_INFINITY, 0.0f64);
+    for (k, &m) in members.iter().enumerate() {
+        let row = &tf.rows[m];
+        let dot: f64 = row.iter().map(|&(j, v)| v * scratch[j]).sum();
+        let own = if row.is_empty() { 0.0 } else { 1.0 };
+        let sum = dot - own;
+        let better = sum > best.1 + 1e-9 || ((sum - best.1).abs() <= 1e-9 && weights[m] > best.2);
+        if better {
+            best = (k, sum, weights[m]);
+        }
+    }
+    for &m in members {
+        for &(j, _) in &tf.rows[m] {
+            scratch[j] = 0.0;
+        }
+    }
+    let coherence = if total > 1.0 { (best.1 / (total - 1.0)).clamp(0.0, 1.0) } else { 0.0 };
+    (best.0, coherence)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn picks_the_member_most_like_the_rest() {
+        let texts = [
+            "how may i help you",
+            "how may i help you today",
+            "how me i help you",
+            "may i help you",
+            "yeah mazzy ball night",
+        ];
+        let tf = tf_vectors(&texts);
+        let members: Vec<usize> = (0..texts.len()).collect();
+        let (k, coh) = typical(&members, &[1.0; 5], &tf, &mut Vec::new());
+        assert_eq!(texts[k], "how may i help you");
+        assert!(coh > 0.4 && coh < 1.0, "{coh}");
+    }
+
+    #[test]
+    fn duplicates_weigh_in_and_nonsense_is_incoherent() {
+        let texts = ["may i help you", "can i help you"];
+        let tf = tf_vectors(&texts);
+        let (k, coh) = typical(&[0, 1], &[1.0, 4.0], &tf, &mut Vec::new());
+        assert_eq!(k, 1);
+        assert!(coh > 0.5);
+        let junk = ["yeah mazzy s ball night hours 515", "lens include north florida", "kara"];
+        let tf = tf_vectors(&junk);
+        let (_, coh) = typical(&[0, 1, 2], &[1.0; 3], &tf, &mut Vec::new());
+        assert!(coh < 0.05, "{coh}");
+        let (_, lone) = typical(&[0], &[1.0], &tf, &mut Vec::new());
+        assert_eq!(lone, 0.0);
+    }
+}
