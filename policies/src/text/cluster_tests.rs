@@ -14,7 +14,7 @@ fn rng(seed: u64) -> ChaCha8Rng {
 fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize) {
     let data = clerk_utterances(n, &SynthConfig::default(), &mut rng(11));
     let texts: Vec<&str> = data.iter().map(|u| u.text.as_str()).collect();
-    let text_cfg = TextConfig { dim: Dim::Fixed(60), ..TextConfig::default() };
+    let text_cfg = TextConfig { dim: Dim::Fixed(120), ..TextConfig::default() };
     let lsa = TextModel::fit(&texts, &text_cfg, &mut rng(1)).unwrap();
     let kw_cfg = KeywordConfig {
         lsa: TextConfig { dim: Dim::Fixed(20), ..TextConfig::default() },
@@ -38,13 +38,14 @@ fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize)
 
 #[test]
 fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
-    for (max_leaves, approximate) in [(4000, false), (60, true)] {
+    for (max_leaves, approximate) in [(4000, false), (150, true)] {
         let cfg = ClusterConfig { max_leaves, ..ClusterConfig::default() };
         let (labels, c, meanings) = synthetic_run(500, &cfg);
         assert_eq!(c.approximate, approximate);
         let r = typical_agreement(&c, &labels).unwrap();
         let speakable = r.speakable as f64;
         assert!(r.speakable_share >= 0.9, "{max_leaves}: {r:?}");
+        assert!(r.purity >= 0.75, "{max_leaves}: {r:?}");
         assert!(
             speakable >= 0.6 * meanings as f64 && speakable <= 2.0 * meanings as f64,
             "{max_leaves}: {} speakable clusters for {meanings} meanings",

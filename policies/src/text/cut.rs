@@ -25,7 +25,7 @@ pub struct CutConfig {
 
 impl Default for CutConfig {
     fn default() -> Self {
-        Self { min_height: 0.25, max_height: 0.8, min_gap: 0.3, min_size: 2.0 }
+        Self { min_height: 0.25, max_height: 0.6, min_gap: 0.2, min_size: 2.0 }
     }
 }
 
@@ -108,12 +108,17 @@ mod tests {
             m(7, 8, 0.6, 5.0),
             m(9, 5, 0.95, 6.0),
         ];
-        let c = dynamic_cut(&merges, &[1.0; 6], &[0.0; 6], &CutConfig::default());
+        let cfg = CutConfig { max_height: 0.8, min_gap: 0.3, ..CutConfig::default() };
+        let c = dynamic_cut(&merges, &[1.0; 6], &[0.0; 6], &cfg);
         assert_eq!(c, vec![vec![0, 1, 2], vec![3, 4], vec![5]]);
+        // The static part alone (no gap rule) would keep 0-4 together.
+        let no_gap = CutConfig { min_gap: f64::INFINITY, ..cfg };
+        let c = dynamic_cut(&merges, &[1.0; 6], &[0.0; 6], &no_gap);
+        assert_eq!(c, vec![vec![0, 1, 2, 3, 4], vec![5]]);
     }
 
     /// A gradual chain (each join a little above the last) stays one
-    /// cluster under max_height: no jump, no split.
+    /// cluster under max_height (0.6): no jump, no split.
     #[test]
     fn gradual_chain_is_not_split() {
         let merges = [m(0, 1, 0.3, 2.0), m(2, 3, 0.35, 2.0), m(4, 5, 0.45, 4.0)];

@@ -20,6 +20,9 @@ pub struct TypicalAgreement {
     pub speakable: usize,
     pub speakable_agreeing: usize,
     pub speakable_share: f64,
+    /// Share of utterances whose meaning is their cluster's majority one:
+    /// low purity means distinct meanings were merged.
+    pub purity: f64,
 }
 
 /// Scores `clustering` against `labels` (one meaning per input utterance).
@@ -33,13 +36,14 @@ pub fn typical_agreement<L: Eq + Hash>(
             vectors: clustering.labels.len(),
         });
     }
-    let (mut agreeing, mut speakable, mut speakable_agreeing) = (0, 0, 0);
+    let (mut agreeing, mut speakable, mut speakable_agreeing, mut pure) = (0, 0, 0, 0);
     for c in &clustering.clusters {
         let mut counts: HashMap<&L, usize> = HashMap::new();
         for &m in &c.members {
             *counts.entry(&labels[m]).or_insert(0) += 1;
         }
         let top = counts.values().copied().max().unwrap_or(0);
+        pure += top;
         let ok = counts.get(&labels[c.typical]).copied() == Some(top) && top > 0;
         agreeing += ok as usize;
         if c.speakable {
@@ -56,6 +60,7 @@ pub fn typical_agreement<L: Eq + Hash>(
         speakable,
         speakable_agreeing,
         speakable_share: ratio(speakable_agreeing, speakable),
+        purity: ratio(pure, labels.len()),
     })
 }
 
@@ -84,6 +89,7 @@ mod tests {
         let meaning = ["b", "a", "a", "c", "d", "e"];
         let r = typical_agreement(&c, &meaning).unwrap();
         assert_eq!(r.agreeing, 2);
+        assert!((r.purity - 4.0 / 6.0).abs() < 1e-12);
         assert!((r.share - 2.0 / 3.0).abs() < 1e-12);
         assert!(typical_agreement(&c, &["x"]).is_err());
     }

@@ -59,9 +59,16 @@ const FEATURES: &[&[&str]] = &[
 
 const NUMBERS: &[&str] = &["three", "five", "seven", "twelve", "twenty", "four hundred", "six hundred"];
 
+/// ASR confusions and nonsense words; wide enough that two nonsense
+/// utterances rarely share much, as with real recognition errors.
 const JUNK: &[&str] = &[
     "kara", "north", "florida", "ball", "night", "mazzy", "hours", "sunny", "call", "show",
     "lens", "include", "five", "fifteen", "yeah", "okay", "sorry", "cannon", "nickel", "soda",
+    "river", "pizza", "tuesday", "garden", "motor", "blanket", "seattle", "violin", "tiger",
+    "window", "salad", "rocket", "button", "pillow", "hammer", "monday", "orange", "castle",
+    "dolphin", "pencil", "ticket", "jacket", "bottle", "guitar", "island", "carpet", "wizard",
+    "lemon", "tunnel", "marble", "parrot", "bucket", "saddle", "ladder", "engine", "cookie",
+    "pepper", "butter", "silver", "forest",
 ];
 
 const FILLERS: &[&str] = &["um", "uh", "yeah", "okay", "so", "well"];
