@@ -95,11 +95,22 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
     rng: &mut impl Rng,
 ) -> Result<Clustering, TextError> {
     if texts.len() != vectors.len() {
-        return Err(TextError::LengthMismatch { texts: texts.len(), vectors: vectors.len() });
+        return Err(TextError::LengthMismatch {
+            texts: texts.len(),
+            vectors: vectors.len(),
+        });
     }
     let d = vectors.first().map_or(0, |v| v.as_ref().len());
-    if let Some((index, v)) = vectors.iter().enumerate().find(|(_, v)| v.as_ref().len() != d) {
-        return Err(TextError::RaggedVectors { index, got: v.as_ref().len(), expected: d });
+    if let Some((index, v)) = vectors
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.as_ref().len() != d)
+    {
+        return Err(TextError::RaggedVectors {
+            index,
+            got: v.as_ref().len(),
+            expected: d,
+        });
     }
     // Step 1: distinct texts, each with a weight and the sum of the unit
     // vectors of its occurrences.
@@ -136,7 +147,12 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
         let unit: Vec<f32> = (0..n_uniq)
             .flat_map(|u| {
                 let s = &sums[u * d..(u + 1) * d];
-                let nrm = s.iter().map(|x| x * x).sum::<f32>().sqrt().max(f32::MIN_POSITIVE);
+                let nrm = s
+                    .iter()
+                    .map(|x| x * x)
+                    .sum::<f32>()
+                    .sqrt()
+                    .max(f32::MIN_POSITIVE);
                 s.iter().map(move |x| x / nrm)
             })
             .collect();
@@ -157,7 +173,14 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
     drop(sums);
     // Step 3: exact mean cosine distances between leaves, then linkage.
     let mut gram = Mat::<f64>::zeros(n_leaves, n_leaves);
-    matmul(gram.as_mut(), Accum::Replace, leaf_sum.as_ref(), leaf_sum.transpose(), 1.0, Par::Seq);
+    matmul(
+        gram.as_mut(),
+        Accum::Replace,
+        leaf_sum.as_ref(),
+        leaf_sum.transpose(),
+        1.0,
+        Par::Seq,
+    );
     drop(leaf_sum);
     let mut dist = vec![0.0f64; n_leaves * n_leaves];
     let mut spread = vec![0.0f64; n_leaves];
@@ -209,7 +232,17 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
         for &i in &unusable {
             labels[i] = clusters.len();
         }
-        clusters.push(Cluster { members: unusable, typical: t, coherence: 0.0, speakable: false });
+        clusters.push(Cluster {
+            members: unusable,
+            typical: t,
+            coherence: 0.0,
+            speakable: false,
+        });
     }
-    Ok(Clustering { labels, clusters, leaves: n_leaves, approximate })
+    Ok(Clustering {
+        labels,
+        clusters,
+        leaves: n_leaves,
+        approximate,
+    })
 }

@@ -14,10 +14,16 @@ fn rng(seed: u64) -> ChaCha8Rng {
 fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize) {
     let data = clerk_utterances(n, &SynthConfig::default(), &mut rng(11));
     let texts: Vec<&str> = data.iter().map(|u| u.text.as_str()).collect();
-    let text_cfg = TextConfig { dim: Dim::Fixed(120), ..TextConfig::default() };
+    let text_cfg = TextConfig {
+        dim: Dim::Fixed(120),
+        ..TextConfig::default()
+    };
     let lsa = TextModel::fit(&texts, &text_cfg, &mut rng(1)).unwrap();
     let kw_cfg = KeywordConfig {
-        lsa: TextConfig { dim: Dim::Fixed(20), ..TextConfig::default() },
+        lsa: TextConfig {
+            dim: Dim::Fixed(20),
+            ..TextConfig::default()
+        },
         ..KeywordConfig::default()
     };
     let kw = KeywordModel::fit(&texts, &kw_cfg, &mut rng(2)).unwrap();
@@ -31,15 +37,21 @@ fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize)
         .collect();
     let c = cluster_utterances(&texts, &vectors, cfg, &mut rng(3)).unwrap();
     let labels: Vec<u32> = data.iter().map(|u| u.meaning).collect();
-    let present: std::collections::HashSet<u32> =
-        labels.iter().copied().filter(|&m| m < GARBAGE_BASE).collect();
+    let present: std::collections::HashSet<u32> = labels
+        .iter()
+        .copied()
+        .filter(|&m| m < GARBAGE_BASE)
+        .collect();
     (labels, c, present.len())
 }
 
 #[test]
 fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
     for (max_leaves, approximate) in [(4000, false), (150, true)] {
-        let cfg = ClusterConfig { max_leaves, ..ClusterConfig::default() };
+        let cfg = ClusterConfig {
+            max_leaves,
+            ..ClusterConfig::default()
+        };
         let (labels, c, meanings) = synthetic_run(500, &cfg);
         assert_eq!(c.approximate, approximate);
         let r = typical_agreement(&c, &labels).unwrap();
@@ -73,7 +85,13 @@ fn typical_of_a_hand_made_cluster_and_an_incoherent_one_flagged() {
         "kara soda nickel",
     ];
     let vectors: Vec<Vec<f32>> = (0..7)
-        .map(|i| if i < 4 { vec![1.0, 0.05 * i as f32, 0.0] } else { vec![0.0, 0.05 * i as f32, 1.0] })
+        .map(|i| {
+            if i < 4 {
+                vec![1.0, 0.05 * i as f32, 0.0]
+            } else {
+                vec![0.0, 0.05 * i as f32, 1.0]
+            }
+        })
         .collect();
     let c = cluster_utterances(&texts, &vectors, &ClusterConfig::default(), &mut rng(0)).unwrap();
     assert_eq!(c.clusters.len(), 2);
@@ -108,8 +126,19 @@ fn duplicates_collapse_and_bad_vectors_are_set_aside() {
 fn shape_errors_and_empty_input() {
     let cfg = ClusterConfig::default();
     let e = cluster_utterances(&["a"], &[vec![1.0f32], vec![1.0]], &cfg, &mut rng(0));
-    assert_eq!(e, Err(TextError::LengthMismatch { texts: 1, vectors: 2 }));
-    let e = cluster_utterances(&["a", "b"], &[vec![1.0f32], vec![1.0, 2.0]], &cfg, &mut rng(0));
+    assert_eq!(
+        e,
+        Err(TextError::LengthMismatch {
+            texts: 1,
+            vectors: 2
+        })
+    );
+    let e = cluster_utterances(
+        &["a", "b"],
+        &[vec![1.0f32], vec![1.0, 2.0]],
+        &cfg,
+        &mut rng(0),
+    );
     assert!(matches!(e, Err(TextError::RaggedVectors { index: 1, .. })));
     let empty: [Vec<f32>; 0] = [];
     let c = cluster_utterances(&[], &empty, &cfg, &mut rng(0)).unwrap();
@@ -118,7 +147,10 @@ fn shape_errors_and_empty_input() {
 
 #[test]
 fn seeded_clustering_is_deterministic() {
-    let cfg = ClusterConfig { max_leaves: 40, ..ClusterConfig::default() };
+    let cfg = ClusterConfig {
+        max_leaves: 40,
+        ..ClusterConfig::default()
+    };
     let (_, a, _) = synthetic_run(200, &cfg);
     let (_, b, _) = synthetic_run(200, &cfg);
     assert_eq!(a, b);

@@ -25,7 +25,12 @@ pub struct CutConfig {
 
 impl Default for CutConfig {
     fn default() -> Self {
-        Self { min_height: 0.25, max_height: 0.6, min_gap: 0.2, min_size: 2.0 }
+        Self {
+            min_height: 0.25,
+            max_height: 0.6,
+            min_gap: 0.2,
+            min_size: 2.0,
+        }
     }
 }
 
@@ -41,8 +46,20 @@ pub fn dynamic_cut(
     if n == 0 {
         return Vec::new();
     }
-    let height = |x: usize| if x < n { leaf_height[x] } else { merges[x - n].height };
-    let weight = |x: usize| if x < n { leaf_weight[x] } else { merges[x - n].weight };
+    let height = |x: usize| {
+        if x < n {
+            leaf_height[x]
+        } else {
+            merges[x - n].height
+        }
+    };
+    let weight = |x: usize| {
+        if x < n {
+            leaf_weight[x]
+        } else {
+            merges[x - n].weight
+        }
+    };
     let root = n + merges.len() - 1;
     let mut out: Vec<Vec<usize>> = Vec::new();
     let mut stack = vec![root];
@@ -93,7 +110,12 @@ mod tests {
     use super::*;
 
     fn m(a: usize, b: usize, height: f64, weight: f64) -> Merge {
-        Merge { a, b, height, weight }
+        Merge {
+            a,
+            b,
+            height,
+            weight,
+        }
     }
 
     /// Leaves 0-2 tight at 0.1-0.15, leaves 3-4 tight at 0.1, joined at
@@ -108,11 +130,18 @@ mod tests {
             m(7, 8, 0.6, 5.0),
             m(9, 5, 0.95, 6.0),
         ];
-        let cfg = CutConfig { max_height: 0.8, min_gap: 0.3, ..CutConfig::default() };
+        let cfg = CutConfig {
+            max_height: 0.8,
+            min_gap: 0.3,
+            ..CutConfig::default()
+        };
         let c = dynamic_cut(&merges, &[1.0; 6], &[0.0; 6], &cfg);
         assert_eq!(c, vec![vec![0, 1, 2], vec![3, 4], vec![5]]);
         // The static part alone (no gap rule) would keep 0-4 together.
-        let no_gap = CutConfig { min_gap: f64::INFINITY, ..cfg };
+        let no_gap = CutConfig {
+            min_gap: f64::INFINITY,
+            ..cfg
+        };
         let c = dynamic_cut(&merges, &[1.0; 6], &[0.0; 6], &no_gap);
         assert_eq!(c, vec![vec![0, 1, 2, 3, 4], vec![5]]);
     }
@@ -124,7 +153,10 @@ mod tests {
         let merges = [m(0, 1, 0.3, 2.0), m(2, 3, 0.35, 2.0), m(4, 5, 0.45, 4.0)];
         let c = dynamic_cut(&merges, &[1.0; 4], &[0.0; 4], &CutConfig::default());
         assert_eq!(c, vec![vec![0, 1, 2, 3]]);
-        assert_eq!(dynamic_cut(&[], &[1.0], &[0.0], &CutConfig::default()), vec![vec![0]]);
+        assert_eq!(
+            dynamic_cut(&[], &[1.0], &[0.0], &CutConfig::default()),
+            vec![vec![0]]
+        );
         assert!(dynamic_cut(&[], &[], &[], &CutConfig::default()).is_empty());
     }
 }

@@ -70,14 +70,23 @@ mod tests {
     use crate::text::cluster::Cluster;
 
     fn cl(members: Vec<usize>, typical: usize, speakable: bool) -> Cluster {
-        Cluster { members, typical, coherence: 0.5, speakable }
+        Cluster {
+            members,
+            typical,
+            coherence: 0.5,
+            speakable,
+        }
     }
 
     #[test]
     fn counts_typicals_that_carry_the_majority_meaning() {
         let c = Clustering {
             labels: vec![0, 0, 0, 1, 1, 2],
-            clusters: vec![cl(vec![0, 1, 2], 0, true), cl(vec![3, 4], 4, true), cl(vec![5], 5, false)],
+            clusters: vec![
+                cl(vec![0, 1, 2], 0, true),
+                cl(vec![3, 4], 4, true),
+                cl(vec![5], 5, false),
+            ],
             leaves: 6,
             approximate: false,
         };
@@ -85,7 +94,10 @@ mod tests {
         let r = typical_agreement(&c, &meaning).unwrap();
         // cluster 0: majority a, typical a -> yes; cluster 1: tie c/d, typical d
         // -> yes; cluster 2: singleton -> yes.
-        assert_eq!((r.clusters, r.agreeing, r.speakable, r.speakable_agreeing), (3, 3, 2, 2));
+        assert_eq!(
+            (r.clusters, r.agreeing, r.speakable, r.speakable_agreeing),
+            (3, 3, 2, 2)
+        );
         let meaning = ["b", "a", "a", "c", "d", "e"];
         let r = typical_agreement(&c, &meaning).unwrap();
         assert_eq!(r.agreeing, 2);

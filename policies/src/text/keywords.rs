@@ -7,14 +7,14 @@
 //! keeps multi-word keys ("large memory size" vs "large lcd size") apart.
 
 use rand::Rng;
-use serde::{Deserialize, Serialize};
 use rust_stemmers::{Algorithm, Stemmer};
+use serde::{Deserialize, Serialize};
 
+use super::TextError;
 use super::lsa::{Dim, TextConfig, TextModel};
 use super::ngram::ngrams;
 use super::stopwords::is_stop_word;
 use super::tokenize::tokens;
-use super::TextError;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KeywordConfig {
@@ -26,7 +26,13 @@ pub struct KeywordConfig {
 
 impl Default for KeywordConfig {
     fn default() -> Self {
-        Self { max_keywords: 3, lsa: TextConfig { dim: Dim::Fixed(200), ..TextConfig::default() } }
+        Self {
+            max_keywords: 3,
+            lsa: TextConfig {
+                dim: Dim::Fixed(200),
+                ..TextConfig::default()
+            },
+        }
     }
 }
 
@@ -68,13 +74,11 @@ fn phrases(text: &str) -> Vec<Vec<String>> {
 }
 
 impl KeywordModel {
-    pub fn fit(
-        docs: &[&str],
-        cfg: &KeywordConfig,
-        rng: &mut impl Rng,
-    ) -> Result<Self, TextError> {
+    pub fn fit(docs: &[&str], cfg: &KeywordConfig, rng: &mut impl Rng) -> Result<Self, TextError> {
         if cfg.max_keywords == 0 {
-            return Err(TextError::InvalidConfig("max_keywords must be at least 1".into()));
+            return Err(TextError::InvalidConfig(
+                "max_keywords must be at least 1".into(),
+            ));
         }
         let all: Vec<Vec<Vec<String>>> = docs.iter().map(|d| phrases(d)).collect();
         let mut stats: std::collections::BTreeMap<&str, (f64, f64)> = Default::default();
@@ -85,8 +89,10 @@ impl KeywordModel {
                 e.1 += p.len() as f64;
             }
         }
-        let word_scores =
-            stats.into_iter().map(|(w, (f, d))| (w.to_string(), (d / f) as f32)).collect();
+        let word_scores = stats
+            .into_iter()
+            .map(|(w, (f, d))| (w.to_string(), (d / f) as f32))
+            .collect();
         let rake = Rake {
             word_scores,
             max_keywords: cfg.max_keywords,
@@ -100,7 +106,11 @@ impl KeywordModel {
 
     /// The utterance's keyword phrases (stems, space-joined), best first.
     pub fn keywords(&self, text: &str) -> Vec<String> {
-        self.rake.select(phrases(text)).into_iter().map(|p| p.join(" ")).collect()
+        self.rake
+            .select(phrases(text))
+            .into_iter()
+            .map(|p| p.join(" "))
+            .collect()
     }
 
     /// LSA vector of the keywords; zero when none is known.
@@ -116,7 +126,10 @@ impl KeywordModel {
 impl Rake {
     fn score(&self, word: &str) -> f64 {
         // An unseen word scores as a one-word phrase seen once.
-        match self.word_scores.binary_search_by(|(w, _)| w.as_str().cmp(word)) {
+        match self
+            .word_scores
+            .binary_search_by(|(w, _)| w.as_str().cmp(word))
+        {
             Ok(i) => self.word_scores[i].1 as f64,
             Err(_) => 1.0,
         }
@@ -133,11 +146,18 @@ impl Rake {
             scored.push((s, i, p));
         }
         scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        scored.into_iter().take(self.max_keywords).map(|(_, _, p)| p).collect()
+        scored
+            .into_iter()
+            .take(self.max_keywords)
+            .map(|(_, _, p)| p)
+            .collect()
     }
 
     fn terms_of(&self, ps: Vec<Vec<String>>) -> Vec<String> {
-        self.select(ps).iter().flat_map(|p| ngrams(p, self.ngram_min, self.ngram_max)).collect()
+        self.select(ps)
+            .iter()
+            .flat_map(|p| ngrams(p, self.ngram_min, self.ngram_max))
+            .collect()
     }
 }
 
@@ -159,7 +179,11 @@ mod tests {
     fn model() -> KeywordModel {
         let cfg = KeywordConfig {
             max_keywords: 2,
-            lsa: TextConfig { min_df: 1, dim: Dim::Fixed(4), ..TextConfig::default() },
+            lsa: TextConfig {
+                min_df: 1,
+                dim: Dim::Fixed(4),
+                ..TextConfig::default()
+            },
         };
         KeywordModel::fit(DOCS, &cfg, &mut ChaCha8Rng::seed_from_u64(0)).unwrap()
     }
@@ -170,7 +194,10 @@ mod tests {
         let k = m.keywords("I am looking for a camera with large memory size");
         assert_eq!(k[0], "larg memori size");
         assert_eq!(k.len(), 2);
-        assert_ne!(k, m.keywords("I am looking for a camera with large LCD size"));
+        assert_ne!(
+            k,
+            m.keywords("I am looking for a camera with large LCD size")
+        );
         assert!(m.keywords("the a of").is_empty());
     }
 

@@ -66,7 +66,12 @@ pub fn average_linkage(dist: &mut [f64], weights: &[f64]) -> Vec<Merge> {
             }
         }
         active[a] = false;
-        merges.push(Merge { a: node[a], b: node[b], height: h, weight: wa + wb });
+        merges.push(Merge {
+            a: node[a],
+            b: node[b],
+            height: h,
+            weight: wa + wb,
+        });
         node[b] = n + merges.len() - 1;
         w[b] = wa + wb;
     }
@@ -81,7 +86,9 @@ mod tests {
 
     fn points(n: usize, seed: u64) -> Vec<[f64; 3]> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        (0..n).map(|_| [rng.random(), rng.random(), rng.random()]).collect()
+        (0..n)
+            .map(|_| [rng.random(), rng.random(), rng.random()])
+            .collect()
     }
 
     fn full(p: &[[f64; 3]]) -> Vec<f64> {
@@ -89,7 +96,10 @@ mod tests {
         let mut d = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
-                d[i * n + j] = (0..3).map(|k| (p[i][k] - p[j][k]).powi(2)).sum::<f64>().sqrt();
+                d[i * n + j] = (0..3)
+                    .map(|k| (p[i][k] - p[j][k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
             }
         }
         d
@@ -106,8 +116,10 @@ mod tests {
                 condensed.push(d[i * n + j]);
             }
         }
-        let mut ours: Vec<f64> =
-            average_linkage(&mut d, &vec![1.0; n]).iter().map(|m| m.height).collect();
+        let mut ours: Vec<f64> = average_linkage(&mut d, &vec![1.0; n])
+            .iter()
+            .map(|m| m.height)
+            .collect();
         let dend = kodama::linkage(&mut condensed, n, kodama::Method::Average);
         let mut theirs: Vec<f64> = dend.steps().iter().map(|s| s.dissimilarity).collect();
         ours.sort_by(f64::total_cmp);
@@ -127,8 +139,10 @@ mod tests {
         expanded.extend_from_slice(&p[1..]);
         let mut w = vec![1.0; p.len()];
         w[0] = 3.0;
-        let mut hw: Vec<f64> =
-            average_linkage(&mut full(&p), &w).iter().map(|m| m.height).collect();
+        let mut hw: Vec<f64> = average_linkage(&mut full(&p), &w)
+            .iter()
+            .map(|m| m.height)
+            .collect();
         let mut he: Vec<f64> = average_linkage(&mut full(&expanded), &[1.0; 10])
             .iter()
             .map(|m| m.height)
@@ -147,6 +161,14 @@ mod tests {
         assert!(average_linkage(&mut [], &[]).is_empty());
         assert!(average_linkage(&mut [0.0], &[1.0]).is_empty());
         let m = average_linkage(&mut [0.0, 2.0, 2.0, 0.0], &[1.0, 1.0]);
-        assert_eq!(m, [Merge { a: 1, b: 0, height: 2.0, weight: 2.0 }]);
+        assert_eq!(
+            m,
+            [Merge {
+                a: 1,
+                b: 0,
+                height: 2.0,
+                weight: 2.0
+            }]
+        );
     }
 }

@@ -73,8 +73,10 @@ impl TextModel {
     /// Fits on raw ASR utterances. Identical analysed utterances are
     /// collapsed with weights first (exact: see `Tfidf::matrix`).
     pub fn fit(docs: &[&str], cfg: &TextConfig, rng: &mut impl Rng) -> Result<Self, TextError> {
-        let terms: Vec<Vec<String>> =
-            docs.iter().map(|d| ngrams(&stems(d), cfg.ngram_min, cfg.ngram_max)).collect();
+        let terms: Vec<Vec<String>> = docs
+            .iter()
+            .map(|d| ngrams(&stems(d), cfg.ngram_min, cfg.ngram_max))
+            .collect();
         Self::fit_terms(terms, cfg, rng)
     }
 
@@ -212,13 +214,17 @@ mod tests {
     }
 
     fn cfg(dim: Dim) -> TextConfig {
-        TextConfig { min_df: 1, dim, ..TextConfig::default() }
+        TextConfig {
+            min_df: 1,
+            dim,
+            ..TextConfig::default()
+        }
     }
 
     #[test]
     fn similar_meanings_are_close_and_unseen_words_are_harmless() {
-        let m = TextModel::fit(DOCS, &cfg(Dim::Fixed(3)), &mut ChaCha8Rng::seed_from_u64(0))
-            .unwrap();
+        let m =
+            TextModel::fit(DOCS, &cfg(Dim::Fixed(3)), &mut ChaCha8Rng::seed_from_u64(0)).unwrap();
         assert_eq!(m.dim(), 3);
         let v = m.embed("does it shoot video");
         let l = m.embed("are these lenses interchangeable");
@@ -235,10 +241,18 @@ mod tests {
 
     #[test]
     fn share_rule_picks_a_dimension_and_reports_its_share() {
-        let m = TextModel::fit(DOCS, &cfg(Dim::Share(0.5)), &mut ChaCha8Rng::seed_from_u64(0))
-            .unwrap();
+        let m = TextModel::fit(
+            DOCS,
+            &cfg(Dim::Share(0.5)),
+            &mut ChaCha8Rng::seed_from_u64(0),
+        )
+        .unwrap();
         let share = m.share().unwrap();
-        assert!(share >= 0.5 && m.dim() >= 1 && m.dim() < 6, "{share} {}", m.dim());
+        assert!(
+            share >= 0.5 && m.dim() >= 1 && m.dim() < 6,
+            "{share} {}",
+            m.dim()
+        );
     }
 
     #[test]
@@ -256,11 +270,27 @@ mod tests {
     fn bad_inputs_give_typed_errors() {
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let c = TextConfig::default();
-        assert_eq!(TextModel::fit(&[], &c, &mut rng), Err(TextError::NoDocuments));
-        let bad = TextConfig { ngram_min: 3, ngram_max: 1, ..c.clone() };
-        assert!(matches!(TextModel::fit(DOCS, &bad, &mut rng), Err(TextError::InvalidConfig(_))));
-        let nan = TextConfig { dim: Dim::Share(f64::NAN), ..c.clone() };
-        assert!(matches!(TextModel::fit(DOCS, &nan, &mut rng), Err(TextError::InvalidConfig(_))));
+        assert_eq!(
+            TextModel::fit(&[], &c, &mut rng),
+            Err(TextError::NoDocuments)
+        );
+        let bad = TextConfig {
+            ngram_min: 3,
+            ngram_max: 1,
+            ..c.clone()
+        };
+        assert!(matches!(
+            TextModel::fit(DOCS, &bad, &mut rng),
+            Err(TextError::InvalidConfig(_))
+        ));
+        let nan = TextConfig {
+            dim: Dim::Share(f64::NAN),
+            ..c.clone()
+        };
+        assert!(matches!(
+            TextModel::fit(DOCS, &nan, &mut rng),
+            Err(TextError::InvalidConfig(_))
+        ));
         let empty = TextModel::fit(&["", "the a"], &c, &mut rng);
         assert!(matches!(empty, Err(TextError::EmptyVocabulary { .. })));
     }

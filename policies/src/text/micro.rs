@@ -79,15 +79,26 @@ fn project(x: &[f32], d: usize, proj_dims: usize, rng: &mut impl Rng) -> Mat<f32
     if d <= proj_dims || proj_dims == 0 {
         return Mat::from_fn(n, d, |i, j| x[i * d + j]);
     }
-    let r = Mat::<f32>::from_fn(d, proj_dims, |_, _| {
-        if rng.random::<bool>() { 1.0 } else { -1.0 }
-    });
+    let r = Mat::<f32>::from_fn(
+        d,
+        proj_dims,
+        |_, _| {
+            if rng.random::<bool>() { 1.0 } else { -1.0 }
+        },
+    );
     let mut out = Mat::<f32>::zeros(n, proj_dims);
     for start in (0..n).step_by(BLOCK) {
         let end = (start + BLOCK).min(n);
         let xb = Mat::<f32>::from_fn(end - start, d, |i, j| x[(start + i) * d + j]);
         let mut ob = out.as_mut().subrows_mut(start, end - start);
-        matmul(ob.rb_mut(), Accum::Replace, xb.as_ref(), r.as_ref(), 1.0, Par::Seq);
+        matmul(
+            ob.rb_mut(),
+            Accum::Replace,
+            xb.as_ref(),
+            r.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         for i in 0..end - start {
             let norm = ob.rb().row(i).norm_l2();
             if norm > 0.0 {
@@ -108,7 +119,14 @@ fn assign_blocks(p: &Mat<f32>, c: &Mat<f32>, assign: &mut [usize]) {
         let len = (start + BLOCK).min(n) - start;
         let mut s = scores.as_mut().subrows_mut(0, len);
         let pb = p.as_ref().subrows(start, len);
-        matmul(s.rb_mut(), Accum::Replace, pb, c.as_ref().transpose(), 1.0, Par::Seq);
+        matmul(
+            s.rb_mut(),
+            Accum::Replace,
+            pb,
+            c.as_ref().transpose(),
+            1.0,
+            Par::Seq,
+        );
         for i in 0..len {
             let mut best = (0, f32::NEG_INFINITY);
             for g in 0..k {
@@ -147,9 +165,8 @@ mod tests {
             truth.push(g);
         }
         let w = vec![1.0; 90];
-        let run = |seed| {
-            spherical_kmeans(&x, d, &w, 3, 10, 16, &mut ChaCha8Rng::seed_from_u64(seed))
-        };
+        let run =
+            |seed| spherical_kmeans(&x, d, &w, 3, 10, 16, &mut ChaCha8Rng::seed_from_u64(seed));
         let a = run(1);
         assert_eq!(a, run(1));
         for i in 0..90 {

@@ -42,11 +42,19 @@ pub enum TextError {
         "Dim::Share needs the full spectrum, computed exactly only when the smaller side of the \
          {rows} x {cols} TF-IDF matrix is at most share_exact_max = {limit}; use Dim::Fixed"
     )]
-    ShareSpectrumTooLarge { rows: usize, cols: usize, limit: usize },
+    ShareSpectrumTooLarge {
+        rows: usize,
+        cols: usize,
+        limit: usize,
+    },
     #[error("linear algebra failed: {0}")]
     Numerical(String),
     #[error("{texts} texts but {vectors} vectors")]
     LengthMismatch { texts: usize, vectors: usize },
     #[error("vector {index} has {got} dims, expected {expected}")]
-    RaggedVectors { index: usize, got: usize, expected: usize },
+    RaggedVectors {
+        index: usize,
+        got: usize,
+        expected: usize,
+    },
 }

@@ -28,7 +28,14 @@ mod tests {
         assert_eq!(
             g,
             [
-                "sony", "nex", "5", "lens", "sony nex", "nex 5", "5 lens", "sony nex 5",
+                "sony",
+                "nex",
+                "5",
+                "lens",
+                "sony nex",
+                "nex 5",
+                "5 lens",
+                "sony nex 5",
                 "nex 5 lens"
             ]
         );

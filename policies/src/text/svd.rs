@@ -60,16 +60,32 @@ pub fn randomized_svd(
     let mut q = orthonormal(&y);
     let mut z = Mat::<f64>::zeros(m, l);
     for _ in 0..power_iters {
-        sparse_dense_matmul(z.as_mut(), Accum::Replace, a.transpose(), q.as_ref(), 1.0, Par::Seq);
+        sparse_dense_matmul(
+            z.as_mut(),
+            Accum::Replace,
+            a.transpose(),
+            q.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         let qz = orthonormal(&z);
         sparse_dense_matmul(y.as_mut(), Accum::Replace, a, qz.as_ref(), 1.0, Par::Seq);
         q = orthonormal(&y);
     }
     drop(y);
     // Bᵀ = Aᵀ Q (m x l); its left singular vectors are A's right ones.
-    sparse_dense_matmul(z.as_mut(), Accum::Replace, a.transpose(), q.as_ref(), 1.0, Par::Seq);
+    sparse_dense_matmul(
+        z.as_mut(),
+        Accum::Replace,
+        a.transpose(),
+        q.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     drop(q);
-    let svd = z.thin_svd().map_err(|e| TextError::Numerical(format!("{e:?}")))?;
+    let svd = z
+        .thin_svd()
+        .map_err(|e| TextError::Numerical(format!("{e:?}")))?;
     let u = svd.U();
     let s = svd.S().column_vector();
     let mut v = Mat::<f64>::zeros(m, k);
@@ -88,7 +104,10 @@ pub fn randomized_svd(
             v[(i, c)] = sign * col[i];
         }
     }
-    Ok(Truncated { singular_values: (0..k).map(|i| s[i]).collect(), v })
+    Ok(Truncated {
+        singular_values: (0..k).map(|i| s[i]).collect(),
+        v,
+    })
 }
 
 /// All singular values of `a`, largest first, from the eigenvalues of the
@@ -96,9 +115,17 @@ pub fn randomized_svd(
 pub fn full_spectrum(a: &Csr, limit: usize) -> Result<Vec<f64>, TextError> {
     let small = a.nrows.min(a.ncols);
     if small > limit {
-        return Err(TextError::ShareSpectrumTooLarge { rows: a.nrows, cols: a.ncols, limit });
+        return Err(TextError::ShareSpectrumTooLarge {
+            rows: a.nrows,
+            cols: a.ncols,
+            limit,
+        });
     }
-    let g = if a.nrows <= a.ncols { row_gram(a) } else { col_gram(a) };
+    let g = if a.nrows <= a.ncols {
+        row_gram(a)
+    } else {
+        col_gram(a)
+    };
     let ev = g
         .self_adjoint_eigenvalues(Side::Lower)
         .map_err(|e| TextError::Numerical(format!("{e:?}")))?;
@@ -146,7 +173,14 @@ fn col_gram(a: &Csr) -> Mat<f64> {
 /// Dense product helper for callers that project rows onto the basis.
 pub fn dense_matmul(lhs: &Mat<f64>, rhs: &Mat<f64>) -> Mat<f64> {
     let mut out = Mat::<f64>::zeros(lhs.nrows(), rhs.ncols());
-    matmul(out.as_mut(), Accum::Replace, lhs.as_ref(), rhs.as_ref(), 1.0, Par::Seq);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        lhs.as_ref(),
+        rhs.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     out
 }
 
@@ -176,14 +210,20 @@ mod tests {
     /// A sparse-ish 40 x 30 matrix with a decaying spectrum.
     fn sample() -> Csr {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let mut a = Csr { nrows: 40, ncols: 30, row_ptr: vec![0], ..Csr::default() };
+        let mut a = Csr {
+            nrows: 40,
+            ncols: 30,
+            row_ptr: vec![0],
+            ..Csr::default()
+        };
         for i in 0..40 {
             for j in 0..30 {
                 let topic = (i % 4) == (j % 4);
                 let keep = rng.random::<f64>() < if topic { 0.6 } else { 0.08 };
                 if keep {
                     a.col_idx.push(j);
-                    a.vals.push(rng.random::<f64>() + if topic { 1.0 } else { 0.0 });
+                    a.vals
+                        .push(rng.random::<f64>() + if topic { 1.0 } else { 0.0 });
                 }
             }
             a.row_ptr.push(a.col_idx.len());
@@ -209,7 +249,11 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let t = randomized_svd(&a, 6, 10, 4, &mut rng).unwrap();
         for (i, s) in t.singular_values.iter().enumerate() {
-            assert!((s - exact[i]).abs() < 1e-4, "sigma {i}: {s} vs {}", exact[i]);
+            assert!(
+                (s - exact[i]).abs() < 1e-4,
+                "sigma {i}: {s} vs {}",
+                exact[i]
+            );
         }
         // A V = U S: columns of A v_i have norm sigma_i.
         let av = dense_matmul(&dense(&a), &t.v);
@@ -241,6 +285,9 @@ mod tests {
         assert_eq!(share_dim(&[4.0, 3.0, 2.0, 1.0], 1.0), 4);
         assert_eq!(share_dim(&[], 0.5), 1);
         let a = sample();
-        assert!(matches!(full_spectrum(&a, 10), Err(TextError::ShareSpectrumTooLarge { .. })));
+        assert!(matches!(
+            full_spectrum(&a, 10),
+            Err(TextError::ShareSpectrumTooLarge { .. })
+        ));
     }
 }

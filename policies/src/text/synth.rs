@@ -20,7 +20,10 @@ pub struct SynthConfig {
 
 impl Default for SynthConfig {
     fn default() -> Self {
-        Self { word_noise: 0.06, garbage: 0.03 }
+        Self {
+            word_noise: 0.06,
+            garbage: 0.03,
+        }
     }
 }
 
@@ -31,17 +34,42 @@ pub struct LabelledUtterance {
 }
 
 const GENERAL: &[&[&str]] = &[
-    &["hello how may i help you", "hi can i help you with anything", "welcome how can i help you today"],
-    &["are you looking for a camera", "what kind of camera are you looking for"],
+    &[
+        "hello how may i help you",
+        "hi can i help you with anything",
+        "welcome how can i help you today",
+    ],
+    &[
+        "are you looking for a camera",
+        "what kind of camera are you looking for",
+    ],
     &["thank you for coming", "thanks for coming have a nice day"],
-    &["let me show you this one over here", "come over here and take a look at this one"],
-    &["do you have any other questions", "anything else i can answer for you"],
-    &["this one is my favorite", "i really like this camera myself"],
-    &["it is good for beginners", "this is an easy camera for beginners"],
+    &[
+        "let me show you this one over here",
+        "come over here and take a look at this one",
+    ],
+    &[
+        "do you have any other questions",
+        "anything else i can answer for you",
+    ],
+    &[
+        "this one is my favorite",
+        "i really like this camera myself",
+    ],
+    &[
+        "it is good for beginners",
+        "this is an easy camera for beginners",
+    ],
     &["we have a sale today", "there is a discount this week"],
     &["you can try it if you like", "feel free to try it out"],
-    &["it comes in black and silver", "the colors are black and silver"],
-    &["the memory card is sold separately", "you need to buy a memory card separately"],
+    &[
+        "it comes in black and silver",
+        "the colors are black and silver",
+    ],
+    &[
+        "the memory card is sold separately",
+        "you need to buy a memory card separately",
+    ],
     &["sure no problem", "of course no problem at all"],
 ];
 
@@ -49,26 +77,52 @@ const PRODUCTS: &[&str] = &["sony", "canon", "nikon", "olympus", "panasonic"];
 
 /// Product templates; `{p}` is the product, `{n}` a product-specific number.
 const FEATURES: &[&[&str]] = &[
-    &["the {p} battery lasts about {n} hours", "battery life on the {p} is around {n} hours"],
-    &["the {p} has {n} interchangeable lenses", "you can choose from {n} lenses for the {p}"],
-    &["the {p} can shoot full hd video", "yes the {p} records video in full hd"],
-    &["the {p} costs {n} dollars", "this {p} is {n} dollars right now"],
-    &["the {p} has a {n} times optical zoom", "the zoom on the {p} goes up to {n} times"],
-    &["the {p} weighs about {n} grams", "the {p} is very light only {n} grams"],
+    &[
+        "the {p} battery lasts about {n} hours",
+        "battery life on the {p} is around {n} hours",
+    ],
+    &[
+        "the {p} has {n} interchangeable lenses",
+        "you can choose from {n} lenses for the {p}",
+    ],
+    &[
+        "the {p} can shoot full hd video",
+        "yes the {p} records video in full hd",
+    ],
+    &[
+        "the {p} costs {n} dollars",
+        "this {p} is {n} dollars right now",
+    ],
+    &[
+        "the {p} has a {n} times optical zoom",
+        "the zoom on the {p} goes up to {n} times",
+    ],
+    &[
+        "the {p} weighs about {n} grams",
+        "the {p} is very light only {n} grams",
+    ],
 ];
 
-const NUMBERS: &[&str] = &["three", "five", "seven", "twelve", "twenty", "four hundred", "six hundred"];
+const NUMBERS: &[&str] = &[
+    "three",
+    "five",
+    "seven",
+    "twelve",
+    "twenty",
+    "four hundred",
+    "six hundred",
+];
 
 /// ASR confusions and nonsense words; wide enough that two nonsense
 /// utterances rarely share much, as with real recognition errors.
 const JUNK: &[&str] = &[
-    "kara", "north", "florida", "ball", "night", "mazzy", "hours", "sunny", "call", "show",
-    "lens", "include", "five", "fifteen", "yeah", "okay", "sorry", "cannon", "nickel", "soda",
-    "river", "pizza", "tuesday", "garden", "motor", "blanket", "seattle", "violin", "tiger",
-    "window", "salad", "rocket", "button", "pillow", "hammer", "monday", "orange", "castle",
-    "dolphin", "pencil", "ticket", "jacket", "bottle", "guitar", "island", "carpet", "wizard",
-    "lemon", "tunnel", "marble", "parrot", "bucket", "saddle", "ladder", "engine", "cookie",
-    "pepper", "butter", "silver", "forest",
+    "kara", "north", "florida", "ball", "night", "mazzy", "hours", "sunny", "call", "show", "lens",
+    "include", "five", "fifteen", "yeah", "okay", "sorry", "cannon", "nickel", "soda", "river",
+    "pizza", "tuesday", "garden", "motor", "blanket", "seattle", "violin", "tiger", "window",
+    "salad", "rocket", "button", "pillow", "hammer", "monday", "orange", "castle", "dolphin",
+    "pencil", "ticket", "jacket", "bottle", "guitar", "island", "carpet", "wizard", "lemon",
+    "tunnel", "marble", "parrot", "bucket", "saddle", "ladder", "engine", "cookie", "pepper",
+    "butter", "silver", "forest",
 ];
 
 const FILLERS: &[&str] = &["um", "uh", "yeah", "okay", "so", "well"];
@@ -85,7 +139,10 @@ fn paraphrases(meaning: usize) -> Vec<String> {
     let m = meaning - GENERAL.len();
     let (p, f) = (m / FEATURES.len(), m % FEATURES.len());
     let n = NUMBERS[(p * 3 + f) % NUMBERS.len()];
-    FEATURES[f].iter().map(|t| t.replace("{p}", PRODUCTS[p]).replace("{n}", n)).collect()
+    FEATURES[f]
+        .iter()
+        .map(|t| t.replace("{p}", PRODUCTS[p]).replace("{n}", n))
+        .collect()
 }
 
 fn pick<'a>(rng: &mut impl Rng, xs: &[&'a str]) -> &'a str {
@@ -123,7 +180,10 @@ pub fn clerk_utterances(n: usize, cfg: &SynthConfig, rng: &mut impl Rng) -> Vec<
         if rng.random::<f64>() < cfg.garbage {
             let len = rng.random_range(3..8);
             let words: Vec<&str> = (0..len).map(|_| pick(rng, JUNK)).collect();
-            out.push(LabelledUtterance { text: words.join(" "), meaning: GARBAGE_BASE + i as u32 });
+            out.push(LabelledUtterance {
+                text: words.join(" "),
+                meaning: GARBAGE_BASE + i as u32,
+            });
             continue;
         }
         let mut r = rng.random::<f64>() * total;
@@ -136,7 +196,10 @@ pub fn clerk_utterances(n: usize, cfg: &SynthConfig, rng: &mut impl Rng) -> Vec<
             r -= w;
         }
         let para = &table[m][rng.random_range(0..table[m].len())];
-        out.push(LabelledUtterance { text: corrupt(para, cfg.word_noise, rng), meaning: m as u32 });
+        out.push(LabelledUtterance {
+            text: corrupt(para, cfg.word_noise, rng),
+            meaning: m as u32,
+        });
     }
     out
 }
@@ -149,14 +212,25 @@ mod tests {
 
     #[test]
     fn seeded_and_labelled() {
-        let a = clerk_utterances(200, &SynthConfig::default(), &mut ChaCha8Rng::seed_from_u64(1));
-        let b = clerk_utterances(200, &SynthConfig::default(), &mut ChaCha8Rng::seed_from_u64(1));
+        let a = clerk_utterances(
+            200,
+            &SynthConfig::default(),
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
+        let b = clerk_utterances(
+            200,
+            &SynthConfig::default(),
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
         assert_eq!(a, b);
         assert!(a.iter().all(|u| !u.text.is_empty()));
         let real = a.iter().filter(|u| u.meaning < GARBAGE_BASE).count();
         assert!(real > 180);
-        let distinct: std::collections::HashSet<u32> =
-            a.iter().filter(|u| u.meaning < GARBAGE_BASE).map(|u| u.meaning).collect();
+        let distinct: std::collections::HashSet<u32> = a
+            .iter()
+            .filter(|u| u.meaning < GARBAGE_BASE)
+            .map(|u| u.meaning)
+            .collect();
         assert!(distinct.len() > 25, "{}", distinct.len());
     }
 }

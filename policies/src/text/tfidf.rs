@@ -50,13 +50,18 @@ impl Tfidf {
                 *df.entry(t).or_insert(0.0) += w;
             }
         }
-        let mut kept: Vec<(&str, f64)> =
-            df.into_iter().filter(|&(_, d)| d >= min_df as f64).collect();
+        let mut kept: Vec<(&str, f64)> = df
+            .into_iter()
+            .filter(|&(_, d)| d >= min_df as f64)
+            .collect();
         if kept.is_empty() {
             return Err(TextError::EmptyVocabulary { min_df });
         }
         kept.sort_unstable_by(|a, b| a.0.cmp(b.0));
-        let idf = kept.iter().map(|&(_, d)| ((1.0 + n_docs) / (1.0 + d)).ln() + 1.0).collect();
+        let idf = kept
+            .iter()
+            .map(|&(_, d)| ((1.0 + n_docs) / (1.0 + d)).ln() + 1.0)
+            .collect();
         let terms = kept.into_iter().map(|(t, _)| t.to_string()).collect();
         Ok(Self { terms, idf })
     }
@@ -109,7 +114,12 @@ impl Tfidf {
     /// sqrt(weight): then AᵀA equals that of the expanded corpus, so its
     /// singular values and right singular vectors are the expanded ones.
     pub fn matrix(&self, docs: &[(Vec<String>, f64)]) -> Csr {
-        let mut m = Csr { nrows: docs.len(), ncols: self.len(), row_ptr: vec![0], ..Csr::default() };
+        let mut m = Csr {
+            nrows: docs.len(),
+            ncols: self.len(),
+            row_ptr: vec![0],
+            ..Csr::default()
+        };
         for (terms, w) in docs {
             let s = w.max(0.0).sqrt();
             for (j, v) in self.row(terms) {
@@ -156,7 +166,10 @@ mod tests {
         let t = Tfidf::fit(&docs, 2).unwrap();
         assert_eq!(t.terms(), ["a"]);
         assert!(t.row(&doc(&["zzz", "b"]).0).is_empty());
-        assert!(matches!(Tfidf::fit(&docs, 5), Err(TextError::EmptyVocabulary { .. })));
+        assert!(matches!(
+            Tfidf::fit(&docs, 5),
+            Err(TextError::EmptyVocabulary { .. })
+        ));
     }
 
     #[test]

@@ -70,7 +70,10 @@ mod tests {
             ["hello", "im", "looking", "for", "sony", "nex", "5"]
         );
         assert_eq!(tokens("yeah Mazzy's ball"), ["yeah", "mazzys", "ball"]);
-        assert_eq!(tokens("yeah mazzy s ball 515"), ["yeah", "mazzy", "ball", "515"]);
+        assert_eq!(
+            tokens("yeah mazzy s ball 515"),
+            ["yeah", "mazzy", "ball", "515"]
+        );
         assert!(tokens("  ...  ").is_empty());
         assert!(tokens("").is_empty());
     }

@@ -47,15 +47,22 @@ pub fn tf_vectors(texts: &[&str]) -> TfVectors {
         }
         rows.push(row);
     }
-    TfVectors { rows, vocab_len: vocab.len() }
+    TfVectors {
+        rows,
+        vocab_len: vocab.len(),
+    }
 }
 
 /// Index into `members` of the typical one, and the coherence: its mean
 /// TF cosine similarity to the other utterances (0 for a lone utterance:
 /// nothing corroborates it). `weights[i]` is how many identical texts
 /// member `i` stands for. Ties go to the heavier, then the earlier member.
-pub fn typical(members: &[usize], weights: &[f64], tf: &TfVectors, scratch: &mut Vec<f64>)
--> (usize, f64) {
+pub fn typical(
+    members: &[usize],
+    weights: &[f64],
+    tf: &TfVectors,
+    scratch: &mut Vec<f64>,
+) -> (usize, f64) {
     scratch.resize(tf.vocab_len, 0.0);
     let total: f64 = members.iter().map(|&m| weights[m]).sum();
     for &m in members {
@@ -79,7 +86,11 @@ pub fn typical(members: &[usize], weights: &[f64], tf: &TfVectors, scratch: &mut
             scratch[j] = 0.0;
         }
     }
-    let coherence = if total > 1.0 { (best.1 / (total - 1.0)).clamp(0.0, 1.0) } else { 0.0 };
+    let coherence = if total > 1.0 {
+        (best.1 / (total - 1.0)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (best.0, coherence)
 }
 
@@ -110,7 +121,11 @@ mod tests {
         let (k, coh) = typical(&[0, 1], &[1.0, 4.0], &tf, &mut Vec::new());
         assert_eq!(k, 1);
         assert!(coh > 0.5);
-        let junk = ["yeah mazzy s ball night hours 515", "lens include north florida", "kara"];
+        let junk = [
+            "yeah mazzy s ball night hours 515",
+            "lens include north florida",
+            "kara",
+        ];
         let tf = tf_vectors(&junk);
         let (_, coh) = typical(&[0, 1, 2], &[1.0; 3], &tf, &mut Vec::new());
         assert!(coh < 0.05, "{coh}");
