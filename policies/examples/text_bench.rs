@@ -80,6 +80,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_cluster = t.elapsed().as_secs_f64();
     let labels: Vec<u32> = data.iter().map(|u| u.meaning).collect();
     let r = typical_agreement(&c, &labels)?;
+    // One line per cluster, for looking at the ones whose typical disagrees.
+    let mut cf = std::io::BufWriter::new(std::fs::File::create(
+        out.join(format!("clusters_{n}.tsv")),
+    )?);
+    for cl in &c.clusters {
+        let mut counts = std::collections::HashMap::new();
+        for &m in &cl.members {
+            *counts.entry(labels[m]).or_insert(0usize) += 1;
+        }
+        let (top, top_n) = counts
+            .iter()
+            .max_by_key(|(l, k)| (**k, std::cmp::Reverse(**l)))
+            .map_or((0, 0), |(l, k)| (*l, *k));
+        writeln!(
+            cf,
+            "{}\t{}\t{:.3}\t{}\t{}\t{}\t{}\t{}",
+            cl.members.len(),
+            cl.speakable,
+            cl.coherence,
+            labels[cl.typical],
+            top,
+            top_n,
+            counts.len(),
+            texts[cl.typical]
+        )?;
+    }
+    cf.flush()?;
 
     println!(
         "| n | vocab | lsa dim | kw dim | fit LSA s | embed s | keywords s | cluster s | leaves | approx | clusters | speakable | typical agrees | speakable agrees | purity | peak RSS after LSA MB | peak RSS MB |"

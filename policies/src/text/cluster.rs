@@ -56,7 +56,7 @@ impl Default for ClusterConfig {
             kmeans_dims: 128,
             cut: CutConfig::default(),
             min_speakable_size: 2,
-            min_coherence: 0.2,
+            min_coherence: 0.3,
         }
     }
 }
