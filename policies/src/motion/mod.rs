@@ -1,1 +1,53 @@
 //! Motion abstraction: segmentation, stopping locations, typical trajectories, formations (thesis ch. 2.4.3).
+//!
+//! Offline, [`Calibration::fit`] turns raw tracker data (20 Hz, noisy, with
+//! dropouts) into per-role stopping locations (k-means, named by the nearest
+//! landmark so records stay layout-independent) and typical trajectories
+//! (k-medoids under DTW). Online, [`TargetEstimator`] matches a customer's
+//! trajectory so far against those typical trajectories. [`formation`] and
+//! [`target_formation_by_lookahead`] name the spatial formation of a pair;
+//! [`robot_goal`] turns a target formation back into a pose (ch. 2.4.4.4).
+//!
+//! Everything here is pure: time comes from the samples, randomness from the
+//! caller's generator.
+
+pub mod calibration;
+pub mod dtw;
+pub mod formation;
+pub mod kmeans;
+pub mod kmedoids;
+pub mod metrics;
+pub mod proxemics;
+pub mod segment;
+pub mod synth;
+pub mod target;
+pub mod track;
+pub mod types;
+
+pub use calibration::{
+    Calibration, MotionConfig, RoleCalibration, StoppingLocation, TypicalTrajectory,
+};
+pub use dtw::DtwParams;
+pub use formation::{FormationParams, Person, formation, target_formation_by_lookahead};
+pub use metrics::{FormationScore, MoveTruth, target_hit_rate};
+pub use proxemics::{ProxemicsParams, robot_goal};
+pub use segment::{SegmentConfig, segment};
+pub use target::{Estimate, TargetEstimator, TargetParams};
+pub use track::{AbstractTrack, StateSpan};
+pub use types::{
+    Formation, FormationKind, Landmark, LandmarkKind, Point, Pose, Role, Segment, SegmentKind,
+    SpatialState, TrackSample,
+};
+
+/// What can go wrong when fitting or using a motion calibration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MotionError {
+    #[error("no landmarks given: stopping locations cannot be named")]
+    NoLandmarks,
+    #[error("role {0:?}: the tracks contain no stopped segment, so there is no stopping location")]
+    NoStops(Role),
+    #[error("role {0:?} is not in the calibration")]
+    MissingRole(Role),
+    #[error("invalid motion config: {0}")]
+    Config(String),
+}
