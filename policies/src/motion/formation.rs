@@ -76,7 +76,9 @@ pub fn target_formation_by_lookahead(
     landmarks: &[Landmark],
     p: &FormationParams,
 ) -> Formation {
-    let at_t = |tr: &AbstractTrack, t: f64| tr.state_at(t).zip(tr.position_at(t));
+    fn at_t(tr: &AbstractTrack, t: f64) -> Option<(&SpatialState, Point)> {
+        tr.state_at(t).zip(tr.position_at(t))
+    }
     let (Some((k_state, k_pos)), Some((c_state, c_pos))) = (at_t(clerk, t), at_t(customer, t)) else {
         return Formation::none();
     };

@@ -66,7 +66,9 @@ fn assign(d: &DistMatrix, medoids: &[usize]) -> (Vec<usize>, f64) {
                 .map(|(c, &m)| (c, d.get(i, m)))
                 .min_by(|x, y| x.1.total_cmp(&y.1))
                 .unwrap_or((0, f64::INFINITY));
-            cost += di.min(1e300);
+            if di.is_finite() {
+                cost += di;
+            }
             c
         })
         .collect();
@@ -111,11 +113,19 @@ pub fn kmedoids<R: Rng + ?Sized>(d: &DistMatrix, k: usize, max_iter: usize, rng:
         }
         let mut changed = false;
         for (c, ms) in members.iter().enumerate() {
+            // Cost (unreachable members, sum of the rest): an infinite
+            // member must not swamp the finite differences.
             let best = ms
                 .iter()
-                .map(|&cand| (cand, ms.iter().map(|&o| d.get(cand, o).min(1e300)).sum::<f64>()))
-                .min_by(|x, y| x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)));
-            if let Some((b, _)) = best
+                .map(|&cand| {
+                    let (inf, sum) = ms.iter().fold((0usize, 0.0), |(n, s), &o| {
+                        let x = d.get(cand, o);
+                        if x.is_finite() { (n, s + x) } else { (n + 1, s) }
+                    });
+                    (cand, inf, sum)
+                })
+                .min_by(|x, y| x.1.cmp(&y.1).then(x.2.total_cmp(&y.2)).then(x.0.cmp(&y.0)));
+            if let Some((b, _, _)) = best
                 && b != medoids[c]
             {
                 medoids[c] = b;

@@ -133,12 +133,20 @@ mod tests {
         let p = ProxemicsParams::default();
         let canon = Point::new(7.5, 8.0);
         let f = Formation::present_object("canon");
-        let robot = Point::new(4.0, 5.0);
+        let robot = Point::new(7.5, 4.0);
         // Walking towards canon from the south-west vs from the north.
-        let a = robot_goal(&f, Point::new(5.0, 6.0), Point::new(0.7, 0.5), robot, &lm, &p).unwrap();
-        let b = robot_goal(&f, Point::new(6.5, 10.5), Point::new(0.3, -0.8), robot, &lm, &p).unwrap();
-        assert!(a.pos().dist(b.pos()) > 0.5);
-        assert!(a.pos().dist(canon) < 1.0 + 1e-9 && b.pos().dist(canon) < 1.0 + 1e-9);
+        let (ca, va) = (Point::new(5.0, 6.0), Point::new(0.7, 0.5));
+        let (cb, vb) = (Point::new(6.5, 10.5), Point::new(0.3, -0.8));
+        let a = robot_goal(&f, ca, va, robot, &lm, &p).unwrap();
+        let b = robot_goal(&f, cb, vb, robot, &lm, &p).unwrap();
+        assert!(a.pos().dist(b.pos()) > 1.0, "{a:?} {b:?}");
+        for (g, c, v) in [(a, ca, va), (b, cb, vb)] {
+            let x = c.add(v.scale(p.projection_horizon));
+            let (u, w) = (g.pos().sub(canon), x.sub(canon));
+            let angle = (u.x * w.y - u.y * w.x).atan2(u.x * w.x + u.y * w.y).abs();
+            assert!((angle - p.present_angle).abs() < 1e-9, "{angle}");
+            assert!((g.pos().dist(canon) - p.present_distance).abs() < 1e-9);
+        }
     }
 
     #[test]
