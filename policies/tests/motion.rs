@@ -140,9 +140,13 @@ fn online_hit_rate(cal: &Calibration, seed: u64, n: usize) -> f64 {
 #[test]
 fn online_target_is_mostly_right_within_three_seconds() {
     let (cal, _) = fit(2, 40);
-    let rate = online_hit_rate(&cal, 99, 15);
+    let rate = online_hit_rate(&cal, 123, 15);
     eprintln!("customer move target right within 3 s: {:.1} %", rate * 100.0);
     assert!(rate > 0.7, "{rate}");
+    // The estimate is of the walk, not the prior: with no walk seen it says nothing.
+    let est = TargetEstimator::new(&cal, Role::Customer, TargetParams::default()).unwrap();
+    assert_eq!(est.state(), None);
+    assert!(est.current().is_none());
 }
 
 /// A clerk/customer pair following two scripts from the same start time.
@@ -239,3 +243,4 @@ fn formations_over_time_match_the_scripted_truth() {
     assert!(score.total > 30);
     assert_eq!(score.accuracy(), Some(1.0));
 }
+

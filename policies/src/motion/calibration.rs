@@ -19,12 +19,16 @@ use std::collections::BTreeMap;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::dtw::{DtwParams, dtw, resample};
+use super::dtw::{DtwParams, dtw, dtw_open_end, resample};
 use super::kmeans::kmeans;
 use super::kmedoids::{DistMatrix, kmedoids};
 use super::segment::{SegmentConfig, segment};
 use super::types::{Landmark, Point, Role, SegmentKind, TrackSample, nearest_landmark};
 use super::MotionError;
+
+/// The decision horizon the kernel width is measured at (the 3 s within
+/// which the thesis's estimate usually settled).
+const SPREAD_HORIZON: f64 = 3.0;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionConfig {
@@ -76,6 +80,10 @@ pub struct TypicalTrajectory {
 pub struct RoleCalibration {
     pub stops: Vec<StoppingLocation>,
     pub trajectories: Vec<TypicalTrajectory>,
+    /// Median open-ended DTW distance (m) of the first 3 s of each fitted
+    /// walk to its own medoid: how far, at decision time, a walk typically
+    /// is from its route's typical trajectory; the online kernel width.
+    pub spread: f64,
 }
 
 impl RoleCalibration {
@@ -160,10 +168,12 @@ fn fit_role<R: Rng + ?Sized>(
     let role_cal = RoleCalibration {
         stops,
         trajectories: Vec::new(),
+        spread: 0.0,
     };
-    let trajectories = fit_trajectories(&walks, &role_cal, cfg, rng);
+    let (trajectories, spread) = fit_trajectories(&walks, &role_cal, cfg, rng);
     Ok(RoleCalibration {
         trajectories,
+        spread,
         ..role_cal
     })
 }
@@ -203,9 +213,9 @@ fn fit_trajectories<R: Rng + ?Sized>(
     role: &RoleCalibration,
     cfg: &MotionConfig,
     rng: &mut R,
-) -> Vec<TypicalTrajectory> {
+) -> (Vec<TypicalTrajectory>, f64) {
     if walks.is_empty() {
-        return Vec::new();
+        return (Vec::new(), 0.0);
     }
     let fit_idx: Vec<usize> = if walks.len() > cfg.max_fit_segments {
         let mut v = rand::seq::index::sample(rng, walks.len(), cfg.max_fit_segments).into_vec();
@@ -218,6 +228,20 @@ fn fit_trajectories<R: Rng + ?Sized>(
     let d = DistMatrix::from_fn(fit_idx.len(), |i, j| dtw(&walks[fit_idx[i]], &walks[fit_idx[j]], band));
     let km = kmedoids(&d, cfg.trajectory_k, cfg.max_iter, rng);
     let medoids: Vec<&Vec<Point>> = km.medoids.iter().map(|&m| &walks[fit_idx[m]]).collect();
+    let head = ((SPREAD_HORIZON / cfg.dtw.checked_dt()).round() as usize).max(2);
+    let mut own: Vec<f64> = km
+        .assignment
+        .iter()
+        .enumerate()
+        .filter(|&(i, &c)| km.medoids[c] != i)
+        .map(|(i, &c)| {
+            let w = &walks[fit_idx[i]];
+            dtw_open_end(&w[..head.min(w.len())], medoids[c], band)
+        })
+        .filter(|x| x.is_finite())
+        .collect();
+    own.sort_by(f64::total_cmp);
+    let spread = own.get(own.len() / 2).copied().unwrap_or(0.0);
     let mut counts = vec![0usize; medoids.len()];
     if fit_idx.len() == walks.len() {
         for &a in &km.assignment {
@@ -239,7 +263,7 @@ fn fit_trajectories<R: Rng + ?Sized>(
         p.and_then(|p| role.nearest_stop(*p))
             .map_or_else(String::new, |s| s.landmark.clone())
     };
-    medoids
+    let typical = medoids
         .into_iter()
         .zip(counts)
         .filter(|(_, n)| *n > 0)
@@ -249,5 +273,6 @@ fn fit_trajectories<R: Rng + ?Sized>(
             points: m.clone(),
             count,
         })
-        .collect()
+        .collect();
+    (typical, spread)
 }

@@ -4,9 +4,14 @@
 //! n_c its size and d_c the open-ended DTW distance (metres, per path step)
 //! of the walk so far to the cluster's medoid; the scores are summed per end
 //! location and normalised into shares. The target is emitted once a share
-//! passes `emit_share` (thesis: 50 %). sigma = 0.4 m: about twice the
-//! spread of where people stand at a stop, so a walk along the medoid's
-//! corridor scores near 1 while one 1 m off is down by e^-3.
+//! passes `emit_share` (thesis: 50 %). The thesis does not say how distance
+//! becomes weight. sigma = `sigma_scale` x the calibration's `spread`
+//! (median distance of a walk's first 3 s to its own medoid), so the width
+//! follows each store's data rather than a constant in metres. A wide
+//! kernel lets every route leaving the same origin share the weight until
+//! the routes diverge: on the synthetic shop (spread 0.12 m, tuning seed
+//! 99) a fixed 0.4 m got 27 % of targets right within 3 s, 1.0 x spread
+//! 71 %, 0.4 x spread (0.05 m) 82 %, and narrower kernels no more.
 //!
 //! Motion onset uses the same 0.55 m/s threshold as the offline
 //! segmentation, over a trailing (causal) window of the same length; the
@@ -25,8 +30,9 @@ use super::types::{Point, Role, SpatialState, TrackSample};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TargetParams {
-    /// Kernel width on the DTW distance, metres.
-    pub sigma: f64,
+    /// Kernel width on the DTW distance, as a multiple of the role's
+    /// calibrated `spread`.
+    pub sigma_scale: f64,
     /// Share a location needs before it is emitted.
     pub emit_share: f64,
     /// Resampled points of the walk needed before any estimate (1 s at 0.5 s
@@ -37,7 +43,7 @@ pub struct TargetParams {
 impl Default for TargetParams {
     fn default() -> Self {
         Self {
-            sigma: 0.4,
+            sigma_scale: 0.4,
             emit_share: 0.5,
             min_points: 2,
         }
@@ -170,7 +176,8 @@ impl TargetEstimator {
         }
         self.scored = complete;
         let prefix = fill_bins(&self.bins[..complete]);
-        self.shares = shares(&self.cal, &prefix, self.dtw.band, self.params.sigma);
+        let sigma = self.params.sigma_scale * self.cal.spread;
+        self.shares = shares(&self.cal, &prefix, self.dtw.band, sigma);
         let (landmark, share) = self.shares.first()?.clone();
         if share <= self.params.emit_share {
             return None;
@@ -219,7 +226,8 @@ impl TargetEstimator {
 
 /// Share of each end location given a walk prefix, largest first (ties by name).
 pub fn shares(cal: &RoleCalibration, prefix: &[Point], band: usize, sigma: f64) -> Vec<(String, f64)> {
-    let sigma = if sigma.is_finite() && sigma > 0.0 { sigma } else { 0.4 };
+    // A degenerate width (one-member clusters only) falls back to 5 cm.
+    let sigma = if sigma.is_finite() && sigma > 1e-3 { sigma } else { 0.05 };
     // Log-space so that far-off walks (all weights underflowing) still rank.
     let logw: Vec<f64> = cal
         .trajectories
