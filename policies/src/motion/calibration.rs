@@ -19,12 +19,12 @@ use std::collections::BTreeMap;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::MotionError;
 use super::dtw::{DtwParams, dtw, dtw_open_end, resample};
 use super::kmeans::kmeans;
 use super::kmedoids::{DistMatrix, kmedoids};
 use super::segment::{SegmentConfig, segment};
 use super::types::{Landmark, Point, Role, SegmentKind, TrackSample, nearest_landmark};
-use super::MotionError;
 
 /// The decision horizon the kernel width is measured at (the 3 s within
 /// which the thesis's estimate usually settled).
@@ -225,7 +225,9 @@ fn fit_trajectories<R: Rng + ?Sized>(
         (0..walks.len()).collect()
     };
     let band = cfg.dtw.band;
-    let d = DistMatrix::from_fn(fit_idx.len(), |i, j| dtw(&walks[fit_idx[i]], &walks[fit_idx[j]], band));
+    let d = DistMatrix::from_fn(fit_idx.len(), |i, j| {
+        dtw(&walks[fit_idx[i]], &walks[fit_idx[j]], band)
+    });
     let km = kmedoids(&d, cfg.trajectory_k, cfg.max_iter, rng);
     let medoids: Vec<&Vec<Point>> = km.medoids.iter().map(|&m| &walks[fit_idx[m]]).collect();
     let head = ((SPREAD_HORIZON / cfg.dtw.checked_dt()).round() as usize).max(2);

@@ -100,7 +100,7 @@ pub(crate) fn fill_bins(acc: &[(f64, f64, usize)]) -> Vec<Point> {
         match filled.get(k + 1) {
             Some(&(ib, pb)) if i > ia => {
                 let w = (i - ia) as f64 / (ib - ia) as f64;
-                out.push(pa.scale(1.0 - w).add(pb.scale(w)));
+                out.push(pa.scale(1.0 - w).plus(pb.scale(w)));
             }
             _ => out.push(pa),
         }
@@ -110,7 +110,13 @@ pub(crate) fn fill_bins(acc: &[(f64, f64, usize)]) -> Vec<Point> {
 
 /// Cumulative-cost rows of the banded DTW of `a` against `b`; calls `row`
 /// with each finished row of `a` (index, costs over all of `b`).
-fn banded(a: &[Point], b: &[Point], radius: usize, open_end: bool, mut row: impl FnMut(usize, &[f64])) {
+fn banded(
+    a: &[Point],
+    b: &[Point],
+    radius: usize,
+    open_end: bool,
+    mut row: impl FnMut(usize, &[f64]),
+) {
     let m = b.len();
     let mut prev = vec![f64::INFINITY; m];
     let mut cur = vec![f64::INFINITY; m];
@@ -128,7 +134,11 @@ fn banded(a: &[Point], b: &[Point], radius: usize, open_end: bool, mut row: impl
             } else {
                 let up = if i > 0 { prev[j] } else { f64::INFINITY };
                 let left = if j > 0 { cur[j - 1] } else { f64::INFINITY };
-                let diag = if i > 0 && j > 0 { prev[j - 1] } else { f64::INFINITY };
+                let diag = if i > 0 && j > 0 {
+                    prev[j - 1]
+                } else {
+                    f64::INFINITY
+                };
                 up.min(left).min(diag)
             };
             cur[j] = best + d;

@@ -38,11 +38,18 @@ pub struct Person<'a> {
 }
 
 fn at_kind<'a>(p: &'a Person, landmarks: &[Landmark], kind: LandmarkKind) -> Option<&'a str> {
-    p.state.at().filter(|id| landmark_kind(landmarks, id) == Some(kind))
+    p.state
+        .at()
+        .filter(|id| landmark_kind(landmarks, id) == Some(kind))
 }
 
 /// The current formation of `customer` and `clerk`.
-pub fn formation(customer: Person, clerk: Person, landmarks: &[Landmark], p: &FormationParams) -> Formation {
+pub fn formation(
+    customer: Person,
+    clerk: Person,
+    landmarks: &[Landmark],
+    p: &FormationParams,
+) -> Formation {
     let c_display = at_kind(&customer, landmarks, LandmarkKind::Display);
     let k_display = at_kind(&clerk, landmarks, LandmarkKind::Display);
     if let (Some(a), Some(b)) = (c_display, k_display)
@@ -79,12 +86,24 @@ pub fn target_formation_by_lookahead(
     fn at_t(tr: &AbstractTrack, t: f64) -> Option<(&SpatialState, Point)> {
         tr.state_at(t).zip(tr.position_at(t))
     }
-    let (Some((k_state, k_pos)), Some((c_state, c_pos))) = (at_t(clerk, t), at_t(customer, t)) else {
+    let (Some((k_state, k_pos)), Some((c_state, c_pos))) = (at_t(clerk, t), at_t(customer, t))
+    else {
         return Formation::none();
     };
     if let SpatialState::Stopped { .. } = k_state {
-        let c = Person { state: c_state, pos: c_pos };
-        return formation(c, Person { state: k_state, pos: k_pos }, landmarks, p);
+        let c = Person {
+            state: c_state,
+            pos: c_pos,
+        };
+        return formation(
+            c,
+            Person {
+                state: k_state,
+                pos: k_pos,
+            },
+            landmarks,
+            p,
+        );
     }
     let Some(arrival) = clerk.arrival_after(t) else {
         return Formation::none();
@@ -94,7 +113,11 @@ pub fn target_formation_by_lookahead(
     };
     let ta = arrival.t0;
     if landmark_kind(landmarks, dest) == Some(LandmarkKind::Display) {
-        let horizon = if p.lead_horizon.is_finite() { p.lead_horizon.max(0.0) } else { 0.0 };
+        let horizon = if p.lead_horizon.is_finite() {
+            p.lead_horizon.max(0.0)
+        } else {
+            0.0
+        };
         let follows = customer
             .spans_between(ta, ta + horizon)
             .any(|s| s.state.at() == Some(dest) || s.state.to() == Some(dest));
@@ -109,7 +132,15 @@ pub fn target_formation_by_lookahead(
         state: &arrival.state,
         pos: arrival.mean,
     };
-    formation(Person { state: c_state, pos: c_pos }, k, landmarks, p)
+    formation(
+        Person {
+            state: c_state,
+            pos: c_pos,
+        },
+        k,
+        landmarks,
+        p,
+    )
 }
 
 #[cfg(test)]
@@ -125,18 +156,50 @@ mod tests {
     fn the_four_rules() {
         let lm = shop_layout();
         let p = FormationParams::default();
-        let (sony, nikon, counter, middle) = (stopped("sony"), stopped("nikon"), stopped("service_counter"), stopped("middle"));
-        let walking = SpatialState::Moving { from: None, to: None };
-        let at = |s, x, y| Person { state: s, pos: Point::new(x, y) };
+        let (sony, nikon, counter, middle) = (
+            stopped("sony"),
+            stopped("nikon"),
+            stopped("service_counter"),
+            stopped("middle"),
+        );
+        let walking = SpatialState::Moving {
+            from: None,
+            to: None,
+        };
+        let at = |s, x, y| Person {
+            state: s,
+            pos: Point::new(x, y),
+        };
         let f = |c, k| formation(c, k, &lm, &p);
-        assert_eq!(f(at(&sony, 0.5, 8.0), at(&sony, 1.5, 8.5)), Formation::present_object("sony"));
+        assert_eq!(
+            f(at(&sony, 0.5, 8.0), at(&sony, 1.5, 8.5)),
+            Formation::present_object("sony")
+        );
         // Same distance, different displays: not presenting, and at a display.
-        assert_eq!(f(at(&sony, 0.5, 8.0), at(&nikon, 1.5, 8.5)), Formation::none());
-        assert_eq!(f(at(&middle, 4.0, 5.0), at(&walking, 4.0, 6.2)), Formation::face_to_face());
-        assert_eq!(f(at(&middle, 4.0, 5.0), at(&middle, 4.0, 6.6)), Formation::none());
-        assert_eq!(f(at(&middle, 4.0, 5.0), at(&counter, 7.5, 1.0)), Formation::waiting());
+        assert_eq!(
+            f(at(&sony, 0.5, 8.0), at(&nikon, 1.5, 8.5)),
+            Formation::none()
+        );
+        assert_eq!(
+            f(at(&middle, 4.0, 5.0), at(&walking, 4.0, 6.2)),
+            Formation::face_to_face()
+        );
+        assert_eq!(
+            f(at(&middle, 4.0, 5.0), at(&middle, 4.0, 6.6)),
+            Formation::none()
+        );
+        assert_eq!(
+            f(at(&middle, 4.0, 5.0), at(&counter, 7.5, 1.0)),
+            Formation::waiting()
+        );
         // Customer at the counter too, close: they are talking, not waiting.
-        assert_eq!(f(at(&counter, 7.0, 1.5), at(&counter, 7.5, 1.0)), Formation::face_to_face());
-        assert_eq!(f(at(&counter, 5.0, 1.5), at(&counter, 7.5, 1.0)), Formation::none());
+        assert_eq!(
+            f(at(&counter, 7.0, 1.5), at(&counter, 7.5, 1.0)),
+            Formation::face_to_face()
+        );
+        assert_eq!(
+            f(at(&counter, 5.0, 1.5), at(&counter, 7.5, 1.0)),
+            Formation::none()
+        );
     }
 }

@@ -24,7 +24,7 @@ fn nearest(centroids: &[Point], p: Point) -> (usize, f64) {
 /// Index drawn with probability proportional to `w`; uniform when all zero.
 pub(crate) fn weighted_pick<R: Rng + ?Sized>(w: &[f64], rng: &mut R) -> usize {
     let total: f64 = w.iter().sum();
-    if !(total > 0.0) || !total.is_finite() {
+    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !total.is_finite() {
         return rng.random_range(0..w.len());
     }
     let mut r = rng.random::<f64>() * total;
@@ -52,7 +52,10 @@ pub fn kmeans<R: Rng + ?Sized>(points: &[Point], k: usize, max_iter: usize, rng:
     let k = k.clamp(1, finite.len());
     // k-means++: each next centre drawn with probability ~ squared distance.
     let mut centroids = vec![finite[rng.random_range(0..finite.len())]];
-    let mut d2: Vec<f64> = finite.iter().map(|p| p.dist(centroids[0]).powi(2)).collect();
+    let mut d2: Vec<f64> = finite
+        .iter()
+        .map(|p| p.dist(centroids[0]).powi(2))
+        .collect();
     while centroids.len() < k {
         let c = finite[weighted_pick(&d2, rng)];
         centroids.push(c);
@@ -86,7 +89,9 @@ pub fn kmeans<R: Rng + ?Sized>(points: &[Point], k: usize, max_iter: usize, rng:
                     .iter()
                     .enumerate()
                     .max_by(|a, b| {
-                        nearest(&centroids, *a.1).1.total_cmp(&nearest(&centroids, *b.1).1)
+                        nearest(&centroids, *a.1)
+                            .1
+                            .total_cmp(&nearest(&centroids, *b.1).1)
                     })
                     .map_or(0, |(i, _)| i);
                 centroids[ci] = finite[far];
@@ -120,11 +125,18 @@ mod tests {
     #[test]
     fn finds_three_blobs_and_is_seeded() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let centres = [Point::new(0.0, 0.0), Point::new(5.0, 0.0), Point::new(0.0, 5.0)];
+        let centres = [
+            Point::new(0.0, 0.0),
+            Point::new(5.0, 0.0),
+            Point::new(0.0, 5.0),
+        ];
         let pts: Vec<Point> = (0..90)
             .map(|i| {
                 let c = centres[i % 3];
-                c.add(Point::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5))
+                c.plus(Point::new(
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                ))
             })
             .collect();
         let a = kmeans(&pts, 3, 50, &mut ChaCha8Rng::seed_from_u64(1));
@@ -141,7 +153,12 @@ mod tests {
     fn degenerate_inputs_have_defined_answers() {
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         assert!(kmeans(&[], 3, 10, &mut rng).centroids.is_empty());
-        let one = kmeans(&[Point::new(1.0, 2.0), Point::new(f64::NAN, 0.0)], 5, 10, &mut rng);
+        let one = kmeans(
+            &[Point::new(1.0, 2.0), Point::new(f64::NAN, 0.0)],
+            5,
+            10,
+            &mut rng,
+        );
         assert_eq!(one.centroids, vec![Point::new(1.0, 2.0)]);
         assert_eq!(one.counts, vec![1]);
     }

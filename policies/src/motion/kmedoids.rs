@@ -76,7 +76,12 @@ fn assign(d: &DistMatrix, medoids: &[usize]) -> (Vec<usize>, f64) {
 }
 
 /// k-medoids of the items of `d`, `k` clamped to `1..=n`; empty for n = 0.
-pub fn kmedoids<R: Rng + ?Sized>(d: &DistMatrix, k: usize, max_iter: usize, rng: &mut R) -> KMedoids {
+pub fn kmedoids<R: Rng + ?Sized>(
+    d: &DistMatrix,
+    k: usize,
+    max_iter: usize,
+    rng: &mut R,
+) -> KMedoids {
     let n = d.len();
     if n == 0 {
         return KMedoids {
@@ -93,7 +98,13 @@ pub fn kmedoids<R: Rng + ?Sized>(d: &DistMatrix, k: usize, max_iter: usize, rng:
             .iter()
             .enumerate()
             // A broken item (infinitely far from all) must not seed a cluster.
-            .map(|(i, x)| if medoids.contains(&i) || !x.is_finite() { 0.0 } else { x * x })
+            .map(|(i, x)| {
+                if medoids.contains(&i) || !x.is_finite() {
+                    0.0
+                } else {
+                    x * x
+                }
+            })
             .collect();
         let mut m = weighted_pick(&w, rng);
         if medoids.contains(&m) {
@@ -120,7 +131,11 @@ pub fn kmedoids<R: Rng + ?Sized>(d: &DistMatrix, k: usize, max_iter: usize, rng:
                 .map(|&cand| {
                     let (inf, sum) = ms.iter().fold((0usize, 0.0), |(n, s), &o| {
                         let x = d.get(cand, o);
-                        if x.is_finite() { (n, s + x) } else { (n + 1, s) }
+                        if x.is_finite() {
+                            (n, s + x)
+                        } else {
+                            (n + 1, s)
+                        }
                     });
                     (cand, inf, sum)
                 })
@@ -160,7 +175,11 @@ mod tests {
         let d = DistMatrix::from_fn(5, |i, j| (i * 10 + j) as f64);
         for i in 0..5 {
             for j in 0..5 {
-                let want = if i == j { 0.0 } else { (i.min(j) * 10 + i.max(j)) as f64 };
+                let want = if i == j {
+                    0.0
+                } else {
+                    (i.min(j) * 10 + i.max(j)) as f64
+                };
                 assert_eq!(d.get(i, j), want);
             }
         }
@@ -179,6 +198,15 @@ mod tests {
         assert!(meds.contains(&0.1) || meds.contains(&0.2), "{meds:?}");
         assert_eq!(r.assignment[0], r.assignment[3]);
         assert_ne!(r.assignment[0], r.assignment[4]);
-        assert!(kmedoids(&DistMatrix::from_fn(0, |_, _| 0.0), 3, 5, &mut ChaCha8Rng::seed_from_u64(0)).medoids.is_empty());
+        assert!(
+            kmedoids(
+                &DistMatrix::from_fn(0, |_, _| 0.0),
+                3,
+                5,
+                &mut ChaCha8Rng::seed_from_u64(0)
+            )
+            .medoids
+            .is_empty()
+        );
     }
 }

@@ -91,16 +91,32 @@ mod tests {
     #[test]
     fn hit_rate_uses_the_last_estimate_before_the_deadline() {
         let moves = [
-            MoveTruth { t_start: 0.0, t_end: 8.0, to: "sony".into() },
-            MoveTruth { t_start: 10.0, t_end: 18.0, to: "canon".into() },
-            MoveTruth { t_start: 20.0, t_end: 21.5, to: "nikon".into() },
-            MoveTruth { t_start: 30.0, t_end: 38.0, to: "door".into() },
+            MoveTruth {
+                t_start: 0.0,
+                t_end: 8.0,
+                to: "sony".into(),
+            },
+            MoveTruth {
+                t_start: 10.0,
+                t_end: 18.0,
+                to: "canon".into(),
+            },
+            MoveTruth {
+                t_start: 20.0,
+                t_end: 21.5,
+                to: "nikon".into(),
+            },
+            MoveTruth {
+                t_start: 30.0,
+                t_end: 38.0,
+                to: "door".into(),
+            },
         ];
         let e = [
             est(1.0, "canon"),
-            est(2.5, "sony"),  // corrected in time: hit
+            est(2.5, "sony"), // corrected in time: hit
             est(11.0, "canon"),
-            est(12.9, "sony"), // wrong at the deadline: miss
+            est(12.9, "sony"),  // wrong at the deadline: miss
             est(21.0, "nikon"), // short move, estimated before arrival: hit
             est(34.0, "door"),  // too late: miss
         ];
@@ -110,8 +126,16 @@ mod tests {
 
     #[test]
     fn formation_score_counts_kind_and_target() {
-        let t = [Formation::present_object("sony"), Formation::waiting(), Formation::face_to_face()];
-        let e = [Formation::present_object("canon"), Formation::waiting(), Formation::none()];
+        let t = [
+            Formation::present_object("sony"),
+            Formation::waiting(),
+            Formation::face_to_face(),
+        ];
+        let e = [
+            Formation::present_object("canon"),
+            Formation::waiting(),
+            Formation::none(),
+        ];
         let s: FormationScore = e.iter().zip(&t).collect();
         assert_eq!(s.accuracy(), Some(1.0 / 3.0));
         assert_eq!(s.recall(FormationKind::PresentObject), Some(1.0));

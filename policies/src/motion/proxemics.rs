@@ -44,7 +44,7 @@ impl Default for ProxemicsParams {
 }
 
 fn heading(from: Point, to: Point) -> f64 {
-    let d = to.sub(from);
+    let d = to.minus(from);
     d.y.atan2(d.x)
 }
 
@@ -61,9 +61,17 @@ pub fn robot_goal(
     if !customer.is_finite() || !robot.is_finite() {
         return None;
     }
-    let v = if customer_velocity.is_finite() { customer_velocity } else { Point::default() };
+    let v = if customer_velocity.is_finite() {
+        customer_velocity
+    } else {
+        Point::default()
+    };
     let walking = v.norm() > p.standing_speed;
-    let projected = if walking { customer.add(v.scale(p.projection_horizon)) } else { customer };
+    let projected = if walking {
+        customer.plus(v.scale(p.projection_horizon))
+    } else {
+        customer
+    };
     let pose = |at: Point, face: Point| Pose {
         x: at.x,
         y: at.y,
@@ -77,9 +85,9 @@ pub fn robot_goal(
         }
         FormationKind::FaceToFace => {
             let front = if walking { v.unit(1e-9) } else { None }
-                .or_else(|| robot.sub(customer).unit(1e-3))
+                .or_else(|| robot.minus(customer).unit(1e-3))
                 .unwrap_or(Point::new(1.0, 0.0));
-            let at = projected.add(front.scale(p.face_distance));
+            let at = projected.plus(front.scale(p.face_distance));
             Some(pose(at, projected))
         }
         FormationKind::PresentObject => {
@@ -88,12 +96,12 @@ pub fn robot_goal(
             // The side of the product the customer will be on; if the
             // projection overshoots the product, use where they are now.
             let side = projected
-                .sub(product)
+                .minus(product)
                 .unit(0.3)
-                .or_else(|| customer.sub(product).unit(0.3))
-                .or_else(|| robot.sub(product).unit(1e-3))
+                .or_else(|| customer.minus(product).unit(0.3))
+                .or_else(|| robot.minus(product).unit(1e-3))
                 .unwrap_or(Point::new(1.0, 0.0));
-            let arm = |a: f64| product.add(side.rotate(a).scale(p.present_distance));
+            let arm = |a: f64| product.plus(side.rotate(a).scale(p.present_distance));
             let (l, r) = (arm(p.present_angle), arm(-p.present_angle));
             let at = if l.dist(robot) <= r.dist(robot) { l } else { r };
             Some(pose(at, product))
@@ -112,16 +120,24 @@ mod tests {
         let sony = Point::new(0.5, 9.0);
         let cust = Point::new(1.3, 8.5);
         let robot = Point::new(4.0, 5.0);
-        let g = robot_goal(&Formation::present_object("sony"), cust, Point::default(), robot, &lm, &ProxemicsParams::default()).unwrap();
+        let g = robot_goal(
+            &Formation::present_object("sony"),
+            cust,
+            Point::default(),
+            robot,
+            &lm,
+            &ProxemicsParams::default(),
+        )
+        .unwrap();
         assert!((g.pos().dist(sony) - 1.0).abs() < 1e-9);
         // Beside the customer: near them but not on them.
         let gap = g.pos().dist(cust);
         assert!((0.5..1.3).contains(&gap), "{gap}");
         // Facing the product.
-        let to = sony.sub(g.pos());
+        let to = sony.minus(g.pos());
         assert!((to.y.atan2(to.x) - g.theta).abs() < 1e-9);
         // On the robot's side of the customer.
-        let arm = |a: f64| sony.add(cust.sub(sony).unit(0.0).unwrap().rotate(a));
+        let arm = |a: f64| sony.plus(cust.minus(sony).unit(0.0).unwrap().rotate(a));
         let (l, r) = (arm(50f64.to_radians()), arm(-50f64.to_radians()));
         let near = if l.dist(robot) < r.dist(robot) { l } else { r };
         assert!(g.pos().dist(near) < 1e-9);
@@ -141,8 +157,8 @@ mod tests {
         let b = robot_goal(&f, cb, vb, robot, &lm, &p).unwrap();
         assert!(a.pos().dist(b.pos()) > 1.0, "{a:?} {b:?}");
         for (g, c, v) in [(a, ca, va), (b, cb, vb)] {
-            let x = c.add(v.scale(p.projection_horizon));
-            let (u, w) = (g.pos().sub(canon), x.sub(canon));
+            let x = c.plus(v.scale(p.projection_horizon));
+            let (u, w) = (g.pos().minus(canon), x.minus(canon));
             let angle = (u.x * w.y - u.y * w.x).atan2(u.x * w.x + u.y * w.y).abs();
             assert!((angle - p.present_angle).abs() < 1e-9, "{angle}");
             assert!((g.pos().dist(canon) - p.present_distance).abs() < 1e-9);
@@ -154,18 +170,62 @@ mod tests {
         let lm = shop_layout();
         let p = ProxemicsParams::default();
         let cust = Point::new(4.0, 5.0);
-        let g = robot_goal(&Formation::face_to_face(), cust, Point::default(), Point::new(4.0, 2.0), &lm, &p).unwrap();
+        let g = robot_goal(
+            &Formation::face_to_face(),
+            cust,
+            Point::default(),
+            Point::new(4.0, 2.0),
+            &lm,
+            &p,
+        )
+        .unwrap();
         assert!((g.pos().dist(cust) - 1.2).abs() < 1e-9);
         assert!(g.y < cust.y, "between customer and robot");
-        let to = cust.sub(g.pos());
+        let to = cust.minus(g.pos());
         assert!((to.y.atan2(to.x) - g.theta).abs() < 1e-9);
         // Walking north at 1 m/s: in front of where they will be.
-        let w = robot_goal(&Formation::face_to_face(), cust, Point::new(0.0, 1.0), Point::new(4.0, 2.0), &lm, &p).unwrap();
+        let w = robot_goal(
+            &Formation::face_to_face(),
+            cust,
+            Point::new(0.0, 1.0),
+            Point::new(4.0, 2.0),
+            &lm,
+            &p,
+        )
+        .unwrap();
         assert!((w.pos().dist(Point::new(4.0, 6.5 + 1.2))) < 1e-9);
-        let wait = robot_goal(&Formation::waiting(), cust, Point::default(), Point::new(0.0, 0.0), &lm, &p).unwrap();
+        let wait = robot_goal(
+            &Formation::waiting(),
+            cust,
+            Point::default(),
+            Point::new(0.0, 0.0),
+            &lm,
+            &p,
+        )
+        .unwrap();
         assert_eq!(wait.pos(), Point::new(7.5, 1.0));
         assert!(robot_goal(&Formation::none(), cust, Point::default(), cust, &lm, &p).is_none());
-        assert!(robot_goal(&Formation::present_object("leica"), cust, Point::default(), cust, &lm, &p).is_none());
-        assert!(robot_goal(&Formation::waiting(), Point::new(f64::NAN, 0.0), Point::default(), cust, &lm, &p).is_none());
+        assert!(
+            robot_goal(
+                &Formation::present_object("leica"),
+                cust,
+                Point::default(),
+                cust,
+                &lm,
+                &p
+            )
+            .is_none()
+        );
+        assert!(
+            robot_goal(
+                &Formation::waiting(),
+                Point::new(f64::NAN, 0.0),
+                Point::default(),
+                cust,
+                &lm,
+                &p
+            )
+            .is_none()
+        );
     }
 }

@@ -38,7 +38,9 @@ impl Default for SegmentConfig {
 
 /// Least-squares velocity of samples (already in time order); `None` with
 /// fewer than two distinct times.
-pub(crate) fn ls_velocity<'a>(samples: impl Iterator<Item = &'a TrackSample> + Clone) -> Option<Point> {
+pub(crate) fn ls_velocity<'a>(
+    samples: impl Iterator<Item = &'a TrackSample> + Clone,
+) -> Option<Point> {
     let (mut n, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
     for s in samples.clone() {
         n += 1.0;
@@ -126,9 +128,9 @@ pub fn segment(samples: &[TrackSample], cfg: &SegmentConfig) -> Vec<Segment> {
         }
         let run = &valid[a..=b];
         let n = run.len() as f64;
-        let (sx, sy) = run
-            .iter()
-            .fold((0.0, 0.0), |(x, y), &j| (x + samples[j].x, y + samples[j].y));
+        let (sx, sy) = run.iter().fold((0.0, 0.0), |(x, y), &j| {
+            (x + samples[j].x, y + samples[j].y)
+        });
         out.push(Segment {
             kind: labels[a],
             t0: samples[run[0]].t,
@@ -144,8 +146,13 @@ pub fn segment(samples: &[TrackSample], cfg: &SegmentConfig) -> Vec<Segment> {
 
 /// Relabel runs shorter than `min` with the previous run's label (the first
 /// run takes the next one's), so a flicker does not split a segment.
-fn absorb_short_runs(samples: &[TrackSample], valid: &[usize], labels: &mut [SegmentKind], min: f64) {
-    if !(min > 0.0) {
+fn absorb_short_runs(
+    samples: &[TrackSample],
+    valid: &[usize],
+    labels: &mut [SegmentKind],
+    min: f64,
+) {
+    if min.is_nan() || min <= 0.0 {
         return;
     }
     let mut runs = Vec::new();
@@ -170,11 +177,7 @@ fn absorb_short_runs(samples: &[TrackSample], valid: &[usize], labels: &mut [Seg
         if end_t - samples[valid[a]].t >= min {
             continue;
         }
-        let fill = if a > 0 {
-            labels[a - 1]
-        } else {
-            labels[b + 1]
-        };
+        let fill = if a > 0 { labels[a - 1] } else { labels[b + 1] };
         labels[a..=b].iter_mut().for_each(|l| *l = fill);
     }
 }
@@ -195,11 +198,30 @@ mod tests {
     #[test]
     fn stop_walk_stop_gives_three_segments() {
         let mut s = line(0.0, 60, 20.0, Point::new(0.0, 0.0), Point::new(0.0, 0.0));
-        s.extend(line(3.0, 80, 20.0, Point::new(0.0, 0.0), Point::new(1.0, 0.0)));
-        s.extend(line(7.0, 60, 20.0, Point::new(4.0, 0.0), Point::new(0.0, 0.0)));
+        s.extend(line(
+            3.0,
+            80,
+            20.0,
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+        ));
+        s.extend(line(
+            7.0,
+            60,
+            20.0,
+            Point::new(4.0, 0.0),
+            Point::new(0.0, 0.0),
+        ));
         let seg = segment(&s, &SegmentConfig::default());
         let kinds: Vec<_> = seg.iter().map(|s| s.kind).collect();
-        assert_eq!(kinds, [SegmentKind::Stopped, SegmentKind::Moving, SegmentKind::Stopped]);
+        assert_eq!(
+            kinds,
+            [
+                SegmentKind::Stopped,
+                SegmentKind::Moving,
+                SegmentKind::Stopped
+            ]
+        );
         // The centred window puts the boundaries within half a window of truth.
         assert!((seg[1].t0 - 3.0).abs() < 0.5, "{}", seg[1].t0);
         assert!((seg[1].t1 - 7.0).abs() < 0.5, "{}", seg[1].t1);

@@ -78,8 +78,12 @@ pub fn stand_point(landmarks: &[Landmark], l: &Landmark) -> Point {
         return l.pos;
     }
     let n = landmarks.len() as f64;
-    let c = landmarks.iter().fold(Point::default(), |a, l| a.add(l.pos)).scale(1.0 / n);
-    l.pos.add(c.sub(l.pos).unit(1e-9).unwrap_or_default().scale(0.7))
+    let c = landmarks
+        .iter()
+        .fold(Point::default(), |a, l| a.plus(l.pos))
+        .scale(1.0 / n);
+    l.pos
+        .plus(c.minus(l.pos).unit(1e-9).unwrap_or_default().scale(0.7))
 }
 
 pub(crate) fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
@@ -115,13 +119,13 @@ pub fn walk_route<R: Rng + ?Sized>(
             continue;
         };
         let j = cfg.stand_jitter;
-        let at = stand_point(landmarks, l).add(Point::new(j * gauss(rng), j * gauss(rng)));
+        let at = stand_point(landmarks, l).plus(Point::new(j * gauss(rng), j * gauss(rng)));
         if let Some((from, a)) = prev.take() {
             let len = a.dist(at);
             let dur = len / uniform(rng, cfg.speed).max(0.1);
             let perp = Point::new(a.y - at.y, at.x - a.x);
             let bow = cfg.curve * (2.0 * rng.random::<f64>() - 1.0);
-            let c = a.add(at).scale(0.5).add(perp.scale(bow));
+            let c = a.plus(at).scale(0.5).plus(perp.scale(bow));
             pieces.push((t, t + dur, Piece::Go { a, c, b: at }));
             moves.push(SynthMove {
                 t_start: t,
@@ -150,7 +154,9 @@ pub fn walk_route<R: Rng + ?Sized>(
                 Piece::Go { a, c, b } => {
                     let x = ((tk - p0) / (p1 - p0).max(1e-9)).clamp(0.0, 1.0);
                     let u = x * x * (3.0 - 2.0 * x);
-                    a.scale((1.0 - u) * (1.0 - u)).add(c.scale(2.0 * u * (1.0 - u))).add(b.scale(u * u))
+                    a.scale((1.0 - u) * (1.0 - u))
+                        .plus(c.scale(2.0 * u * (1.0 - u)))
+                        .plus(b.scale(u * u))
                 }
             };
             let lost = tk < burst_until || rng.random::<f64>() < cfg.dropout;
@@ -207,15 +213,26 @@ mod tests {
         let b = random_walk(&lm, &ids, 4, 10.0, &cfg, &mut ChaCha8Rng::seed_from_u64(5));
         assert_eq!(a, b);
         assert_eq!(a.moves.len(), 4);
-        assert!(a.moves.windows(2).all(|w| w[0].to == w[1].from && w[0].to != w[0].from));
+        assert!(
+            a.moves
+                .windows(2)
+                .all(|w| w[0].to == w[1].from && w[0].to != w[0].from)
+        );
         assert!(a.samples.windows(2).all(|w| w[1].t > w[0].t));
         // Dropouts: fewer samples than 20 Hz over the whole span.
         let span = a.samples.last().map_or(0.0, |s| s.t) - 10.0;
         assert!((a.samples.len() as f64) < span * 20.0 * 0.99);
         // Arrival is where the truth says.
         let last = &a.moves[3];
-        let l = lm.iter().find(|l| l.id == last.to).map(|l| stand_point(&lm, l));
-        let s = a.samples.iter().find(|s| s.t > last.t_end + 1.0).map(|s| s.pos());
+        let l = lm
+            .iter()
+            .find(|l| l.id == last.to)
+            .map(|l| stand_point(&lm, l));
+        let s = a
+            .samples
+            .iter()
+            .find(|s| s.t > last.t_end + 1.0)
+            .map(|s| s.pos());
         assert!(s.zip(l).is_some_and(|(s, l)| s.dist(l) < 0.8));
     }
 }

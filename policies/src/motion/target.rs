@@ -109,7 +109,8 @@ impl TargetEstimator {
         while self.recent.front().is_some_and(|f| f.t < s.t - window) {
             self.recent.pop_front();
         }
-        let span = self.recent.back().map_or(0.0, |b| b.t) - self.recent.front().map_or(0.0, |f| f.t);
+        let span =
+            self.recent.back().map_or(0.0, |b| b.t) - self.recent.front().map_or(0.0, |f| f.t);
         let speed = (span >= window / 2.0)
             .then(|| ls_velocity(self.recent.iter()))
             .flatten()
@@ -140,14 +141,21 @@ impl TargetEstimator {
         self.scored = 0;
         self.current = None;
         self.shares.clear();
-        let buffered: Vec<TrackSample> = self.recent.iter().filter(|r| r.t >= onset).copied().collect();
+        let buffered: Vec<TrackSample> = self
+            .recent
+            .iter()
+            .filter(|r| r.t >= onset)
+            .copied()
+            .collect();
         for r in buffered {
             self.add_to_prefix(r);
         }
     }
 
     fn add_to_prefix(&mut self, s: TrackSample) {
-        let b = ((s.t - self.move_start) / self.dtw.checked_dt()).floor().max(0.0) as usize;
+        let b = ((s.t - self.move_start) / self.dtw.checked_dt())
+            .floor()
+            .max(0.0) as usize;
         if b >= self.dtw.max_points.max(2) {
             return;
         }
@@ -161,7 +169,11 @@ impl TargetEstimator {
 
     fn update_at(&mut self) {
         let n = self.recent.len() as f64;
-        let mean = self.recent.iter().fold(Point::default(), |a, r| a.add(r.pos())).scale(1.0 / n);
+        let mean = self
+            .recent
+            .iter()
+            .fold(Point::default(), |a, r| a.plus(r.pos()))
+            .scale(1.0 / n);
         if let Some(stop) = self.cal.nearest_stop(mean) {
             self.at = Some(stop.landmark.clone());
         }
@@ -170,7 +182,8 @@ impl TargetEstimator {
     /// Scores the complete bins of the prefix, once per new complete bin.
     fn rescore(&mut self, t: f64) -> Option<Estimate> {
         let dt = self.dtw.checked_dt();
-        let complete = (((t - self.move_start) / dt).floor().max(0.0) as usize).min(self.bins.len());
+        let complete =
+            (((t - self.move_start) / dt).floor().max(0.0) as usize).min(self.bins.len());
         if complete <= self.scored || complete < self.params.min_points.max(1) {
             return None;
         }
@@ -220,14 +233,28 @@ impl TargetEstimator {
     /// Mean position over the trailing window.
     pub fn position(&self) -> Option<Point> {
         let n = self.recent.len();
-        (n > 0).then(|| self.recent.iter().fold(Point::default(), |a, r| a.add(r.pos())).scale(1.0 / n as f64))
+        (n > 0).then(|| {
+            self.recent
+                .iter()
+                .fold(Point::default(), |a, r| a.plus(r.pos()))
+                .scale(1.0 / n as f64)
+        })
     }
 }
 
 /// Share of each end location given a walk prefix, largest first (ties by name).
-pub fn shares(cal: &RoleCalibration, prefix: &[Point], band: usize, sigma: f64) -> Vec<(String, f64)> {
+pub fn shares(
+    cal: &RoleCalibration,
+    prefix: &[Point],
+    band: usize,
+    sigma: f64,
+) -> Vec<(String, f64)> {
     // A degenerate width (one-member clusters only) falls back to 5 cm.
-    let sigma = if sigma.is_finite() && sigma > 1e-3 { sigma } else { 0.05 };
+    let sigma = if sigma.is_finite() && sigma > 1e-3 {
+        sigma
+    } else {
+        0.05
+    };
     // Log-space so that far-off walks (all weights underflowing) still rank.
     let logw: Vec<f64> = cal
         .trajectories
@@ -237,13 +264,21 @@ pub fn shares(cal: &RoleCalibration, prefix: &[Point], band: usize, sigma: f64) 
             (tr.count.max(1) as f64).ln() - 0.5 * (d / sigma).powi(2)
         })
         .collect();
-    let max = logw.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+    let max = logw
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
     if !max.is_finite() {
         return Vec::new();
     }
     let mut acc: Vec<(String, f64)> = Vec::new();
     for (tr, lw) in cal.trajectories.iter().zip(&logw) {
-        let w = if lw.is_finite() { (lw - max).exp() } else { 0.0 };
+        let w = if lw.is_finite() {
+            (lw - max).exp()
+        } else {
+            0.0
+        };
         match acc.iter_mut().find(|(l, _)| *l == tr.to) {
             Some(e) => e.1 += w,
             None => acc.push((tr.to.clone(), w)),

@@ -36,7 +36,11 @@ impl AbstractTrack {
         let name = |p: Point| role.nearest_stop(p).map(|s| s.landmark.clone());
         let stop_names: Vec<Option<String>> = segs
             .iter()
-            .map(|s| (s.kind == SegmentKind::Stopped).then(|| name(s.mean)).flatten())
+            .map(|s| {
+                (s.kind == SegmentKind::Stopped)
+                    .then(|| name(s.mean))
+                    .flatten()
+            })
             .collect();
         let mut spans = Vec::with_capacity(segs.len());
         for (i, s) in segs.iter().enumerate() {
@@ -57,7 +61,10 @@ impl AbstractTrack {
                 mean: s.mean,
             });
         }
-        let samples = valid_indices(samples).into_iter().map(|i| samples[i]).collect();
+        let samples = valid_indices(samples)
+            .into_iter()
+            .map(|i| samples[i])
+            .collect();
         Self { samples, spans }
     }
 
@@ -80,10 +87,13 @@ impl AbstractTrack {
             return None;
         }
         let k = self.samples.partition_point(|s| s.t <= t);
-        match (k.checked_sub(1).map(|i| self.samples[i]), self.samples.get(k)) {
+        match (
+            k.checked_sub(1).map(|i| self.samples[i]),
+            self.samples.get(k),
+        ) {
             (Some(a), Some(b)) => {
                 let w = (t - a.t) / (b.t - a.t);
-                Some(a.pos().scale(1.0 - w).add(b.pos().scale(w)))
+                Some(a.pos().scale(1.0 - w).plus(b.pos().scale(w)))
             }
             (Some(a), None) => Some(a.pos()),
             (None, Some(b)) => Some(b.pos()),

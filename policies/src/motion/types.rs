@@ -22,10 +22,10 @@ impl Point {
     pub fn norm(self) -> f64 {
         self.x.hypot(self.y)
     }
-    pub fn sub(self, o: Point) -> Point {
+    pub fn minus(self, o: Point) -> Point {
         Point::new(self.x - o.x, self.y - o.y)
     }
-    pub fn add(self, o: Point) -> Point {
+    pub fn plus(self, o: Point) -> Point {
         Point::new(self.x + o.x, self.y + o.y)
     }
     pub fn scale(self, k: f64) -> Point {
