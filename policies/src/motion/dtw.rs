@@ -237,4 +237,23 @@ mod tests {
         assert_eq!(capped.len(), 2);
         assert!(resample(&[], &p).is_empty());
     }
+
+    proptest::proptest! {
+        #[test]
+        fn dtw_is_a_symmetric_nonnegative_premetric(
+            a in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..25),
+            b in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..25),
+            band in 0usize..6,
+            cut in 1usize..25,
+        ) {
+            let a: Vec<Point> = a.into_iter().map(|(x, y)| Point::new(x, y)).collect();
+            let b: Vec<Point> = b.into_iter().map(|(x, y)| Point::new(x, y)).collect();
+            let d = dtw(&a, &b, band);
+            proptest::prop_assert!(d.is_finite() && d >= 0.0);
+            proptest::prop_assert!((d - dtw(&b, &a, band)).abs() < 1e-9);
+            proptest::prop_assert_eq!(dtw(&a, &a, band), 0.0);
+            // Any prefix of a walk matches that walk perfectly.
+            proptest::prop_assert_eq!(dtw_open_end(&a[..cut.min(a.len())], &a, band), 0.0);
+        }
+    }
 }
