@@ -1,1 +1,52 @@
 //! Feed-forward networks, attention, training and ONNX export (thesis ch. 3.4.5).
+//!
+//! The behaviour predictors DNN-1, DNN-3 and DNN-3-AM of table 3.1 are built
+//! ([`Net::new`]), trained ([`train`]) and run ([`Net::forward`]) here on the
+//! CPU with hand-written backpropagation over faer's matrix product, then
+//! exported to ONNX ([`onnx::export`]) for the edge, which runs them through
+//! tract ([`onnx::OnnxPredictor`]).
+//!
+//! Architecture invariant: like the rest of the crate, no I/O, no clock, and
+//! every random draw comes from a seeded generator the caller passes in.
+
+mod adam;
+mod arch;
+mod grads;
+mod layers;
+pub mod onnx;
+mod tensor;
+mod train;
+
+#[cfg(test)]
+mod gradcheck_tests;
+#[cfg(test)]
+mod train_tests;
+
+pub use adam::Adam;
+pub use arch::{Arch, Forward, Net, NetConfig};
+pub use layers::{Activation, Dense};
+pub use tensor::argmax;
+pub use train::{Dataset, EpochReport, TrainConfig, TrainReport, train, train_step};
+
+/// Everything that can go wrong building, training or running a net.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum NnError {
+    #[error("invalid network or training configuration: {0}")]
+    Config(String),
+    #[error("{what} has {got} values, expected {expected}")]
+    Shape {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{0} contains NaN or infinity")]
+    NonFinite(&'static str),
+    #[error("label {label} is not below the {classes} classes")]
+    Label { label: u32, classes: usize },
+    #[error("no training samples")]
+    Empty,
+    #[error("training diverged (non-finite loss) in epoch {epoch}")]
+    Diverged { epoch: usize },
+    #[error("ONNX model: {0}")]
+    Onnx(String),
+}

@@ -1,0 +1,110 @@
+//! Finite-difference check of every parameter tensor's gradient, for each
+//! architecture.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::grads::Tape;
+use super::{Activation, Arch, Net, NetConfig};
+
+fn loss(net: &Net, x: &[f32], y: &[u32], batch: usize) -> f64 {
+    Tape::forward(net, x, batch).loss(y, net.classes)
+}
+
+/// Compares analytic and central-difference gradients element by element;
+/// returns how many elements were checked.
+fn check(arch: Arch, activation: Activation, eps: f32, seed: u64) -> usize {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (dim, steps, classes, batch) = (4, 3, 3, 5);
+    let cfg = NetConfig {
+        hidden: vec![5, 4],
+        head_hidden: vec![4],
+        activation,
+    };
+    let mut net = Net::new(arch, dim, steps, classes, &cfg, &mut rng).unwrap();
+    // Non-zero biases, so their gradients matter as much as the weights'.
+    for t in net.tensors_mut() {
+        t.iter_mut().for_each(|v| *v += rng.random_range(-0.3..0.3));
+    }
+    let x: Vec<f32> = (0..batch * steps * dim)
+        .map(|_| rng.random_range(-1.5..1.5))
+        .collect();
+    let y: Vec<u32> = (0..batch)
+        .map(|_| rng.random_range(0..classes as u32))
+        .collect();
+    let grads = Tape::forward(&net, &x, batch).backward(&net, &y);
+    let names = net.tensor_names();
+    assert_eq!(grads.len(), names.len());
+    let mut checked = 0;
+    for (ti, name) in names.iter().enumerate() {
+        assert_eq!(grads[ti].len(), net.tensors()[ti].len(), "{name}");
+        let mut nonzero = false;
+        for (j, &analytic) in grads[ti].iter().enumerate() {
+            let orig = net.tensors()[ti][j];
+            net.tensors_mut()[ti][j] = orig + eps;
+            let up = loss(&net, &x, &y, batch);
+            net.tensors_mut()[ti][j] = orig - eps;
+            let down = loss(&net, &x, &y, batch);
+            net.tensors_mut()[ti][j] = orig;
+            let numeric = ((up - down) / (2.0 * eps as f64)) as f32;
+            let tol = 2e-3 + 2e-2 * numeric.abs().max(analytic.abs());
+            assert!(
+                (numeric - analytic).abs() <= tol,
+                "{arch:?} {activation:?} {name}[{j}]: analytic {analytic} vs numeric {numeric}"
+            );
+            nonzero |= analytic.abs() > 1e-4;
+            checked += 1;
+        }
+        assert!(
+            nonzero,
+            "{arch:?} {name}: all gradients vanish, the check would prove nothing"
+        );
+    }
+    checked
+}
+
+#[test]
+fn dnn1_gradients_match_finite_differences() {
+    assert!(check(Arch::Dnn1, Activation::Tanh, 1e-2, 1) > 50);
+    check(Arch::Dnn1, Activation::Relu, 1e-3, 2);
+}
+
+#[test]
+fn dnn3_gradients_match_finite_differences() {
+    assert!(check(Arch::Dnn3, Activation::Tanh, 1e-2, 3) > 80);
+    check(Arch::Dnn3, Activation::Relu, 1e-3, 4);
+}
+
+#[test]
+fn dnn3_am_gradients_match_finite_differences() {
+    assert!(check(Arch::Dnn3Am, Activation::Tanh, 1e-2, 5) > 60);
+    check(Arch::Dnn3Am, Activation::Relu, 1e-3, 6);
+}
+
+#[test]
+fn dnn3_am_without_trunk_still_trains_attention() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let cfg = NetConfig {
+        hidden: vec![],
+        head_hidden: vec![],
+        activation: Activation::Tanh,
+    };
+    let net = Net::new(Arch::Dnn3Am, 4, 3, 3, &cfg, &mut rng).unwrap();
+    let x: Vec<f32> = (0..2 * 12).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let y = [0u32, 2];
+    let grads = Tape::forward(&net, &x, 2).backward(&net, &y);
+    let eps = 1e-2f32;
+    let mut n2 = net.clone();
+    let w = n2.attention.as_mut().unwrap();
+    w.w[1] += eps;
+    let up = loss(&n2, &x, &y, 2);
+    n2.attention.as_mut().unwrap().w[1] -= 2.0 * eps;
+    let down = loss(&n2, &x, &y, 2);
+    let numeric = ((up - down) / (2.0 * eps as f64)) as f32;
+    // tensors: attention.w, attention.b, head0.w, head0.b
+    assert!(
+        (numeric - grads[0][1]).abs() < 2e-3 + 2e-2 * numeric.abs(),
+        "{numeric} {}",
+        grads[0][1]
+    );
+}

@@ -1,0 +1,225 @@
+//! Backpropagation: the forward pass that keeps what the backward pass needs
+//! (the tape), the cross-entropy loss and the gradient of every parameter.
+//!
+//! Hand-written rather than through an autodiff library: three small
+//! architectures, one loss, and the whole derivation fits on a screen
+//! (checked element by element against finite differences in
+//! `gradcheck_tests`).
+
+use std::borrow::Cow;
+
+use super::arch::{Arch, Net};
+use super::tensor::softmax_rows;
+
+/// Activations of one forward pass over a batch.
+pub(crate) struct Tape<'a> {
+    batch: usize,
+    /// Rows fed to the trunk: `batch x (steps*dim)` for DNN-3, `batch*steps x
+    /// dim` for DNN-3-AM, the last step's `batch x dim` for DNN-1.
+    input: Cow<'a, [f32]>,
+    trunk_rows: usize,
+    trunk_out: Vec<Vec<f32>>,
+    /// `tanh(w . h_t + b)`, `batch x steps` (DNN-3-AM).
+    gamma: Option<Vec<f32>>,
+    /// `softmax_t(gamma)`, `batch x steps` (DNN-3-AM).
+    pub(crate) alpha: Option<Vec<f32>>,
+    /// `sum_t alpha_t h_t`, `batch x hidden` (DNN-3-AM).
+    pooled: Option<Vec<f32>>,
+    /// Outputs of the head layers; the last is the softmax.
+    head_out: Vec<Vec<f32>>,
+}
+
+impl<'a> Tape<'a> {
+    /// Runs the net; callers have checked shapes (`Net::validate`,
+    /// `Net::check_input`).
+    pub(crate) fn forward(net: &Net, x: &'a [f32], batch: usize) -> Tape<'a> {
+        let (steps, dim) = (net.steps, net.input_dim);
+        let input = match net.arch {
+            Arch::Dnn1 => Cow::Owned(
+                (0..batch)
+                    .flat_map(|b| {
+                        let start = (b * steps + steps - 1) * dim;
+                        x[start..start + dim].iter().copied()
+                    })
+                    .collect(),
+            ),
+            Arch::Dnn3 | Arch::Dnn3Am => Cow::Borrowed(x),
+        };
+        let trunk_rows = if net.arch == Arch::Dnn3Am {
+            batch * steps
+        } else {
+            batch
+        };
+        let mut trunk_out: Vec<Vec<f32>> = Vec::with_capacity(net.trunk.len());
+        for layer in &net.trunk {
+            let mut y = layer.forward(trunk_out.last().map_or(&input[..], |v| v), trunk_rows);
+            net.activation.apply(&mut y);
+            trunk_out.push(y);
+        }
+        let hidden: &[f32] = trunk_out.last().map_or(&input[..], |v| v);
+        let (mut gamma, mut alpha, mut pooled) = (None, None, None);
+        if let Some(att) = &net.attention {
+            let width = att.input;
+            let mut g = att.forward(hidden, trunk_rows);
+            g.iter_mut().for_each(|v| *v = v.tanh());
+            let mut a = g.clone();
+            softmax_rows(&mut a, steps);
+            let mut p = vec![0.0f32; batch * width];
+            for (b, out) in p.chunks_exact_mut(width).enumerate() {
+                for t in 0..steps {
+                    let w = a[b * steps + t];
+                    let h = &hidden[(b * steps + t) * width..][..width];
+                    out.iter_mut().zip(h).for_each(|(o, h)| *o += w * h);
+                }
+            }
+            (gamma, alpha, pooled) = (Some(g), Some(a), Some(p));
+        }
+        let mut head_out: Vec<Vec<f32>> = Vec::with_capacity(net.head.len());
+        for (i, layer) in net.head.iter().enumerate() {
+            let inp = match head_out.last() {
+                Some(v) => v.as_slice(),
+                None => pooled.as_deref().unwrap_or(hidden),
+            };
+            let mut y = layer.forward(inp, batch);
+            if i + 1 == net.head.len() {
+                softmax_rows(&mut y, layer.output);
+            } else {
+                net.activation.apply(&mut y);
+            }
+            head_out.push(y);
+        }
+        Tape {
+            batch,
+            input,
+            trunk_rows,
+            trunk_out,
+            gamma,
+            alpha,
+            pooled,
+            head_out,
+        }
+    }
+
+    pub(crate) fn probs(&self) -> &[f32] {
+        self.head_out.last().map_or(&[], |v| v)
+    }
+
+    fn hidden(&self) -> &[f32] {
+        self.trunk_out.last().map_or(&self.input[..], |v| v)
+    }
+
+    fn head_input(&self) -> &[f32] {
+        self.pooled.as_deref().unwrap_or(self.hidden())
+    }
+
+    /// Mean cross-entropy of labels `y` (each `< classes`, checked by the
+    /// caller), accumulated in f64.
+    pub(crate) fn loss(&self, y: &[u32], classes: usize) -> f64 {
+        let p = self.probs();
+        let total: f64 = y
+            .iter()
+            .enumerate()
+            .map(|(b, &c)| -(p[b * classes + c as usize].max(f32::MIN_POSITIVE) as f64).ln())
+            .sum();
+        total / self.batch.max(1) as f64
+    }
+
+    /// Gradients of [`Tape::loss`] w.r.t. every tensor, in the order of
+    /// `Net::tensors`.
+    pub(crate) fn backward(&self, net: &Net, y: &[u32]) -> Vec<Vec<f32>> {
+        let (batch, classes, act) = (self.batch, net.classes, net.activation);
+        let mut d = self.probs().to_vec();
+        for (b, &c) in y.iter().enumerate() {
+            d[b * classes + c as usize] -= 1.0;
+        }
+        let inv = 1.0 / batch as f32;
+        d.iter_mut().for_each(|v| *v *= inv);
+
+        let below_head = net.attention.is_some() || !net.trunk.is_empty();
+        let mut head_grads = Vec::with_capacity(net.head.len());
+        for (i, layer) in net.head.iter().enumerate().rev() {
+            let x_in = if i == 0 {
+                self.head_input()
+            } else {
+                &self.head_out[i - 1]
+            };
+            let (mut dw, mut db) = (vec![0.0; layer.w.len()], vec![0.0; layer.output]);
+            let dx = layer.backward(x_in, &d, batch, &mut dw, &mut db, i > 0 || below_head);
+            head_grads.push((dw, db));
+            if let Some(mut dx) = dx {
+                if i > 0 {
+                    act.backward(&self.head_out[i - 1], &mut dx);
+                }
+                d = dx;
+            }
+        }
+        head_grads.reverse();
+
+        // `d` is now the gradient w.r.t. the head input.
+        let mut att_grads = None;
+        if let (Some(att), Some(alpha), Some(gamma)) = (&net.attention, &self.alpha, &self.gamma) {
+            let (steps, width, h) = (net.steps, att.input, self.hidden());
+            let mut dh = vec![0.0f32; self.trunk_rows * width];
+            let mut de = vec![0.0f32; self.trunk_rows];
+            for b in 0..batch {
+                let dp = &d[b * width..][..width];
+                let a = &alpha[b * steps..][..steps];
+                let mut da = vec![0.0f32; steps];
+                for t in 0..steps {
+                    let r = (b * steps + t) * width;
+                    da[t] = dp.iter().zip(&h[r..r + width]).map(|(x, y)| x * y).sum();
+                    dh[r..r + width]
+                        .iter_mut()
+                        .zip(dp)
+                        .for_each(|(o, g)| *o = a[t] * g);
+                }
+                let mean: f32 = a.iter().zip(&da).map(|(a, g)| a * g).sum();
+                for t in 0..steps {
+                    let g = gamma[b * steps + t];
+                    de[b * steps + t] = a[t] * (da[t] - mean) * (1.0 - g * g);
+                }
+            }
+            let (mut dw, mut db) = (vec![0.0; att.w.len()], vec![0.0; 1]);
+            let dx = att.backward(
+                h,
+                &de,
+                self.trunk_rows,
+                &mut dw,
+                &mut db,
+                !net.trunk.is_empty(),
+            );
+            if let Some(dx) = dx {
+                dh.iter_mut().zip(&dx).for_each(|(o, g)| *o += g);
+            }
+            att_grads = Some((dw, db));
+            d = dh;
+        }
+
+        let mut trunk_grads = Vec::with_capacity(net.trunk.len());
+        if let Some(last) = self.trunk_out.last() {
+            act.backward(last, &mut d);
+        }
+        for (i, layer) in net.trunk.iter().enumerate().rev() {
+            let x_in = if i == 0 {
+                &self.input[..]
+            } else {
+                &self.trunk_out[i - 1]
+            };
+            let (mut dw, mut db) = (vec![0.0; layer.w.len()], vec![0.0; layer.output]);
+            let dx = layer.backward(x_in, &d, self.trunk_rows, &mut dw, &mut db, i > 0);
+            trunk_grads.push((dw, db));
+            if let Some(mut dx) = dx {
+                act.backward(&self.trunk_out[i - 1], &mut dx);
+                d = dx;
+            }
+        }
+        trunk_grads.reverse();
+
+        trunk_grads
+            .into_iter()
+            .chain(att_grads)
+            .chain(head_grads)
+            .flat_map(|(w, b)| [w, b])
+            .collect()
+    }
+}

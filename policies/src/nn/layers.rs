@@ -1,0 +1,176 @@
+//! The dense layer and its activations: parameters, Glorot initialization,
+//! and the forward and backward products of one layer.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::tensor::{T, gemm};
+
+/// Nonlinearity between dense layers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Activation {
+    #[default]
+    Relu,
+    Tanh,
+}
+
+impl Activation {
+    pub(crate) fn apply(self, x: &mut [f32]) {
+        match self {
+            Activation::Relu => x.iter_mut().for_each(|v| *v = v.max(0.0)),
+            Activation::Tanh => x.iter_mut().for_each(|v| *v = v.tanh()),
+        }
+    }
+
+    /// Turns `d` (gradient w.r.t. the activation's output `y`) into the
+    /// gradient w.r.t. its input; only `y` is needed, so no pre-activation is
+    /// kept.
+    pub(crate) fn backward(self, y: &[f32], d: &mut [f32]) {
+        match self {
+            Activation::Relu => d.iter_mut().zip(y).for_each(|(g, y)| {
+                if *y <= 0.0 {
+                    *g = 0.0;
+                }
+            }),
+            Activation::Tanh => d.iter_mut().zip(y).for_each(|(g, y)| *g *= 1.0 - y * y),
+        }
+    }
+
+    pub(crate) fn onnx_op(self) -> &'static str {
+        match self {
+            Activation::Relu => "Relu",
+            Activation::Tanh => "Tanh",
+        }
+    }
+}
+
+/// `y = x · w + b`, with `w` stored row-major as `input x output` (the layout
+/// ONNX `Gemm` takes without a transpose).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dense {
+    pub input: usize,
+    pub output: usize,
+    pub w: Vec<f32>,
+    pub b: Vec<f32>,
+}
+
+impl Dense {
+    /// Glorot & Bengio's normalized initialization (the thesis' "normalized
+    /// initiation" [53]): `w ~ U(-l, l)`, `l = sqrt(6 / (in + out))`, `b = 0`.
+    pub fn glorot(input: usize, output: usize, rng: &mut impl Rng) -> Dense {
+        let limit = (6.0 / (input + output) as f32).sqrt();
+        let w = (0..input * output)
+            .map(|_| rng.random_range(-limit..=limit))
+            .collect();
+        Dense {
+            input,
+            output,
+            w,
+            b: vec![0.0; output],
+        }
+    }
+
+    pub(crate) fn is_consistent(&self) -> bool {
+        self.input > 0
+            && self.output > 0
+            && self.w.len() == self.input * self.output
+            && self.b.len() == self.output
+    }
+
+    /// `rows x input` in, `rows x output` out.
+    pub(crate) fn forward(&self, x: &[f32], rows: usize) -> Vec<f32> {
+        let mut y = Vec::with_capacity(rows * self.output);
+        for _ in 0..rows {
+            y.extend_from_slice(&self.b);
+        }
+        gemm(
+            rows,
+            self.input,
+            self.output,
+            x,
+            T::No,
+            &self.w,
+            T::No,
+            &mut y,
+            true,
+        );
+        y
+    }
+
+    /// Given the layer input `x` and `dy` (gradient w.r.t. `y`), writes the
+    /// parameter gradients and returns the gradient w.r.t. `x` when asked
+    /// (the first layer's input gradient is never needed: skipping it saves
+    /// the largest product of a step).
+    pub(crate) fn backward(
+        &self,
+        x: &[f32],
+        dy: &[f32],
+        rows: usize,
+        dw: &mut [f32],
+        db: &mut [f32],
+        want_dx: bool,
+    ) -> Option<Vec<f32>> {
+        gemm(
+            self.input,
+            rows,
+            self.output,
+            x,
+            T::Yes,
+            dy,
+            T::No,
+            dw,
+            false,
+        );
+        db.iter_mut().for_each(|v| *v = 0.0);
+        for row in dy.chunks_exact(self.output) {
+            db.iter_mut().zip(row).for_each(|(s, v)| *s += v);
+        }
+        want_dx.then(|| {
+            let mut dx = vec![0.0f32; rows * self.input];
+            gemm(
+                rows,
+                self.output,
+                self.input,
+                dy,
+                T::No,
+                &self.w,
+                T::Yes,
+                &mut dx,
+                false,
+            );
+            dx
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn glorot_respects_its_limit_and_is_seeded() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let d = Dense::glorot(30, 10, &mut rng);
+        let limit = (6.0f32 / 40.0).sqrt();
+        assert!(d.w.iter().all(|v| v.abs() <= limit));
+        let spread = d.w.iter().map(|v| v * v).sum::<f32>() / d.w.len() as f32;
+        // Variance of U(-l, l) is l^2 / 3.
+        assert!((spread - limit * limit / 3.0).abs() < 0.25 * limit * limit / 3.0);
+        assert!(d.b.iter().all(|v| *v == 0.0));
+        let again = Dense::glorot(30, 10, &mut ChaCha8Rng::seed_from_u64(3));
+        assert_eq!(d, again);
+    }
+
+    #[test]
+    fn forward_adds_bias_after_product() {
+        let d = Dense {
+            input: 2,
+            output: 1,
+            w: vec![2.0, -1.0],
+            b: vec![0.5],
+        };
+        assert_eq!(d.forward(&[1.0, 1.0, 3.0, 0.0], 2), vec![1.5, 6.5]);
+    }
+}

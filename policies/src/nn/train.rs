@@ -1,0 +1,261 @@
+//! Training: seeded mini-batch Adam on the cross-entropy, a held-out
+//! validation split and early stopping on its loss.
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::NnError;
+use super::adam::Adam;
+use super::arch::Net;
+use super::grads::Tape;
+use super::tensor::argmax;
+
+/// Labelled samples: `x` is `len x steps x dim` row-major, `y[i]` the class
+/// of sample `i`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dataset {
+    pub x: Vec<f32>,
+    pub y: Vec<u32>,
+    pub steps: usize,
+    pub dim: usize,
+}
+
+impl Dataset {
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    fn gather(&self, idx: &[usize], x: &mut Vec<f32>, y: &mut Vec<u32>) {
+        let w = self.steps * self.dim;
+        x.clear();
+        y.clear();
+        for &i in idx {
+            x.extend_from_slice(&self.x[i * w..(i + 1) * w]);
+            y.push(self.y[i]);
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    pub lr: f32,
+    pub batch: usize,
+    pub max_epochs: usize,
+    /// Epochs without a better validation loss before stopping; 0 never stops
+    /// early.
+    pub patience: usize,
+    /// Share of the samples held out for validation, in `[0, 1)`; 0 trains
+    /// on everything for `max_epochs` and keeps the last weights.
+    pub val_share: f32,
+    /// Seeds the split and the mini-batch order.
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            lr: 1e-3,
+            batch: 256,
+            max_epochs: 200,
+            patience: 10,
+            val_share: 0.1,
+            seed: 0,
+        }
+    }
+}
+
+/// One epoch's figures, handed to the progress callback.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochReport {
+    /// 1-based.
+    pub epoch: usize,
+    pub max_epochs: usize,
+    /// Mean mini-batch loss over the epoch.
+    pub train_loss: f32,
+    pub val_loss: Option<f32>,
+    pub val_accuracy: Option<f32>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainReport {
+    pub epochs: Vec<EpochReport>,
+    /// Epoch whose weights the net holds after training.
+    pub best_epoch: usize,
+    pub stopped_early: bool,
+    pub train_samples: usize,
+    pub val_samples: usize,
+}
+
+/// Trains `net` in place; on return it holds the weights of the epoch with
+/// the lowest validation loss (or the last epoch without validation).
+pub fn train(
+    net: &mut Net,
+    data: &Dataset,
+    cfg: &TrainConfig,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> Result<TrainReport, NnError> {
+    check_config(cfg)?;
+    check_dataset(net, data)?;
+    let n = data.len();
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.shuffle(&mut rng);
+    let n_val = (n as f64 * cfg.val_share as f64).floor() as usize;
+    let (val_idx, train_idx) = order.split_at(n_val);
+    if train_idx.is_empty() {
+        return Err(NnError::Config(format!(
+            "val_share {} leaves no training sample",
+            cfg.val_share
+        )));
+    }
+    let mut train_idx = train_idx.to_vec();
+    let mut adam = Adam::new(net, cfg.lr);
+    let (mut xb, mut yb) = (Vec::new(), Vec::new());
+    let mut best: Option<(f32, usize, Net)> = None;
+    let mut report = TrainReport {
+        epochs: Vec::new(),
+        best_epoch: 0,
+        stopped_early: false,
+        train_samples: train_idx.len(),
+        val_samples: val_idx.len(),
+    };
+    for epoch in 1..=cfg.max_epochs {
+        train_idx.shuffle(&mut rng);
+        let mut total = 0.0f64;
+        for chunk in train_idx.chunks(cfg.batch) {
+            data.gather(chunk, &mut xb, &mut yb);
+            let loss = step_unchecked(net, &mut adam, &xb, &yb, chunk.len());
+            if !loss.is_finite() {
+                return Err(NnError::Diverged { epoch });
+            }
+            total += loss * chunk.len() as f64;
+        }
+        let train_loss = (total / train_idx.len() as f64) as f32;
+        let val = (!val_idx.is_empty()).then(|| evaluate(net, data, val_idx, cfg.batch));
+        let epoch_report = EpochReport {
+            epoch,
+            max_epochs: cfg.max_epochs,
+            train_loss,
+            val_loss: val.map(|v| v.0),
+            val_accuracy: val.map(|v| v.1),
+        };
+        progress(&epoch_report);
+        report.epochs.push(epoch_report);
+        report.best_epoch = epoch;
+        if let Some((val_loss, _)) = val {
+            if !val_loss.is_finite() {
+                return Err(NnError::Diverged { epoch });
+            }
+            match &best {
+                Some((b, _, _)) if val_loss >= *b => {}
+                _ => best = Some((val_loss, epoch, net.clone())),
+            }
+            let best_epoch = best.as_ref().map_or(epoch, |b| b.1);
+            if cfg.patience > 0 && epoch - best_epoch >= cfg.patience {
+                report.stopped_early = epoch < cfg.max_epochs;
+                break;
+            }
+        }
+    }
+    if let Some((_, epoch, weights)) = best {
+        *net = weights;
+        report.best_epoch = epoch;
+    }
+    Ok(report)
+}
+
+/// One mini-batch update (forward, backward, Adam); returns the batch's
+/// mean loss before the update. `x` is `batch x steps x dim`.
+pub fn train_step(
+    net: &mut Net,
+    adam: &mut Adam,
+    x: &[f32],
+    y: &[u32],
+    batch: usize,
+) -> Result<f64, NnError> {
+    net.validate()?;
+    net.check_input(x, batch)?;
+    check_labels(net, y, batch)?;
+    Ok(step_unchecked(net, adam, x, y, batch))
+}
+
+fn step_unchecked(net: &mut Net, adam: &mut Adam, x: &[f32], y: &[u32], batch: usize) -> f64 {
+    let tape = Tape::forward(net, x, batch);
+    let loss = tape.loss(y, net.classes);
+    let grads = tape.backward(net, y);
+    drop(tape);
+    adam.step(net, &grads);
+    loss
+}
+
+/// Mean loss and accuracy over the samples `idx`, in chunks of `batch`.
+fn evaluate(net: &Net, data: &Dataset, idx: &[usize], batch: usize) -> (f32, f32) {
+    let (mut xb, mut yb) = (Vec::new(), Vec::new());
+    let (mut loss, mut hits) = (0.0f64, 0usize);
+    for chunk in idx.chunks(batch) {
+        data.gather(chunk, &mut xb, &mut yb);
+        let tape = Tape::forward(net, &xb, chunk.len());
+        loss += tape.loss(&yb, net.classes) * chunk.len() as f64;
+        hits += tape
+            .probs()
+            .chunks_exact(net.classes)
+            .zip(&yb)
+            .filter(|(p, y)| argmax(p) == **y as usize)
+            .count();
+    }
+    let n = idx.len().max(1) as f64;
+    ((loss / n) as f32, (hits as f64 / n) as f32)
+}
+
+fn check_config(cfg: &TrainConfig) -> Result<(), NnError> {
+    let ok = cfg.lr.is_finite()
+        && cfg.lr > 0.0
+        && cfg.batch > 0
+        && cfg.max_epochs > 0
+        && (0.0..1.0).contains(&cfg.val_share);
+    if ok {
+        Ok(())
+    } else {
+        Err(NnError::Config(format!(
+            "need lr > 0, batch > 0, max_epochs > 0, 0 <= val_share < 1; got {cfg:?}"
+        )))
+    }
+}
+
+fn check_labels(net: &Net, y: &[u32], batch: usize) -> Result<(), NnError> {
+    if y.len() != batch {
+        return Err(NnError::Shape {
+            what: "labels",
+            expected: batch,
+            got: y.len(),
+        });
+    }
+    match y.iter().find(|c| **c as usize >= net.classes) {
+        Some(c) => Err(NnError::Label {
+            label: *c,
+            classes: net.classes,
+        }),
+        None => Ok(()),
+    }
+}
+
+fn check_dataset(net: &Net, data: &Dataset) -> Result<(), NnError> {
+    net.validate()?;
+    if data.is_empty() {
+        return Err(NnError::Empty);
+    }
+    if data.steps != net.steps || data.dim != net.input_dim {
+        return Err(NnError::Config(format!(
+            "data has {} steps of {} dims, the net takes {} of {}",
+            data.steps, data.dim, net.steps, net.input_dim
+        )));
+    }
+    net.check_input(&data.x, data.len())?;
+    check_labels(net, &data.y, data.len())
+}
