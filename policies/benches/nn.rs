@@ -1,1 +1,99 @@
-fn main() {}
+//! One DNN-3-AM training step and one tract decision at the thesis' shapes:
+//! 3 steps of 1240-dim joint state vectors (1000 LSA + 200 keywords + 40
+//! spatial), 800 robot actions, hidden sizes from `NetConfig::default()`.
+//!
+//! `cargo bench -p hri-policies --bench nn --profile dev` (the workspace
+//! builds one profile; dependencies there are opt-level 2).
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hri_policies::nn::{Adam, Arch, Net, NetConfig, onnx, train_step};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const DIM: usize = 1240;
+const STEPS: usize = 3;
+const CLASSES: usize = 800;
+const BATCH: usize = 256;
+
+fn real_net(rng: &mut ChaCha8Rng) -> Net {
+    Net::new(
+        Arch::Dnn3Am,
+        DIM,
+        STEPS,
+        CLASSES,
+        &NetConfig::default(),
+        rng,
+    )
+    .expect("valid shapes")
+}
+
+fn inputs(rng: &mut ChaCha8Rng, batch: usize) -> Vec<f32> {
+    (0..batch * STEPS * DIM)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut net = real_net(&mut rng);
+    // A few distinct mini-batches, as in an epoch.
+    let batches: Vec<(Vec<f32>, Vec<u32>)> = (0..4)
+        .map(|_| {
+            let x = inputs(&mut rng, BATCH);
+            (
+                x,
+                (0..BATCH)
+                    .map(|_| rng.random_range(0..CLASSES as u32))
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut adam = Adam::new(&net, 1e-3);
+    let mut group = c.benchmark_group("nn");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(15));
+    let mut i = 0;
+    group.bench_function("train_step_dnn3am_batch256", |b| {
+        b.iter(|| {
+            i += 1;
+            let (x, y) = &batches[i % batches.len()];
+            train_step(&mut net, &mut adam, black_box(x), y, BATCH).expect("step")
+        })
+    });
+
+    let predictor = onnx::OnnxPredictor::load(&onnx::export(&net)).expect("own export loads");
+    let one = inputs(&mut rng, 1);
+    group
+        .sample_size(100)
+        .measurement_time(Duration::from_secs(5));
+    group.bench_function("tract_decision_dnn3am_batch1", |b| {
+        b.iter(|| predictor.predict(black_box(&one), 1).expect("predict"))
+    });
+    group.bench_function("own_forward_dnn3am_batch1", |b| {
+        b.iter(|| net.forward(black_box(&one), 1).expect("forward"))
+    });
+    group.finish();
+
+    // Tail latency, which criterion does not report: 2000 single decisions.
+    let mut times: Vec<Duration> = (0..2000)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(predictor.predict(black_box(&one), 1).expect("predict"));
+            t.elapsed()
+        })
+        .collect();
+    times.sort();
+    let pct = |p: f64| times[((times.len() - 1) as f64 * p) as usize].as_secs_f64() * 1e6;
+    println!(
+        "tract decision (batch 1, 2000 runs): p50 {:.1} us, p99 {:.1} us",
+        pct(0.5),
+        pct(0.99)
+    );
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -47,10 +47,22 @@ pub(crate) fn gemm(
     let dst = MatMut::from_row_major_slice_mut(c, m, n);
     let accum = if add { Accum::Add } else { Accum::Replace };
     matmul(dst, accum, lhs, rhs, 1.0f32, Par::Seq);
+    clear_upper_simd_state();
 }
 
+#[cfg(target_arch = "x86_64")]
+fn clear_upper_simd_state() {
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above).
+        unsafe { std::arch::x86_64::_mm256_zeroupper() };
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn clear_upper_simd_state() {}
+
 /// Softmax of each `width`-long row, in place, shifted by the row maximum so
-/// large logits cannot overflow.
+/// large logits cannot overflow. Must match ONNX `Softmax` to 1e-5.
 pub(crate) fn softmax_rows(x: &mut [f32], width: usize) {
     if width == 0 {
         return;
@@ -59,7 +71,11 @@ pub(crate) fn softmax_rows(x: &mut [f32], width: usize) {
         let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut sum = 0.0f32;
         for v in row.iter_mut() {
-            *v = (*v - max).exp();
+            let z = *v - max;
+            // exp(-80) ~ 1.8e-35 is below anything that matters; lower
+            // values would be subnormal, and subnormal arithmetic in the
+            // next products runs tens of times slower on x86.
+            *v = if z < -80.0 { 0.0 } else { z.exp() };
             sum += *v;
         }
         let inv = 1.0 / sum;
