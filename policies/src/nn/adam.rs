@@ -14,6 +14,10 @@ pub struct Adam {
     t: u32,
     m: Vec<Vec<f32>>,
     v: Vec<Vec<f32>>,
+    /// Gradient buffers a training step fills and [`Adam::step`] consumes,
+    /// kept between steps so they are not reallocated.
+    #[serde(skip)]
+    pub(crate) grads: Vec<Vec<f32>>,
 }
 
 impl Adam {
@@ -29,11 +33,13 @@ impl Adam {
             t: 0,
             m: zeros.clone(),
             v: zeros,
+            grads: Vec::new(),
         }
     }
 
-    /// Applies one update from `grads` (in `Net::tensors` order).
-    pub(crate) fn step(&mut self, net: &mut Net, grads: &[Vec<f32>]) {
+    /// Applies one update from `self.grads` (in `Net::tensors` order).
+    pub(crate) fn step(&mut self, net: &mut Net) {
+        let grads = &self.grads;
         self.t += 1;
         let (b1, b2) = (self.beta1, self.beta2);
         let c1 = 1.0 - b1.powi(self.t as i32);
@@ -84,7 +90,8 @@ mod tests {
             })
             .collect();
         let mut adam = Adam::new(&net, 0.01);
-        adam.step(&mut net, &grads);
+        adam.grads = grads.clone();
+        adam.step(&mut net);
         for ((new, old), g) in net.tensors().iter().zip(before.tensors()).zip(&grads) {
             for ((n, o), g) in new.iter().zip(old.iter()).zip(g) {
                 // Adam's first step is lr * sign(g) (up to eps).

@@ -9,6 +9,7 @@
 use std::borrow::Cow;
 
 use super::arch::{Arch, Net};
+use super::layers::Dense;
 use super::tensor::softmax_rows;
 
 /// Activations of one forward pass over a batch.
@@ -126,8 +127,22 @@ impl<'a> Tape<'a> {
 
     /// Gradients of [`Tape::loss`] w.r.t. every tensor, in the order of
     /// `Net::tensors`.
+    #[cfg(test)]
     pub(crate) fn backward(&self, net: &Net, y: &[u32]) -> Vec<Vec<f32>> {
+        let mut out = Vec::new();
+        self.backward_into(net, y, &mut out);
+        out
+    }
+
+    /// [`Tape::backward`] into reused buffers: fresh multi-megabyte
+    /// allocations each step cost more in page faults than the smaller
+    /// products do.
+    pub(crate) fn backward_into(&self, net: &Net, y: &[u32], out: &mut Vec<Vec<f32>>) {
         let (batch, classes, act) = (self.batch, net.classes, net.activation);
+        let n_trunk = net.trunk.len();
+        let n_att = usize::from(net.attention.is_some());
+        out.resize_with(2 * (n_trunk + n_att + net.head.len()), Vec::new);
+        let mut slots = Slots(out);
         let mut d = self.probs().to_vec();
         for (b, &c) in y.iter().enumerate() {
             d[b * classes + c as usize] -= 1.0;
@@ -136,16 +151,16 @@ impl<'a> Tape<'a> {
         d.iter_mut().for_each(|v| *v *= inv);
 
         let below_head = net.attention.is_some() || !net.trunk.is_empty();
-        let mut head_grads = Vec::with_capacity(net.head.len());
         for (i, layer) in net.head.iter().enumerate().rev() {
             let x_in = if i == 0 {
                 self.head_input()
             } else {
                 &self.head_out[i - 1]
             };
-            let (mut dw, mut db) = (vec![0.0; layer.w.len()], vec![0.0; layer.output]);
+            let k = n_trunk + n_att + i;
+            let (mut dw, mut db) = slots.take(k, layer);
             let dx = layer.backward(x_in, &d, batch, &mut dw, &mut db, i > 0 || below_head);
-            head_grads.push((dw, db));
+            slots.put(k, dw, db);
             if let Some(mut dx) = dx {
                 if i > 0 {
                     act.backward(&self.head_out[i - 1], &mut dx);
@@ -153,10 +168,8 @@ impl<'a> Tape<'a> {
                 d = dx;
             }
         }
-        head_grads.reverse();
 
         // `d` is now the gradient w.r.t. the head input.
-        let mut att_grads = None;
         if let (Some(att), Some(alpha), Some(gamma)) = (&net.attention, &self.alpha, &self.gamma) {
             let (steps, width, h) = (net.steps, att.input, self.hidden());
             let mut dh = vec![0.0f32; self.trunk_rows * width];
@@ -179,7 +192,7 @@ impl<'a> Tape<'a> {
                     de[b * steps + t] = a[t] * (da[t] - mean) * (1.0 - g * g);
                 }
             }
-            let (mut dw, mut db) = (vec![0.0; att.w.len()], vec![0.0; 1]);
+            let (mut dw, mut db) = slots.take(n_trunk, att);
             let dx = att.backward(
                 h,
                 &de,
@@ -191,11 +204,10 @@ impl<'a> Tape<'a> {
             if let Some(dx) = dx {
                 dh.iter_mut().zip(&dx).for_each(|(o, g)| *o += g);
             }
-            att_grads = Some((dw, db));
+            slots.put(n_trunk, dw, db);
             d = dh;
         }
 
-        let mut trunk_grads = Vec::with_capacity(net.trunk.len());
         if let Some(last) = self.trunk_out.last() {
             act.backward(last, &mut d);
         }
@@ -205,21 +217,31 @@ impl<'a> Tape<'a> {
             } else {
                 &self.trunk_out[i - 1]
             };
-            let (mut dw, mut db) = (vec![0.0; layer.w.len()], vec![0.0; layer.output]);
+            let (mut dw, mut db) = slots.take(i, layer);
             let dx = layer.backward(x_in, &d, self.trunk_rows, &mut dw, &mut db, i > 0);
-            trunk_grads.push((dw, db));
+            slots.put(i, dw, db);
             if let Some(mut dx) = dx {
                 act.backward(&self.trunk_out[i - 1], &mut dx);
                 d = dx;
             }
         }
-        trunk_grads.reverse();
+    }
+}
 
-        trunk_grads
-            .into_iter()
-            .chain(att_grads)
-            .chain(head_grads)
-            .flat_map(|(w, b)| [w, b])
-            .collect()
+/// The gradient buffers of layer `k` (`w` at `2k`, `b` at `2k + 1`), lent
+/// out while a layer writes them.
+struct Slots<'a>(&'a mut Vec<Vec<f32>>);
+
+impl Slots<'_> {
+    fn take(&mut self, k: usize, layer: &Dense) -> (Vec<f32>, Vec<f32>) {
+        let mut w = std::mem::take(&mut self.0[2 * k]);
+        let mut b = std::mem::take(&mut self.0[2 * k + 1]);
+        w.resize(layer.w.len(), 0.0);
+        b.resize(layer.output, 0.0);
+        (w, b)
+    }
+
+    fn put(&mut self, k: usize, w: Vec<f32>, b: Vec<f32>) {
+        (self.0[2 * k], self.0[2 * k + 1]) = (w, b);
     }
 }

@@ -188,9 +188,9 @@ pub fn train_step(
 fn step_unchecked(net: &mut Net, adam: &mut Adam, x: &[f32], y: &[u32], batch: usize) -> f64 {
     let tape = Tape::forward(net, x, batch);
     let loss = tape.loss(y, net.classes);
-    let grads = tape.backward(net, y);
+    tape.backward_into(net, y, &mut adam.grads);
     drop(tape);
-    adam.step(net, &grads);
+    adam.step(net);
     loss
 }
 
