@@ -16,4 +16,5 @@ pub mod deictic;
 pub mod knn;
 pub mod motion;
 pub mod nn;
+pub mod predict;
 pub mod text;

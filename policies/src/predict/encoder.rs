@@ -27,8 +27,14 @@ const FLAG_PAD: usize = 3;
 /// the spatial state of the action it follows, and no speech), or padding.
 #[derive(Debug, Clone, Copy)]
 pub enum StepInput<'a> {
-    Action { side: Side, action: &'a Action },
-    Yield { side: Side, after: Option<&'a Action> },
+    Action {
+        side: Side,
+        action: &'a Action,
+    },
+    Yield {
+        side: Side,
+        after: Option<&'a Action>,
+    },
     Pad,
 }
 
@@ -41,13 +47,26 @@ pub struct Encoder {
 }
 
 impl Encoder {
-    pub fn new(landmarks: Vec<String>, customer_text: TextModel, clerk_text: TextModel, keywords: KeywordModel) -> Self {
-        Self { landmarks, customer_text, clerk_text, keywords }
+    pub fn new(
+        landmarks: Vec<String>,
+        customer_text: TextModel,
+        clerk_text: TextModel,
+        keywords: KeywordModel,
+    ) -> Self {
+        Self {
+            landmarks,
+            customer_text,
+            clerk_text,
+            keywords,
+        }
     }
 
     /// The sorted landmark union of a set of sessions.
     pub fn landmarks_of(sessions: &[Session]) -> Vec<String> {
-        let set: BTreeSet<&str> = sessions.iter().flat_map(|s| s.header.landmarks.iter().map(String::as_str)).collect();
+        let set: BTreeSet<&str> = sessions
+            .iter()
+            .flat_map(|s| s.header.landmarks.iter().map(String::as_str))
+            .collect();
         set.into_iter().map(str::to_owned).collect()
     }
 
@@ -83,7 +102,11 @@ impl Encoder {
     /// Writes the step's vector into `out` (`dim()` values; cleared first).
     pub fn encode(&self, step: StepInput<'_>, out: &mut [f32]) {
         out.iter_mut().for_each(|v| *v = 0.0);
-        let (dc, dk, dw) = (self.customer_text.dim(), self.clerk_text.dim(), self.keywords.dim());
+        let (dc, dk, dw) = (
+            self.customer_text.dim(),
+            self.clerk_text.dim(),
+            self.keywords.dim(),
+        );
         let l = self.l();
         let spatial0 = dc + dk + dw;
         let formation0 = spatial0 + 6 * l;
@@ -100,7 +123,12 @@ impl Encoder {
                 (side, after, None)
             }
         };
-        out[flags0 + if side == Side::Customer { FLAG_CUSTOMER } else { FLAG_CLERK }] = 1.0;
+        out[flags0
+            + if side == Side::Customer {
+                FLAG_CUSTOMER
+            } else {
+                FLAG_CLERK
+            }] = 1.0;
         if let Some(sp) = speech {
             let (slot, v) = match side {
                 Side::Customer => (0, self.customer_text.embed(&sp.text)),
@@ -122,7 +150,9 @@ impl Encoder {
     }
 
     fn index(&self, landmark: &str) -> Option<usize> {
-        self.landmarks.binary_search_by(|l| l.as_str().cmp(landmark)).ok()
+        self.landmarks
+            .binary_search_by(|l| l.as_str().cmp(landmark))
+            .ok()
     }
 
     fn spatial(&self, s: &SpatialState, out: &mut [f32]) {

@@ -18,11 +18,15 @@ use super::encoder::StepInput;
 use super::model::{Core, Golden, KnnResponse, Model};
 use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
-use crate::actions::{self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel};
+use crate::actions::{
+    self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
+};
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
-use crate::text::{ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances};
+use crate::text::{
+    ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
+};
 
 /// The thesis's measured yield threshold, used when the data has no two
 /// clerk actions in a row to measure one.
@@ -69,14 +73,24 @@ pub enum Progress<'a> {
 }
 
 /// The inputs of the step sequence for one decision point, oldest first.
-pub fn history_inputs<'a>(session: &'a Session, steps: &[Step], dp: &DecisionPoint) -> [StepInput<'a>; HISTORY] {
+pub fn history_inputs<'a>(
+    session: &'a Session,
+    steps: &[Step],
+    dp: &DecisionPoint,
+) -> [StepInput<'a>; HISTORY] {
     dp.history.map(|h| match h {
         None => StepInput::Pad,
         Some(k) => {
             let st = steps[k];
             match st.kind {
-                StepKind::Action(i) => StepInput::Action { side: st.side, action: &session.actions[i] },
-                StepKind::Yield { after } => StepInput::Yield { side: st.side, after: after.map(|i| &session.actions[i]) },
+                StepKind::Action(i) => StepInput::Action {
+                    side: st.side,
+                    action: &session.actions[i],
+                },
+                StepKind::Yield { after } => StepInput::Yield {
+                    side: st.side,
+                    after: after.map(|i| &session.actions[i]),
+                },
             }
         }
     })
@@ -92,13 +106,28 @@ struct Example {
 
 /// The decision points of a set of sessions with their steps (one step
 /// list per session).
-pub fn training_set(sessions: &[Session], yields: bool, yield_threshold: f64) -> Vec<(Vec<Step>, Vec<DecisionPoint>)> {
-    let turn = if yields { TurnModel::Yields } else { TurnModel::Pairs };
-    sessions.iter().map(|s| actions::decision_points(s, turn, yield_threshold)).collect()
+pub fn training_set(
+    sessions: &[Session],
+    yields: bool,
+    yield_threshold: f64,
+) -> Vec<(Vec<Step>, Vec<DecisionPoint>)> {
+    let turn = if yields {
+        TurnModel::Yields
+    } else {
+        TurnModel::Pairs
+    };
+    sessions
+        .iter()
+        .map(|s| actions::decision_points(s, turn, yield_threshold))
+        .collect()
 }
 
 /// Fits a bundle; returns its manifest and bytes.
-pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progress)) -> Result<(Manifest, Vec<u8>), PredictError> {
+pub fn fit(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Manifest, Vec<u8>), PredictError> {
     let sessions: Vec<Session> = sessions.iter().map(Session::without_truth).collect();
     if sessions.is_empty() {
         return Err(PredictError::NoData("no sessions".into()));
@@ -121,7 +150,11 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
         }
     }
     if customer.is_empty() || clerk.is_empty() {
-        return Err(PredictError::NoData(format!("{} customer and {} clerk utterances", customer.len(), clerk.len())));
+        return Err(PredictError::NoData(format!(
+            "{} customer and {} clerk utterances",
+            customer.len(),
+            clerk.len()
+        )));
     }
     let customer_text = TextModel::fit(&customer, &cfg.customer_text, &mut rng)?;
     let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, &mut rng)?;
@@ -145,17 +178,28 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
             let (si, ai) = clerk_refs[c.typical];
             SpeechCluster {
                 typical: clerk[c.typical].to_owned(),
-                source: SourceRef { session: sessions[si].header.session.clone(), index: ai },
+                source: SourceRef {
+                    session: sessions[si].header.session.clone(),
+                    index: ai,
+                },
                 size: c.members.len(),
                 coherence: c.coherence,
                 speakable: c.speakable,
             }
         })
         .collect();
-    let cluster_of: BTreeMap<(usize, usize), u32> =
-        clerk_refs.iter().zip(&clustering.labels).map(|(&r, &l)| (r, l as u32)).collect();
+    let cluster_of: BTreeMap<(usize, usize), u32> = clerk_refs
+        .iter()
+        .zip(&clustering.labels)
+        .map(|(&r, &l)| (r, l as u32))
+        .collect();
 
-    let encoder = Encoder::new(Encoder::landmarks_of(&sessions), customer_text, clerk_text, keywords);
+    let encoder = Encoder::new(
+        Encoder::landmarks_of(&sessions),
+        customer_text,
+        clerk_text,
+        keywords,
+    );
 
     progress(Progress::Stage("building decision points"));
     let sets = training_set(&sessions, cfg.yields, threshold);
@@ -174,15 +218,35 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
                     (Some(RobotAction { cluster, target }), delay)
                 }
             };
-            examples.push(Example { session: si, dp: dp.clone(), action, delay });
+            examples.push(Example {
+                session: si,
+                dp: dp.clone(),
+                action,
+                delay,
+            });
         }
     }
     if examples.is_empty() {
         return Err(PredictError::NoData("no decision points".into()));
     }
-    let space = ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
-    let labels: Vec<u32> = examples.iter().map(|e| e.action.as_ref().and_then(|a| space.class_of(a)).unwrap_or(0)).collect();
-    let delays = DelayTable::fit(labels.iter().zip(&examples).filter(|(l, _)| **l > 0).map(|(l, e)| (*l, e.delay)));
+    let space =
+        ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
+    let labels: Vec<u32> = examples
+        .iter()
+        .map(|e| {
+            e.action
+                .as_ref()
+                .and_then(|a| space.class_of(a))
+                .unwrap_or(0)
+        })
+        .collect();
+    let delays = DelayTable::fit(
+        labels
+            .iter()
+            .zip(&examples)
+            .filter(|(l, _)| **l > 0)
+            .map(|(l, e)| (*l, e.delay)),
+    );
 
     let dim = encoder.dim();
     let steps = cfg.predictor.steps();
@@ -203,7 +267,13 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
             nb.groups = groups(&encoder, steps);
-            Core::Bayes(NaiveBayes::fit(&x, steps * dim, &labels, space.classes(), &nb)?)
+            Core::Bayes(NaiveBayes::fit(
+                &x,
+                steps * dim,
+                &labels,
+                space.classes(),
+                &nb,
+            )?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
             let arch = match cfg.predictor {
@@ -212,12 +282,21 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
                 _ => Arch::Dnn3Am,
             };
             let mut net = Net::new(arch, dim, steps, space.classes(), &cfg.net, &mut rng)?;
-            let data = nn::Dataset { x: x.clone(), y: labels.clone(), steps, dim };
+            let data = nn::Dataset {
+                x: x.clone(),
+                y: labels.clone(),
+                steps,
+                dim,
+            };
             let mut tc = cfg.train.clone();
             tc.seed = cfg.seed;
             let report = nn::train(&mut net, &data, &tc, &mut |r| progress(Progress::Epoch(r)))?;
-            metrics.insert("epochs".into(), report.epochs as f64);
-            metrics.insert("val_accuracy".into(), report.best_val_accuracy as f64);
+            metrics.insert("epochs".into(), report.epochs.len() as f64);
+            metrics.insert("best_epoch".into(), report.best_epoch as f64);
+            let best = report.epochs.iter().find(|e| e.epoch == report.best_epoch);
+            if let Some(acc) = best.and_then(|e| e.val_accuracy) {
+                metrics.insert("val_accuracy".into(), acc as f64);
+            }
             Core::Onnx(nn::onnx::export(&net))
         }
         PredictorKind::Nn => {
@@ -225,7 +304,10 @@ pub fn fit(sessions: &[Session], cfg: &FitConfig, progress: &mut dyn FnMut(Progr
                 .iter()
                 .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
                 .collect();
-            Core::Knn { tree: KdTree::build(&x, dim), responses }
+            Core::Knn {
+                tree: KdTree::build(&x, dim),
+                responses,
+            }
         }
     };
 
@@ -282,12 +364,21 @@ fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
 fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnResponse {
     let id = &session.header.session;
     match dp.response {
-        Response::NoAction => KnnResponse { text: None, source: None, target: None, delay: 0.0 },
+        Response::NoAction => KnnResponse {
+            text: None,
+            source: None,
+            target: None,
+            delay: 0.0,
+        },
         Response::Clerk { first, last, .. } => {
             let spoken = (first..=last).find(|&i| session.actions[i].speech.is_some());
             KnnResponse {
-                text: spoken.and_then(|i| session.actions[i].speech.as_ref().map(|s| s.text.clone())),
-                source: spoken.map(|i| SourceRef { session: id.clone(), index: i }),
+                text: spoken
+                    .and_then(|i| session.actions[i].speech.as_ref().map(|s| s.text.clone())),
+                source: spoken.map(|i| SourceRef {
+                    session: id.clone(),
+                    index: i,
+                }),
                 target: Some(FormationKey::from(&target_formation(session, last))),
                 delay,
             }

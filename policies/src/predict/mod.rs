@@ -13,7 +13,9 @@ pub use encoder::{Encoder, StepInput};
 pub use fit::{FitConfig, Progress, fit, history_inputs, training_set};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model};
 pub use runtime::{Chosen, Decision, Runtime};
-pub use space::{ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, target_formation};
+pub use space::{
+    ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, target_formation,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -31,8 +33,14 @@ pub enum PredictorKind {
 }
 
 impl PredictorKind {
-    pub const ALL: [PredictorKind; 6] =
-        [PredictorKind::Nb1, PredictorKind::Nb3, PredictorKind::Dnn1, PredictorKind::Dnn3, PredictorKind::Dnn3Am, PredictorKind::Nn];
+    pub const ALL: [PredictorKind; 6] = [
+        PredictorKind::Nb1,
+        PredictorKind::Nb3,
+        PredictorKind::Dnn1,
+        PredictorKind::Dnn3,
+        PredictorKind::Dnn3Am,
+        PredictorKind::Nn,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -72,6 +80,13 @@ pub enum PredictError {
     Bundle(#[from] hri_shared::bundle::BundleError),
     #[error("model body: {0}")]
     Body(String),
-    #[error("golden input {index} gives {got} where the bundle recorded {expected} (class {class})")]
-    Golden { index: usize, class: usize, expected: f32, got: f32 },
+    #[error(
+        "golden input {index} gives {got} where the bundle recorded {expected} (class {class})"
+    )]
+    Golden {
+        index: usize,
+        class: usize,
+        expected: f32,
+        got: f32,
+    },
 }

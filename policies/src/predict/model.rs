@@ -19,7 +19,10 @@ pub enum Core {
     Bayes(NaiveBayes),
     /// An exported network, run by tract on the edge.
     Onnx(Vec<u8>),
-    Knn { tree: KdTree, responses: Vec<KnnResponse> },
+    Knn {
+        tree: KdTree,
+        responses: Vec<KnnResponse>,
+    },
 }
 
 /// A training example's clerk response, replayed verbatim by the

@@ -78,7 +78,9 @@ impl Runtime {
         let steps = self.model.steps();
         let mut x = vec![0f32; steps * dim];
         for (k, inp) in history[HISTORY - steps..].iter().enumerate() {
-            self.model.encoder.encode(*inp, &mut x[k * dim..(k + 1) * dim]);
+            self.model
+                .encoder
+                .encode(*inp, &mut x[k * dim..(k + 1) * dim]);
         }
         x
     }
@@ -112,16 +114,25 @@ impl Runtime {
                 })
             });
             let class = if chosen.is_some() { 1 } else { NO_ACTION };
-            return Ok(Decision { class, probability: 1.0, attention: None, chosen });
+            return Ok(Decision {
+                class,
+                probability: 1.0,
+                attention: None,
+                chosen,
+            });
         }
         let (probs, attention) = self.probabilities(x)?;
         let (class, probability) = probs
             .iter()
             .enumerate()
-            .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| if p > best.1 { (i, p) } else { best });
+            .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
+                if p > best.1 { (i, p) } else { best }
+            });
         let class = class as u32;
         let chosen = self.model.space.action(class).map(|a| {
-            let cluster = a.cluster.and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
+            let cluster = a
+                .cluster
+                .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
             Chosen {
                 cluster: cluster.map(|(c, _)| c),
                 text: cluster.map(|(_, k)| k.typical.clone()),
@@ -130,16 +141,31 @@ impl Runtime {
                 delay: self.model.delays.delay(class),
             }
         });
-        Ok(Decision { class, probability: probability.max(0.0), attention, chosen })
+        Ok(Decision {
+            class,
+            probability: probability.max(0.0),
+            attention,
+            chosen,
+        })
     }
 
     /// Checks this runtime against the trainer's recorded outputs.
     pub fn check_golden(&self) -> Result<(), PredictError> {
         for (index, g) in self.model.golden.iter().enumerate() {
             let (probs, _) = self.probabilities(&g.x)?;
-            for (class, (e, p)) in g.probs.iter().zip(probs.iter().chain(std::iter::repeat(&f32::NAN))).enumerate() {
+            for (class, (e, p)) in g
+                .probs
+                .iter()
+                .zip(probs.iter().chain(std::iter::repeat(&f32::NAN)))
+                .enumerate()
+            {
                 if !((e - p).abs() <= GOLDEN_TOLERANCE) {
-                    return Err(PredictError::Golden { index, class, expected: *e, got: *p });
+                    return Err(PredictError::Golden {
+                        index,
+                        class,
+                        expected: *e,
+                        got: *p,
+                    });
                 }
             }
         }

@@ -1,8 +1,6 @@
 //! The robot action space (ch. 2.4.3.4): a clerk action becomes (speech
 //! cluster or none, target formation); class 0 is "no action".
 
-use std::collections::BTreeMap;
-
 use hri_shared::record::{Formation, Session};
 use serde::{Deserialize, Serialize};
 
@@ -43,15 +41,24 @@ pub struct FormationKey {
 
 impl From<&Formation> for FormationKey {
     fn from(f: &Formation) -> Self {
-        Self { kind: f.kind.as_str().to_owned(), target: f.target.clone() }
+        Self {
+            kind: f.kind.as_str().to_owned(),
+            target: f.target.clone(),
+        }
     }
 }
 
 impl FormationKey {
     pub fn to_formation(&self) -> Formation {
         use hri_shared::record::FormationKind;
-        let kind = FormationKind::ALL.into_iter().find(|k| k.as_str() == self.kind).unwrap_or(FormationKind::None);
-        Formation { kind, target: self.target.clone() }
+        let kind = FormationKind::ALL
+            .into_iter()
+            .find(|k| k.as_str() == self.kind)
+            .unwrap_or(FormationKind::None);
+        Formation {
+            kind,
+            target: self.target.clone(),
+        }
     }
 }
 
@@ -70,20 +77,31 @@ impl ActionSpace {
     }
 
     pub fn action(&self, class: u32) -> Option<&RobotAction> {
-        (class as usize).checked_sub(1).and_then(|i| self.actions.get(i))
+        (class as usize)
+            .checked_sub(1)
+            .and_then(|i| self.actions.get(i))
     }
 
     /// Builds the classes from every (cluster, target formation) seen;
     /// sorted, so the same data always numbers classes the same way.
-    pub fn from_actions(clusters: Vec<SpeechCluster>, seen: impl IntoIterator<Item = RobotAction>) -> Self {
+    pub fn from_actions(
+        clusters: Vec<SpeechCluster>,
+        seen: impl IntoIterator<Item = RobotAction>,
+    ) -> Self {
         let mut set: Vec<RobotAction> = seen.into_iter().collect();
         set.sort();
         set.dedup();
-        Self { clusters, actions: set }
+        Self {
+            clusters,
+            actions: set,
+        }
     }
 
     pub fn class_of(&self, action: &RobotAction) -> Option<u32> {
-        self.actions.binary_search(action).ok().map(|i| i as u32 + 1)
+        self.actions
+            .binary_search(action)
+            .ok()
+            .map(|i| i as u32 + 1)
     }
 }
 
@@ -95,18 +113,12 @@ pub fn target_formation(session: &Session, i: usize) -> Formation {
         return f.clone();
     }
     if a.moved {
-        if let Some(next) = session.actions[i + 1..].iter().find(|n| !n.shopkeeper.is_moving()) {
+        if let Some(next) = session.actions[i + 1..]
+            .iter()
+            .find(|n| !n.shopkeeper.is_moving())
+        {
             return next.formation.clone();
         }
     }
     a.formation.clone()
-}
-
-/// Counts per class, for reports.
-pub fn class_counts(labels: &[u32]) -> BTreeMap<u32, usize> {
-    let mut m = BTreeMap::new();
-    for &l in labels {
-        *m.entry(l).or_default() += 1;
-    }
-    m
 }
