@@ -17,4 +17,5 @@ pub mod knn;
 pub mod motion;
 pub mod nn;
 pub mod predict;
+pub mod stats;
 pub mod text;

@@ -4,12 +4,14 @@
 //! a three-step history into a decision.
 
 mod encoder;
+mod eval;
 mod fit;
 mod model;
 mod runtime;
 mod space;
 
 pub use encoder::{Encoder, StepInput};
+pub use eval::{Evaluated, evaluate};
 pub use fit::{FitConfig, Progress, fit, history_inputs, training_set};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model};
 pub use runtime::{Chosen, Decision, Runtime};

@@ -122,12 +122,13 @@ impl Runtime {
             });
         }
         let (probs, attention) = self.probabilities(x)?;
-        let (class, probability) = probs
-            .iter()
-            .enumerate()
-            .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
-                if p > best.1 { (i, p) } else { best }
-            });
+        let (class, probability) =
+            probs
+                .iter()
+                .enumerate()
+                .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
+                    if p > best.1 { (i, p) } else { best }
+                });
         let class = class as u32;
         let chosen = self.model.space.action(class).map(|a| {
             let cluster = a

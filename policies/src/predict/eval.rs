@@ -1,0 +1,154 @@
+//! Offline evaluation (spec/evaluation.md): run a model over every decision
+//! point of held-out sessions and say what it predicted next to what the
+//! clerk did.
+//!
+//! Scoring against ground truth is left to a judge passed in, so this
+//! module never interprets `truth` itself.
+
+use hri_shared::eval::{Actual, EvalLine, EvalVersion, Predicted, Source, Trigger};
+use hri_shared::record::Session;
+
+use super::fit::{history_inputs, training_set};
+use super::space::{FormationKey, RobotAction, target_formation};
+use super::{PredictError, Runtime};
+use crate::actions::{Response, StepKind};
+
+/// One evaluated decision point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluated {
+    pub line: EvalLine,
+    /// Index of the session in the evaluated slice.
+    pub session: usize,
+    /// The trigger's action index (`None` for a yield).
+    pub trigger_action: Option<usize>,
+    /// The clerk's action that answered, if any.
+    pub actual_action: Option<usize>,
+    /// The predicted class equals the actual action mapped into the model's
+    /// action space (its nearest speech cluster and its target formation),
+    /// or both are "no action".
+    pub exact: bool,
+}
+
+/// Evaluates every decision point, in session order.
+pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, PredictError> {
+    let model = rt.model();
+    let typical: Vec<Vec<f32>> = model
+        .space
+        .clusters
+        .iter()
+        .map(|c| clerk_vector(rt, &c.typical))
+        .collect();
+    let mut out = Vec::new();
+    for (si, (steps, dps)) in training_set(sessions, model.yields, model.yield_threshold)
+        .iter()
+        .enumerate()
+    {
+        let s = &sessions[si];
+        for dp in dps {
+            let history = history_inputs(s, steps, dp);
+            let decision = rt.decide(&history)?;
+            let trig = steps[dp.trigger];
+            let (trigger, trigger_action) = match trig.kind {
+                StepKind::Action(i) => (Trigger::Customer, Some(i)),
+                StepKind::Yield { .. } => (Trigger::Yield, None),
+            };
+            let actual_action = match dp.response {
+                Response::Clerk { first, .. } => Some(first),
+                Response::NoAction => None,
+            };
+            let actual = match dp.response {
+                Response::NoAction => None,
+                Response::Clerk { first, last, .. } => Some(Actual {
+                    index: first,
+                    text: (first..=last)
+                        .find_map(|i| s.actions[i].speech.as_ref().map(|sp| sp.text.clone())),
+                    target_formation: target_formation(s, last),
+                }),
+            };
+            let actual_class = actual.as_ref().map(|a| {
+                let cluster = a
+                    .text
+                    .as_deref()
+                    .and_then(|t| nearest(&clerk_vector(rt, t), &typical))
+                    .map(|c| c as u32);
+                let cluster = cluster.filter(|&c| model.space.clusters[c as usize].speakable);
+                model.space.class_of(&RobotAction {
+                    cluster,
+                    target: FormationKey::from(&a.target_formation),
+                })
+            });
+            let exact = match (&decision.chosen, actual_class) {
+                (None, None) => true,
+                (Some(_), Some(Some(c))) => c == decision.class,
+                _ => false,
+            };
+            let predicted = decision.chosen.as_ref().map(|c| Predicted {
+                cluster: c.cluster,
+                text: c.text.clone(),
+                source: c.source.as_ref().map(|r| Source {
+                    session: r.session.clone(),
+                    index: r.index,
+                }),
+                target_formation: c.target.clone(),
+                delay: c.delay,
+                probability: decision.probability,
+                attention: decision.attention.clone(),
+            });
+            let history: Vec<usize> = dp
+                .history
+                .iter()
+                .flatten()
+                .filter_map(|&k| steps[k].index())
+                .collect();
+            out.push(Evaluated {
+                line: EvalLine {
+                    eval: EvalVersion::V1,
+                    session: s.header.session.clone(),
+                    index: trig.index().unwrap_or(0),
+                    t: trig.t,
+                    trigger,
+                    history,
+                    predicted,
+                    actual,
+                },
+                session: si,
+                trigger_action,
+                actual_action,
+                exact,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn clerk_vector(rt: &Runtime, text: &str) -> Vec<f32> {
+    let enc = &rt.model().encoder;
+    let mut v = enc.clerk_text().embed(text);
+    v.extend(enc.keywords().vector(text));
+    v
+}
+
+/// The index of the most cosine-similar vector; `None` for a zero query.
+fn nearest(q: &[f32], refs: &[Vec<f32>]) -> Option<usize> {
+    let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    let nq = norm(q);
+    if nq == 0.0 || !nq.is_finite() {
+        return None;
+    }
+    refs.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let nr = norm(r);
+            let dot: f32 = q.iter().zip(r).map(|(a, b)| a * b).sum();
+            (
+                i,
+                if nr > 0.0 {
+                    dot / (nq * nr)
+                } else {
+                    f32::NEG_INFINITY
+                },
+            )
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
