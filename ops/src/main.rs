@@ -2,6 +2,7 @@
 //! library crates together; no behaviour lives only here.
 
 mod records;
+mod sim;
 
 use std::process::ExitCode;
 
@@ -23,6 +24,8 @@ enum Command {
     /// Check and summarize session records (JSON Lines).
     #[command(subcommand)]
     Records(records::RecordsCommand),
+    /// Simulate camera-shop visits served by human clerks.
+    Sim(sim::SimArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Records(c) => records::run(c),
+        Command::Sim(a) => sim::run(a),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,106 @@
+//! The clerk interface of the closed loop: a clerk perceives only what
+//! sensors give (recognized speech, tracked positions, the time) and
+//! decides what to say and where to go. The simulated human clerk and the
+//! robot policy both implement it, so the same customer can meet either.
+
+use hri_shared::record::{Actor, Meaning, SpatialState};
+
+pub use crate::walk::Pose;
+
+/// A customer utterance as the recognizer delivered it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heard {
+    /// The recognizer's hypothesis.
+    pub text: String,
+    pub t_start: f64,
+    pub t_end: f64,
+    /// The true meaning; only given to a clerk that [`Clerk::hears_truth`].
+    pub meaning: Option<Meaning>,
+}
+
+/// The true spatial states, given only to a clerk that hears truth (a
+/// human clerk sees where people go).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    pub customer: SpatialState,
+    pub clerk: SpatialState,
+    /// The meaning of a customer walk (enter, walk, leave) begun this tick.
+    pub customer_moved: Option<Meaning>,
+}
+
+/// What a clerk perceives at one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perception<'a> {
+    pub t: f64,
+    /// Customer utterances that ended since the previous tick.
+    pub heard: &'a [Heard],
+    /// The tracked customer, `None` while nobody is in the shop.
+    pub customer: Option<Pose>,
+    pub me: Pose,
+    /// Still saying the previous utterance (a new one is then ignored).
+    pub speaking: bool,
+    pub moving: bool,
+    pub scene: Option<&'a Scene>,
+}
+
+/// Where to go.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Goal {
+    Landmark(String),
+    Point { x: f64, y: f64 },
+}
+
+/// An utterance to speak.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Say {
+    pub text: String,
+    /// What it means, when the speaker knows (a simulated human); a robot
+    /// leaves it `None` and the simulator interprets the text.
+    pub meaning: Option<Meaning>,
+    /// Further features stated in the same utterance.
+    pub extra: Vec<String>,
+}
+
+/// What a clerk does at one tick: say, go, both (speaks, then walks) or nothing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Decision {
+    pub say: Option<Say>,
+    pub go: Option<Goal>,
+}
+
+impl Decision {
+    pub fn nothing() -> Self {
+        Self::default()
+    }
+}
+
+/// A clerk in the closed loop.
+pub trait Clerk {
+    /// `Shopkeeper` for a human clerk, `Robot` for a robot.
+    fn actor(&self) -> Actor;
+    /// The demonstrator or robot id written to the record header.
+    fn id(&self) -> String;
+    /// Whether the simulator may hand it true meanings and states.
+    fn hears_truth(&self) -> bool {
+        false
+    }
+    /// A new visit begins (the clerk is at the service counter).
+    fn reset(&mut self) {}
+    fn tick(&mut self, p: &Perception<'_>) -> Decision;
+}
+
+/// A clerk that never does anything: the floor of every measure.
+#[derive(Debug, Clone, Default)]
+pub struct IdleClerk;
+
+impl Clerk for IdleClerk {
+    fn actor(&self) -> Actor {
+        Actor::Robot
+    }
+    fn id(&self) -> String {
+        "idle".to_owned()
+    }
+    fn tick(&mut self, _: &Perception<'_>) -> Decision {
+        Decision::nothing()
+    }
+}

@@ -1,0 +1,73 @@
+//! Many visits at once: the demonstrators take turns, records (and sensor
+//! logs) go to a folder, measures add up. What `hri sim` calls.
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use hri_shared::config::StoreLayout;
+
+use crate::human::HumanClerk;
+use crate::interpret::Interpreter;
+use crate::mcap_out::{LogError, write_mcap};
+use crate::measures::Measures;
+use crate::params::SimParams;
+use crate::phrases::Style;
+use crate::session::{SessionOutput, run_session};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    Log { path: PathBuf, source: LogError },
+}
+
+/// The simulated human clerk serving visit `index` (demonstrators rotate).
+pub fn human_clerk(store: &StoreLayout, params: &SimParams, seed: u64, index: u64) -> HumanClerk {
+    let styles = Style::demonstrators();
+    let style = styles[(index % styles.len() as u64) as usize].clone();
+    let clerk_seed = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(index);
+    HumanClerk::new(store, params, style, clerk_seed)
+}
+
+/// Visit `index` served by a simulated human clerk.
+pub fn human_session(store: &StoreLayout, params: &SimParams, interp: &Interpreter, seed: u64, index: u64, logs: bool) -> SessionOutput {
+    let mut clerk = human_clerk(store, params, seed, index);
+    run_session(store, params, interp, &mut clerk, seed, index, logs)
+}
+
+/// Writes `sessions` human-human visits to `out` (`NNNNN.jsonl`, and
+/// `NNNNN.mcap` with `logs`); `progress` is called after each.
+pub fn generate(
+    store: &StoreLayout,
+    params: &SimParams,
+    sessions: u64,
+    seed: u64,
+    out: &Path,
+    logs: bool,
+    mut progress: impl FnMut(u64),
+) -> Result<Measures, SimError> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| SimError::Io { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let interp = Interpreter::new(&store.catalog);
+    let mut total = Measures::default();
+    for index in 0..sessions {
+        let o = human_session(store, params, &interp, seed, index, logs);
+        total.add(&o.measures);
+        let path = out.join(format!("{index:05}.jsonl"));
+        hri_shared::record::write_session_file(&path, &o.session).map_err(io(&path))?;
+        if let Some(log) = &o.log {
+            let path = out.join(format!("{index:05}.mcap"));
+            let f = std::fs::File::create(&path).map_err(io(&path))?;
+            write_mcap(log, &params.tracker, BufWriter::new(f)).map_err(|source| SimError::Log { path, source })?;
+        }
+        progress(index + 1);
+    }
+    Ok(total)
+}
