@@ -35,7 +35,9 @@ pub fn run(a: SimArgs) -> Result<ExitCode> {
             .context("progress bar template")?,
     );
     let params = SimParams::default();
-    let m = generate(&store, &params, a.sessions, a.seed, &a.out, a.logs, |n| bar.set_position(n))?;
+    let m = generate(&store, &params, a.sessions, a.seed, &a.out, a.logs, |n| {
+        bar.set_position(n)
+    })?;
     bar.finish_and_clear();
     println!(
         "{} sessions of {} written to {}; human clerk: behaviour correctness {:.1} %, proactivity {:.1} %, ASR correctness {:.1} %",

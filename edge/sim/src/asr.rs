@@ -63,7 +63,11 @@ pub fn recognize<R: Rng + ?Sized>(clean: &str, p: &AsrParams, rng: &mut R) -> St
         if let Some((_, alts)) = CONFUSIONS.iter().find(|(c, _)| *c == w)
             && rng.random_bool(p.confusion.clamp(0.0, 1.0))
         {
-            let alt = if rng.random_bool(0.8) { alts[0] } else { alts[1] };
+            let alt = if rng.random_bool(0.8) {
+                alts[0]
+            } else {
+                alts[1]
+            };
             out.push(alt.to_owned());
         } else if rng.random_bool(p.deletion.clamp(0.0, 1.0)) {
             continue;

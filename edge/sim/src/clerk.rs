@@ -39,6 +39,8 @@ pub struct Perception<'a> {
     pub me: Pose,
     /// Still saying the previous utterance (a new one is then ignored).
     pub speaking: bool,
+    /// The customer is speaking now (voice activity, no words yet).
+    pub customer_speaking: bool,
     pub moving: bool,
     pub scene: Option<&'a Scene>,
 }

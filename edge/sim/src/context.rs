@@ -275,12 +275,21 @@ pub fn best_for<'a>(cat: &'a Catalog, f: &str) -> Option<&'a str> {
             .products
             .iter()
             .filter(|p| value(p).is_some())
-            .min_by(|a, b| value(a).partial_cmp(&value(b)).unwrap_or(std::cmp::Ordering::Equal)),
-        Some(Better::Higher) => cat
-            .products
-            .iter()
-            .filter(|p| value(p).is_some())
-            .max_by(|a, b| value(a).partial_cmp(&value(b)).unwrap_or(std::cmp::Ordering::Equal)),
+            .min_by(|a, b| {
+                value(a)
+                    .partial_cmp(&value(b))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            }),
+        Some(Better::Higher) => {
+            cat.products
+                .iter()
+                .filter(|p| value(p).is_some())
+                .max_by(|a, b| {
+                    value(a)
+                        .partial_cmp(&value(b))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+        }
         None => cat.products.first(),
     };
     best.or(cat.products.first()).map(|p| p.id.as_str())

@@ -38,7 +38,9 @@ pub struct CustomerObs<'a> {
     /// the customer's open request.
     pub clerk_act: Option<(Option<&'a Meaning>, bool)>,
     pub clerk_speaking: bool,
-    /// The clerk stands within conversation distance.
+    /// Still saying something.
+    pub speaking: bool,
+    /// The clerk stands within conversation distance, or is coming over.
     pub clerk_near: bool,
     /// Standing at this landmark (`None` while walking).
     pub at: Option<&'a str>,
@@ -89,7 +91,12 @@ impl Customer {
             r -= w[i];
             i += 1;
         }
-        let kind = [Kind::NeedBased, Kind::Curious, Kind::WindowShopping, Kind::Quiet][i];
+        let kind = [
+            Kind::NeedBased,
+            Kind::Curious,
+            Kind::WindowShopping,
+            Kind::Quiet,
+        ][i];
         let needs: Vec<&str> = store
             .catalog
             .features
@@ -99,9 +106,9 @@ impl Customer {
             .collect();
         let need = (!needs.is_empty()).then(|| needs[rng.random_range(0..needs.len())].to_owned());
         let questions = match kind {
-            Kind::NeedBased => rng.random_range(5..=8),
-            Kind::Curious => rng.random_range(7..=10),
-            Kind::Quiet => rng.random_range(3..=5),
+            Kind::NeedBased => rng.random_range(9..=12),
+            Kind::Curious => rng.random_range(10..=13),
+            Kind::Quiet => rng.random_range(4..=7),
             Kind::WindowShopping => rng.random_range(0..=2),
         };
         let mut displays: Vec<String> = store.displays().map(|l| l.id.clone()).collect();
@@ -149,7 +156,10 @@ impl Customer {
             let first = if self.kind == Kind::NeedBased && rng.random_bool(0.35) {
                 SERVICE_COUNTER.to_owned()
             } else {
-                self.displays.first().cloned().unwrap_or(SERVICE_COUNTER.to_owned())
+                self.displays
+                    .first()
+                    .cloned()
+                    .unwrap_or(SERVICE_COUNTER.to_owned())
             };
             return CustomerAct {
                 say: None,
@@ -175,7 +185,19 @@ impl Customer {
             if answered {
                 self.awaiting = None;
             }
-            self.react(t, m, o, store, p, rng);
+            // Still waiting for an answer: only a question back is taken up.
+            let asks_back = m.is_some_and(|m| {
+                matches!(
+                    m.intent.as_str(),
+                    k::OFFER_HELP | k::ASK_NEED | k::CONFIRM_NEED | k::INTRODUCE
+                )
+            });
+            if self.awaiting.is_none() || asks_back {
+                self.react(t, m, o, store, p, rng);
+            }
+        }
+        if o.speaking {
+            return CustomerAct::default();
         }
         // Not answered: rephrase or repeat, at most twice, then go on.
         if let Some((m, since, tries)) = self.awaiting.clone()
@@ -199,6 +221,10 @@ impl Customer {
         let Some((_, next)) = self.next.take() else {
             return CustomerAct::default();
         };
+        // Waiting for an answer: no new question (patience handles it).
+        if self.awaiting.is_some() && next == Next::Check {
+            return CustomerAct::default();
+        }
         self.perform(t, next, o, store, p, rng)
     }
 
@@ -256,17 +282,23 @@ impl Customer {
             return;
         }
         let silent = match self.kind {
-            Kind::Quiet => 0.55,
+            Kind::Quiet => 0.4,
             Kind::WindowShopping => 0.6,
-            _ => 0.25,
+            _ => 0.15,
         };
         let r: f64 = rng.random();
         if r < p.backchannel {
-            self.plan(t, 0.4, 1.4, Next::Say(meaning(c::BACKCHANNEL, None, None)), rng);
+            self.plan(
+                t,
+                0.4,
+                1.4,
+                Next::Say(meaning(c::BACKCHANNEL, None, None)),
+                rng,
+            );
         } else if r < p.backchannel + silent {
             self.plan(t, 6.0, 12.0, Next::Check, rng);
         } else {
-            self.plan(t, 0.8, 2.5, Next::Check, rng);
+            self.plan(t, 0.3, 1.2, Next::Check, rng);
         }
     }
 
@@ -327,19 +359,19 @@ impl Customer {
         };
         let r: f64 = rng.random();
         let curious = self.kind == Kind::Curious;
-        if r < if curious { 0.2 } else { 0.08 }
+        if r < if curious { 0.12 } else { 0.04 }
             && let Some(d) = self.other_display(store, Some(&here))
         {
             return self.walk(&d);
         }
         self.questions = self.questions.saturating_sub(1);
-        if r < 0.3 {
+        if r < 0.2 {
             let others: Vec<String> = store
                 .displays()
                 .map(|l| l.id.clone())
                 .filter(|d| *d != here)
                 .collect();
-            if r < 0.2 && !others.is_empty() {
+            if r < 0.16 && !others.is_empty() {
                 let f = self.feature_to_ask(store, &here, rng);
                 let other = others[rng.random_range(0..others.len())].clone();
                 return self.say(t, meaning(c::COMPARE, Some(&f), Some(&other)));
@@ -351,7 +383,12 @@ impl Customer {
         self.say(t, meaning(c::ASK_FEATURE, Some(&f), Some(&here)))
     }
 
-    fn feature_to_ask<R: Rng + ?Sized>(&self, store: &StoreLayout, here: &str, rng: &mut R) -> String {
+    fn feature_to_ask<R: Rng + ?Sized>(
+        &self,
+        store: &StoreLayout,
+        here: &str,
+        rng: &mut R,
+    ) -> String {
         if let Some(n) = &self.need
             && !self.asked.contains(&(here.to_owned(), n.clone()))
         {
@@ -364,7 +401,12 @@ impl Customer {
             .map(|f| f.id.as_str())
             .filter(|f| !self.asked.contains(&(here.to_owned(), (*f).to_owned())))
             .collect();
-        let all: Vec<&str> = store.catalog.features.iter().map(|f| f.id.as_str()).collect();
+        let all: Vec<&str> = store
+            .catalog
+            .features
+            .iter()
+            .map(|f| f.id.as_str())
+            .collect();
         let v = if fresh.is_empty() { all } else { fresh };
         v[rng.random_range(0..v.len())].to_owned()
     }

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::clerk::{Clerk, Decision, Goal, Perception, Say};
 use crate::context::{Context, best_for};
-use crate::meaning::{clerk as k, customer as c, meaning};
+use crate::meaning::{any_matches, clerk as k, customer as c, meaning};
 use crate::params::SimParams;
 use crate::phrases::{Style, clerk_text};
 use crate::world::is_display;
@@ -57,10 +57,6 @@ impl HumanClerk {
         }
     }
 
-    fn words_time(&self, text: &str) -> f64 {
-        text.split_whitespace().count() as f64 / self.params.speech_rate
-    }
-
     /// Chooses what to do next and when, from the current history.
     fn replan(&mut self, t: f64) {
         self.plan = None;
@@ -68,11 +64,17 @@ impl HumanClerk {
         let cur = self.ctx.product.clone();
         let chosen: Option<(Meaning, f64)> = match self.ctx.request.clone() {
             Some(r) => {
-                let quick = self.rng.random_range(0.2..self.params.answer_delay_max.max(0.3));
+                let quick = self
+                    .rng
+                    .random_range(0.2..self.params.answer_delay_max.max(0.3));
                 let topic = r.topic.as_deref();
                 match r.intent.as_str() {
                     c::ENTER => {
-                        let m = if self.rng.random_bool(0.8) { k::GREET } else { k::OFFER_HELP };
+                        let m = if self.rng.random_bool(0.8) {
+                            k::GREET
+                        } else {
+                            k::OFFER_HELP
+                        };
                         Some((meaning(m, None, None), self.rng.random_range(1.0..3.0)))
                     }
                     c::GREET => Some((meaning(k::OFFER_HELP, None, None), quick)),
@@ -97,7 +99,11 @@ impl HumanClerk {
                         };
                         Some((m, quick))
                     }
-                    c::ASK_FEATURE | c::COMPARE | c::ASK_OTHER | c::LEAVE_ALONE | c::THANKS_BYE
+                    c::ASK_FEATURE
+                    | c::COMPARE
+                    | c::ASK_OTHER
+                    | c::LEAVE_ALONE
+                    | c::THANKS_BYE
                     | c::LEAVE => self
                         .ctx
                         .acceptable(&store)
@@ -106,7 +112,9 @@ impl HumanClerk {
                         .map(|m| (m, quick)),
                     c::WALK if self.ctx.left_alone => None,
                     c::WALK if !self.ctx.engaged => {
-                        let wait = self.rng.random_range(self.params.approach_wait.0..self.params.approach_wait.1);
+                        let wait = self
+                            .rng
+                            .random_range(self.params.approach_wait.0..self.params.approach_wait.1);
                         Some((meaning(k::OFFER_HELP, None, None), wait))
                     }
                     c::WALK => {
@@ -128,20 +136,31 @@ impl HumanClerk {
         };
         let extra = self.extra_facts(&m);
         let say = (m.intent != k::FOLLOW).then(|| Say {
-            text: clerk_text(&m, &extra, cur.as_deref(), &store.catalog, &self.style, &mut self.rng),
+            text: clerk_text(
+                &m,
+                &extra,
+                cur.as_deref(),
+                &store.catalog,
+                &self.style,
+                &mut self.rng,
+            ),
             meaning: Some(m.clone()),
             extra,
         });
         let due = if delay.is_nan() {
-            // Proactive: the end of the new utterance lands a gap after the last one.
-            let gap = self.rng.random_range(self.params.proactive_gap.0..self.params.proactive_gap.1);
-            let gap = if self.style.proactive { gap } else { gap * 1.6 };
-            let dur = say.as_ref().map(|s| self.words_time(&s.text)).unwrap_or(0.0);
-            (self.last_end + gap - dur).max(t + 0.3)
+            // Proactive: after a silence since the last utterance of either side.
+            let (lo, hi) = self.params.proactive_silence;
+            let gap = self.rng.random_range(lo..hi.max(lo + 0.01));
+            let gap = if self.style.proactive { gap } else { gap * 1.3 };
+            (self.last_end + gap).max(t + 0.2)
         } else {
             t + delay
         };
-        self.plan = Some(Plan { due, say, meaning: m });
+        self.plan = Some(Plan {
+            due,
+            say,
+            meaning: m,
+        });
     }
 
     /// A proactive choice (delay NaN: timed from the last utterance).
@@ -157,18 +176,37 @@ impl HumanClerk {
         }
         if !self.ctx.engaged {
             // A browsing customer is left alone for a while before the approach.
-            let w = self.rng.random_range(self.params.approach_wait.0..self.params.approach_wait.1);
-            let m = v.iter().find(|m| m.intent == k::OFFER_HELP).cloned().unwrap_or(v[0].clone());
+            let w = self
+                .rng
+                .random_range(self.params.approach_wait.0..self.params.approach_wait.1);
+            let m = v
+                .iter()
+                .find(|m| m.intent == k::OFFER_HELP)
+                .cloned()
+                .unwrap_or(v[0].clone());
             return Some((m, (self.last_end + w - t).max(0.5)));
         }
         if !self.style.proactive && self.rng.random_bool(0.15) {
             return None;
         }
         let here = self.ctx.product.clone().unwrap_or_default();
-        let talked = self.ctx.discussed.iter().filter(|(p, _)| *p == here).count();
-        let m = match v.iter().find(|m| m.intent == k::INTRODUCE && m.product.as_deref() != Some(&here)) {
-            Some(other) if talked >= 3 && self.rng.random_bool(0.35) => other.clone(),
-            _ if v.len() > 2 && self.rng.random_bool(0.25) => v[1].clone(),
+        let talked = self
+            .ctx
+            .discussed
+            .iter()
+            .filter(|(p, _)| *p == here)
+            .count();
+        let m = match v
+            .iter()
+            .find(|m| m.intent == k::INTRODUCE && m.product.as_deref() != Some(&here))
+        {
+            Some(other) if talked >= 4 && self.rng.random_bool(0.2) => other.clone(),
+            _ if v.len() > 2
+                && (v[0].intent == k::INVITE_TRY || self.rng.random_bool(0.2))
+                && self.rng.random_bool(0.5) =>
+            {
+                v[1].clone()
+            }
             _ => v[0].clone(),
         };
         Some((m, f64::NAN))
@@ -178,7 +216,11 @@ impl HumanClerk {
         if m.intent != k::FEATURE || !self.rng.random_bool(self.style.long.clamp(0.0, 1.0)) {
             return Vec::new();
         }
-        let p = m.product.clone().or(self.ctx.product.clone()).unwrap_or_default();
+        let p = m
+            .product
+            .clone()
+            .or(self.ctx.product.clone())
+            .unwrap_or_default();
         let n = self.rng.random_range(1..=2);
         self.ctx
             .undiscussed(&self.store.catalog, &p)
@@ -233,6 +275,7 @@ impl Clerk for HumanClerk {
             }
         }
         for h in p.heard {
+            self.last_end = self.last_end.max(h.t_end);
             if let Some(m) = &h.meaning {
                 self.ctx.on_customer(m);
                 event = true;
@@ -247,13 +290,23 @@ impl Clerk for HumanClerk {
             self.replan(p.t);
         }
         let due = self.plan.as_ref().is_some_and(|pl| p.t >= pl.due);
-        if !due || p.speaking {
+        if !due || p.speaking || p.customer_speaking {
             return Decision::nothing();
         }
         let Some(plan) = self.plan.take() else {
             return Decision::nothing();
         };
-        let extra = plan.say.as_ref().map(|s| s.extra.clone()).unwrap_or_default();
+        // A plan made earlier may no longer fit what happened since.
+        let ok = self.ctx.acceptable(&self.store);
+        if !any_matches(&plan.meaning, &ok, self.ctx.product.as_deref()) {
+            self.replan(p.t);
+            return Decision::nothing();
+        }
+        let extra = plan
+            .say
+            .as_ref()
+            .map(|s| s.extra.clone())
+            .unwrap_or_default();
         self.ctx.on_clerk(&plan.meaning, &extra);
         let go = self.goal_of(&plan.meaning);
         if plan.say.is_none() && go.is_none() {

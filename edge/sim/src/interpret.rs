@@ -81,7 +81,8 @@ impl Interpreter {
             .features
             .iter()
             .map(|f| {
-                let mut s: BTreeSet<String> = aliases(&f.id).iter().flat_map(|a| words(a)).collect();
+                let mut s: BTreeSet<String> =
+                    aliases(&f.id).iter().flat_map(|a| words(a)).collect();
                 s.extend(words(&f.name));
                 if let Some(n) = &f.need {
                     let nw = words(n);
@@ -95,7 +96,10 @@ impl Interpreter {
                         s.insert(w.clone());
                     }
                 }
-                for w in STOP.iter().chain(&["good", "lots", "big", "in", "low", "long"]) {
+                for w in STOP
+                    .iter()
+                    .chain(&["good", "lots", "big", "in", "low", "long"])
+                {
                     s.remove(*w);
                 }
                 (f.id.clone(), s)
@@ -125,8 +129,11 @@ impl Interpreter {
     }
 
     fn first_match(list: &[(String, BTreeSet<String>)], toks: &[String]) -> Option<String> {
-        toks.iter()
-            .find_map(|w| list.iter().find(|(_, s)| s.contains(w)).map(|(id, _)| id.clone()))
+        toks.iter().find_map(|w| {
+            list.iter()
+                .find(|(_, s)| s.contains(w))
+                .map(|(id, _)| id.clone())
+        })
     }
 
     /// The meaning of a clerk utterance, `None` when nothing fits.
@@ -148,7 +155,9 @@ impl Interpreter {
         };
         if let Some(f) = Self::first_match(&self.features, &toks) {
             let need_word = toks.iter().any(|w| self.needs.get(w) == Some(&f));
-            let compare = ["versus", "while", "compared", "better"].iter().any(|w| has(w));
+            let compare = ["versus", "while", "compared", "better"]
+                .iter()
+                .any(|w| has(w));
             if compare {
                 let other = toks.iter().find_map(|w| {
                     self.products

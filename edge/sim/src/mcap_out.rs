@@ -39,7 +39,12 @@ pub struct TruthMsg {
 
 impl TruthMsg {
     pub fn new(t: f64, role: &'static str, m: &Meaning, clean: &str) -> Self {
-        Self { t, role, meaning: m.clone(), clean: clean.to_owned() }
+        Self {
+            t,
+            role,
+            meaning: m.clone(),
+            clean: clean.to_owned(),
+        }
     }
 }
 
@@ -86,17 +91,50 @@ fn channels<W: Write + Seek>(w: &mut mcap::Writer<W>) -> Result<Channels, LogErr
     let st = json!({"type": "string"});
     let nst = json!({"type": ["string", "null"]});
     let defs = [
-        ("/hri/session", "hri.Session", schema(json!({"t": num, "event": {"enum": ["begin", "end"]}, "session": st, "store": st}), &["t", "event", "session", "store"])),
-        ("/hri/tracks", "hri.Tracks", schema(json!({"t": num, "people": {"type": "array", "items": schema(json!({"id": st, "role": st, "x": num, "y": num, "theta": num}), &["id", "role", "x", "y", "theta"])}}), &["t", "people"])),
-        ("/hri/speech", "hri.Speech", schema(json!({"t_start": num, "t_end": num, "speaker": st, "role": st, "text": st}), &["t_start", "t_end", "speaker", "role", "text"])),
-        ("/hri/truth", "hri.Truth", schema(json!({"t": num, "speaker": st, "intent": st, "topic": nst, "product": nst, "clean_text": st}), &["t", "speaker", "intent", "clean_text"])),
+        (
+            "/hri/session",
+            "hri.Session",
+            schema(
+                json!({"t": num, "event": {"enum": ["begin", "end"]}, "session": st, "store": st}),
+                &["t", "event", "session", "store"],
+            ),
+        ),
+        (
+            "/hri/tracks",
+            "hri.Tracks",
+            schema(
+                json!({"t": num, "people": {"type": "array", "items": schema(json!({"id": st, "role": st, "x": num, "y": num, "theta": num}), &["id", "role", "x", "y", "theta"])}}),
+                &["t", "people"],
+            ),
+        ),
+        (
+            "/hri/speech",
+            "hri.Speech",
+            schema(
+                json!({"t_start": num, "t_end": num, "speaker": st, "role": st, "text": st}),
+                &["t_start", "t_end", "speaker", "role", "text"],
+            ),
+        ),
+        (
+            "/hri/truth",
+            "hri.Truth",
+            schema(
+                json!({"t": num, "speaker": st, "intent": st, "topic": nst, "product": nst, "clean_text": st}),
+                &["t", "speaker", "intent", "clean_text"],
+            ),
+        ),
     ];
     let mut ids = [0u16; 4];
     for (i, (topic, name, s)) in defs.iter().enumerate() {
         let sid = w.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
         ids[i] = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
     }
-    Ok(Channels { session: ids[0], tracks: ids[1], speech: ids[2], truth: ids[3] })
+    Ok(Channels {
+        session: ids[0],
+        tracks: ids[1],
+        speech: ids[2],
+        truth: ids[3],
+    })
 }
 
 /// A tracked person: the id changes on a swap, frames go missing in a dropout.
@@ -106,7 +144,13 @@ struct Track {
 }
 
 impl Track {
-    fn observe<R: Rng + ?Sized>(&mut self, t: f64, p: &TrackerParams, next_id: &mut u32, rng: &mut R) -> bool {
+    fn observe<R: Rng + ?Sized>(
+        &mut self,
+        t: f64,
+        p: &TrackerParams,
+        next_id: &mut u32,
+        rng: &mut R,
+    ) -> bool {
         if rng.random_bool(p.id_swap.clamp(0.0, 1.0)) {
             self.id = *next_id;
             *next_id += 1;
@@ -119,22 +163,39 @@ impl Track {
 }
 
 /// Writes the log as MCAP; the same log, params and seed give the same bytes.
-pub fn write_mcap<W: Write + Seek>(log: &SensorLog, p: &TrackerParams, out: W) -> Result<(), LogError> {
+pub fn write_mcap<W: Write + Seek>(
+    log: &SensorLog,
+    p: &TrackerParams,
+    out: W,
+) -> Result<(), LogError> {
     let mut rng = session_rng(log.seed, log.index, 1);
     let mut w = mcap::WriteOptions::new().compression(None).create(out)?;
     let ch = channels(&mut w)?;
     let mut seq = 0u32;
-    let mut put = |w: &mut mcap::Writer<W>, channel: u16, t: f64, v: Value| -> Result<(), LogError> {
-        seq += 1;
-        let header = mcap::records::MessageHeader { channel_id: channel, sequence: seq, log_time: ns(t), publish_time: ns(t) };
-        w.write_to_known_channel(&header, &serde_json::to_vec(&v)?)?;
-        Ok(())
-    };
-    let ev = |t: f64, e: &str| json!({"t": t, "event": e, "session": log.session, "store": log.store});
+    let mut put =
+        |w: &mut mcap::Writer<W>, channel: u16, t: f64, v: Value| -> Result<(), LogError> {
+            seq += 1;
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: seq,
+                log_time: ns(t),
+                publish_time: ns(t),
+            };
+            w.write_to_known_channel(&header, &serde_json::to_vec(&v)?)?;
+            Ok(())
+        };
+    let ev =
+        |t: f64, e: &str| json!({"t": t, "event": e, "session": log.session, "store": log.store});
     put(&mut w, ch.session, log.begin, ev(log.begin, "begin"))?;
     let mut next_id = 3;
-    let mut cust = Track { id: 1, dropout_until: 0.0 };
-    let mut clerk = Track { id: 2, dropout_until: 0.0 };
+    let mut cust = Track {
+        id: 1,
+        dropout_until: 0.0,
+    };
+    let mut clerk = Track {
+        id: 2,
+        dropout_until: 0.0,
+    };
     let (mut si, mut ti) = (0, 0);
     let step = 1.0 / p.hz.max(1.0);
     let mut next_frame = log.begin;
@@ -142,13 +203,27 @@ pub fn write_mcap<W: Write + Seek>(log: &SensorLog, p: &TrackerParams, out: W) -
         // Speech and truth messages in time order between frames.
         while si < log.speech.len() && log.speech[si].t_end <= f.t {
             let s = &log.speech[si];
-            let speaker = if s.role == "customer" { cust.id } else { clerk.id };
-            put(&mut w, ch.speech, s.t_end, json!({"t_start": s.t_start, "t_end": s.t_end, "speaker": speaker.to_string(), "role": s.role, "text": s.text}))?;
+            let speaker = if s.role == "customer" {
+                cust.id
+            } else {
+                clerk.id
+            };
+            put(
+                &mut w,
+                ch.speech,
+                s.t_end,
+                json!({"t_start": s.t_start, "t_end": s.t_end, "speaker": speaker.to_string(), "role": s.role, "text": s.text}),
+            )?;
             si += 1;
         }
         while ti < log.truth.len() && log.truth[ti].t <= f.t {
             let m = &log.truth[ti];
-            put(&mut w, ch.truth, m.t, json!({"t": m.t, "speaker": m.role, "intent": m.meaning.intent, "topic": m.meaning.topic, "product": m.meaning.product, "clean_text": m.clean}))?;
+            put(
+                &mut w,
+                ch.truth,
+                m.t,
+                json!({"t": m.t, "speaker": m.role, "intent": m.meaning.intent, "topic": m.meaning.topic, "product": m.meaning.product, "clean_text": m.clean}),
+            )?;
             ti += 1;
         }
         if f.t + 1e-9 < next_frame {

@@ -41,7 +41,10 @@ impl Measures {
     }
 
     pub fn behaviour_correctness(&self) -> f64 {
-        share(self.customer_ok + self.yields_ok, self.customer_actions + self.yields)
+        share(
+            self.customer_ok + self.yields_ok,
+            self.customer_actions + self.yields,
+        )
     }
 
     pub fn proactivity(&self) -> f64 {

@@ -98,8 +98,9 @@ pub struct SimParams {
     pub advanced: f64,
     /// Clerk answer delay after a question ends, seconds (max of 0..max).
     pub answer_delay_max: f64,
-    /// Clerk-clerk gap of a proactive action (end to end), seconds.
-    pub proactive_gap: (f64, f64),
+    /// Silence before a clerk's proactive action (from the end of the last
+    /// utterance of either side), seconds; a passive clerk waits 1.6 times longer.
+    pub proactive_silence: (f64, f64),
     /// Wait before approaching a customer who browses silently, seconds.
     pub approach_wait: (f64, f64),
     /// The customer's silence counts as a yield after this long (ch. 3.4.3).
@@ -120,7 +121,7 @@ impl Default for SimParams {
             walk_speed_sd: 0.15,
             walk_speed_range: (0.8, 1.4),
             robot_speed: 0.7,
-            speech_rate: 3.2,
+            speech_rate: 3.4,
             backchannel: 0.22,
             greet: 0.6,
             ask_from_afar: 0.1,
@@ -128,7 +129,7 @@ impl Default for SimParams {
             kind_weights: [0.4, 0.3, 0.15, 0.15],
             advanced: 0.5,
             answer_delay_max: 2.5,
-            proactive_gap: (2.8, 4.4),
+            proactive_silence: (0.8, 1.8),
             approach_wait: (12.0, 20.0),
             yield_after: 3.52,
             patience: 6.0,

@@ -18,7 +18,12 @@ pub struct ActionSpec<'a> {
 }
 
 /// One record action with the current true spatial states and formations.
-pub fn action(spec: ActionSpec<'_>, store: &StoreLayout, customer: &Walker, clerk: &Walker) -> Action {
+pub fn action(
+    spec: ActionSpec<'_>,
+    store: &StoreLayout,
+    customer: &Walker,
+    clerk: &Walker,
+) -> Action {
     let m = spec.meaning;
     Action {
         t: spec.t,

@@ -34,7 +34,14 @@ pub fn human_clerk(store: &StoreLayout, params: &SimParams, seed: u64, index: u6
 }
 
 /// Visit `index` served by a simulated human clerk.
-pub fn human_session(store: &StoreLayout, params: &SimParams, interp: &Interpreter, seed: u64, index: u64, logs: bool) -> SessionOutput {
+pub fn human_session(
+    store: &StoreLayout,
+    params: &SimParams,
+    interp: &Interpreter,
+    seed: u64,
+    index: u64,
+    logs: bool,
+) -> SessionOutput {
     let mut clerk = human_clerk(store, params, seed, index);
     run_session(store, params, interp, &mut clerk, seed, index, logs)
 }
@@ -65,7 +72,8 @@ pub fn generate(
         if let Some(log) = &o.log {
             let path = out.join(format!("{index:05}.mcap"));
             let f = std::fs::File::create(&path).map_err(io(&path))?;
-            write_mcap(log, &params.tracker, BufWriter::new(f)).map_err(|source| SimError::Log { path, source })?;
+            write_mcap(log, &params.tracker, BufWriter::new(f))
+                .map_err(|source| SimError::Log { path, source })?;
         }
         progress(index + 1);
     }

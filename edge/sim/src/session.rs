@@ -14,9 +14,9 @@ use crate::asr::recognize;
 use crate::clerk::{Clerk, Goal, Heard, Perception, Scene};
 use crate::customer::{Customer, CustomerObs};
 use crate::interpret::Interpreter;
+use crate::mcap_out::{Frame, SensorLog, SpeechMsg, TruthMsg};
 use crate::meaning::{clerk as k, meaning};
 use crate::measures::{Judge, Measures, meaning_preserved};
-use crate::mcap_out::{Frame, SensorLog, SpeechMsg, TruthMsg};
 use crate::params::SimParams;
 use crate::phrases::customer_text;
 use crate::record_out::{ActionSpec, action};
@@ -73,10 +73,28 @@ pub fn run_session(
     clerk.reset();
     let mut customer = Customer::sample(store, params, &mut rng);
     let (door, door_f) = stand_point(store, DOOR, Role::Customer, &mut rng);
-    let mut cw = Walker::new(DOOR, Pose { x: door.0, y: door.1, theta: door_f.unwrap_or(1.57) });
+    let mut cw = Walker::new(
+        DOOR,
+        Pose {
+            x: door.0,
+            y: door.1,
+            theta: door_f.unwrap_or(1.57),
+        },
+    );
     let (ctr, ctr_f) = stand_point(store, SERVICE_COUNTER, Role::Clerk, &mut rng);
-    let mut kw = Walker::new(SERVICE_COUNTER, Pose { x: ctr.0, y: ctr.1, theta: ctr_f.unwrap_or(0.0) });
-    let clerk_speed = if human { speed(params, &mut rng) } else { params.robot_speed };
+    let mut kw = Walker::new(
+        SERVICE_COUNTER,
+        Pose {
+            x: ctr.0,
+            y: ctr.1,
+            theta: ctr_f.unwrap_or(0.0),
+        },
+    );
+    let clerk_speed = if human {
+        speed(params, &mut rng)
+    } else {
+        params.robot_speed
+    };
     let mut judge = Judge::new(params.yield_after);
     let mut actions = Vec::new();
     let mut log = logs.then(SensorLog::default);
@@ -101,7 +119,9 @@ pub fn run_session(
         }
         let place = cw.goal().unwrap_or(&cw.last).to_owned();
         if last_place.as_ref() != Some(&place) {
-            judge.ctx.customer_place(Some(&place), is_display(store, &place));
+            judge
+                .ctx
+                .customer_place(Some(&place), is_display(store, &place));
             last_place = Some(place);
         }
         judge.tick(t, store);
@@ -114,18 +134,40 @@ pub fn run_session(
                 }
                 None => false,
             };
-            let m = u.meaning.clone().unwrap_or_else(|| meaning("unknown", None, None));
+            let m = u
+                .meaning
+                .clone()
+                .unwrap_or_else(|| meaning("unknown", None, None));
             actions.push(action(
-                ActionSpec { t, actor: Actor::Customer, text: Some(u.text.clone()), clean: Some(u.clean.clone()), moved, meaning: Some(&m) },
-                store, &cw, &kw,
+                ActionSpec {
+                    t,
+                    actor: Actor::Customer,
+                    text: Some(u.text.clone()),
+                    clean: Some(u.clean.clone()),
+                    moved,
+                    meaning: Some(&m),
+                },
+                store,
+                &cw,
+                &kw,
             ));
             let i = actions.len() - 1;
             judge.customer(i, &m, store, &mut actions);
             judge.measures.asr_utterances += 1;
             judge.measures.asr_ok += usize::from(meaning_preserved(&u.clean, &u.text));
-            heard.push(Heard { text: u.text.clone(), t_start: u.t_start, t_end: u.t_end, meaning: human.then(|| m.clone()) });
+            heard.push(Heard {
+                text: u.text.clone(),
+                t_start: u.t_start,
+                t_end: u.t_end,
+                meaning: human.then(|| m.clone()),
+            });
             if let Some(l) = &mut log {
-                l.speech.push(SpeechMsg { t_start: u.t_start, t_end: u.t_end, role: "customer", text: u.text.clone() });
+                l.speech.push(SpeechMsg {
+                    t_start: u.t_start,
+                    t_end: u.t_end,
+                    role: "customer",
+                    text: u.text.clone(),
+                });
                 l.truth.push(TruthMsg::new(t, "customer", &m, &u.clean));
             }
         }
@@ -134,10 +176,27 @@ pub fn run_session(
                 Some(g) => go_clerk(store, &mut kw, g, clerk_speed, &mut rng),
                 None => false,
             };
-            let ok = clerk_action(store, &mut judge, &mut actions, actor, t, Some((&u.text, &u.clean)), moved, u.meaning.as_ref(), &u.extra, &cw, &kw);
+            let ok = clerk_action(
+                store,
+                &mut judge,
+                &mut actions,
+                actor,
+                t,
+                Some((&u.text, &u.clean)),
+                moved,
+                u.meaning.as_ref(),
+                &u.extra,
+                &cw,
+                &kw,
+            );
             clerk_act = Some((u.meaning.clone(), ok));
             if let Some(l) = &mut log {
-                l.speech.push(SpeechMsg { t_start: u.t_start, t_end: u.t_end, role: actor.as_str(), text: u.text.clone() });
+                l.speech.push(SpeechMsg {
+                    t_start: u.t_start,
+                    t_end: u.t_end,
+                    role: actor.as_str(),
+                    text: u.text.clone(),
+                });
                 if let Some(m) = &u.meaning {
                     l.truth.push(TruthMsg::new(t, actor.as_str(), m, &u.clean));
                 }
@@ -148,7 +207,16 @@ pub fn run_session(
             let at = (!cw.is_moving()).then_some(cw.last.as_str());
             let act = {
                 let ca = clerk_act.as_ref().map(|(m, ok)| (m.as_ref(), *ok));
-                let obs = CustomerObs { t, clerk_act: ca, clerk_speaking: k_utt.is_some(), clerk_near: cw.pose.dist(&kw.pose) < 2.0, at, arrived: c_arrived };
+                let near = cw.pose.dist(&kw.pose) < 2.0 || kw.destination() == cw.destination();
+                let obs = CustomerObs {
+                    t,
+                    clerk_act: ca,
+                    clerk_speaking: k_utt.is_some(),
+                    speaking: c_utt.is_some(),
+                    clerk_near: near,
+                    at,
+                    arrived: c_arrived,
+                };
                 customer.tick(&obs, store, params, &mut rng)
             };
             clerk_act = None;
@@ -157,13 +225,35 @@ pub fn run_session(
                     let clean = customer_text(&m, &store.catalog, customer.advanced, &mut rng);
                     let text = recognize(&clean, &params.asr, &mut rng);
                     let dur = clean.split_whitespace().count() as f64 / rate;
-                    c_utt = Some(Utterance { clean, text, meaning: Some(m), extra: Vec::new(), t_start: t, t_end: t + dur, then_go: act.go });
+                    c_utt = Some(Utterance {
+                        clean,
+                        text,
+                        meaning: Some(m),
+                        extra: Vec::new(),
+                        t_start: t,
+                        t_end: t + dur,
+                        then_go: act.go,
+                    });
                 }
             } else if let Some(to) = act.go {
                 let (pt, f) = stand_point(store, &to, Role::Customer, &mut rng);
                 if cw.go(&to, pt, f, speed(params, &mut rng), &mut rng) {
-                    let m = act.walk_meaning.unwrap_or_else(|| meaning("walk", None, Some(&to)));
-                    actions.push(action(ActionSpec { t, actor: Actor::Customer, text: None, clean: None, moved: true, meaning: Some(&m) }, store, &cw, &kw));
+                    let m = act
+                        .walk_meaning
+                        .unwrap_or_else(|| meaning("walk", None, Some(&to)));
+                    actions.push(action(
+                        ActionSpec {
+                            t,
+                            actor: Actor::Customer,
+                            text: None,
+                            clean: None,
+                            moved: true,
+                            meaning: Some(&m),
+                        },
+                        store,
+                        &cw,
+                        &kw,
+                    ));
                     let i = actions.len() - 1;
                     judge.ctx.customer_place(Some(&to), is_display(store, &to));
                     last_place = Some(to.clone());
@@ -173,7 +263,11 @@ pub fn run_session(
             }
         }
         // The clerk perceives and acts.
-        let scene = human.then(|| Scene { customer: cw.state(), clerk: kw.state(), customer_moved: customer_moved.take() });
+        let scene = human.then(|| Scene {
+            customer: cw.state(),
+            clerk: kw.state(),
+            customer_moved: customer_moved.take(),
+        });
         customer_moved = None;
         let dec = clerk.tick(&Perception {
             t,
@@ -181,27 +275,64 @@ pub fn run_session(
             customer: present.then_some(cw.pose),
             me: kw.pose,
             speaking: k_utt.is_some(),
+            customer_speaking: c_utt.is_some(),
             moving: kw.is_moving(),
             scene: scene.as_ref(),
         });
         heard.clear();
         if let Some(say) = dec.say.filter(|s| !s.text.trim().is_empty()) {
             if k_utt.is_none() {
-                let meaning = if human { say.meaning.clone() } else { interpreter.interpret(&say.text) };
-                let text = if human { recognize(&say.text, &params.asr, &mut rng) } else { say.text.clone() };
+                let meaning = if human {
+                    say.meaning.clone()
+                } else {
+                    interpreter.interpret(&say.text)
+                };
+                let text = if human {
+                    recognize(&say.text, &params.asr, &mut rng)
+                } else {
+                    say.text.clone()
+                };
                 let dur = say.text.split_whitespace().count() as f64 / rate;
-                k_utt = Some(Utterance { clean: say.text, text, meaning, extra: say.extra, t_start: t, t_end: t + dur, then_go: dec.go });
+                k_utt = Some(Utterance {
+                    clean: say.text,
+                    text,
+                    meaning,
+                    extra: say.extra,
+                    t_start: t,
+                    t_end: t + dur,
+                    then_go: dec.go,
+                });
             }
         } else if let Some(g) = dec.go
             && go_clerk(store, &mut kw, &g, clerk_speed, &mut rng)
         {
             let to = kw.destination().to_owned();
-            let m = if is_display(store, &to) { meaning(k::FOLLOW, None, Some(&to)) } else { meaning(k::FOLLOW, None, None) };
-            let ok = clerk_action(store, &mut judge, &mut actions, actor, t, None, true, Some(&m), &[], &cw, &kw);
+            let m = if is_display(store, &to) {
+                meaning(k::FOLLOW, None, Some(&to))
+            } else {
+                meaning(k::FOLLOW, None, None)
+            };
+            let ok = clerk_action(
+                store,
+                &mut judge,
+                &mut actions,
+                actor,
+                t,
+                None,
+                true,
+                Some(&m),
+                &[],
+                &cw,
+                &kw,
+            );
             clerk_act = Some((Some(m), ok));
         }
         if let Some(l) = &mut log {
-            l.frames.push(Frame { t, customer: present.then_some(cw.pose), clerk: kw.pose });
+            l.frames.push(Frame {
+                t,
+                customer: present.then_some(cw.pose),
+                clerk: kw.pose,
+            });
         }
         let settled = !kw.is_moving() && kw.last == SERVICE_COUNTER && k_utt.is_none();
         if let Some(e) = exit_t
@@ -226,7 +357,11 @@ pub fn run_session(
             session: format!("{}/sim-{seed}/{index:05}", store.store),
             store: store.store.clone(),
             robot: (!human).then(|| clerk.id()),
-            source: if human { Source::HumanHuman } else { Source::HumanRobot },
+            source: if human {
+                Source::HumanHuman
+            } else {
+                Source::HumanRobot
+            },
             demonstrator: human.then(|| clerk.id()),
             started: t0,
             ended,
@@ -243,10 +378,20 @@ pub fn run_session(
         l.seed = seed;
         l.index = index;
     }
-    SessionOutput { measures: judge.measures, session, log }
+    SessionOutput {
+        measures: judge.measures,
+        session,
+        log,
+    }
 }
 
-fn go_clerk(store: &StoreLayout, kw: &mut Walker, g: &Goal, speed: f64, rng: &mut ChaCha8Rng) -> bool {
+fn go_clerk(
+    store: &StoreLayout,
+    kw: &mut Walker,
+    g: &Goal,
+    speed: f64,
+    rng: &mut ChaCha8Rng,
+) -> bool {
     let (to, pt, f) = match g {
         Goal::Landmark(l) if store.landmark(l).is_some() => {
             let (pt, f) = stand_point(store, l, Role::Clerk, rng);
@@ -254,7 +399,11 @@ fn go_clerk(store: &StoreLayout, kw: &mut Walker, g: &Goal, speed: f64, rng: &mu
         }
         Goal::Landmark(_) => return false,
         Goal::Point { x, y } => {
-            let p = Pose { x: x.clamp(0.0, store.size.width), y: y.clamp(0.0, store.size.depth), theta: 0.0 };
+            let p = Pose {
+                x: x.clamp(0.0, store.size.width),
+                y: y.clamp(0.0, store.size.depth),
+                theta: 0.0,
+            };
             (nearest_landmark(store, &p).to_owned(), (p.x, p.y), None)
         }
     };

@@ -100,7 +100,8 @@ fn formation_of(store: &StoreLayout, c_at: Option<&str>, k_at: Option<&str>, d: 
     if k_at == Some(SERVICE_COUNTER) && c_at != Some(SERVICE_COUNTER) {
         return Formation::of(FormationKind::Waiting);
     }
-    let at_product = c_at.is_some_and(|c| is_display(store, c)) && k_at.is_some_and(|k| is_display(store, k));
+    let at_product =
+        c_at.is_some_and(|c| is_display(store, c)) && k_at.is_some_and(|k| is_display(store, k));
     if d < 1.5 && !at_product {
         return Formation::of(FormationKind::FaceToFace);
     }

@@ -229,7 +229,10 @@ pub fn clerk_text<R: Rng + ?Sized>(
         text = format!("{text} and it also {} {}", verb(x), value(cat, p_id, x));
     }
     if style.formal && rng.random_bool(0.3) {
-        text = format!("{} {text}", pick(rng, &["sir", "certainly", "yes of course"]));
+        text = format!(
+            "{} {text}",
+            pick(rng, &["sir", "certainly", "yes of course"])
+        );
     } else if !style.formal && rng.random_bool(0.3) {
         text = format!("{} {text}", pick(rng, &["yeah", "oh", "ok", "right so"]));
     }

@@ -118,7 +118,10 @@ fn plain_question(feature: &str) -> &'static [&'static str] {
     match feature {
         "price" => &["how much is it", "how much does this camera cost"],
         "weight" => &["is it heavy", "how heavy is this camera"],
-        "colors" => &["how many colors does this camera come in", "what colors do you have"],
+        "colors" => &[
+            "how many colors does this camera come in",
+            "what colors do you have",
+        ],
         "battery" => &["how long does the battery last"],
         "optical_zoom" => &["how far can it zoom"],
         "storage" => &["how many pictures can it hold"],
@@ -142,7 +145,11 @@ pub fn customer_text<R: Rng + ?Sized>(
     } else {
         al[0]
     };
-    let f = if rng.random_bool(0.3) { pick(rng, al) } else { f };
+    let f = if rng.random_bool(0.3) {
+        pick(rng, al)
+    } else {
+        f
+    };
     let def = cat.feature(f_id);
     let n = def.and_then(|d| d.need.as_deref()).unwrap_or("good");
     let o = m

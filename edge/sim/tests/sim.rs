@@ -1,0 +1,125 @@
+//! The simulator end to end: valid records with truth, determinism,
+//! statistics near the thesis's, and measures that separate clerks.
+
+use std::path::Path;
+
+use hri_shared::config::StoreLayout;
+use hri_shared::record::{self, Actor, RecordStats, Session, Source};
+use hri_sim::run::human_session;
+use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, run_session};
+
+fn store(name: &str) -> StoreLayout {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs/stores")
+        .join(name);
+    StoreLayout::load(&p).expect("store layout")
+}
+
+fn human_sessions(store: &StoreLayout, seed: u64, n: u64) -> (Vec<Session>, Measures) {
+    let params = SimParams::default();
+    let interp = Interpreter::new(&store.catalog);
+    let mut m = Measures::default();
+    let v = (0..n)
+        .map(|i| {
+            let o = human_session(store, &params, &interp, seed, i, false);
+            m.add(&o.measures);
+            o.session
+        })
+        .collect();
+    (v, m)
+}
+
+#[test]
+fn every_session_is_valid_with_truth_on_every_action() {
+    for name in ["store-a.toml", "store-b.toml", "store-c.toml"] {
+        let s = store(name);
+        let (sessions, _) = human_sessions(&s, 7, 40);
+        for sess in &sessions {
+            let problems = record::validate(sess);
+            assert!(
+                problems.is_empty(),
+                "{name} {}: {problems:?}",
+                sess.header.session
+            );
+            assert_eq!(sess.header.source, Source::HumanHuman);
+            for a in &sess.actions {
+                let t = a.truth.as_ref().expect("truth on every action");
+                assert!(t.intent.is_some());
+                if a.actor.is_clerk() {
+                    assert!(!t.acceptable.is_empty(), "clerk action without acceptable");
+                }
+                if a.speech.is_some() {
+                    assert!(t.clean_text.is_some());
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_sessions() {
+    let s = store("store-a.toml");
+    let text = |seed| {
+        let (v, _) = human_sessions(&s, seed, 5);
+        v.iter().map(record::write_session).collect::<String>()
+    };
+    let a = text(3);
+    assert_eq!(a, text(3));
+    assert_ne!(a, text(4));
+}
+
+#[test]
+fn statistics_fall_in_their_bands() {
+    let s = store("store-a.toml");
+    let (sessions, m) = human_sessions(&s, 11, 200);
+    let mut st = RecordStats::default();
+    for sess in &sessions {
+        st.add(sess);
+    }
+    let per = |a| st.per_session(st.utterances.get(&a).copied().unwrap_or(0));
+    let cust = per(Actor::Customer);
+    let clerk = per(Actor::Shopkeeper);
+    assert!((10.0..=15.0).contains(&cust), "customer utterances {cust}");
+    assert!((10.0..=20.0).contains(&clerk), "clerk utterances {clerk}");
+    let gap = st.mean_clerk_gap().unwrap_or(0.0);
+    assert!((3.0..=5.0).contains(&gap), "mean clerk gap {gap}");
+    // Backchannels: about a fifth of customer utterances.
+    let (mut bc, mut utt) = (0, 0);
+    for a in sessions.iter().flat_map(|s| &s.actions) {
+        if a.actor == Actor::Customer && a.speech.is_some() {
+            utt += 1;
+            bc += usize::from(
+                a.truth.as_ref().and_then(|t| t.intent.as_deref()) == Some("backchannel"),
+            );
+        }
+    }
+    let share = bc as f64 / utt as f64;
+    assert!((0.12..=0.3).contains(&share), "backchannel share {share}");
+    assert!(m.behaviour_correctness() > 0.8, "human clerk {:?}", m);
+    assert!(m.proactivity() > 0.6, "human clerk {:?}", m);
+    let asr = m.asr_correctness();
+    assert!((0.4..=0.75).contains(&asr), "asr correctness {asr}");
+}
+
+#[test]
+fn an_idle_clerk_scores_near_zero_and_is_recorded_as_a_robot() {
+    let s = store("store-b.toml");
+    let params = SimParams::default();
+    let interp = Interpreter::new(&s.catalog);
+    let mut m = Measures::default();
+    for i in 0..40 {
+        let o = run_session(&s, &params, &interp, &mut IdleClerk, 5, i, false);
+        assert!(record::validate(&o.session).is_empty());
+        assert_eq!(o.session.header.source, Source::HumanRobot);
+        for a in &o.session.actions {
+            assert!(
+                a.truth.as_ref().and_then(|t| t.verdict.as_ref()).is_some(),
+                "verdict on every action"
+            );
+        }
+        m.add(&o.measures);
+    }
+    assert!(m.behaviour_correctness() < 0.15, "idle clerk {m:?}");
+    let (_, h) = human_sessions(&s, 5, 40);
+    assert!(h.behaviour_correctness() > m.behaviour_correctness() + 0.6);
+}
