@@ -3,6 +3,7 @@
 
 mod deictic;
 mod records;
+mod sim;
 mod svg;
 
 use std::process::ExitCode;
@@ -27,6 +28,8 @@ enum Command {
     Records(records::RecordsCommand),
     /// Choose how to point to a person or product (thesis ch. 4).
     Deictic(deictic::DeicticArgs),
+    /// Simulate camera-shop visits served by human clerks.
+    Sim(sim::SimArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Records(c) => records::run(c),
         Command::Deictic(args) => deictic::run(&args),
+        Command::Sim(a) => sim::run(a),
     };
     match result {
         Ok(code) => code,
