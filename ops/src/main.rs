@@ -2,9 +2,12 @@
 //! library crates together; no behaviour lives only here.
 
 mod deictic;
+mod eval;
+mod learn;
 mod records;
 mod sim;
 mod svg;
+mod train;
 
 use std::process::ExitCode;
 
@@ -28,6 +31,10 @@ enum Command {
     Records(records::RecordsCommand),
     /// Choose how to point to a person or product (thesis ch. 4).
     Deictic(deictic::DeicticArgs),
+    /// Fit a model bundle (abstraction + predictor) from session records.
+    Train(train::TrainArgs),
+    /// Evaluate a bundle on held-out sessions, or compare every predictor (table 3.1).
+    Eval(eval::EvalArgs),
     /// Simulate camera-shop visits served by human clerks.
     Sim(sim::SimArgs),
 }
@@ -44,6 +51,8 @@ fn main() -> ExitCode {
         Command::Records(c) => records::run(c),
         Command::Deictic(args) => deictic::run(&args),
         Command::Sim(a) => sim::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Eval(a) => eval::run(a),
     };
     match result {
         Ok(code) => code,

@@ -16,6 +16,7 @@ pub mod context;
 pub mod customer;
 pub mod human;
 pub mod interpret;
+pub mod judge;
 pub mod mcap_out;
 pub mod meaning;
 pub mod measures;

@@ -1,0 +1,227 @@
+//! `hri eval`: judge a model on held-out sessions (spec/evaluation.md), or
+//! with `--compare` reproduce table 3.1 for every predictor.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use hri_policies::predict::compare::{self, Comparison};
+use hri_policies::predict::{PredictorKind, Runtime, evaluate};
+use hri_policies::stats::Proportion;
+use hri_shared::config::Catalog;
+use hri_shared::record::Session;
+use hri_sim::judge::Judge;
+
+use crate::learn::{FitArgs, FitProgress, load_sessions};
+use crate::svg::{LineChart, Series};
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// The bundle to evaluate (not with --compare).
+    #[arg(long, required_unless_present = "compare")]
+    model: Option<PathBuf>,
+    /// Held-out sessions (with --compare: all sessions, split by --test-share).
+    #[arg(long, required = true, num_args = 1..)]
+    sessions: Vec<PathBuf>,
+    /// Where the JSON lines go (with --compare: a folder for the table and plots).
+    #[arg(long)]
+    out: PathBuf,
+    /// Training sessions whose truth says what a predicted typical utterance
+    /// meant; without them the simulator's interpreter reads the text.
+    #[arg(long, num_args = 1..)]
+    reference: Vec<PathBuf>,
+    /// The catalog the interpreter knows products and features from.
+    #[arg(long, default_value = "configs/catalog.toml")]
+    catalog: PathBuf,
+    /// Train and judge every predictor on the same held-out points.
+    #[arg(long)]
+    compare: bool,
+    #[arg(long, default_value_t = 0.2)]
+    test_share: f64,
+    #[arg(long, default_value_t = 500)]
+    points: usize,
+    #[command(flatten)]
+    fit: FitArgs,
+}
+
+pub fn run(a: EvalArgs) -> Result<ExitCode> {
+    let catalog = Catalog::load(&a.catalog)?;
+    if a.compare {
+        return run_compare(&a, &catalog);
+    }
+    let model = a
+        .model
+        .as_ref()
+        .context("--model is required without --compare")?;
+    let bytes = std::fs::read(model).with_context(|| format!("reading {}", model.display()))?;
+    let (manifest, rt) =
+        Runtime::load(&bytes).with_context(|| format!("loading {}", model.display()))?;
+    let test = load_sessions(&a.sessions, false)?;
+    let reference = if a.reference.is_empty() {
+        Vec::new()
+    } else {
+        load_sessions(&a.reference, false)?
+    };
+    let judge = Judge::new(&catalog, &reference);
+    let evaluated = evaluate(&rt, &test)?;
+    let mut out = std::io::BufWriter::new(
+        std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?,
+    );
+    let (mut judged, mut correct, mut exact) = (0, 0, 0);
+    let (mut pro, mut pro_ok) = (0, 0);
+    for e in &evaluated {
+        serde_json::to_writer(&mut out, &e.line)?;
+        out.write_all(b"\n")?;
+        exact += usize::from(e.exact);
+        if let Some(j) = judge.judge(&e.line, &test[e.session]) {
+            judged += 1;
+            correct += usize::from(j.correct);
+            if j.proactive {
+                pro += 1;
+                pro_ok += usize::from(j.correct);
+            }
+        }
+    }
+    out.flush()?;
+    println!(
+        "model                   {} {} ({})",
+        manifest.predictor,
+        manifest.version,
+        model.display()
+    );
+    println!("decision points         {}", evaluated.len());
+    println!(
+        "exact-action accuracy   {}",
+        pct(&Proportion::new(exact, evaluated.len()))
+    );
+    if judged > 0 {
+        println!(
+            "behaviour correctness   {} over {judged} judged points",
+            pct(&Proportion::new(correct, judged))
+        );
+        println!(
+            "  reactive              {}",
+            pct(&Proportion::new(correct - pro_ok, judged - pro))
+        );
+        println!(
+            "  proactive             {}",
+            pct(&Proportion::new(pro_ok, pro))
+        );
+    } else {
+        println!("behaviour correctness   - (the sessions carry no truth)");
+    }
+    println!("predictions written to  {}", a.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn pct(p: &Proportion) -> String {
+    format!(
+        "{:.1} % [{:.1}, {:.1}] ({}/{})",
+        100.0 * p.share,
+        100.0 * p.low,
+        100.0 * p.high,
+        p.successes,
+        p.trials
+    )
+}
+
+fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
+    let all = load_sessions(&a.sessions, true)?;
+    if all.len() < 2 {
+        bail!("--compare needs at least two sessions to hold some out");
+    }
+    let (tr, te) = compare::split(all.len(), a.test_share, a.fit.seed);
+    let train: Vec<Session> = tr.iter().map(|&i| all[i].clone()).collect();
+    let test: Vec<Session> = te.iter().map(|&i| all[i].clone()).collect();
+    let judge = Judge::new(catalog, &train);
+    let base = a.fit.config()?;
+    let mut bars: Vec<(PredictorKind, FitProgress)> = Vec::new();
+    let cmp = compare::compare(
+        &train,
+        &test,
+        &PredictorKind::ALL,
+        &base,
+        a.points,
+        &|line, s| judge.judge(line, s).map(|j| (j.correct, j.proactive)),
+        &mut |k, p| {
+            if bars.last().is_none_or(|(last, _)| *last != k) {
+                if let Some((_, b)) = bars.last() {
+                    b.finish();
+                }
+                eprintln!("training {}", k.as_str());
+                bars.push((k, FitProgress::new(k.as_str())));
+            }
+            if let Some((_, b)) = bars.last() {
+                b.update(p);
+            }
+        },
+    )?;
+    if let Some((_, b)) = bars.last() {
+        b.finish();
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let table = cmp.to_markdown();
+    std::fs::write(a.out.join("table-3-1.md"), &table)?;
+    std::fs::write(a.out.join("training-curves.svg"), curves(&cmp))?;
+    std::fs::write(a.out.join("attention.svg"), attention(&cmp))?;
+    print!("{table}");
+    println!(
+        "\nwritten to {} (table-3-1.md, training-curves.svg, attention.svg)",
+        a.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Validation accuracy per epoch of every net.
+fn curves(cmp: &Comparison) -> String {
+    let series = cmp
+        .rows
+        .iter()
+        .filter(|r| !r.curve.is_empty())
+        .map(|r| {
+            Series::new(
+                r.predictor.as_str(),
+                r.curve
+                    .iter()
+                    .filter_map(|e| e.val_accuracy.map(|v| (e.epoch as f64, v as f64)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut chart = LineChart::new(
+        "Validation accuracy while training",
+        "epoch",
+        "validation accuracy",
+    );
+    chart.series = series;
+    chart.to_svg()
+}
+
+/// Mean attention per history step at reactive and proactive points
+/// (fig. 3.8 as lines over t-3, t-2, t-1).
+fn attention(cmp: &Comparison) -> String {
+    let mut series = Vec::new();
+    for r in &cmp.rows {
+        if let Some((re, pro)) = r.attention {
+            let pts = |v: [f64; 3]| (0..3).map(|s| (s as f64 - 3.0, v[s])).collect::<Vec<_>>();
+            series.push(Series::new(
+                format!("{} reactive", r.predictor.as_str()),
+                pts(re),
+            ));
+            series.push(Series::new(
+                format!("{} proactive", r.predictor.as_str()),
+                pts(pro),
+            ));
+        }
+    }
+    let mut chart = LineChart::new(
+        "Attention over the history (t-3, t-2, t-1)",
+        "history step",
+        "mean attention",
+    );
+    chart.series = series;
+    chart.y_range = Some((0.0, 1.0));
+    chart.to_svg()
+}

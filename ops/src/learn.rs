@@ -1,0 +1,120 @@
+//! What `hri train` and `hri eval` share: reading a folder of records and
+//! turning command-line choices into a fit configuration.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::Args;
+use hri_policies::predict::{FitConfig, PredictorKind, Progress};
+use hri_policies::text::Dim;
+use hri_shared::record::{self, Session, Source};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Options of the abstraction and the predictor.
+#[derive(Args, Clone)]
+pub struct FitArgs {
+    /// nb-1, nb-3, dnn-1, dnn-3, dnn-3-am or nn.
+    #[arg(long, default_value = "dnn-3-am")]
+    pub predictor: String,
+    /// Train on customer-clerk pairs (ch. 2) instead of deriving yields (ch. 3).
+    #[arg(long)]
+    pub no_yield: bool,
+    /// LSA dimensions of customer and clerk speech (ch. 3 used 1000).
+    #[arg(long, default_value_t = 300)]
+    pub lsa_dim: usize,
+    #[arg(long, default_value_t = 200)]
+    pub max_epochs: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The version name written into the bundle's manifest.
+    #[arg(long, default_value = "dev")]
+    pub version: String,
+}
+
+impl FitArgs {
+    pub fn config(&self) -> Result<FitConfig> {
+        let Some(kind) = PredictorKind::parse(&self.predictor) else {
+            bail!(
+                "unknown predictor {:?}; expected one of nb-1, nb-3, dnn-1, dnn-3, dnn-3-am, nn",
+                self.predictor
+            );
+        };
+        let mut cfg = FitConfig::new(kind);
+        cfg.yields = !self.no_yield;
+        cfg.customer_text.dim = Dim::Fixed(self.lsa_dim);
+        cfg.clerk_text.dim = Dim::Fixed(self.lsa_dim);
+        cfg.train.max_epochs = self.max_epochs;
+        cfg.seed = self.seed;
+        cfg.version = self.version.clone();
+        Ok(cfg)
+    }
+}
+
+/// Reads every valid record below `paths`. Invalid files are reported and
+/// skipped; with `human_only`, human-robot sessions are left out (a robot
+/// must not silently learn from itself).
+pub fn load_sessions(paths: &[PathBuf], human_only: bool) -> Result<Vec<Session>> {
+    let mut out = Vec::new();
+    let mut bad = 0;
+    for (_, r) in record::read_sessions(paths)? {
+        match r {
+            Ok(s) if human_only && s.header.source != Source::HumanHuman => {}
+            Ok(s) => out.push(s),
+            Err(e) => {
+                bad += 1;
+                eprintln!("skipped: {e}");
+            }
+        }
+    }
+    if bad > 0 {
+        eprintln!("{bad} invalid record file(s) skipped (see `hri records validate`)");
+    }
+    if out.is_empty() {
+        bail!(
+            "no usable sessions in {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(out)
+}
+
+/// A progress display for fitting: stages as messages, epochs as a bar
+/// with loss and validation accuracy.
+pub struct FitProgress {
+    bar: ProgressBar,
+}
+
+impl FitProgress {
+    pub fn new(prefix: &str) -> Self {
+        let bar = ProgressBar::new(1);
+        let style = ProgressStyle::with_template("{prefix:>9} {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style);
+        bar.set_prefix(prefix.to_owned());
+        Self { bar }
+    }
+
+    pub fn update(&self, p: Progress) {
+        match p {
+            Progress::Stage(s) => self.bar.set_message(s.to_owned()),
+            Progress::Epoch(e) => {
+                self.bar.set_length(e.max_epochs as u64);
+                self.bar.set_position(e.epoch as u64);
+                let val = match (e.val_loss, e.val_accuracy) {
+                    (Some(l), Some(a)) => format!(" val loss {l:.3} acc {:.1} %", 100.0 * a),
+                    _ => String::new(),
+                };
+                self.bar
+                    .set_message(format!("epoch {} loss {:.3}{val}", e.epoch, e.train_loss));
+            }
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,0 +1,241 @@
+//! Table 3.1: every predictor trained on the same sessions and judged on
+//! the same held-out C-S-C decision points, with intervals and a test
+//! against NB-1.
+
+use hri_shared::eval::{EvalLine, Trigger};
+use hri_shared::record::Session;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+
+use super::{Evaluated, FitConfig, PredictError, PredictorKind, Progress, Runtime, evaluate, fit};
+use crate::actions::HISTORY;
+use crate::nn::EpochReport;
+use crate::stats::{Proportion, chi_squared};
+
+/// A judge's verdict: (correct, proactive), or `None` without truth.
+pub type JudgeFn<'a> = dyn Fn(&EvalLine, &Session) -> Option<(bool, bool)> + 'a;
+
+/// One row of the table.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub predictor: PredictorKind,
+    pub correct: Proportion,
+    pub reactive: Proportion,
+    pub proactive: Proportion,
+    pub exact: Proportion,
+    /// Chi-squared statistic and p-value against NB-1's correctness.
+    pub versus_nb1: Option<(f64, f64)>,
+    /// Mean attention over the steps (oldest first) at reactive and at
+    /// proactive points, for attention models.
+    pub attention: Option<([f64; HISTORY], [f64; HISTORY])>,
+    pub curve: Vec<EpochReport>,
+    pub classes: usize,
+}
+
+pub struct Comparison {
+    pub rows: Vec<Row>,
+    pub points: usize,
+    pub train_sessions: usize,
+    pub test_sessions: usize,
+}
+
+/// Splits session indices into (train, test) with a seeded shuffle.
+pub fn split(n: usize, test_share: f64, seed: u64) -> (Vec<usize>, Vec<usize>) {
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
+    let k =
+        ((n as f64 * test_share).round() as usize).clamp(usize::from(n > 1), n.saturating_sub(1));
+    let test = idx[..k].to_vec();
+    let train = idx[k..].to_vec();
+    (train, test)
+}
+
+/// Trains each predictor on `train` and judges it on up to `points`
+/// decision points of `test` that have a full three-step history, the same
+/// points for every predictor.
+pub fn compare(
+    train: &[Session],
+    test: &[Session],
+    predictors: &[PredictorKind],
+    base: &FitConfig,
+    points: usize,
+    judge: &JudgeFn<'_>,
+    progress: &mut dyn FnMut(PredictorKind, Progress),
+) -> Result<Comparison, PredictError> {
+    let mut rows: Vec<Row> = Vec::new();
+    let mut chosen: Option<Vec<usize>> = None;
+    for &kind in predictors {
+        let mut cfg = base.clone();
+        cfg.predictor = kind;
+        let mut curve = Vec::new();
+        let (manifest, bytes) = fit(train, &cfg, &mut |p| {
+            if let Progress::Epoch(e) = &p {
+                curve.push((*e).clone());
+            }
+            progress(kind, p)
+        })?;
+        let (_, rt) = Runtime::load(&bytes)?;
+        let evaluated = evaluate(&rt, test)?;
+        let pick = chosen.get_or_insert_with(|| sample(&evaluated, points, base.seed));
+        let mut row = score(kind, &evaluated, pick, test, judge);
+        row.curve = curve;
+        row.classes = manifest.classes;
+        rows.push(row);
+    }
+    if let Some(nb1) = rows
+        .iter()
+        .find(|r| r.predictor == PredictorKind::Nb1)
+        .map(|r| r.correct)
+    {
+        for r in &mut rows {
+            if r.predictor != PredictorKind::Nb1 {
+                r.versus_nb1 = Some(chi_squared(r.correct, nb1));
+            }
+        }
+    }
+    Ok(Comparison {
+        rows,
+        points: chosen.map_or(0, |c| c.len()),
+        train_sessions: train.len(),
+        test_sessions: test.len(),
+    })
+}
+
+/// Points whose history is complete (C-S-C), a seeded sample of them.
+fn sample(evaluated: &[Evaluated], points: usize, seed: u64) -> Vec<usize> {
+    let mut full: Vec<usize> = (0..evaluated.len())
+        .filter(|&i| evaluated[i].line.history.len() == HISTORY)
+        .collect();
+    full.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ 0x5eed));
+    full.truncate(points);
+    full.sort_unstable();
+    full
+}
+
+fn score(
+    kind: PredictorKind,
+    ev: &[Evaluated],
+    pick: &[usize],
+    test: &[Session],
+    judge: &JudgeFn<'_>,
+) -> Row {
+    let (mut c, mut n, mut rc, mut rn, mut pc, mut pn, mut exact) = (0, 0, 0, 0, 0, 0, 0);
+    let mut att = [[0.0; HISTORY]; 2];
+    let mut att_n = [0usize; 2];
+    let mut has_attention = false;
+    for &i in pick {
+        let e = &ev[i];
+        exact += usize::from(e.exact);
+        let Some((correct, proactive)) = judge(&e.line, &test[e.session]) else {
+            continue;
+        };
+        let proactive = proactive || e.line.trigger == Trigger::Yield;
+        n += 1;
+        c += usize::from(correct);
+        if proactive {
+            pn += 1;
+            pc += usize::from(correct);
+        } else {
+            rn += 1;
+            rc += usize::from(correct);
+        }
+        if let Some(a) = e.line.predicted.as_ref().and_then(|p| p.attention.as_ref()) {
+            has_attention = true;
+            let k = usize::from(proactive);
+            for (s, v) in a.iter().take(HISTORY).enumerate() {
+                att[k][s] += *v as f64;
+            }
+            att_n[k] += 1;
+        }
+    }
+    let mean = |k: usize| {
+        std::array::from_fn(|s| {
+            if att_n[k] == 0 {
+                0.0
+            } else {
+                att[k][s] / att_n[k] as f64
+            }
+        })
+    };
+    Row {
+        predictor: kind,
+        correct: Proportion::new(c, n),
+        reactive: Proportion::new(rc, rn),
+        proactive: Proportion::new(pc, pn),
+        exact: Proportion::new(exact, pick.len()),
+        versus_nb1: None,
+        attention: has_attention.then(|| (mean(0), mean(1))),
+        curve: Vec::new(),
+        classes: 0,
+    }
+}
+
+impl Comparison {
+    /// The table as Markdown, thesis figures beside ours.
+    pub fn to_markdown(&self) -> String {
+        use std::fmt::Write;
+        let thesis = |k: PredictorKind| match k {
+            PredictorKind::Nb1 => "56.2 %",
+            PredictorKind::Nb3 => "39.0 %",
+            PredictorKind::Dnn1 => "60.2 %",
+            PredictorKind::Dnn3 => "61.8 %",
+            PredictorKind::Dnn3Am => "62.4 %",
+            PredictorKind::Nn => "-",
+        };
+        let pct = |p: &Proportion| {
+            format!(
+                "{:.1} % [{:.1}, {:.1}]",
+                100.0 * p.share,
+                100.0 * p.low,
+                100.0 * p.high
+            )
+        };
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
+            "Behaviour correctness on {} held-out C-S-C decision points ({} training, {} test sessions); 95 % Wilson intervals.\n",
+            self.points, self.train_sessions, self.test_sessions
+        );
+        let _ = writeln!(
+            t,
+            "| predictor | correct | reactive | proactive | exact action | vs NB-1 (chi2, p) | classes | thesis |"
+        );
+        let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+        for r in &self.rows {
+            let vs = r
+                .versus_nb1
+                .map_or("-".to_owned(), |(x, p)| format!("{x:.2}, {p:.3}"));
+            let _ = writeln!(
+                t,
+                "| {} | {} | {} (n={}) | {} (n={}) | {:.1} % | {} | {} | {} |",
+                r.predictor.as_str(),
+                pct(&r.correct),
+                pct(&r.reactive),
+                r.reactive.trials,
+                pct(&r.proactive),
+                r.proactive.trials,
+                100.0 * r.exact.share,
+                vs,
+                r.classes,
+                thesis(r.predictor)
+            );
+        }
+        for r in &self.rows {
+            if let Some((re, pro)) = r.attention {
+                let _ = writeln!(
+                    t,
+                    "\nMean attention of {} over (t-3, t-2, t-1): reactive {:.2} / {:.2} / {:.2}, proactive {:.2} / {:.2} / {:.2}",
+                    r.predictor.as_str(),
+                    re[0],
+                    re[1],
+                    re[2],
+                    pro[0],
+                    pro[1],
+                    pro[2]
+                );
+            }
+        }
+        t
+    }
+}
