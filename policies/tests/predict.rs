@@ -1,0 +1,134 @@
+//! The learner end to end on simulated sessions: fit, bundle, load, decide,
+//! evaluate; never reading truth; refusing broken bundles.
+
+use hri_policies::predict::{FitConfig, PredictError, PredictorKind, Runtime, evaluate, fit};
+use hri_policies::text::Dim;
+use hri_shared::bundle::BundleError;
+use hri_shared::config::StoreLayout;
+use hri_shared::record::Session;
+use hri_sim::{Interpreter, SimParams, run::human_clerk, run_session};
+
+fn sessions(n: u64, seed: u64) -> Vec<Session> {
+    let store = StoreLayout::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/stores/store-a.toml"
+        )
+        .as_ref(),
+    )
+    .unwrap();
+    let params = SimParams::default();
+    let interp = Interpreter::new(&store.catalog);
+    (0..n)
+        .map(|i| {
+            let mut clerk = human_clerk(&store, &params, seed, i);
+            run_session(&store, &params, &interp, &mut clerk, seed, i, false).session
+        })
+        .collect()
+}
+
+/// Small and fast: tiny LSA, few epochs.
+fn config(kind: PredictorKind) -> FitConfig {
+    let mut c = FitConfig::new(kind);
+    c.customer_text.dim = Dim::Fixed(24);
+    c.clerk_text.dim = Dim::Fixed(24);
+    c.keywords.lsa.dim = Dim::Fixed(16);
+    c.net.hidden = vec![32];
+    c.net.head_hidden = vec![32];
+    c.train.max_epochs = 6;
+    c.train.batch = 64;
+    c
+}
+
+#[test]
+fn every_predictor_fits_loads_and_decides() {
+    let train = sessions(24, 1);
+    let test = sessions(4, 2);
+    for kind in PredictorKind::ALL {
+        let (manifest, bytes) = fit(&train, &config(kind), &mut |_| {}).unwrap();
+        assert_eq!(manifest.predictor, kind.as_str());
+        assert!(
+            manifest.classes > 10,
+            "{kind:?}: {} classes",
+            manifest.classes
+        );
+        let (m2, rt) = Runtime::load(&bytes).unwrap();
+        assert_eq!(m2, manifest);
+        let ev = evaluate(&rt, &test).unwrap();
+        assert!(!ev.is_empty());
+        let acted = ev.iter().filter(|e| e.line.predicted.is_some()).count();
+        assert!(acted > 0, "{kind:?} never acts");
+        if kind == PredictorKind::Dnn3Am {
+            let a = ev
+                .iter()
+                .find_map(|e| e.line.predicted.as_ref()?.attention.clone())
+                .unwrap();
+            assert_eq!(a.len(), 3);
+            assert!((a.iter().sum::<f32>() - 1.0).abs() < 1e-4);
+        } else {
+            assert!(ev.iter().all(|e| {
+                e.line
+                    .predicted
+                    .as_ref()
+                    .is_none_or(|p| p.attention.is_none())
+            }));
+        }
+    }
+}
+
+#[test]
+fn stripping_truth_changes_no_bundle() {
+    let train = sessions(12, 3);
+    assert!(
+        train
+            .iter()
+            .flat_map(|s| &s.actions)
+            .any(|a| a.truth.is_some()),
+        "the simulator writes truth"
+    );
+    let stripped: Vec<Session> = train.iter().map(Session::without_truth).collect();
+    for kind in [PredictorKind::Nb3, PredictorKind::Dnn3Am] {
+        let (_, a) = fit(&train, &config(kind), &mut |_| {}).unwrap();
+        let (_, b) = fit(&stripped, &config(kind), &mut |_| {}).unwrap();
+        assert!(a == b, "{kind:?}: truth changed the bundle");
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bundle() {
+    let train = sessions(10, 4);
+    let (_, a) = fit(&train, &config(PredictorKind::Dnn1), &mut |_| {}).unwrap();
+    let (_, b) = fit(&train, &config(PredictorKind::Dnn1), &mut |_| {}).unwrap();
+    assert!(a == b);
+}
+
+#[test]
+fn broken_bundles_are_refused_with_a_reason() {
+    let (_, bytes) = fit(&sessions(8, 5), &config(PredictorKind::Nb1), &mut |_| {}).unwrap();
+    let err = |b: &[u8]| {
+        Runtime::load(b)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    assert!(
+        err(&bytes[..bytes.len() / 2]).contains("truncated bundle"),
+        "{}",
+        err(&bytes[..bytes.len() / 2])
+    );
+    let mut flipped = bytes.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0xff;
+    assert!(matches!(
+        Runtime::load(&flipped),
+        Err(PredictError::Bundle(BundleError::HashMismatch { .. }))
+    ));
+    let mut other = bytes.clone();
+    other[8] = 2;
+    assert!(
+        err(&other).contains("bundle format 2 cannot be read"),
+        "{}",
+        err(&other)
+    );
+    assert!(err(b"not a bundle").contains("not a model bundle"));
+}
