@@ -24,9 +24,9 @@ impl Default for AsrParams {
         Self {
             nonsense: 0.17,
             confusion: 0.45,
-            substitution: 0.045,
-            deletion: 0.025,
-            insertion: 0.02,
+            substitution: 0.03,
+            deletion: 0.02,
+            insertion: 0.015,
         }
     }
 }

@@ -70,6 +70,7 @@ pub fn run_session(
     let t0 = EPOCH + index as f64 * 1000.0;
     let actor = clerk.actor();
     let human = actor == Actor::Shopkeeper;
+    let truth = clerk.hears_truth();
     clerk.reset();
     let mut customer = Customer::sample(store, params, &mut rng);
     let (door, door_f) = stand_point(store, DOOR, Role::Customer, &mut rng);
@@ -159,7 +160,7 @@ pub fn run_session(
                 text: u.text.clone(),
                 t_start: u.t_start,
                 t_end: u.t_end,
-                meaning: human.then(|| m.clone()),
+                meaning: truth.then(|| m.clone()),
             });
             if let Some(l) = &mut log {
                 l.speech.push(SpeechMsg {
@@ -263,7 +264,7 @@ pub fn run_session(
             }
         }
         // The clerk perceives and acts.
-        let scene = human.then(|| Scene {
+        let scene = truth.then(|| Scene {
             customer: cw.state(),
             clerk: kw.state(),
             customer_moved: customer_moved.take(),

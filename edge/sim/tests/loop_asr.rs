@@ -1,0 +1,198 @@
+//! The recognizer's rates, the interpreter's accuracy on the clerks' own
+//! noisy utterances, a robot served through text only, and sensor logs.
+
+use std::path::Path;
+
+use hri_shared::config::StoreLayout;
+use hri_shared::record::{self, Actor};
+use hri_sim::asr::{AsrAccuracy, recognize};
+use hri_sim::mcap_out::write_mcap;
+use hri_sim::meaning::matches;
+use hri_sim::run::{human_clerk, human_session};
+use hri_sim::{
+    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, run_session,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn store() -> StoreLayout {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/stores/store-a.toml");
+    StoreLayout::load(&p).expect("store layout")
+}
+
+/// Clean clerk utterances and their true meanings from simulated sessions.
+fn utterances(
+    s: &StoreLayout,
+    clerk_only: bool,
+) -> Vec<(String, hri_shared::record::Meaning, Option<String>)> {
+    let params = SimParams::default();
+    let interp = Interpreter::new(&s.catalog);
+    let mut v = Vec::new();
+    for i in 0..60 {
+        let o = human_session(s, &params, &interp, 21, i, false);
+        for a in &o.session.actions {
+            if a.speech.is_none() || (clerk_only && a.actor != Actor::Shopkeeper) {
+                continue;
+            }
+            let Some(t) = &a.truth else { continue };
+            let (Some(intent), Some(clean)) = (&t.intent, &t.clean_text) else {
+                continue;
+            };
+            let m = hri_shared::record::Meaning {
+                intent: intent.clone(),
+                topic: t.topic.clone(),
+                product: t.product.clone(),
+            };
+            let at = a.shopkeeper.at.clone().or(a.customer.at.clone());
+            v.push((clean.clone(), m, at));
+        }
+    }
+    v
+}
+
+#[test]
+fn asr_rates_are_near_the_thesis() {
+    let s = store();
+    let mut acc = AsrAccuracy::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for (clean, _, _) in utterances(&s, false) {
+        acc.add(&clean, &recognize(&clean, &AsrParams::default(), &mut rng));
+    }
+    let (w, u) = (acc.word_accuracy(), acc.utterance_accuracy());
+    eprintln!(
+        "word accuracy {w:.3}, utterance accuracy {u:.3} over {} utterances",
+        acc.utterances
+    );
+    assert!((0.70..=0.85).contains(&w), "word accuracy {w}");
+    assert!((0.25..=0.45).contains(&u), "utterance accuracy {u}");
+    let mut perfect = AsrAccuracy::default();
+    perfect.add(
+        "how many colors does this camera come in",
+        &recognize(
+            "how many colors does this camera come in",
+            &AsrParams::perfect(),
+            &mut rng,
+        ),
+    );
+    assert_eq!(perfect.word_accuracy(), 1.0);
+}
+
+#[test]
+fn the_interpreter_recovers_clerk_meanings() {
+    let s = store();
+    let interp = Interpreter::new(&s.catalog);
+    let utts = utterances(&s, true);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let (mut clean_ok, mut noisy_ok) = (0, 0);
+    for (clean, m, at) in &utts {
+        let cur = at.as_deref();
+        clean_ok += usize::from(interp.interpret(clean).is_some_and(|x| matches(&x, m, cur)));
+        let noisy = recognize(clean, &AsrParams::default(), &mut rng);
+        noisy_ok += usize::from(
+            interp
+                .interpret(&noisy)
+                .is_some_and(|x| matches(&x, m, cur)),
+        );
+    }
+    let n = utts.len() as f64;
+    let (c, z) = (clean_ok as f64 / n, noisy_ok as f64 / n);
+    eprintln!(
+        "interpreter accuracy: clean {c:.3}, with ASR noise {z:.3} over {} utterances",
+        utts.len()
+    );
+    assert!(c > 0.9, "clean {c}");
+    assert!(z > 0.6, "noisy {z}");
+    assert_eq!(interp.interpret("bingo toast"), None);
+}
+
+/// A robot that speaks what a human clerk would, but only as text: the
+/// simulator must interpret it, and it sees no truth.
+struct TextOnly(hri_sim::HumanClerk);
+
+impl Clerk for TextOnly {
+    fn actor(&self) -> Actor {
+        Actor::Robot
+    }
+    fn id(&self) -> String {
+        "robot-text".into()
+    }
+    fn hears_truth(&self) -> bool {
+        true
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn tick(&mut self, p: &Perception<'_>) -> Decision {
+        let mut d = self.0.tick(p);
+        if let Some(s) = &mut d.say {
+            s.meaning = None;
+        }
+        d
+    }
+}
+
+#[test]
+fn a_text_only_robot_is_judged_through_the_interpreter() {
+    let s = store();
+    let params = SimParams::default();
+    let interp = Interpreter::new(&s.catalog);
+    let mut m = Measures::default();
+    for i in 0..30 {
+        let mut robot = TextOnly(human_clerk(&s, &params, 9, i));
+        let o = run_session(&s, &params, &interp, &mut robot, 9, i, false);
+        assert!(record::validate(&o.session).is_empty());
+        m.add(&o.measures);
+    }
+    // It decides like the human; judged from its text alone it must still
+    // score near the human (the interpreter's misses are the difference).
+    eprintln!(
+        "text-only robot: behaviour {:.3}, proactivity {:.3}",
+        m.behaviour_correctness(),
+        m.proactivity()
+    );
+    assert!(m.behaviour_correctness() > 0.8, "{m:?}");
+}
+
+#[test]
+fn sensor_logs_are_mcap_and_deterministic() {
+    let s = store();
+    let params = SimParams::default();
+    let interp = Interpreter::new(&s.catalog);
+    let bytes = |i| {
+        let o = human_session(&s, &params, &interp, 4, i, true);
+        let mut buf = std::io::Cursor::new(Vec::new());
+        write_mcap(o.log.as_ref().expect("log"), &params.tracker, &mut buf).expect("mcap");
+        (buf.into_inner(), o.session)
+    };
+    let (a, sess) = bytes(0);
+    let (b, sess2) = bytes(0);
+    assert_eq!(a, b);
+    assert_eq!(sess, sess2);
+    // Logging does not change the record.
+    let plain = human_session(&s, &params, &interp, 4, 0, false).session;
+    assert_eq!(plain, sess);
+    let mut topics = std::collections::BTreeMap::new();
+    let mut frames = 0;
+    for msg in mcap::MessageStream::new(&a).expect("stream") {
+        let msg = msg.expect("message");
+        assert_eq!(msg.channel.message_encoding, "json");
+        assert_eq!(
+            msg.channel.schema.as_ref().map(|s| s.encoding.as_str()),
+            Some("jsonschema")
+        );
+        let v: serde_json::Value = serde_json::from_slice(&msg.data).expect("json body");
+        if msg.channel.topic == "/hri/tracks" {
+            frames += 1;
+            assert!(v["people"].is_array());
+        }
+        *topics.entry(msg.channel.topic.clone()).or_insert(0) += 1;
+    }
+    for t in ["/hri/session", "/hri/tracks", "/hri/speech", "/hri/truth"] {
+        assert!(topics.get(t).copied().unwrap_or(0) > 0, "{t}: {topics:?}");
+    }
+    let secs = sess.header.ended - sess.header.started;
+    assert!(
+        (frames as f64 - 20.0 * secs).abs() < 0.05 * 20.0 * secs + 5.0,
+        "{frames} frames in {secs} s"
+    );
+}
