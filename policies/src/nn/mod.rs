@@ -6,6 +6,14 @@
 //! exported to ONNX ([`onnx::export`]) for the edge, which runs them through
 //! tract ([`onnx::OnnxPredictor`]).
 //!
+//! Why hand-written backpropagation over faer and not an autodiff library
+//! such as candle: faer is already a dependency (no new crate; candle brings
+//! some 130), its sequential f32 product runs at about 130 GFLOPS on this
+//! machine's AVX-512, so a DNN-3-AM step at the thesis' shapes (batch 256,
+//! 3 x 1240 inputs, 800 classes) takes about 19-26 ms on one thread, and the
+//! gradients of the three nets fit in one file (`grads.rs`), checked element
+//! by element against finite differences.
+//!
 //! Architecture invariant: like the rest of the crate, no I/O, no clock, and
 //! every random draw comes from a seeded generator the caller passes in.
 

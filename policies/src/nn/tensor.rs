@@ -50,6 +50,10 @@ pub(crate) fn gemm(
     clear_upper_simd_state();
 }
 
+/// faer's AVX-512 kernels return with the upper vector state dirty; every
+/// later SSE instruction in our (baseline x86-64) code then pays a
+/// transition penalty. Measured on the DNN-3-AM step: 71 ms without this,
+/// 29 ms with it.
 #[cfg(target_arch = "x86_64")]
 fn clear_upper_simd_state() {
     if std::arch::is_x86_feature_detected!("avx") {
