@@ -5,13 +5,14 @@ onnxruntime (one decision, batch 1: p50/p99) and the same training step
 
     pip install onnxruntime "jax[cpu]"
     cargo run -p hri-policies --example nn_export -- /tmp/dnn3am.onnx
-    cargo bench -p hri-policies --bench nn --profile dev   # Rust figures
+    taskset -c 0 cargo bench -p hri-policies --bench nn --profile dev
     python3 policies/benches/peers/nn_peer.py --onnx /tmp/dnn3am.onnx \
         --rust-step-ms 29 --tract-p50-us 110 --tract-p99-us 300
 
 Shapes match the bench: 3 steps x 1240 dims, trunk [256], head [256],
-800 classes (NetConfig::default()). --threads 1 (the default) pins both
-peers to one thread, as the Rust side runs on one.
+800 classes (NetConfig::default()). --threads 1 (the default) pins this
+process to one core, as the Rust side runs on one thread; run the cargo
+bench under `taskset -c 0` too for a like-for-like figure.
 """
 
 import argparse
@@ -138,10 +139,9 @@ def jax_training_step(args):
 def main():
     args = parse()
     if args.threads == 1:
-        # Both must be set before jax is imported.
-        os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
-                                   + " --xla_cpu_multi_thread_eigen=false"
-                                   + " intra_op_parallelism_threads=1").strip()
+        # XLA's CPU runtime ignores thread-count flags; pinning the process to
+        # one core is what holds both peers to one thread (as `taskset -c N`).
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     os.environ.setdefault("JAX_PLATFORMS", "cpu")
     onnxruntime_decisions(args)
     jax_training_step(args)
