@@ -160,7 +160,9 @@ impl Runtime {
                 .zip(probs.iter().chain(std::iter::repeat(&f32::NAN)))
                 .enumerate()
             {
-                if !((e - p).abs() <= GOLDEN_TOLERANCE) {
+                // NaN is never close.
+                let close = (e - p).abs() <= GOLDEN_TOLERANCE;
+                if !close {
                     return Err(PredictError::Golden {
                         index,
                         class,
