@@ -109,6 +109,56 @@ impl Keys {
     }
 }
 
+/// The parts of a record key, as parsed by [`Keys::parse_record`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordKey {
+    pub store: String,
+    pub robot: String,
+    pub session: String,
+}
+
+/// A key that is not a record key of this prefix.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum KeyError {
+    #[error("key {key:?} is not a record key: expected {expected}")]
+    NotARecordKey { key: String, expected: String },
+    #[error("key {key:?}: {source}")]
+    BadId { key: String, source: IdError },
+}
+
+impl Keys {
+    /// Splits `<prefix>/<store>/<robot>/record/<session>` and checks every
+    /// id, so the ingest side can compare the key with the record header.
+    pub fn parse_record(&self, key: &str) -> Result<RecordKey, KeyError> {
+        let not = || KeyError::NotARecordKey {
+            key: key.to_owned(),
+            expected: format!("{}/<store>/<robot>/record/<session>", self.prefix),
+        };
+        let rest = key
+            .strip_prefix(self.prefix.as_str())
+            .and_then(|r| r.strip_prefix('/'))
+            .ok_or_else(not)?;
+        let mut parts = rest.splitn(4, '/');
+        let (Some(store), Some(robot), Some("record"), Some(session)) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            return Err(not());
+        };
+        let bad = |source| KeyError::BadId {
+            key: key.to_owned(),
+            source,
+        };
+        check_store(store).map_err(bad)?;
+        ids::check_chunk("robot", robot).map_err(bad)?;
+        ids::check_session(session).map_err(bad)?;
+        Ok(RecordKey {
+            store: store.to_owned(),
+            robot: robot.to_owned(),
+            session: session.to_owned(),
+        })
+    }
+}
+
 fn check_store(store: &str) -> Result<(), IdError> {
     ids::check_chunk("store", store)?;
     if RESERVED_STORES.contains(&store) {
@@ -142,6 +192,30 @@ mod tests {
             Keys::new("acme/hri").unwrap().alive("s", "r").unwrap(),
             "acme/hri/s/r/alive"
         );
+    }
+
+    #[test]
+    fn record_keys_parse_back() {
+        let k = Keys::new("acme/hri").unwrap();
+        let key = k.record("store-a", "r1", "store-a/2026/0007").unwrap();
+        assert_eq!(
+            k.parse_record(&key).unwrap(),
+            RecordKey {
+                store: "store-a".into(),
+                robot: "r1".into(),
+                session: "store-a/2026/0007".into(),
+            }
+        );
+        for bad in [
+            "hri/store-a/r1/record/x",
+            "acme/hri/store-a/r1/status",
+            "acme/hri/store-a/r1/record/",
+            "acme/hri/st*re/r1/record/x",
+            "acme/hri/fleet/r1/record/x",
+            "acme/hrix/s/r/record/x",
+        ] {
+            assert!(k.parse_record(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

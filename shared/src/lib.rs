@@ -8,7 +8,9 @@
 
 pub mod config;
 pub mod deictic;
+pub mod durable;
 pub mod envelope;
 pub mod ids;
 pub mod keys;
 pub mod record;
+pub mod wire;

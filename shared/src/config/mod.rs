@@ -5,10 +5,12 @@
 mod catalog;
 mod fleet;
 mod store;
+mod zenoh;
 
 pub use catalog::{Better, Catalog, FeatureDef, FeatureValue, Product};
 pub use fleet::{FleetConfig, GateConfig, RolloutConfig, TrainConfig, ZenohEndpoints};
 pub use store::{Landmark, LandmarkKind, StoreLayout};
+pub use zenoh::{RETRY_INIT_MS, RETRY_MAX_MS, ZenohMode, render_zenoh_json5, zenoh_settings};
 
 use std::path::{Path, PathBuf};
 

@@ -175,18 +175,11 @@ pub fn write_session(session: &Session) -> String {
     out
 }
 
-/// Writes a record file atomically (temporary file, fsync, rename), so a
-/// crash never leaves half a record where a reader would find it.
+/// Writes a record file atomically and durably (temporary file, fsync,
+/// rename, folder fsync), so a crash never leaves half a record where a
+/// reader would find it, and a returned write survives a power cut.
 pub fn write_session_file(path: &Path, session: &Session) -> std::io::Result<()> {
-    use std::io::Write;
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let tmp = path.with_extension("jsonl.tmp");
-    let mut f = std::fs::File::create(&tmp)?;
-    f.write_all(write_session(session).as_bytes())?;
-    f.sync_all()?;
-    std::fs::rename(&tmp, path)
+    crate::durable::write_atomic(path, write_session(session).as_bytes())
 }
 
 fn push_line<T: serde::Serialize>(out: &mut String, v: &T) {

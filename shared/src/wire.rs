@@ -1,0 +1,76 @@
+//! The record-ingest protocol between an edge and the fleet learner, and
+//! the edge's on-disk outbox entry.
+//!
+//! An edge sends a finished record as a Zenoh query on
+//! `<prefix>/<store>/<robot>/record/<session>` whose payload is the
+//! envelope-encoded [`Session`](crate::record::Session). The learner
+//! answers with one [`IngestReply`], and only once the record is durably
+//! stored (or known to be). A transient learner failure (a full disk, say)
+//! is a Zenoh error reply instead: the record was neither stored nor judged,
+//! so the edge keeps it and retries.
+
+use serde::{Deserialize, Serialize};
+
+use crate::envelope::Wire;
+
+/// The learner's verdict on one record.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum IngestReply {
+    /// Written and fsynced (file, folder and index) before this reply.
+    Stored,
+    /// A record with this session id is already stored; the new copy was
+    /// ignored, not rewritten. The edge may forget it like a stored one.
+    Duplicate,
+    /// The record is not valid and was not stored; sending it again gives
+    /// the same answer, so the edge sets it aside with the reason.
+    Rejected { reason: String },
+}
+
+impl Wire for IngestReply {
+    const SCHEMA: &'static str = "hri.ingest-reply";
+    const VERSION: u16 = 1;
+}
+
+/// One file of an edge's outbox: the key to send to and the exact payload,
+/// so that an entry that cannot even be decoded (a test's garbage bytes,
+/// a record of a future version) still reaches the learner's judgement and
+/// is never silently lost.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OutboxEntry {
+    pub key: String,
+    pub payload: Vec<u8>,
+}
+
+impl Wire for OutboxEntry {
+    const SCHEMA: &'static str = "hri.outbox-entry";
+    const VERSION: u16 = 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envelope::{EnvelopeError, decode, encode};
+
+    #[test]
+    fn replies_round_trip_and_are_not_mistaken_for_entries() {
+        for r in [
+            IngestReply::Stored,
+            IngestReply::Duplicate,
+            IngestReply::Rejected {
+                reason: "line 3: `t`: time goes backwards".into(),
+            },
+        ] {
+            let bytes = encode(&r);
+            assert_eq!(decode::<IngestReply>(&bytes).unwrap(), r);
+            assert!(matches!(
+                decode::<OutboxEntry>(&bytes),
+                Err(EnvelopeError::WrongSchema { .. })
+            ));
+        }
+        let e = OutboxEntry {
+            key: "hri/s/r/record/x".into(),
+            payload: vec![0, 1, 255],
+        };
+        assert_eq!(decode::<OutboxEntry>(&encode(&e)).unwrap(), e);
+    }
+}
