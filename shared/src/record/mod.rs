@@ -7,6 +7,7 @@
 
 mod jsonl;
 mod problem;
+mod sample;
 mod stats;
 mod validate;
 
@@ -15,6 +16,7 @@ pub use jsonl::{
     write_session_file,
 };
 pub use problem::{Problem, RecordError};
+pub use sample::sample_session;
 pub use stats::{RecordStats, clerk_gaps};
 pub use validate::validate;
 

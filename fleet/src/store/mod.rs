@@ -1,0 +1,301 @@
+//! The learner's durable session store: one JSONL file per session (the
+//! spec's on-disk form) under `data_dir/sessions/<store>/<robot>/...`, and
+//! a redb index of them for listing without reading every file.
+//!
+//! Invariant: a record is acknowledged only after its file, its folder and
+//! the index entry are all fsynced. The files are the truth; the index is
+//! checked against them on every open and repaired when a crash left it
+//! behind (a file written, the index not yet).
+
+mod index;
+mod layout;
+
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use hri_shared::durable;
+use hri_shared::record::{self, Session, Source};
+use serde::{Deserialize, Serialize};
+
+pub use layout::relative_path;
+
+/// What the index knows about one stored session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionEntry {
+    pub session: String,
+    /// Relative to the sessions folder ([`SessionStore::sessions_dir`]).
+    pub path: PathBuf,
+    pub store: String,
+    /// The robot (edge) that sent it: the key's robot chunk.
+    pub robot: String,
+    pub source: Source,
+    pub started: f64,
+    pub actions: u64,
+    /// Seconds since the Unix epoch (for rebuilt entries: the file's mtime).
+    pub ingested_at: f64,
+}
+
+/// Which sessions [`SessionStore::list`] returns; `None` matches all.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SessionFilter {
+    pub store: Option<String>,
+    pub robot: Option<String>,
+    pub source: Option<Source>,
+}
+
+impl SessionFilter {
+    pub fn matches(&self, e: &SessionEntry) -> bool {
+        self.store.as_ref().is_none_or(|s| *s == e.store)
+            && self.robot.as_ref().is_none_or(|r| *r == e.robot)
+            && self.source.is_none_or(|s| s == e.source)
+    }
+}
+
+/// A record to store and the robot that sent it.
+#[derive(Debug, Clone)]
+pub struct Incoming {
+    pub robot: String,
+    pub session: Session,
+}
+
+/// The outcome for one record of a batch.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PutOutcome {
+    Stored(SessionEntry),
+    /// A session with this id was already stored (or came earlier in the
+    /// same batch); nothing was written.
+    Duplicate,
+}
+
+/// What opening the store found and repaired.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Recovery {
+    /// Files found that the index did not list, now indexed.
+    pub indexed: usize,
+    /// Index entries whose file is gone, now removed.
+    pub forgotten: usize,
+    /// Leftover temporary files (never acknowledged), deleted.
+    pub temporaries: usize,
+    /// Files that are not valid records, with the reason; left in place.
+    pub unreadable: Vec<(PathBuf, String)>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("session index: {0}")]
+    Index(String),
+    #[error("session {session:?} cannot be stored: {reason}")]
+    BadIds { session: String, reason: String },
+}
+
+fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |source| StoreError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+pub struct SessionStore {
+    root: PathBuf,
+    index: index::Index,
+    /// Serializes writers: the duplicate check and the write must not
+    /// interleave with another batch's.
+    write: Mutex<()>,
+    recovery: Recovery,
+}
+
+impl SessionStore {
+    /// Opens (or creates) the store in `data_dir` and brings the index in
+    /// line with the files.
+    pub fn open(data_dir: &Path) -> Result<Self, StoreError> {
+        let root = data_dir.join("sessions");
+        durable::create_dir_all_durable(&root).map_err(io_at(&root))?;
+        let index = index::Index::open(&data_dir.join("sessions.redb"))?;
+        let mut store = Self {
+            root,
+            index,
+            write: Mutex::new(()),
+            recovery: Recovery::default(),
+        };
+        store.recovery = store.reconcile()?;
+        Ok(store)
+    }
+
+    /// What the last open repaired.
+    pub fn recovery(&self) -> &Recovery {
+        &self.recovery
+    }
+
+    pub fn sessions_dir(&self) -> &Path {
+        &self.root
+    }
+
+    fn reconcile(&self) -> Result<Recovery, StoreError> {
+        let mut rec = Recovery::default();
+        let (files, tmps) = layout::scan(&self.root).map_err(io_at(&self.root))?;
+        for t in &tmps {
+            tracing::warn!("removing unacknowledged temporary file {}", t.display());
+            std::fs::remove_file(t).map_err(io_at(t))?;
+        }
+        rec.temporaries = tmps.len();
+        let known: HashMap<PathBuf, String> = self
+            .index
+            .all()?
+            .into_iter()
+            .map(|e| (e.path, e.session))
+            .collect();
+        let on_disk: HashSet<&PathBuf> = files.iter().collect();
+        let forgotten: Vec<String> = known
+            .iter()
+            .filter(|(p, _)| !on_disk.contains(p))
+            .map(|(_, id)| id.clone())
+            .collect();
+        let mut put = Vec::new();
+        for rel in files.iter().filter(|p| !known.contains_key(*p)) {
+            match self.entry_from_file(rel) {
+                Ok(e) => put.push(e),
+                Err(reason) => {
+                    tracing::warn!("not indexing {}: {reason}", rel.display());
+                    rec.unreadable.push((rel.clone(), reason));
+                }
+            }
+        }
+        rec.indexed = put.len();
+        rec.forgotten = forgotten.len();
+        if rec.indexed > 0 || rec.forgotten > 0 {
+            tracing::info!(
+                "session index repaired: {} file(s) indexed, {} missing file(s) forgotten",
+                rec.indexed,
+                rec.forgotten
+            );
+        }
+        self.index.apply(&put, &forgotten)?;
+        Ok(rec)
+    }
+
+    fn entry_from_file(&self, rel: &Path) -> Result<SessionEntry, String> {
+        let (store, robot, id) = layout::parse_relative(rel)
+            .ok_or_else(|| "not a <store>/<robot>/<session>.jsonl path".to_owned())?;
+        let path = self.root.join(rel);
+        let s = record::read_session(&path).map_err(|e| e.to_string())?;
+        if s.header.session != id || s.header.store != store {
+            return Err(format!(
+                "header names session {:?} of store {:?}, the path says {id:?} of {store:?}",
+                s.header.session, s.header.store
+            ));
+        }
+        let ingested_at = std::fs::metadata(&path)
+            .and_then(|m| m.modified())
+            .map(unix_secs)
+            .unwrap_or(0.0);
+        Ok(entry(&s, robot, rel.to_owned(), ingested_at))
+    }
+
+    /// Stores a batch durably: every new file is written and fsynced, their
+    /// folders fsynced once each, then one index transaction commits them
+    /// all. When this returns `Ok`, every `Stored` outcome survives a crash.
+    pub fn put_batch(&self, items: &[Incoming]) -> Result<Vec<PutOutcome>, StoreError> {
+        let _guard = self.write.lock().unwrap_or_else(|p| p.into_inner());
+        let now = unix_secs(SystemTime::now());
+        let mut outcomes = Vec::with_capacity(items.len());
+        let mut seen = HashSet::new();
+        let mut put = Vec::new();
+        let mut dirs = BTreeSet::new();
+        // Every path first, so that bad ids fail the batch before any write.
+        let rels = items
+            .iter()
+            .map(|it| {
+                let h = &it.session.header;
+                relative_path(&h.store, &it.robot, &h.session).map_err(|reason| {
+                    StoreError::BadIds {
+                        session: h.session.clone(),
+                        reason,
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        for (it, rel) in items.iter().zip(rels) {
+            let h = &it.session.header;
+            if !seen.insert(h.session.as_str()) || self.index.get(&h.session)?.is_some() {
+                outcomes.push(PutOutcome::Duplicate);
+                continue;
+            }
+            let path = self.root.join(&rel);
+            let text = record::write_session(&it.session);
+            durable::write_synced(&path, text.as_bytes()).map_err(io_at(&path))?;
+            if let Some(d) = path.parent() {
+                dirs.insert(d.to_owned());
+            }
+            let e = entry(&it.session, it.robot.clone(), rel, now);
+            put.push(e.clone());
+            outcomes.push(PutOutcome::Stored(e));
+        }
+        for d in &dirs {
+            durable::sync_dir(d).map_err(io_at(d))?;
+        }
+        self.index.apply(&put, &[])?;
+        Ok(outcomes)
+    }
+
+    pub fn put(&self, robot: &str, session: &Session) -> Result<PutOutcome, StoreError> {
+        let item = Incoming {
+            robot: robot.to_owned(),
+            session: session.clone(),
+        };
+        let mut out = self.put_batch(std::slice::from_ref(&item))?;
+        Ok(out.pop().unwrap_or(PutOutcome::Duplicate))
+    }
+
+    pub fn get(&self, session: &str) -> Result<Option<SessionEntry>, StoreError> {
+        self.index.get(session)
+    }
+
+    /// Entries matching `filter`, ordered by session id.
+    pub fn list(&self, filter: &SessionFilter) -> Result<Vec<SessionEntry>, StoreError> {
+        let mut all = self.index.all()?;
+        all.retain(|e| filter.matches(e));
+        Ok(all)
+    }
+
+    pub fn len(&self) -> Result<u64, StoreError> {
+        self.index.len()
+    }
+
+    pub fn is_empty(&self) -> Result<bool, StoreError> {
+        Ok(self.len()? == 0)
+    }
+
+    /// Reads a stored record back from its file.
+    pub fn read(&self, entry: &SessionEntry) -> Result<Session, record::RecordError> {
+        record::read_session(&self.root.join(&entry.path))
+    }
+}
+
+fn entry(s: &Session, robot: String, path: PathBuf, ingested_at: f64) -> SessionEntry {
+    SessionEntry {
+        session: s.header.session.clone(),
+        path,
+        store: s.header.store.clone(),
+        robot,
+        source: s.header.source,
+        started: s.header.started,
+        actions: s.actions.len() as u64,
+        ingested_at,
+    }
+}
+
+fn unix_secs(t: SystemTime) -> f64 {
+    t.duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,157 @@
+use super::*;
+use hri_shared::record::sample_session;
+
+fn rec(n: usize) -> Session {
+    sample_session("store-a", &format!("store-a/2026/{n:04}"), 100.0, 3 + n % 4)
+}
+
+#[test]
+fn stores_lists_and_refuses_duplicates() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    assert!(store.is_empty().unwrap());
+    let out = store.put("r1", &rec(1)).unwrap();
+    let PutOutcome::Stored(e) = out else {
+        panic!("expected Stored, got {out:?}")
+    };
+    assert_eq!(e.robot, "r1");
+    assert_eq!(e.actions, 4);
+    let path = store.sessions_dir().join(&e.path);
+    assert!(path.ends_with("store-a/r1/store-a/2026/0001.jsonl"));
+    let before = std::fs::read(&path).unwrap();
+    assert_eq!(store.read(&e).unwrap(), rec(1));
+
+    // Same id again, even with other content: ignored, not rewritten.
+    let mut changed = rec(1);
+    changed.header.demonstrator = Some("sk-9".into());
+    assert_eq!(store.put("r1", &changed).unwrap(), PutOutcome::Duplicate);
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+
+    let batch: Vec<Incoming> = [2, 3, 2]
+        .iter()
+        .map(|&n| Incoming {
+            robot: if n == 3 { "r2".into() } else { "r1".into() },
+            session: rec(n),
+        })
+        .collect();
+    let out = store.put_batch(&batch).unwrap();
+    assert!(matches!(out[0], PutOutcome::Stored(_)));
+    assert!(matches!(out[1], PutOutcome::Stored(_)));
+    assert_eq!(out[2], PutOutcome::Duplicate, "a repeat within one batch");
+    assert_eq!(store.len().unwrap(), 3);
+    let r2 = store
+        .list(&SessionFilter {
+            robot: Some("r2".into()),
+            ..Default::default()
+        })
+        .unwrap();
+    assert_eq!(r2.len(), 1);
+    assert_eq!(r2[0].session, "store-a/2026/0003");
+    let none = store
+        .list(&SessionFilter {
+            source: Some(Source::HumanRobot),
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(none.is_empty());
+}
+
+#[test]
+fn index_is_rebuilt_from_the_files_after_deletion() {
+    let dir = tempfile::tempdir().unwrap();
+    let listed = {
+        let store = SessionStore::open(dir.path()).unwrap();
+        for n in 0..5 {
+            store.put("r1", &rec(n)).unwrap();
+        }
+        store.list(&SessionFilter::default()).unwrap()
+    };
+    std::fs::remove_file(dir.path().join("sessions.redb")).unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    assert_eq!(store.recovery().indexed, 5);
+    let rebuilt = store.list(&SessionFilter::default()).unwrap();
+    assert_eq!(rebuilt.len(), 5);
+    for (a, b) in listed.iter().zip(&rebuilt) {
+        assert_eq!(a.session, b.session);
+        assert_eq!(a.path, b.path);
+        assert_eq!((a.robot.as_str(), a.actions), (b.robot.as_str(), b.actions));
+    }
+    assert_eq!(store.put("r1", &rec(3)).unwrap(), PutOutcome::Duplicate);
+}
+
+#[test]
+fn index_behind_the_files_is_caught_up_and_temporaries_ignored() {
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let store = SessionStore::open(dir.path()).unwrap();
+        store.put("r1", &rec(1)).unwrap();
+    }
+    // A crash after the file but before the index: the file is there, the
+    // index does not know it.
+    let root = dir.path().join("sessions");
+    let rel = relative_path("store-a", "r1", "store-a/2026/0002").unwrap();
+    record::write_session_file(&root.join(&rel), &rec(2)).unwrap();
+    // A crash during a write: half a temporary file.
+    let half = root.join("store-a/r1/store-a/2026/0003.jsonl.tmp");
+    std::fs::write(&half, b"{\"record\": \"hri.sess").unwrap();
+    // Something that is not a record at all.
+    let junk = root.join("store-a/r1/store-a/2026/0004.jsonl");
+    std::fs::write(&junk, b"not json\n").unwrap();
+
+    let store = SessionStore::open(dir.path()).unwrap();
+    let r = store.recovery();
+    assert_eq!((r.indexed, r.temporaries, r.unreadable.len()), (1, 1, 1));
+    assert!(!half.exists());
+    let ids: Vec<String> = store
+        .list(&SessionFilter::default())
+        .unwrap()
+        .into_iter()
+        .map(|e| e.session)
+        .collect();
+    assert_eq!(ids, ["store-a/2026/0001", "store-a/2026/0002"]);
+    assert!(store.get("store-a/2026/0003").unwrap().is_none());
+}
+
+#[test]
+fn missing_files_are_forgotten_and_a_broken_index_is_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let store = SessionStore::open(dir.path()).unwrap();
+        store.put("r1", &rec(1)).unwrap();
+        store.put("r1", &rec(2)).unwrap();
+    }
+    let root = dir.path().join("sessions");
+    std::fs::remove_file(root.join(relative_path("store-a", "r1", "store-a/2026/0001").unwrap()))
+        .unwrap();
+    {
+        let store = SessionStore::open(dir.path()).unwrap();
+        assert_eq!(store.recovery().forgotten, 1);
+        assert_eq!(store.len().unwrap(), 1);
+    }
+    std::fs::write(dir.path().join("sessions.redb"), b"garbage, not redb").unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    assert_eq!(store.len().unwrap(), 1);
+    assert!(dir.path().join("sessions.redb.broken").exists());
+}
+
+#[test]
+fn ids_that_cannot_name_a_file_fail_before_any_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    let items = [
+        Incoming {
+            robot: "r1".into(),
+            session: rec(1),
+        },
+        Incoming {
+            robot: "r1".into(),
+            session: sample_session("store-a", "store-a/..", 1.0, 1),
+        },
+    ];
+    assert!(matches!(
+        store.put_batch(&items),
+        Err(StoreError::BadIds { .. })
+    ));
+    assert!(store.is_empty().unwrap());
+    assert!(layout::scan(store.sessions_dir()).unwrap().0.is_empty());
+}
