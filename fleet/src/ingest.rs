@@ -26,11 +26,19 @@ const MAX_REASONS: usize = 5;
 #[derive(Debug, Clone, PartialEq)]
 pub enum IngestEvent {
     Stored(SessionEntry),
-    Duplicate { key: String },
-    Rejected { key: String, reason: String },
+    Duplicate {
+        key: String,
+    },
+    Rejected {
+        key: String,
+        reason: String,
+    },
     /// Not judged: the store failed. The edge got an error reply and will
     /// send the record again.
-    Failed { key: String, error: String },
+    Failed {
+        key: String,
+        error: String,
+    },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -218,7 +226,10 @@ mod tests {
 
         let other = keys.record("store-b", "r1", "store-a/1").unwrap();
         let reason = judge(&keys, &other, Some(&envelope::encode(&s))).unwrap_err();
-        assert!(reason.contains("mismatch") && reason.contains("store"), "{reason}");
+        assert!(
+            reason.contains("mismatch") && reason.contains("store"),
+            "{reason}"
+        );
 
         let mut robot = s.clone();
         robot.header.robot = Some("r2".into());
@@ -228,6 +239,9 @@ mod tests {
         let mut back = s.clone();
         back.actions[2].t = back.actions[0].t - 0.5;
         let reason = judge(&keys, &key, Some(&envelope::encode(&back))).unwrap_err();
-        assert!(reason.contains("line 4: `t`: time goes backwards"), "{reason}");
+        assert!(
+            reason.contains("line 4: `t`: time goes backwards"),
+            "{reason}"
+        );
     }
 }

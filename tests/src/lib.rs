@@ -1,1 +1,105 @@
-//! End-to-end tests live in tests/.
+//! Helpers of the end-to-end tests (in `tests/tests/`) and of the ingest
+//! benchmark (`examples/ingest_bench.rs`): loopback endpoints on a free
+//! port, a learner and edges wired to it, polling with a deadline.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use hri_edge::outbox::Outbox;
+use hri_edge::uplink::{Uplink, UplinkConfig, UplinkEvent};
+use hri_fleet::learner::LearnerConfig;
+use hri_shared::config::{ZenohEndpoints, ZenohMode};
+use tokio::sync::broadcast;
+
+/// A TCP port free right now on 127.0.0.1 (bound, read, released), so
+/// tests running in parallel each get their own.
+pub fn free_port() -> u16 {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").expect("bind a loopback port");
+    l.local_addr().expect("local address").port()
+}
+
+pub fn endpoint(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// A learner listening on `port`, keeping its data in `data_dir`.
+pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
+    LearnerConfig {
+        prefix: "hri".to_owned(),
+        data_dir: data_dir.to_owned(),
+        zenoh: ZenohEndpoints {
+            listen: vec![endpoint(port)],
+            connect: vec![],
+            config: None,
+        },
+    }
+}
+
+/// Short timeouts so a test that waits for a learner finishes in seconds.
+pub fn fast_uplink() -> UplinkConfig {
+    UplinkConfig {
+        query_timeout: Duration::from_secs(3),
+        backoff_min: Duration::from_millis(50),
+        backoff_max: Duration::from_millis(300),
+    }
+}
+
+/// An edge's Zenoh session, connecting to the learner on `port` (which
+/// need not be up yet).
+pub async fn edge_session(port: u16) -> zenoh::Session {
+    let e = ZenohEndpoints {
+        connect: vec![endpoint(port)],
+        listen: vec![],
+        config: None,
+    };
+    let cfg = hri_edge::net::zenoh_config(&e, ZenohMode::Peer).expect("edge zenoh config");
+    zenoh::open(cfg)
+        .await
+        .expect("open the edge's zenoh session")
+}
+
+/// An edge: its outbox in `dir` and an uplink draining it to `port`.
+pub async fn start_edge(
+    dir: &Path,
+    port: u16,
+    cfg: UplinkConfig,
+) -> (Outbox, Uplink, broadcast::Receiver<UplinkEvent>) {
+    let outbox = Outbox::open(dir).expect("open the outbox");
+    let session = edge_session(port).await;
+    let (uplink, events) = Uplink::spawn(session, outbox.clone(), cfg);
+    (outbox, uplink, events)
+}
+
+/// Polls `cond` every 20 ms until it holds or `limit` passes; returns
+/// whether it held.
+pub async fn wait_until(limit: Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < limit {
+        if cond() {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    cond()
+}
+
+/// Every `*.jsonl` file below `dir`, recursively.
+pub fn jsonl_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_owned()];
+    while let Some(d) = stack.pop() {
+        let Ok(rd) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "jsonl") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}

@@ -104,7 +104,11 @@ mod tests {
         assert_eq!(p, Path::new("store-a/r1/store-a/20261213/0007.jsonl"));
         assert_eq!(
             parse_relative(&p).unwrap(),
-            ("store-a".into(), "r1".into(), "store-a/20261213/0007".into())
+            (
+                "store-a".into(),
+                "r1".into(),
+                "store-a/20261213/0007".into()
+            )
         );
         assert_eq!(
             parse_relative(&relative_path("s", "r", "x.1").unwrap()).unwrap(),

@@ -1,0 +1,335 @@
+//! The uplink task: drains the [`Outbox`] to the fleet learner over Zenoh,
+//! oldest record first, one query at a time.
+//!
+//! Each record is a query with a timeout. When the learner does not answer
+//! (down, unreachable, too slow), the task waits with exponential backoff,
+//! capped, and tries the same record again: a shop keeps working offline
+//! and the backlog drains in order when the learner returns. Zenoh itself
+//! reconnects the link in the background.
+
+use std::time::Duration;
+
+use hri_shared::envelope;
+use hri_shared::wire::IngestReply;
+use tokio::sync::{broadcast, watch};
+use tokio::task::JoinHandle;
+
+use crate::outbox::Outbox;
+
+/// Extra wait beyond the query timeout for Zenoh's own timeout reply.
+const GRACE: Duration = Duration::from_millis(500);
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct UplinkConfig {
+    /// How long the learner has to store and answer one record.
+    pub query_timeout: Duration,
+    /// First wait after a failed attempt; doubles up to `backoff_max`.
+    pub backoff_min: Duration,
+    pub backoff_max: Duration,
+}
+
+impl Default for UplinkConfig {
+    fn default() -> Self {
+        Self {
+            query_timeout: Duration::from_secs(10),
+            backoff_min: Duration::from_millis(250),
+            backoff_max: Duration::from_secs(30),
+        }
+    }
+}
+
+/// For `status` queryables and the console.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UplinkStatus {
+    /// Records waiting in the outbox.
+    pub depth: usize,
+    pub stored: u64,
+    pub duplicates: u64,
+    pub rejected: u64,
+    /// Attempts that got no verdict (no learner, timeout, learner error).
+    pub failures: u64,
+    /// Whether the last attempt reached a learner.
+    pub reachable: bool,
+    pub last_error: Option<String>,
+}
+
+/// What happened to one attempt.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UplinkEvent {
+    /// The learner has the record (`Stored` or `Duplicate`); it left the outbox.
+    Acked {
+        seq: u64,
+        key: String,
+        reply: IngestReply,
+    },
+    Rejected {
+        seq: u64,
+        key: String,
+        reason: String,
+    },
+    /// No verdict; the record stays and is retried after `retry_in`.
+    Failed {
+        seq: u64,
+        error: String,
+        retry_in: Duration,
+    },
+}
+
+/// Why one send got no verdict.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SendError {
+    #[error("no learner answers on this key")]
+    NoLearner,
+    #[error("the learner did not answer within {0:?}")]
+    Timeout(Duration),
+    #[error("the learner could not store the record: {0}")]
+    LearnerError(String),
+    #[error("the learner's reply cannot be read: {0}")]
+    BadReply(String),
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+}
+
+/// Sends one payload as a query and waits for the learner's verdict.
+pub async fn send_once(
+    session: &zenoh::Session,
+    key: &str,
+    payload: Vec<u8>,
+    timeout: Duration,
+) -> Result<IngestReply, SendError> {
+    let replies = session
+        .get(key)
+        .payload(payload)
+        .timeout(timeout)
+        .await
+        .map_err(|e| SendError::Zenoh(e.to_string()))?;
+    let reply = match tokio::time::timeout(timeout + GRACE, replies.recv_async()).await {
+        Err(_) => return Err(SendError::Timeout(timeout)),
+        Ok(Err(_)) => return Err(SendError::NoLearner),
+        Ok(Ok(r)) => r,
+    };
+    match reply.result() {
+        Ok(sample) => envelope::decode::<IngestReply>(&sample.payload().to_bytes())
+            .map_err(|e| SendError::BadReply(e.to_string())),
+        Err(e) => {
+            let text = String::from_utf8_lossy(&e.payload().to_bytes()).into_owned();
+            if text == "Timeout" {
+                Err(SendError::Timeout(timeout))
+            } else {
+                Err(SendError::LearnerError(text))
+            }
+        }
+    }
+}
+
+/// Capped exponential backoff.
+#[derive(Debug, Clone)]
+pub struct Backoff {
+    min: Duration,
+    max: Duration,
+    next: Duration,
+}
+
+impl Backoff {
+    pub fn new(min: Duration, max: Duration) -> Self {
+        Self {
+            min,
+            max: max.max(min),
+            next: min,
+        }
+    }
+
+    /// The wait before the next attempt; each call doubles the following one.
+    pub fn next_wait(&mut self) -> Duration {
+        let w = self.next;
+        self.next = (self.next * 2).min(self.max);
+        w
+    }
+
+    pub fn reset(&mut self) {
+        self.next = self.min;
+    }
+}
+
+/// A running uplink task.
+pub struct Uplink {
+    outbox: Outbox,
+    status: watch::Receiver<UplinkStatus>,
+    events: broadcast::Sender<UplinkEvent>,
+    stop: watch::Sender<bool>,
+    task: JoinHandle<()>,
+}
+
+impl Uplink {
+    /// Starts draining `outbox` over `session`. The receiver is subscribed
+    /// before the first attempt.
+    pub fn spawn(
+        session: zenoh::Session,
+        outbox: Outbox,
+        cfg: UplinkConfig,
+    ) -> (Self, broadcast::Receiver<UplinkEvent>) {
+        let (events, rx) = broadcast::channel(4096);
+        let (status_tx, status) = watch::channel(UplinkStatus {
+            depth: outbox.depth(),
+            ..Default::default()
+        });
+        let (stop, stop_rx) = watch::channel(false);
+        let task = tokio::spawn(drain(
+            session,
+            outbox.clone(),
+            cfg,
+            status_tx,
+            events.clone(),
+            stop_rx,
+        ));
+        let up = Self {
+            outbox,
+            status,
+            events,
+            stop,
+            task,
+        };
+        (up, rx)
+    }
+
+    /// The current status, with the outbox depth read now.
+    pub fn status(&self) -> UplinkStatus {
+        let mut s = self.status.borrow().clone();
+        s.depth = self.outbox.depth();
+        s
+    }
+
+    pub fn watch_status(&self) -> watch::Receiver<UplinkStatus> {
+        self.status.clone()
+    }
+
+    pub fn subscribe(&self) -> broadcast::Receiver<UplinkEvent> {
+        self.events.subscribe()
+    }
+
+    /// Stops after the attempt in flight (its record stays if unanswered).
+    pub async fn stop(self) {
+        let _ = self.stop.send(true);
+        let _ = self.task.await;
+    }
+}
+
+async fn drain(
+    session: zenoh::Session,
+    outbox: Outbox,
+    cfg: UplinkConfig,
+    status: watch::Sender<UplinkStatus>,
+    events: broadcast::Sender<UplinkEvent>,
+    mut stop: watch::Receiver<bool>,
+) {
+    let mut backoff = Backoff::new(cfg.backoff_min, cfg.backoff_max);
+    let update = |f: &dyn Fn(&mut UplinkStatus)| {
+        status.send_modify(|s| {
+            f(s);
+            s.depth = outbox.depth();
+        })
+    };
+    loop {
+        if *stop.borrow() {
+            break;
+        }
+        let next = match outbox.oldest() {
+            Ok(n) => n,
+            Err(e) => {
+                let wait = backoff.next_wait();
+                tracing::error!("outbox: {e}; retrying in {wait:?}");
+                update(&|s| s.last_error = Some(e.to_string()));
+                tokio::select! {
+                    _ = tokio::time::sleep(wait) => continue,
+                    _ = stop.wait_for(|s| *s) => break,
+                }
+            }
+        };
+        let Some(p) = next else {
+            update(&|_| {});
+            tokio::select! {
+                _ = outbox.changed() => continue,
+                _ = stop.wait_for(|s| *s) => break,
+            }
+        };
+        let sent = tokio::select! {
+            r = send_once(&session, &p.key, p.payload, cfg.query_timeout) => r,
+            _ = stop.wait_for(|s| *s) => break,
+        };
+        let done = match sent {
+            Ok(IngestReply::Rejected { reason }) => outbox.reject(p.seq, &reason).map(|()| {
+                tracing::warn!("learner rejected {}: {reason}", p.key);
+                update(&|s| {
+                    s.rejected += 1;
+                    s.reachable = true;
+                });
+                UplinkEvent::Rejected {
+                    seq: p.seq,
+                    key: p.key.clone(),
+                    reason,
+                }
+            }),
+            Ok(reply) => outbox.remove(p.seq).map(|()| {
+                let dup = reply == IngestReply::Duplicate;
+                update(&|s| {
+                    if dup {
+                        s.duplicates += 1;
+                    } else {
+                        s.stored += 1;
+                    }
+                    s.reachable = true;
+                    s.last_error = None;
+                });
+                UplinkEvent::Acked {
+                    seq: p.seq,
+                    key: p.key.clone(),
+                    reply,
+                }
+            }),
+            Err(e) => {
+                let retry_in = backoff.next_wait();
+                tracing::debug!("sending {} failed: {e}; retry in {retry_in:?}", p.key);
+                let reached = matches!(e, SendError::LearnerError(_) | SendError::BadReply(_));
+                update(&|s| {
+                    s.failures += 1;
+                    s.reachable = reached;
+                    s.last_error = Some(e.to_string());
+                });
+                let _ = events.send(UplinkEvent::Failed {
+                    seq: p.seq,
+                    error: e.to_string(),
+                    retry_in,
+                });
+                tokio::select! {
+                    _ = tokio::time::sleep(retry_in) => continue,
+                    _ = stop.wait_for(|s| *s) => break,
+                }
+            }
+        };
+        match done {
+            Ok(ev) => {
+                backoff.reset();
+                let _ = events.send(ev);
+            }
+            Err(e) => {
+                let wait = backoff.next_wait();
+                tracing::error!("outbox: {e}; retrying in {wait:?}");
+                tokio::time::sleep(wait).await;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backoff_doubles_up_to_its_cap_and_resets() {
+        let mut b = Backoff::new(Duration::from_millis(100), Duration::from_millis(350));
+        let waits: Vec<u128> = (0..5).map(|_| b.next_wait().as_millis()).collect();
+        assert_eq!(waits, [100, 200, 350, 350, 350]);
+        b.reset();
+        assert_eq!(b.next_wait(), Duration::from_millis(100));
+    }
+}
