@@ -2,6 +2,7 @@
 //! library crates together; no behaviour lives only here.
 
 mod deictic;
+mod fleet;
 mod records;
 mod svg;
 
@@ -27,6 +28,9 @@ enum Command {
     Records(records::RecordsCommand),
     /// Choose how to point to a person or product (thesis ch. 4).
     Deictic(deictic::DeicticArgs),
+    /// Run the fleet learner (ingest records until Ctrl-C), or list its
+    /// stored sessions.
+    Fleet(fleet::FleetArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Records(c) => records::run(c),
         Command::Deictic(args) => deictic::run(&args),
+        Command::Fleet(args) => fleet::run(&args),
     };
     match result {
         Ok(code) => code,

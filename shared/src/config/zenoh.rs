@@ -55,9 +55,15 @@ pub fn zenoh_settings(endpoints: &ZenohEndpoints, mode: ZenohMode) -> Vec<(&'sta
         ("connect/endpoints", json!(endpoints.connect)),
         ("connect/timeout_ms", json!(-1)),
         ("connect/exit_on_failure", json!(false)),
-        ("connect/retry/period_init_ms", json!(RETRY_INIT_MS)),
-        ("connect/retry/period_max_ms", json!(RETRY_MAX_MS)),
-        ("connect/retry/period_increase_factor", json!(2)),
+        // One object: Zenoh cannot set a key inside an absent optional table.
+        (
+            "connect/retry",
+            json!({
+                "period_init_ms": RETRY_INIT_MS,
+                "period_max_ms": RETRY_MAX_MS,
+                "period_increase_factor": 2,
+            }),
+        ),
     ]
 }
 
