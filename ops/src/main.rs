@@ -3,6 +3,7 @@
 
 mod deictic;
 mod eval;
+mod fleet;
 mod learn;
 mod records;
 mod sim;
@@ -37,6 +38,9 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Simulate camera-shop visits served by human clerks.
     Sim(sim::SimArgs),
+    /// Run the fleet learner (ingest records until Ctrl-C), or list its
+    /// stored sessions.
+    Fleet(fleet::FleetArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +57,7 @@ fn main() -> ExitCode {
         Command::Sim(a) => sim::run(a),
         Command::Train(a) => train::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Fleet(args) => fleet::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -9,8 +9,10 @@
 pub mod bundle;
 pub mod config;
 pub mod deictic;
+pub mod durable;
 pub mod envelope;
 pub mod eval;
 pub mod ids;
 pub mod keys;
 pub mod record;
+pub mod wire;
