@@ -166,9 +166,10 @@ fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
     std::fs::write(a.out.join("table-3-1.md"), &table)?;
     std::fs::write(a.out.join("training-curves.svg"), curves(&cmp))?;
     std::fs::write(a.out.join("attention.svg"), attention(&cmp))?;
+    std::fs::write(a.out.join("attention-heatmap.svg"), heatmap(&cmp))?;
     print!("{table}");
     println!(
-        "\nwritten to {} (table-3-1.md, training-curves.svg, attention.svg)",
+        "\nwritten to {} (table-3-1.md, training-curves.svg, attention.svg, attention-heatmap.svg)",
         a.out.display()
     );
     Ok(ExitCode::SUCCESS)
@@ -224,4 +225,48 @@ fn attention(cmp: &Comparison) -> String {
     chart.series = series;
     chart.y_range = Some((0.0, 1.0));
     chart.to_svg()
+}
+
+/// Fig. 3.8: one row per judged decision point, one cell per history step
+/// (t-3, t-2, t-1), darker for more attention; proactive rows marked.
+fn heatmap(cmp: &Comparison) -> String {
+    use std::fmt::Write as _;
+    let rows: Vec<_> = cmp
+        .rows
+        .iter()
+        .flat_map(|r| r.attention_rows.iter())
+        .collect();
+    let (cell_w, cell_h, left, top) = (60.0, 12.0, 90.0, 40.0);
+    let width = left + 3.0 * cell_w + 20.0;
+    let height = top + rows.len().max(1) as f64 * cell_h + 20.0;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"10\">\n<text x=\"{left}\" y=\"14\" font-size=\"12\">DNN-3-AM attention per decision point</text>\n"
+    );
+    for (k, label) in ["t-3", "t-2", "t-1"].iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"32\" text-anchor=\"middle\">{label}</text>",
+            left + (k as f64 + 0.5) * cell_w
+        );
+    }
+    for (i, (a, proactive)) in rows.iter().enumerate() {
+        let y = top + i as f64 * cell_h;
+        let tag = if *proactive { "proactive" } else { "reactive" };
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{tag}</text>",
+            left - 6.0,
+            y + cell_h - 2.0
+        );
+        for (k, v) in a.iter().enumerate() {
+            let shade = (255.0 * (1.0 - v.clamp(0.0, 1.0))) as u8;
+            let _ = writeln!(
+                s,
+                "<rect x=\"{}\" y=\"{y}\" width=\"{cell_w}\" height=\"{cell_h}\" fill=\"rgb({shade},{shade},255)\"><title>{v:.2}</title></rect>",
+                left + k as f64 * cell_w
+            );
+        }
+    }
+    s.push_str("</svg>\n");
+    s
 }

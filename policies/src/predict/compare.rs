@@ -31,6 +31,26 @@ pub struct Row {
     pub attention: Option<([f64; HISTORY], [f64; HISTORY])>,
     pub curve: Vec<EpochReport>,
     pub classes: usize,
+    pub confusion: Confusion,
+    /// Attention of the first judged points (up to 40), oldest step first,
+    /// with whether each was proactive: the rows of a fig. 3.8 heatmap.
+    pub attention_rows: Vec<([f32; HISTORY], bool)>,
+}
+
+/// Acting or not against what the clerk did, and how often acting was
+/// judged right: where a predictor's errors come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Confusion {
+    /// Predicted an action where the clerk acted: judged correct / wrong.
+    pub act_act_ok: usize,
+    pub act_act_wrong: usize,
+    /// Predicted an action where the clerk did nothing.
+    pub act_none: usize,
+    /// Predicted nothing where the clerk acted: acceptable (waiting was fine) / not.
+    pub none_act_ok: usize,
+    pub none_act_wrong: usize,
+    /// Both did nothing.
+    pub none_none: usize,
 }
 
 pub struct Comparison {
@@ -124,6 +144,8 @@ fn score(
     let mut att = [[0.0; HISTORY]; 2];
     let mut att_n = [0usize; 2];
     let mut has_attention = false;
+    let mut confusion = Confusion::default();
+    let mut attention_rows = Vec::new();
     for &i in pick {
         let e = &ev[i];
         exact += usize::from(e.exact);
@@ -131,6 +153,15 @@ fn score(
             continue;
         };
         let proactive = proactive || e.line.trigger == Trigger::Yield;
+        let cell = match (e.line.predicted.is_some(), e.line.actual.is_some(), correct) {
+            (true, true, true) => &mut confusion.act_act_ok,
+            (true, true, false) => &mut confusion.act_act_wrong,
+            (true, false, _) => &mut confusion.act_none,
+            (false, true, true) => &mut confusion.none_act_ok,
+            (false, true, false) => &mut confusion.none_act_wrong,
+            (false, false, _) => &mut confusion.none_none,
+        };
+        *cell += 1;
         n += 1;
         c += usize::from(correct);
         if proactive {
@@ -147,6 +178,12 @@ fn score(
                 att[k][s] += *v as f64;
             }
             att_n[k] += 1;
+            if attention_rows.len() < 40 {
+                attention_rows.push((
+                    std::array::from_fn(|s| a.get(s).copied().unwrap_or(0.0)),
+                    proactive,
+                ));
+            }
         }
     }
     let mean = |k: usize| {
@@ -168,6 +205,8 @@ fn score(
         attention: has_attention.then(|| (mean(0), mean(1))),
         curve: Vec::new(),
         classes: 0,
+        confusion,
+        attention_rows,
     }
 }
 
@@ -219,6 +258,24 @@ impl Comparison {
                 vs,
                 r.classes,
                 thesis(r.predictor)
+            );
+        }
+        let _ = writeln!(
+            t,
+            "\nWhere the errors are (predicted / clerk did; `ok` = judged acceptable):\n\n| predictor | act / act ok | act / act wrong | act / nothing | nothing / act ok | nothing / act wrong | nothing / nothing |\n|---|---|---|---|---|---|---|"
+        );
+        for r in &self.rows {
+            let c = r.confusion;
+            let _ = writeln!(
+                t,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                r.predictor.as_str(),
+                c.act_act_ok,
+                c.act_act_wrong,
+                c.act_none,
+                c.none_act_ok,
+                c.none_act_wrong,
+                c.none_none
             );
         }
         for r in &self.rows {
