@@ -1,6 +1,7 @@
 //! The vocabulary every `hri` crate shares: the session record (the fleet
-//! learner's only input), the Zenoh wire envelope, key expressions, the
-//! deictic scene format and the project's configuration files.
+//! learner's only input), the sensor log an edge reads, the Zenoh wire
+//! envelope, key expressions, the deictic scene format and the project's
+//! configuration files.
 //!
 //! Architecture invariant: this is the only crate that defines a file or
 //! wire format. It knows nothing of Zenoh sessions, models or clocks and
@@ -12,3 +13,4 @@ pub mod envelope;
 pub mod ids;
 pub mod keys;
 pub mod record;
+pub mod sensor;

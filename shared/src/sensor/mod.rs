@@ -1,0 +1,241 @@
+//! The sensor log, version 1 (`spec/sensor-log.md`): the typed messages an
+//! edge agent reads from its shop's tracker and speech recognizer, their
+//! topics, JSON schemas, a lenient decoder and a stateful sanitizer.
+//!
+//! The same JSON bodies sit in MCAP files (one channel per topic) and
+//! arrive live on `<prefix>/<store>/sensors/<stream>`. This module does no
+//! I/O: the MCAP reader and writer and the Zenoh source live in `hri-edge`.
+
+mod decode;
+mod sanitize;
+mod schema;
+mod stats;
+
+pub use decode::{MAX_TIME_S, SensorError, check_message, decode, decode_as};
+pub use sanitize::{Limits, Sanitizer};
+pub use schema::schema_json;
+pub use stats::{SensorStats, SkipReason};
+
+use serde::{Deserialize, Serialize};
+
+/// Topic of customer entries and exits.
+pub const TOPIC_SESSION: &str = "/hri/session";
+/// Topic of tracker frames.
+pub const TOPIC_TRACKS: &str = "/hri/tracks";
+/// Topic of recognized utterances.
+pub const TOPIC_SPEECH: &str = "/hri/speech";
+/// Topic of the simulator's ground truth; the agent never reads it.
+pub const TOPIC_TRUTH: &str = "/hri/truth";
+
+/// MCAP schema encoding of every channel.
+pub const SCHEMA_ENCODING: &str = "jsonschema";
+/// MCAP message encoding of every channel.
+pub const MESSAGE_ENCODING: &str = "json";
+
+/// One of the four sensor-log topics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Topic {
+    Session,
+    Tracks,
+    Speech,
+    Truth,
+}
+
+impl Topic {
+    pub const ALL: [Topic; 4] = [Topic::Session, Topic::Tracks, Topic::Speech, Topic::Truth];
+    /// The topics an agent consumes (live keys exist only for these).
+    pub const LIVE: [Topic; 3] = [Topic::Session, Topic::Tracks, Topic::Speech];
+
+    /// The MCAP topic name, e.g. `/hri/tracks`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Topic::Session => TOPIC_SESSION,
+            Topic::Tracks => TOPIC_TRACKS,
+            Topic::Speech => TOPIC_SPEECH,
+            Topic::Truth => TOPIC_TRUTH,
+        }
+    }
+
+    /// The last chunk of the live Zenoh key, e.g. `tracks`.
+    pub fn stream(self) -> &'static str {
+        match self {
+            Topic::Session => "session",
+            Topic::Tracks => "tracks",
+            Topic::Speech => "speech",
+            Topic::Truth => "truth",
+        }
+    }
+
+    /// Name of the MCAP schema record, shared with the simulator's logs.
+    pub fn schema_name(self) -> &'static str {
+        match self {
+            Topic::Session => "hri.Session",
+            Topic::Tracks => "hri.Tracks",
+            Topic::Speech => "hri.Speech",
+            Topic::Truth => "hri.Truth",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Topic> {
+        Topic::ALL.into_iter().find(|t| t.name() == name)
+    }
+
+    pub fn from_stream(stream: &str) -> Option<Topic> {
+        Topic::ALL.into_iter().find(|t| t.stream() == stream)
+    }
+
+    pub(crate) fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Who a tracked person or a speaker is, as the sensors classified them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    Customer,
+    /// A human clerk.
+    Shopkeeper,
+    Robot,
+    /// The tracker could not tell.
+    Unknown,
+}
+
+impl Role {
+    pub const ALL: [Role; 4] = [Role::Customer, Role::Shopkeeper, Role::Robot, Role::Unknown];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::Customer => "customer",
+            Role::Shopkeeper => "shopkeeper",
+            Role::Robot => "robot",
+            Role::Unknown => "unknown",
+        }
+    }
+}
+
+/// Whether a customer entered or left.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SessionEventKind {
+    Begin,
+    End,
+}
+
+/// `/hri/session`: a customer enters or leaves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionEvent {
+    /// Seconds.
+    pub t: f64,
+    pub event: SessionEventKind,
+    pub session: String,
+    pub store: String,
+}
+
+/// One person in a tracker frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackedPerson {
+    /// The tracker's person id; it changes when the tracker swaps ids.
+    pub id: String,
+    pub role: Role,
+    /// Metres in the store's map frame.
+    pub x: f64,
+    pub y: f64,
+    /// Body orientation, radians.
+    pub theta: f64,
+}
+
+/// `/hri/tracks`: every tracker frame (20 Hz in the thesis).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackFrame {
+    pub t: f64,
+    pub people: Vec<TrackedPerson>,
+}
+
+/// `/hri/speech`: one recognized utterance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeechEvent {
+    pub t_start: f64,
+    pub t_end: f64,
+    /// The tracker's id of the speaker.
+    pub speaker: String,
+    pub role: Role,
+    /// The recognizer's hypothesis, errors included.
+    pub text: String,
+}
+
+/// `/hri/truth`: what a simulated speaker meant. Only evaluation reads it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TruthEvent {
+    pub t: f64,
+    pub speaker: String,
+    pub intent: String,
+    /// Null when the utterance has no topic (a greeting).
+    #[serde(default)]
+    pub topic: Option<String>,
+    /// Null when the utterance names no product.
+    #[serde(default)]
+    pub product: Option<String>,
+    /// The utterance before recognition noise.
+    pub clean_text: String,
+}
+
+/// Any sensor-log message.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensorMessage {
+    Session(SessionEvent),
+    Tracks(TrackFrame),
+    Speech(SpeechEvent),
+    Truth(TruthEvent),
+}
+
+impl SensorMessage {
+    pub fn topic(&self) -> Topic {
+        match self {
+            SensorMessage::Session(_) => Topic::Session,
+            SensorMessage::Tracks(_) => Topic::Tracks,
+            SensorMessage::Speech(_) => Topic::Speech,
+            SensorMessage::Truth(_) => Topic::Truth,
+        }
+    }
+
+    /// When the message became known, seconds: an utterance at its end.
+    /// This is the MCAP log time and the order of a replay.
+    pub fn time(&self) -> f64 {
+        match self {
+            SensorMessage::Session(m) => m.t,
+            SensorMessage::Tracks(m) => m.t,
+            SensorMessage::Speech(m) => m.t_end,
+            SensorMessage::Truth(m) => m.t,
+        }
+    }
+
+    /// The MCAP log time: [`Self::time`] in whole nanoseconds, or `None`
+    /// when the time is negative, not finite or past the year 2554.
+    pub fn log_time_ns(&self) -> Option<u64> {
+        seconds_to_ns(self.time())
+    }
+
+    /// The JSON body, exactly as the spec spells it.
+    pub fn to_json(&self) -> Vec<u8> {
+        // Serializing these plain structs cannot fail: no maps with
+        // non-string keys, no custom serializers.
+        let r = match self {
+            SensorMessage::Session(m) => serde_json::to_vec(m),
+            SensorMessage::Tracks(m) => serde_json::to_vec(m),
+            SensorMessage::Speech(m) => serde_json::to_vec(m),
+            SensorMessage::Truth(m) => serde_json::to_vec(m),
+        };
+        r.unwrap_or_default()
+    }
+}
+
+/// Seconds to whole nanoseconds, `None` outside what a `u64` log time holds.
+pub fn seconds_to_ns(t: f64) -> Option<u64> {
+    let ns = (t * 1e9).round();
+    (ns.is_finite() && ns >= 0.0 && ns < u64::MAX as f64).then_some(ns as u64)
+}
+
+#[cfg(test)]
+mod tests;
