@@ -84,6 +84,12 @@ impl Keys {
         Ok(format!("{}/{store}/sensors/{stream}", self.prefix))
     }
 
+    /// Every sensor stream of one store, for a live source.
+    pub fn sensors_all(&self, store: &str) -> Result<String, IdError> {
+        check_store(store)?;
+        Ok(format!("{}/{store}/sensors/*", self.prefix))
+    }
+
     pub fn model(&self, version: &str) -> Result<String, IdError> {
         ids::check_chunk("model version", version)?;
         Ok(format!("{}/fleet/model/{version}", self.prefix))
@@ -136,6 +142,7 @@ mod tests {
         assert_eq!(k.status("store-a", "r1").unwrap(), "hri/store-a/r1/status");
         assert_eq!(k.cmd("s", "r", "say").unwrap(), "hri/s/r/cmd/say");
         assert_eq!(k.sensors("s", "tracks").unwrap(), "hri/s/sensors/tracks");
+        assert_eq!(k.sensors_all("s").unwrap(), "hri/s/sensors/*");
         assert_eq!(k.model("v3").unwrap(), "hri/fleet/model/v3");
         assert_eq!(k.rollout(), "hri/fleet/rollout");
         assert_eq!(

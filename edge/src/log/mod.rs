@@ -1,0 +1,107 @@
+//! Sensor logs on disk: reading an MCAP file into time-ordered raw
+//! entries, and writing one (see [`mcap_writer`]).
+
+pub mod mcap_writer;
+pub mod publish;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+pub use mcap_writer::{JsonMcapWriter, SensorLogWriter};
+pub use publish::{PublishReport, publish_log};
+
+/// Reading or writing a log failed.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: not a readable MCAP file: {source}", path.display())]
+    NotMcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+    #[error("mcap: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("json: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]
+    BadTime { t: f64 },
+}
+
+/// One message of a log, not yet decoded.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LogEntry {
+    pub topic: String,
+    /// Nanoseconds.
+    pub log_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// A log's messages in log-time order, and how reading ended.
+#[derive(Debug, Default)]
+pub struct LogContents {
+    pub entries: Vec<LogEntry>,
+    /// Set when the file is damaged (e.g. truncated by a crash): the
+    /// messages before the damage are still in `entries`.
+    pub damage: Option<String>,
+}
+
+/// Reads a whole log file.
+pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
+    let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse_log(&bytes).map_err(|source| LogError::NotMcap {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Parses an MCAP buffer. Fails only when it is not MCAP at all; damage
+/// further in ends the messages early and is reported in `damage`.
+/// Entries are stably sorted by log time, so equal times keep file order.
+pub fn parse_log(bytes: &[u8]) -> Result<LogContents, mcap::McapError> {
+    let mut stream = mcap::read::RawMessageStream::new(bytes)?;
+    let mut topics: HashMap<u16, String> = HashMap::new();
+    let mut out = LogContents::default();
+    while let Some(item) = stream.next() {
+        let msg = match item {
+            Ok(m) => m,
+            Err(mcap::McapError::BadMagic) if out.entries.is_empty() => {
+                return Err(mcap::McapError::BadMagic);
+            }
+            Err(e) => {
+                out.damage = Some(format!(
+                    "{e} (after {} message(s); the rest is unreadable)",
+                    out.entries.len()
+                ));
+                break;
+            }
+        };
+        let id = msg.header.channel_id;
+        let topic = match topics.get(&id) {
+            Some(t) => t.clone(),
+            None => {
+                // The stream checks that every message has a channel.
+                let t = stream
+                    .get_channel(id)
+                    .map(|c| c.topic.clone())
+                    .unwrap_or_default();
+                topics.insert(id, t.clone());
+                t
+            }
+        };
+        let data = msg.data.into_owned();
+        out.entries.push(LogEntry {
+            topic,
+            log_time: msg.header.log_time,
+            data,
+        });
+    }
+    out.entries.sort_by_key(|e| e.log_time);
+    Ok(out)
+}

@@ -1,0 +1,151 @@
+//! Where the agent's sensor messages come from: a replayed MCAP log, live
+//! Zenoh keys, or messages built in process (the simulator). Every source
+//! passes its input through one [`Sanitizer`] and delivers only accepted
+//! messages into a tokio mpsc channel, in arrival (or log-time) order.
+
+mod gate;
+pub mod replay;
+pub mod zenoh_live;
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use hri_shared::sensor::{Limits, SensorMessage, SensorStats};
+use tokio::sync::mpsc;
+
+pub use gate::Gate;
+pub use replay::{MemorySource, ReplaySource};
+pub use zenoh_live::LiveSource;
+
+/// How fast a recorded stream is delivered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pacing {
+    /// As fast as the receiver takes them.
+    Fast,
+    /// At recorded speed times `speed` (2.0: twice as fast), on tokio's
+    /// clock, so a test with paused time runs instantly and exactly.
+    RealTime { speed: f64 },
+}
+
+impl Pacing {
+    /// Real time at `speed`, which must be a positive finite factor.
+    pub fn real_time(speed: f64) -> Result<Self, SourceError> {
+        if speed.is_finite() && speed > 0.0 {
+            Ok(Pacing::RealTime { speed })
+        } else {
+            Err(SourceError::BadSpeed { speed })
+        }
+    }
+
+    /// How long after the first message one `dt_ns` later is due.
+    pub fn delay(self, dt_ns: u64) -> Option<Duration> {
+        match self {
+            Pacing::Fast => None,
+            Pacing::RealTime { speed } => Some(
+                Duration::try_from_secs_f64(dt_ns as f64 * 1e-9 / speed).unwrap_or(Duration::MAX),
+            ),
+        }
+    }
+}
+
+/// What every source is configured with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourceOptions {
+    pub limits: Limits,
+    /// Deliver `/hri/truth` too (evaluation tools); an agent never does.
+    pub include_truth: bool,
+}
+
+impl Default for SourceOptions {
+    fn default() -> Self {
+        Self {
+            limits: Limits::default(),
+            include_truth: false,
+        }
+    }
+}
+
+/// Accepted and skipped counts of a running source, readable from any task
+/// (the agent's status queryable) while the source runs.
+#[derive(Debug, Clone, Default)]
+pub struct SourceCounters(Arc<Mutex<SensorStats>>);
+
+impl SourceCounters {
+    pub fn snapshot(&self) -> SensorStats {
+        // A poisoned lock still holds valid counters: they are plain integers.
+        *self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn publish(&self, stats: &SensorStats) {
+        *self.0.lock().unwrap_or_else(|p| p.into_inner()) = *stats;
+    }
+}
+
+/// Why a source stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SourceEnd {
+    /// A replay delivered its last message.
+    Exhausted,
+    /// The receiver was dropped: the agent is shutting down.
+    ReceiverClosed,
+    /// The live subscription ended (the Zenoh session closed).
+    Disconnected,
+}
+
+/// A source failed to start.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    #[error("replay speed must be a positive number, got {speed}")]
+    BadSpeed { speed: f64 },
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
+    #[error("bad key: {0}")]
+    Key(#[from] hri_shared::ids::IdError),
+    #[error("zenoh: {0}")]
+    Zenoh(zenoh::Error),
+}
+
+/// One of the sources; the agent's live loop only sees the channel.
+pub enum Source {
+    Replay(ReplaySource),
+    Live(LiveSource),
+    /// Typed messages from the in-process simulator.
+    Memory(MemorySource),
+}
+
+impl Source {
+    pub fn counters(&self) -> SourceCounters {
+        match self {
+            Source::Replay(s) => s.counters(),
+            Source::Live(s) => s.counters(),
+            Source::Memory(s) => s.counters(),
+        }
+    }
+
+    /// Delivers accepted messages into `tx` until the input ends or the
+    /// receiver is dropped; returns the final counts.
+    pub async fn run(
+        self,
+        tx: mpsc::Sender<SensorMessage>,
+    ) -> Result<(SourceEnd, SensorStats), SourceError> {
+        match self {
+            Source::Replay(s) => Ok(s.run(tx).await),
+            Source::Live(s) => s.run(tx).await,
+            Source::Memory(s) => Ok(s.run(tx).await),
+        }
+    }
+
+    /// [`Self::run`] on its own task, with a channel of `capacity`.
+    pub fn spawn(
+        self,
+        capacity: usize,
+    ) -> (
+        mpsc::Receiver<SensorMessage>,
+        SourceCounters,
+        tokio::task::JoinHandle<Result<(SourceEnd, SensorStats), SourceError>>,
+    ) {
+        let (tx, rx) = mpsc::channel(capacity.max(1));
+        let counters = self.counters();
+        (rx, counters, tokio::spawn(self.run(tx)))
+    }
+}
