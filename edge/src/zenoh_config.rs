@@ -16,3 +16,14 @@ pub fn peer_config(connect: &[String], listen: &[String]) -> Result<zenoh::Confi
     // JSON is JSON5.
     zenoh::Config::from_json5(&json.to_string())
 }
+
+/// Opens a session with [`peer_config`].
+pub async fn open_peer(
+    connect: &[String],
+    listen: &[String],
+) -> Result<zenoh::Session, crate::source::SourceError> {
+    let config = peer_config(connect, listen).map_err(crate::source::SourceError::Zenoh)?;
+    zenoh::open(config)
+        .await
+        .map_err(crate::source::SourceError::Zenoh)
+}

@@ -5,9 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use hri_edge::log::{self, SensorLogWriter};
-use hri_edge::source::{
-    MemorySource, Pacing, ReplaySource, Source, SourceEnd, SourceOptions,
-};
+use hri_edge::source::{MemorySource, Pacing, ReplaySource, Source, SourceEnd, SourceOptions};
 use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SkipReason, SpeechEvent, Topic,
     TrackFrame, TrackedPerson, TruthEvent, seconds_to_ns,
@@ -81,7 +79,15 @@ fn write_log(dir: &Path, name: &str, msgs: &[SensorMessage]) -> PathBuf {
     path
 }
 
-async fn replay_all(path: &Path, pacing: Pacing, opts: SourceOptions) -> (Vec<SensorMessage>, SourceEnd, hri_shared::sensor::SensorStats) {
+async fn replay_all(
+    path: &Path,
+    pacing: Pacing,
+    opts: SourceOptions,
+) -> (
+    Vec<SensorMessage>,
+    SourceEnd,
+    hri_shared::sensor::SensorStats,
+) {
     let src = Source::Replay(ReplaySource::open(path, pacing, opts).unwrap());
     let (mut rx, counters, task) = src.spawn(4);
     let mut got = Vec::new();
@@ -110,7 +116,11 @@ async fn messages_survive_a_round_trip_through_an_mcap_file() {
 
     // The agent's view: the same minus truth, which is counted as ignored.
     let (got, _, stats) = replay_all(&path, Pacing::Fast, SourceOptions::default()).await;
-    let no_truth: Vec<_> = msgs.iter().filter(|m| m.topic() != Topic::Truth).cloned().collect();
+    let no_truth: Vec<_> = msgs
+        .iter()
+        .filter(|m| m.topic() != Topic::Truth)
+        .cloned()
+        .collect();
     assert_eq!(got, no_truth);
     assert_eq!(stats.ignored(Topic::Truth), 1);
 }
@@ -151,17 +161,41 @@ async fn malformed_messages_are_skipped_and_counted_by_reason() {
         (1.0, Topic::Tracks, good(1.0).to_json()),
         (1.05, Topic::Tracks, b"{\"t\": 1.05, \"people\": [".to_vec()),
         (1.10, Topic::Tracks, br#"{"t":NaN,"people":[]}"#.to_vec()),
-        (1.15, Topic::Tracks, br#"{"t":1.15,"people":[{"id":"1","role":"ghost","x":1,"y":1,"theta":0}]}"#.to_vec()),
+        (
+            1.15,
+            Topic::Tracks,
+            br#"{"t":1.15,"people":[{"id":"1","role":"ghost","x":1,"y":1,"theta":0}]}"#.to_vec(),
+        ),
         (1.20, Topic::Tracks, good(0.5).to_json()),
-        (1.25, Topic::Tracks, frame(1.25, vec![person("1", Role::Customer, 1.0, 1.0), person("1", Role::Robot, 2.0, 1.0)]).to_json()),
-        (1.30, Topic::Speech, br#"{"t_start":1.0,"t_end":1.3,"role":"customer","text":"hi"}"#.to_vec()),
-        (1.35, Topic::Tracks, frame(1.35, vec![person("1", Role::Customer, 90.0, 1.0)]).to_json()),
+        (
+            1.25,
+            Topic::Tracks,
+            frame(
+                1.25,
+                vec![
+                    person("1", Role::Customer, 1.0, 1.0),
+                    person("1", Role::Robot, 2.0, 1.0),
+                ],
+            )
+            .to_json(),
+        ),
+        (
+            1.30,
+            Topic::Speech,
+            br#"{"t_start":1.0,"t_end":1.3,"role":"customer","text":"hi"}"#.to_vec(),
+        ),
+        (
+            1.35,
+            Topic::Tracks,
+            frame(1.35, vec![person("1", Role::Customer, 90.0, 1.0)]).to_json(),
+        ),
         (1.40, Topic::Tracks, good(1.40).to_json()),
         (1.45, Topic::Tracks, frame(1.45, vec![]).to_json()),
     ];
     let mut w = SensorLogWriter::create(&path).unwrap();
     for (t, topic, body) in rows.drain(..) {
-        w.write_raw(topic, seconds_to_ns(t).unwrap(), &body).unwrap();
+        w.write_raw(topic, seconds_to_ns(t).unwrap(), &body)
+            .unwrap();
     }
     w.close().unwrap();
 
@@ -204,18 +238,31 @@ async fn a_truncated_log_replays_what_precedes_the_damage() {
     let junk = dir.path().join("junk.mcap");
     std::fs::write(&junk, b"this is not mcap").unwrap();
     let e = log::read_log(&junk).unwrap_err().to_string();
-    assert!(e.contains("junk.mcap") && e.contains("not a readable MCAP"), "{e}");
+    assert!(
+        e.contains("junk.mcap") && e.contains("not a readable MCAP"),
+        "{e}"
+    );
 }
 
 #[tokio::test]
 async fn real_time_replay_takes_the_log_span_over_the_speed() {
     let dir = tempfile::tempdir().unwrap();
     let msgs: Vec<_> = (0..5)
-        .map(|i| frame(100.0 + 0.1 * i as f64, vec![person("1", Role::Unknown, 0.0, 0.0)]))
+        .map(|i| {
+            frame(
+                100.0 + 0.1 * i as f64,
+                vec![person("1", Role::Unknown, 0.0, 0.0)],
+            )
+        })
         .collect();
     let path = write_log(dir.path(), "paced.mcap", &msgs);
     let start = Instant::now();
-    let (got, _, _) = replay_all(&path, Pacing::real_time(2.0).unwrap(), SourceOptions::default()).await;
+    let (got, _, _) = replay_all(
+        &path,
+        Pacing::real_time(2.0).unwrap(),
+        SourceOptions::default(),
+    )
+    .await;
     // A 0.4 s log at twice real time cannot finish in under 0.2 s.
     assert!(start.elapsed().as_secs_f64() >= 0.2);
     assert_eq!(got, msgs);
@@ -226,10 +273,12 @@ async fn real_time_replay_takes_the_log_span_over_the_speed() {
 
 #[tokio::test]
 async fn a_dropped_receiver_stops_the_source() {
-    let msgs: Vec<_> = (0..100)
-        .map(|i| frame(i as f64, vec![]))
-        .collect();
-    let src = Source::Memory(MemorySource::new(msgs, Pacing::Fast, SourceOptions::default()));
+    let msgs: Vec<_> = (0..100).map(|i| frame(i as f64, vec![])).collect();
+    let src = Source::Memory(MemorySource::new(
+        msgs,
+        Pacing::Fast,
+        SourceOptions::default(),
+    ));
     let (mut rx, counters, task) = src.spawn(1);
     assert!(rx.recv().await.is_some());
     drop(rx);
@@ -246,7 +295,11 @@ async fn the_in_process_source_sanitizes_typed_messages() {
         frame(f64::INFINITY, vec![]),
         frame(1.10, vec![person("1", Role::Customer, 0.05, 0.0)]),
     ];
-    let src = Source::Memory(MemorySource::new(msgs.clone(), Pacing::real_time(1.0).unwrap(), SourceOptions::default()));
+    let src = Source::Memory(MemorySource::new(
+        msgs.clone(),
+        Pacing::real_time(1.0).unwrap(),
+        SourceOptions::default(),
+    ));
     let (mut rx, _, task) = src.spawn(8);
     let mut got = Vec::new();
     while let Some(m) = rx.recv().await {

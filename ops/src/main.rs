@@ -3,6 +3,8 @@
 
 mod deictic;
 mod records;
+mod replay;
+mod sensor_log;
 mod svg;
 
 use std::process::ExitCode;
@@ -27,6 +29,12 @@ enum Command {
     Records(records::RecordsCommand),
     /// Choose how to point to a person or product (thesis ch. 4).
     Deictic(deictic::DeicticArgs),
+    /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
+    /// accepted messages and a summary.
+    Replay(replay::ReplayArgs),
+    /// Sensor logs: publish one to a live agent.
+    #[command(subcommand)]
+    Log(sensor_log::LogCommand),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +48,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Records(c) => records::run(c),
         Command::Deictic(args) => deictic::run(&args),
+        Command::Replay(args) => replay::run(&args),
+        Command::Log(c) => sensor_log::run(c),
     };
     match result {
         Ok(code) => code,

@@ -103,7 +103,12 @@ impl<W: Write + Seek> SensorLogWriter<W> {
 
     /// Writes any bytes on a topic's channel: what a recorder does with a
     /// message it could not decode (its log time is then the arrival time).
-    pub fn write_raw(&mut self, topic: Topic, log_time_ns: u64, body: &[u8]) -> Result<(), LogError> {
+    pub fn write_raw(
+        &mut self,
+        topic: Topic,
+        log_time_ns: u64,
+        body: &[u8],
+    ) -> Result<(), LogError> {
         let channel = self.channels[topic as usize];
         self.inner.write(channel, log_time_ns, body)
     }

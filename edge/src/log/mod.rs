@@ -3,12 +3,14 @@
 
 pub mod mcap_writer;
 pub mod publish;
+pub mod summary;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 pub use mcap_writer::{JsonMcapWriter, SensorLogWriter};
-pub use publish::{PublishReport, publish_log};
+pub use publish::{PublishReport, publish_log, publish_to};
+pub use summary::{LogSummary, SessionSpan};
 
 /// Reading or writing a log failed.
 #[derive(Debug, thiserror::Error)]

@@ -11,6 +11,7 @@ use zenoh::pubsub::Publisher;
 use super::LogEntry;
 use crate::source::replay::Pacer;
 use crate::source::{Pacing, SourceError};
+use crate::zenoh_config::open_peer;
 
 /// What a publish sent and left out.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -21,6 +22,25 @@ pub struct PublishReport {
     pub not_published: u64,
     /// Whether a subscriber matched before the first message.
     pub subscriber_seen: bool,
+}
+
+/// [`publish_log`] on a session of its own that connects to `connect`
+/// (scouting off), closed when done.
+pub async fn publish_to(
+    connect: &[String],
+    keys: &Keys,
+    store: &str,
+    entries: &[LogEntry],
+    pacing: Pacing,
+    wait: Duration,
+) -> Result<PublishReport, SourceError> {
+    let session = open_peer(connect, &[]).await?;
+    let r = publish_log(&session, keys, store, entries, pacing, wait).await;
+    // Closing flushes what is still queued for the network.
+    let closed = session.close().await.map_err(SourceError::Zenoh);
+    let report = r?;
+    closed?;
+    Ok(report)
 }
 
 /// Publishes `entries` (log-time order) to `<prefix>/<store>/sensors/*`.
@@ -48,7 +68,8 @@ pub async fn publish_log(
     };
     let mut pacer = Pacer::new(pacing);
     for e in entries {
-        let Some(i) = Topic::from_name(&e.topic).and_then(|t| Topic::LIVE.iter().position(|l| *l == t))
+        let Some(i) =
+            Topic::from_name(&e.topic).and_then(|t| Topic::LIVE.iter().position(|l| *l == t))
         else {
             report.not_published += 1;
             continue;

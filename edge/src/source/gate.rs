@@ -34,7 +34,12 @@ impl Gate {
 
     /// A JSON body of a topic (`None`: a topic or key that is not ours,
     /// named by `what` in the log line).
-    pub fn bytes(&mut self, topic: Option<Topic>, what: &str, body: &[u8]) -> Option<SensorMessage> {
+    pub fn bytes(
+        &mut self,
+        topic: Option<Topic>,
+        what: &str,
+        body: &[u8],
+    ) -> Option<SensorMessage> {
         let r = match topic {
             Some(Topic::Truth) if !self.include_truth => {
                 self.sanitizer.ignore(Topic::Truth);

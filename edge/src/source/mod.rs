@@ -49,20 +49,11 @@ impl Pacing {
 }
 
 /// What every source is configured with.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SourceOptions {
     pub limits: Limits,
     /// Deliver `/hri/truth` too (evaluation tools); an agent never does.
     pub include_truth: bool,
-}
-
-impl Default for SourceOptions {
-    fn default() -> Self {
-        Self {
-            limits: Limits::default(),
-            include_truth: false,
-        }
-    }
 }
 
 /// Accepted and skipped counts of a running source, readable from any task
@@ -105,6 +96,9 @@ pub enum SourceError {
     Zenoh(zenoh::Error),
 }
 
+/// How a source ended, and its final counts.
+pub type SourceResult = Result<(SourceEnd, SensorStats), SourceError>;
+
 /// One of the sources; the agent's live loop only sees the channel.
 pub enum Source {
     Replay(ReplaySource),
@@ -124,10 +118,7 @@ impl Source {
 
     /// Delivers accepted messages into `tx` until the input ends or the
     /// receiver is dropped; returns the final counts.
-    pub async fn run(
-        self,
-        tx: mpsc::Sender<SensorMessage>,
-    ) -> Result<(SourceEnd, SensorStats), SourceError> {
+    pub async fn run(self, tx: mpsc::Sender<SensorMessage>) -> SourceResult {
         match self {
             Source::Replay(s) => Ok(s.run(tx).await),
             Source::Live(s) => s.run(tx).await,
@@ -142,7 +133,7 @@ impl Source {
     ) -> (
         mpsc::Receiver<SensorMessage>,
         SourceCounters,
-        tokio::task::JoinHandle<Result<(SourceEnd, SensorStats), SourceError>>,
+        tokio::task::JoinHandle<SourceResult>,
     ) {
         let (tx, rx) = mpsc::channel(capacity.max(1));
         let counters = self.counters();

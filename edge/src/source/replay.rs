@@ -140,7 +140,11 @@ impl Pacer {
     pub(crate) fn due(&mut self, log_time: u64) -> Option<Instant> {
         let (start, first) = *self.origin.get_or_insert((Instant::now(), log_time));
         let delay = self.pacing.delay(log_time.saturating_sub(first))?;
-        Some(start.checked_add(delay.min(MAX_DELAY)).unwrap_or_else(Instant::now))
+        Some(
+            start
+                .checked_add(delay.min(MAX_DELAY))
+                .unwrap_or_else(Instant::now),
+        )
     }
 
     /// Waits until `log_time` is due; false when the receiver went away.
