@@ -47,9 +47,11 @@ proptest! {
     fn spliced_json_never_panics(bodies in prop::collection::vec(near_json(), 1..20)) {
         let mut s = Sanitizer::default();
         for b in &bodies {
-            if let Err(e) = s.decode("/hri/tracks", b) {
+            match s.decode("/hri/tracks", b) {
                 // Every error can be shown to a person.
-                prop_assert!(!e.to_string().is_empty());
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+                // What is accepted encodes to itself.
+                Ok(m) => prop_assert_eq!(decode("/hri/tracks", &m.to_json()).ok(), Some(m)),
             }
         }
         prop_assert_eq!(

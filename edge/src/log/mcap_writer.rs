@@ -25,7 +25,6 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
     pub fn new(out: W) -> Result<Self, LogError> {
         let w = mcap::WriteOptions::new()
             .compression(None)
-            .profile("")
             .library(concat!("hri-edge/", env!("CARGO_PKG_VERSION")))
             .create(out)?;
         Ok(Self { w, sequence: 0 })

@@ -5,8 +5,6 @@
 //! `topic` and `product` may be absent), strict where a wrong value would
 //! mislead the agent (NaN, unknown roles, missing fields, negative times).
 
-use std::fmt;
-
 use serde::de::DeserializeOwned;
 
 use super::{SensorMessage, SessionEvent, SkipReason, SpeechEvent, Topic, TrackFrame, TruthEvent};
@@ -20,7 +18,7 @@ pub const MAX_TIME_S: f64 = 1e10;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SensorError {
     #[error(
-        "unknown sensor topic {topic:?}; expected /hri/session, /hri/tracks, /hri/speech or /hri/truth"
+        "unknown sensor topic {topic:?}; expected /hri/session, /hri/tracks, /hri/speech or /hri/truth (live: a key ending in /sensors/session, /sensors/tracks or /sensors/speech)"
     )]
     UnknownTopic { topic: String },
     #[error("{topic}: not valid JSON: {reason}")]
@@ -74,12 +72,6 @@ impl SensorError {
             SensorError::DuplicateId { .. } => SkipReason::DuplicateId,
             SensorError::Jump { .. } => SkipReason::Jump,
         }
-    }
-}
-
-impl fmt::Display for Topic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 
