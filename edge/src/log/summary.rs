@@ -106,6 +106,13 @@ impl LogSummary {
             "vanished        {} (people absent from the next frame)",
             stats.vanished
         );
+        if stats.resyncs > 0 {
+            let _ = writeln!(
+                s,
+                "clock restarts  {} (after runs of backwards times)",
+                stats.resyncs
+            );
+        }
         let roles: Vec<String> = self
             .people_by_role()
             .iter()

@@ -24,6 +24,10 @@ pub struct Limits {
     /// A person unseen this long is forgotten; a reappearance is then a
     /// new track, not a jump.
     pub forget_after_s: f64,
+    /// After this many messages of one topic in a row were "backwards",
+    /// the earlier clock was the broken one (one far-future stamp): the
+    /// next message restarts the topic's clock instead of being skipped.
+    pub resync_after: u32,
 }
 
 impl Default for Limits {
@@ -33,6 +37,7 @@ impl Default for Limits {
             jump_slack_m: 1.0,
             max_abs_coord_m: 1000.0,
             forget_after_s: 10.0,
+            resync_after: 100,
         }
     }
 }
@@ -50,6 +55,7 @@ struct Seen {
 pub struct Sanitizer {
     limits: Limits,
     last_time: [Option<f64>; 4],
+    backwards_run: [u32; 4],
     people: HashMap<String, Seen>,
     /// Time and head count of the last accepted frame.
     last_frame: Option<(f64, usize)>,
@@ -110,15 +116,21 @@ impl Sanitizer {
     fn check_history(&mut self, msg: SensorMessage) -> Result<SensorMessage, SensorError> {
         let topic = msg.topic();
         let t = msg.time();
-        if let Some(last) = self.last_time[topic.index()] {
+        let i = topic.index();
+        if let Some(last) = self.last_time[i] {
             if t < last {
-                return Err(SensorError::TimeBackwards { topic, t, last });
+                if self.backwards_run[i] < self.limits.resync_after {
+                    self.backwards_run[i] += 1;
+                    return Err(SensorError::TimeBackwards { topic, t, last });
+                }
+                self.stats.resyncs += 1;
             }
         }
         if let SensorMessage::Tracks(frame) = &msg {
             self.check_frame(frame)?;
         }
-        self.last_time[topic.index()] = Some(t);
+        self.last_time[i] = Some(t);
+        self.backwards_run[i] = 0;
         Ok(msg)
     }
 

@@ -84,6 +84,8 @@ pub struct SensorStats {
     ignored: [u64; 4],
     /// People present in one frame and absent from the next.
     pub vanished: u64,
+    /// Topic clocks restarted after a run of "backwards" messages.
+    pub resyncs: u64,
 }
 
 impl SensorStats {
@@ -129,7 +131,7 @@ impl SensorStats {
 }
 
 /// Status JSON: `{"accepted": {"tracks": 12, ...}, "skipped": {"bad_json":
-/// 1}, "ignored": {...}, "vanished": 0}`, zero counts left out.
+/// 1}, "ignored": {...}, "vanished": 0, "resyncs": 0}`, zero counts left out.
 impl Serialize for SensorStats {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         #[derive(Serialize)]
@@ -138,6 +140,7 @@ impl Serialize for SensorStats {
             skipped: BTreeMap<&'static str, u64>,
             ignored: BTreeMap<&'static str, u64>,
             vanished: u64,
+            resyncs: u64,
         }
         let per_topic = |a: &[u64; 4]| {
             Topic::ALL
@@ -154,6 +157,7 @@ impl Serialize for SensorStats {
                 .collect(),
             ignored: per_topic(&self.ignored),
             vanished: self.vanished,
+            resyncs: self.resyncs,
         }
         .serialize(s)
     }

@@ -203,7 +203,7 @@ fn stats_serialize_as_named_counts() {
     assert_eq!(
         v,
         serde_json::json!({"accepted": {"tracks": 1}, "skipped": {"bad_json": 1},
-            "ignored": {"truth": 1}, "vanished": 0})
+            "ignored": {"truth": 1}, "vanished": 0, "resyncs": 0})
     );
 }
 
@@ -255,4 +255,22 @@ fn topics_round_trip_through_names_and_streams() {
     assert_eq!(seconds_to_ns(1.5), Some(1_500_000_000));
     assert_eq!(seconds_to_ns(-1.0), None);
     assert_eq!(seconds_to_ns(f64::NAN), None);
+}
+
+#[test]
+fn one_far_future_stamp_does_not_deafen_a_topic_forever() {
+    let mut s = Sanitizer::new(Limits {
+        resync_after: 3,
+        ..Limits::default()
+    });
+    s.accept(frame(1.0, &[])).unwrap();
+    s.accept(frame(9e9, &[])).unwrap();
+    for i in 0..3 {
+        let e = s.accept(frame(1.1 + 0.05 * f64::from(i), &[])).unwrap_err();
+        assert_eq!(e.reason(), SkipReason::TimeBackwards);
+    }
+    s.accept(frame(1.3, &[])).unwrap();
+    s.accept(frame(1.35, &[])).unwrap();
+    assert_eq!(s.stats().resyncs, 1);
+    assert_eq!(s.stats().skipped(SkipReason::TimeBackwards), 3);
 }
