@@ -38,3 +38,25 @@ pub fn zenoh_config(
     }
     Ok(cfg)
 }
+
+/// A peer that connects to `connect` and listens on `listen` only (an
+/// empty `listen` opens no port), through [`zenoh_config`].
+pub fn peer_config(connect: &[String], listen: &[String]) -> Result<zenoh::Config, zenoh::Error> {
+    let endpoints = ZenohEndpoints {
+        connect: connect.to_vec(),
+        listen: listen.to_vec(),
+        config: None,
+    };
+    zenoh_config(&endpoints, ZenohMode::Peer).map_err(|e| e.to_string().into())
+}
+
+/// Opens a session with [`peer_config`].
+pub async fn open_peer(
+    connect: &[String],
+    listen: &[String],
+) -> Result<zenoh::Session, crate::source::SourceError> {
+    let config = peer_config(connect, listen).map_err(crate::source::SourceError::Zenoh)?;
+    zenoh::open(config)
+        .await
+        .map_err(crate::source::SourceError::Zenoh)
+}

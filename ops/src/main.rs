@@ -6,6 +6,8 @@ mod eval;
 mod fleet;
 mod learn;
 mod records;
+mod replay;
+mod sensor_log;
 mod sim;
 mod svg;
 mod train;
@@ -41,6 +43,12 @@ enum Command {
     /// Run the fleet learner (ingest records until Ctrl-C), or list its
     /// stored sessions.
     Fleet(fleet::FleetArgs),
+    /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
+    /// accepted messages and a summary.
+    Replay(replay::ReplayArgs),
+    /// Sensor logs: publish one to a live agent.
+    #[command(subcommand)]
+    Log(sensor_log::LogCommand),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +66,8 @@ fn main() -> ExitCode {
         Command::Train(a) => train::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Fleet(args) => fleet::run(&args),
+        Command::Replay(args) => replay::run(&args),
+        Command::Log(c) => sensor_log::run(c),
     };
     match result {
         Ok(code) => code,
