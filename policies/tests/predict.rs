@@ -35,8 +35,10 @@ fn config(kind: PredictorKind) -> FitConfig {
     c.keywords.lsa.dim = Dim::Fixed(16);
     c.net.hidden = vec![32];
     c.net.head_hidden = vec![32];
-    c.train.max_epochs = 6;
-    c.train.batch = 64;
+    // Enough steps that a tiny net learns more than "no action".
+    c.train.max_epochs = 40;
+    c.train.batch = 32;
+    c.train.lr = 5e-3;
     c
 }
 
