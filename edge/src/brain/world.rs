@@ -1,0 +1,87 @@
+//! The store as the brain needs it: landmarks in the motion module's
+//! types and the products it may point at.
+
+use hri_policies::motion::{Landmark, LandmarkKind, Point};
+use hri_shared::config::{self, StoreLayout};
+
+/// A product on display, with the words that name it in an utterance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Product {
+    pub id: String,
+    /// How the robot names it when pointing ("Nikon").
+    pub label: String,
+    pub words: Vec<String>,
+    pub pos: Point,
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct World {
+    pub landmarks: Vec<Landmark>,
+    pub products: Vec<Product>,
+}
+
+/// Lower-case alphanumeric words.
+pub fn words(text: &str) -> Vec<String> {
+    text.split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_lowercase)
+        .collect()
+}
+
+impl World {
+    pub fn from_store(store: &StoreLayout) -> Self {
+        let landmarks: Vec<Landmark> = store
+            .landmarks
+            .iter()
+            .map(|l| {
+                let kind = match l.kind {
+                    config::LandmarkKind::Door => LandmarkKind::Door,
+                    config::LandmarkKind::Counter => LandmarkKind::Counter,
+                    config::LandmarkKind::Display => LandmarkKind::Display,
+                    config::LandmarkKind::Area => LandmarkKind::Area,
+                };
+                Landmark::new(&l.id, kind, l.x, l.y)
+            })
+            .collect();
+        let products = store
+            .catalog
+            .products
+            .iter()
+            .filter_map(|p| {
+                let l = landmarks
+                    .iter()
+                    .find(|l| l.id == p.id && l.kind == LandmarkKind::Display)?;
+                let mut w: Vec<String> = words(&p.spoken)
+                    .into_iter()
+                    .filter(|w| w != "the" && w != "a")
+                    .collect();
+                w.push(p.id.to_lowercase());
+                w.sort();
+                w.dedup();
+                let label = p
+                    .name
+                    .split_whitespace()
+                    .next()
+                    .unwrap_or(&p.id)
+                    .to_owned();
+                Some(Product {
+                    id: p.id.clone(),
+                    label,
+                    words: w,
+                    pos: l.pos,
+                })
+            })
+            .collect();
+        Self {
+            landmarks,
+            products,
+        }
+    }
+
+    /// The first product an utterance names.
+    pub fn product_in(&self, text: &str) -> Option<&Product> {
+        words(text)
+            .iter()
+            .find_map(|w| self.products.iter().find(|p| p.words.contains(w)))
+    }
+}

@@ -1,0 +1,167 @@
+//! The robot in the simulated shop: [`RobotClerk`] puts a [`Brain`] behind
+//! the simulator's clerk interface, and [`run_robot`] serves many visits,
+//! writing human-robot records with the judge's verdicts.
+
+use std::path::{Path, PathBuf};
+
+use hri_policies::motion;
+use hri_shared::config::StoreLayout;
+use hri_shared::record::{Actor, Session};
+use hri_sim::{Clerk, Decision, Goal, Interpreter, Measures, Perception, Say, SimParams};
+
+use crate::brain::{Brain, Command, DecisionLog, Observation, Utterance};
+
+/// Counts of what the robot did, beyond what the judge measures.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RobotStats {
+    pub decisions: usize,
+    pub yield_decisions: usize,
+    pub actions: usize,
+    pub points: usize,
+    pub replans: usize,
+    pub errors: usize,
+}
+
+/// A robot clerk: perceives only what sensors give.
+pub struct RobotClerk {
+    brain: Brain,
+    id: String,
+    pub stats: RobotStats,
+    /// Decision logs of the current visit, when kept.
+    pub log: Option<Vec<DecisionLog>>,
+}
+
+fn pose(p: hri_sim::clerk::Pose) -> motion::Pose {
+    motion::Pose {
+        x: p.x,
+        y: p.y,
+        theta: p.theta,
+    }
+}
+
+impl RobotClerk {
+    pub fn new(brain: Brain, id: &str) -> Self {
+        Self {
+            brain,
+            id: id.to_owned(),
+            stats: RobotStats::default(),
+            log: None,
+        }
+    }
+
+    pub fn brain(&self) -> &Brain {
+        &self.brain
+    }
+
+    pub fn brain_mut(&mut self) -> &mut Brain {
+        &mut self.brain
+    }
+}
+
+impl Clerk for RobotClerk {
+    fn actor(&self) -> Actor {
+        Actor::Robot
+    }
+
+    fn id(&self) -> String {
+        self.id.clone()
+    }
+
+    fn reset(&mut self) {
+        self.brain.reset();
+        if let Some(l) = &mut self.log {
+            l.clear();
+        }
+    }
+
+    fn tick(&mut self, p: &Perception<'_>) -> Decision {
+        let heard: Vec<Utterance> = p
+            .heard
+            .iter()
+            .map(|h| Utterance {
+                text: h.text.clone(),
+                t_end: h.t_end,
+            })
+            .collect();
+        let out = self.brain.tick(&Observation {
+            t: p.t,
+            heard: &heard,
+            customer: p.customer.map(pose),
+            me: pose(p.me),
+            moving: p.moving,
+            speaking: p.speaking,
+            customer_speaking: p.customer_speaking,
+        });
+        self.stats.decisions += out.decisions.len();
+        self.stats.yield_decisions += out
+            .decisions
+            .iter()
+            .filter(|d| d.trigger == crate::brain::Trigger::Yield)
+            .count();
+        self.stats.errors += out.errors.len();
+        if let Some(l) = &mut self.log {
+            l.extend(out.decisions.iter().cloned());
+        }
+        let mut d = Decision::nothing();
+        for c in out.commands {
+            match c {
+                Command::Say { text } => {
+                    d.say = Some(Say {
+                        text,
+                        meaning: None,
+                        extra: Vec::new(),
+                    })
+                }
+                // The simulator counts every new goal as a clerk action, so
+                // only an action's own goal reaches it; re-plans are counted.
+                Command::GoTo { x, y, .. } if out.acted.is_some() => {
+                    d.go = Some(Goal::Point { x, y })
+                }
+                Command::GoTo { .. } => self.stats.replans += 1,
+                Command::Point { .. } => self.stats.points += 1,
+            }
+        }
+        self.stats.actions += usize::from(out.acted.is_some());
+        d
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", path.display())]
+pub struct WriteError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// Serves `sessions` visits of `store` with `clerk`; with `out`, writes
+/// each as `NNNNN.jsonl` (source human-robot, verdicts on every action).
+/// `each` sees every finished session.
+pub fn run_robot(
+    store: &StoreLayout,
+    params: &SimParams,
+    clerk: &mut RobotClerk,
+    sessions: u64,
+    seed: u64,
+    out: Option<&Path>,
+    mut each: impl FnMut(u64, &Session),
+) -> Result<Measures, WriteError> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| WriteError { path, source }
+    };
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    let interp = Interpreter::new(&store.catalog);
+    let mut total = Measures::default();
+    for index in 0..sessions {
+        let o = hri_sim::run_session(store, params, &interp, clerk, seed, index, false);
+        total.add(&o.measures);
+        if let Some(dir) = out {
+            let path = dir.join(format!("{index:05}.jsonl"));
+            hri_shared::record::write_session_file(&path, &o.session).map_err(io(&path))?;
+        }
+        each(index + 1, &o.session);
+    }
+    Ok(total)
+}
