@@ -1,5 +1,7 @@
-//! `hri sim`: simulated human-human sessions of one store, as records (and
-//! sensor logs with `--logs`), with a progress bar.
+//! `hri sim`: simulated visits of one store, as records (and sensor logs
+//! with `--logs`), with a progress bar: served by the simulated human
+//! clerks, or with `--clerk robot` by the robot's decision loop running a
+//! model bundle (the closed-loop evaluation of ch. 2.5 and 3.6).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,6 +9,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_shared::config::StoreLayout;
+use hri_edge::brain::{Brain, BrainConfig, World};
+use hri_edge::closed_loop::{RobotClerk, run_robot};
+use hri_policies::predict::Runtime;
 use hri_sim::{SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -22,9 +27,24 @@ pub struct SimArgs {
     /// Folder for NNNNN.jsonl records (and NNNNN.mcap sensor logs).
     #[arg(long)]
     out: PathBuf,
-    /// Also write MCAP sensor logs.
+    /// Also write MCAP sensor logs (human clerks only).
     #[arg(long)]
     logs: bool,
+    /// Who serves the customers.
+    #[arg(long, value_enum, default_value_t = ClerkKind::Human)]
+    clerk: ClerkKind,
+    /// The model bundle the robot runs (with `--clerk robot`).
+    #[arg(long, required_if_eq("clerk", "robot"))]
+    model: Option<PathBuf>,
+    /// Never act on customer yields (the ch. 3.6 baseline).
+    #[arg(long)]
+    no_yield: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClerkKind {
+    Human,
+    Robot,
 }
 
 pub fn run(a: SimArgs) -> Result<ExitCode> {
@@ -35,6 +55,11 @@ pub fn run(a: SimArgs) -> Result<ExitCode> {
             .context("progress bar template")?,
     );
     let params = SimParams::default();
+    if a.clerk == ClerkKind::Robot {
+        let r = robot(&a, &store, &params, &bar);
+        bar.finish_and_clear();
+        return r;
+    }
     let m = generate(&store, &params, a.sessions, a.seed, &a.out, a.logs, |n| {
         bar.set_position(n)
     })?;
@@ -47,6 +72,45 @@ pub fn run(a: SimArgs) -> Result<ExitCode> {
         100.0 * m.behaviour_correctness(),
         100.0 * m.proactivity(),
         100.0 * m.asr_correctness()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn robot(a: &SimArgs, store: &StoreLayout, params: &SimParams, bar: &ProgressBar) -> Result<ExitCode> {
+    let path = a.model.as_ref().context("--clerk robot needs --model")?;
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let (manifest, rt) = Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
+    let cfg = BrainConfig {
+        yields: !a.no_yield,
+        ..BrainConfig::default()
+    };
+    let brain = Brain::new(rt, World::from_store(store), cfg, None);
+    let yields = brain.yields_on();
+    let id = format!("robot-{}", manifest.predictor);
+    let mut clerk = RobotClerk::new(brain, &id);
+    let m = run_robot(store, params, &mut clerk, a.sessions, a.seed, Some(&a.out), |n, _| {
+        bar.set_position(n)
+    })?;
+    let s = clerk.stats;
+    println!(
+        "{} closed-loop sessions of {} written to {}; robot {} ({}, yields {}): behaviour correctness {:.1} % ({}/{}), proactivity {:.1} % ({}/{}), ASR correctness {:.1} %",
+        a.sessions,
+        store.store,
+        a.out.display(),
+        path.display(),
+        manifest.predictor,
+        if yields { "on" } else { "off" },
+        100.0 * m.behaviour_correctness(),
+        m.customer_ok + m.yields_ok,
+        m.customer_actions + m.yields,
+        100.0 * m.proactivity(),
+        m.yields_ok,
+        m.yields,
+        100.0 * m.asr_correctness()
+    );
+    println!(
+        "  robot actions {} ({} acceptable), decisions {} ({} on yields), points {}, re-plans {}, errors {}",
+        m.clerk_actions, m.clerk_ok, s.decisions, s.yield_decisions, s.points, s.replans, s.errors
     );
     Ok(ExitCode::SUCCESS)
 }

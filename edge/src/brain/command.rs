@@ -58,7 +58,8 @@ pub struct DecisionLog {
     pub probability: f32,
     pub text: Option<String>,
     pub target: Option<Formation>,
-    /// When the decision is due, `t` plus the learned delay.
+    /// When the action starts: `t` plus the learned delay, less the time
+    /// it takes to say the utterance.
     pub due: Option<f64>,
     /// Which model decided: 0 for the first, +1 per swap.
     pub model_generation: u32,

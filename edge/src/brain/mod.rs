@@ -49,6 +49,10 @@ pub struct BrainConfig {
     pub merge_window: f64,
     /// Classes kept in the decision log.
     pub top_k: usize,
+    /// The robot's speaking rate, words per second. A record dates an
+    /// utterance at its end, so the learned delay runs to the end of the
+    /// answer: the robot starts speaking that much earlier.
+    pub speech_rate: f64,
 }
 
 impl Default for BrainConfig {
@@ -64,6 +68,7 @@ impl Default for BrainConfig {
             point_min_distance: 1.5,
             merge_window: 1.0,
             top_k: 5,
+            speech_rate: 3.4,
         }
     }
 }
@@ -379,6 +384,18 @@ impl Brain {
         self.decide_with(o.t, Trigger::Yield, Some(&y), out);
     }
 
+    /// Seconds from the decision to the start of the action.
+    fn lead_time(&self, c: &Chosen) -> f64 {
+        let words = c.text.as_deref().map_or(0, |t| t.split_whitespace().count());
+        let speaking = if self.cfg.speech_rate > 0.0 {
+            words as f64 / self.cfg.speech_rate
+        } else {
+            0.0
+        };
+        let d = c.delay - speaking;
+        if d.is_finite() { d.max(0.0) } else { 0.0 }
+    }
+
     fn decide(&mut self, t: f64, trigger: Trigger, out: &mut Output) {
         // The customer acted: no yield is coming for the robot's last action.
         self.watch_from = None;
@@ -407,7 +424,7 @@ impl Brain {
         top.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         top.truncate(self.cfg.top_k);
         let chosen = d.chosen.clone().filter(|_| d.class != NO_ACTION);
-        let due = chosen.as_ref().map(|c| t + c.delay.max(0.0));
+        let due = chosen.as_ref().map(|c| t + self.lead_time(c));
         out.decisions.push(DecisionLog {
             t,
             trigger,
