@@ -8,10 +8,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hri_shared::config::StoreLayout;
 use hri_edge::brain::{Brain, BrainConfig, World};
 use hri_edge::closed_loop::{RobotClerk, run_robot};
 use hri_policies::predict::Runtime;
+use hri_shared::config::StoreLayout;
 use hri_sim::{SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -76,10 +76,16 @@ pub fn run(a: SimArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn robot(a: &SimArgs, store: &StoreLayout, params: &SimParams, bar: &ProgressBar) -> Result<ExitCode> {
+fn robot(
+    a: &SimArgs,
+    store: &StoreLayout,
+    params: &SimParams,
+    bar: &ProgressBar,
+) -> Result<ExitCode> {
     let path = a.model.as_ref().context("--clerk robot needs --model")?;
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let (manifest, rt) = Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
+    let (manifest, rt) =
+        Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
     let cfg = BrainConfig {
         yields: !a.no_yield,
         ..BrainConfig::default()
@@ -88,9 +94,15 @@ fn robot(a: &SimArgs, store: &StoreLayout, params: &SimParams, bar: &ProgressBar
     let yields = brain.yields_on();
     let id = format!("robot-{}", manifest.predictor);
     let mut clerk = RobotClerk::new(brain, &id);
-    let m = run_robot(store, params, &mut clerk, a.sessions, a.seed, Some(&a.out), |n, _| {
-        bar.set_position(n)
-    })?;
+    let m = run_robot(
+        store,
+        params,
+        &mut clerk,
+        a.sessions,
+        a.seed,
+        Some(&a.out),
+        |n, _| bar.set_position(n),
+    )?;
     let s = clerk.stats;
     println!(
         "{} closed-loop sessions of {} written to {}; robot {} ({}, yields {}): behaviour correctness {:.1} % ({}/{}), proactivity {:.1} % ({}/{}), ASR correctness {:.1} %",

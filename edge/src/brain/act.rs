@@ -59,14 +59,19 @@ impl Brain {
 
     pub(super) fn execute(&mut self, o: &Observation<'_>, p: Pending, out: &mut Output) {
         let text = p.chosen.text.as_deref().filter(|t| !t.trim().is_empty());
+        let target = to_motion_formation(&p.chosen.target);
+        let goal = self.goal_for(o, &target);
+        let moves = goal.is_some_and(|g| g.pos().dist(o.me.pos()) > self.cfg.replan_min_shift);
+        // A move-only action to where the robot stands does nothing.
+        if text.is_none() && !moves {
+            return;
+        }
         if let Some(t) = text {
             out.commands.push(Command::Say { text: t.to_owned() });
             self.speech = Some((o.t, false));
         } else {
             self.watch_from = Some(o.t);
         }
-        let target = to_motion_formation(&p.chosen.target);
-        let goal = self.goal_for(o, &target);
         if let Some(g) = goal {
             out.commands.push(Command::GoTo {
                 x: g.x,
@@ -80,7 +85,7 @@ impl Brain {
             out.commands.push(point);
         }
         let mut a = self.action(o, Actor::Robot, text);
-        a.moved = goal.is_some_and(|g| g.pos().dist(o.me.pos()) > self.cfg.replan_min_shift);
+        a.moved = moves;
         a.target_formation = Some(p.chosen.target.clone());
         out.acted = Some(self.history.push(Side::Clerk, a));
         self.my_goal = goal.map(|g| g.pos());

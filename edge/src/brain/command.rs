@@ -12,7 +12,11 @@ pub enum Command {
         text: String,
     },
     /// Drive to a pose in the map frame (m, rad).
-    GoTo { x: f64, y: f64, theta: f64 },
+    GoTo {
+        x: f64,
+        y: f64,
+        theta: f64,
+    },
     /// Point at a product away from the robot while introducing it.
     Point {
         behaviour: Behaviour,

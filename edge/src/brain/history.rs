@@ -20,7 +20,9 @@ pub struct Step {
 pub enum Kind {
     Action(Box<Action>),
     /// The side let the turn pass after `after` (the other side's action).
-    Yield { after: Option<Box<Action>> },
+    Yield {
+        after: Option<Box<Action>>,
+    },
 }
 
 impl Step {

@@ -386,7 +386,10 @@ impl Brain {
 
     /// Seconds from the decision to the start of the action.
     fn lead_time(&self, c: &Chosen) -> f64 {
-        let words = c.text.as_deref().map_or(0, |t| t.split_whitespace().count());
+        let words = c
+            .text
+            .as_deref()
+            .map_or(0, |t| t.split_whitespace().count());
         let speaking = if self.cfg.speech_rate > 0.0 {
             words as f64 / self.cfg.speech_rate
         } else {

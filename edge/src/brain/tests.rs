@@ -13,7 +13,10 @@ use hri_sim::{Interpreter, SimParams, run::human_clerk, run_session};
 use super::*;
 
 pub(crate) fn store() -> StoreLayout {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/stores/store-a.toml");
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
     StoreLayout::load(p.as_ref()).expect("store-a loads")
 }
 
@@ -181,7 +184,11 @@ fn a_question_gets_the_answer_after_the_learned_delay() {
     if !text.is_empty() {
         assert_eq!(said, &text);
     }
-    assert!(*at >= t0 + expect - 1e-9, "answered too early: {at} < {}", t0 + expect);
+    assert!(
+        *at >= t0 + expect - 1e-9,
+        "answered too early: {at} < {}",
+        t0 + expect
+    );
     assert!(*at < t0 + expect + 2.0 * DT, "answered late: {at}");
     assert_eq!(s.brain.history().actions(), 2);
 }
@@ -223,7 +230,11 @@ fn a_second_question_during_the_delay_replaces_the_first() {
     s.run(first.due.max(p.due) - s.t + 0.5);
     assert_eq!(s.said.len(), 1, "{:?}", s.said);
     let (at, text) = &s.said[0];
-    assert!((at - p.due).abs() < 2.0 * DT, "acted at {at}, second due {}", p.due);
+    assert!(
+        (at - p.due).abs() < 2.0 * DT,
+        "acted at {at}, second due {}",
+        p.due
+    );
     if let Some(t) = &p.chosen.text {
         assert_eq!(text, t);
     }

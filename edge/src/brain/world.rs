@@ -58,12 +58,7 @@ impl World {
                 w.push(p.id.to_lowercase());
                 w.sort();
                 w.dedup();
-                let label = p
-                    .name
-                    .split_whitespace()
-                    .next()
-                    .unwrap_or(&p.id)
-                    .to_owned();
+                let label = p.name.split_whitespace().next().unwrap_or(&p.id).to_owned();
                 Some(Product {
                     id: p.id.clone(),
                     label,

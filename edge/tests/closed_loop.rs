@@ -1,0 +1,81 @@
+//! The robot in the simulated shop on a tiny model fitted here: it serves
+//! customers better than a clerk that does nothing, and its visits are
+//! written as human-robot records with a verdict on every action.
+
+use hri_edge::brain::{Brain, BrainConfig, World};
+use hri_edge::closed_loop::{RobotClerk, run_robot};
+use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
+use hri_policies::text::Dim;
+use hri_shared::config::StoreLayout;
+use hri_shared::record::{Actor, Session, Source, read_session};
+use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, run::human_clerk, run_session};
+
+fn store() -> StoreLayout {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
+    StoreLayout::load(p.as_ref()).unwrap()
+}
+
+#[test]
+fn the_robot_beats_an_idle_clerk_and_writes_judged_records() {
+    let store = store();
+    let params = SimParams::default();
+    let interp = Interpreter::new(&store.catalog);
+    let train: Vec<Session> = (0..30)
+        .map(|i| {
+            let mut c = human_clerk(&store, &params, 11, i);
+            run_session(&store, &params, &interp, &mut c, 11, i, false).session
+        })
+        .collect();
+    let mut cfg = FitConfig::new(PredictorKind::Nb3);
+    cfg.customer_text.dim = Dim::Fixed(24);
+    cfg.clerk_text.dim = Dim::Fixed(24);
+    cfg.keywords.lsa.dim = Dim::Fixed(16);
+    let (_, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
+    let (_, rt) = Runtime::load(&bytes).unwrap();
+    let brain = Brain::new(rt, World::from_store(&store), BrainConfig::default(), None);
+    let mut robot = RobotClerk::new(brain, "robot-test");
+    let dir = tempfile::tempdir().unwrap();
+    let (n, seed) = (8, 5);
+    let m = run_robot(
+        &store,
+        &params,
+        &mut robot,
+        n,
+        seed,
+        Some(dir.path()),
+        |_, _| {},
+    )
+    .unwrap();
+    let mut idle = Measures::default();
+    for i in 0..n {
+        idle.add(&run_session(&store, &params, &interp, &mut IdleClerk, seed, i, false).measures);
+    }
+    assert!(
+        m.behaviour_correctness() > idle.behaviour_correctness() + 0.05,
+        "robot {:.3} vs idle {:.3}",
+        m.behaviour_correctness(),
+        idle.behaviour_correctness()
+    );
+    // The simulator drops a goal at the landmark the robot already stands at.
+    assert!(m.clerk_actions > 0 && robot.stats.actions >= m.clerk_actions);
+    assert_eq!(robot.stats.errors, 0);
+    let mut robot_actions = 0;
+    for i in 0..n {
+        let s = read_session(&dir.path().join(format!("{i:05}.jsonl"))).unwrap();
+        assert_eq!(s.header.source, Source::HumanRobot);
+        assert_eq!(s.header.robot.as_deref(), Some("robot-test"));
+        for a in &s.actions {
+            let verdict = a.truth.as_ref().and_then(|t| t.verdict.as_ref());
+            assert!(verdict.is_some(), "session {i}: no verdict on {a:?}");
+            robot_actions += usize::from(a.actor == Actor::Robot);
+        }
+    }
+    assert_eq!(robot_actions, m.clerk_actions);
+    assert!(
+        m.yields > 0,
+        "silences after the robot's actions are judged as yields"
+    );
+}
