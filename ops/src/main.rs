@@ -5,6 +5,8 @@ mod deictic;
 mod eval;
 mod learn;
 mod records;
+mod replay;
+mod sensor_log;
 mod sim;
 mod svg;
 mod train;
@@ -37,6 +39,12 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Simulate camera-shop visits served by human clerks.
     Sim(sim::SimArgs),
+    /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
+    /// accepted messages and a summary.
+    Replay(replay::ReplayArgs),
+    /// Sensor logs: publish one to a live agent.
+    #[command(subcommand)]
+    Log(sensor_log::LogCommand),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +61,8 @@ fn main() -> ExitCode {
         Command::Sim(a) => sim::run(a),
         Command::Train(a) => train::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Replay(args) => replay::run(&args),
+        Command::Log(c) => sensor_log::run(c),
     };
     match result {
         Ok(code) => code,
