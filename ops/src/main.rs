@@ -1,6 +1,7 @@
 //! `hri`: the operator's command line. It parses arguments and wires the
 //! library crates together; no behaviour lives only here.
 
+mod abstract_cmd;
 mod deictic;
 mod eval;
 mod learn;
@@ -42,6 +43,8 @@ enum Command {
     /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
     /// accepted messages and a summary.
     Replay(replay::ReplayArgs),
+    /// Sensor logs to session records (fits or loads a store calibration).
+    Abstract(abstract_cmd::AbstractArgs),
     /// Sensor logs: publish one to a live agent.
     #[command(subcommand)]
     Log(sensor_log::LogCommand),
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Replay(args) => replay::run(&args),
         Command::Log(c) => sensor_log::run(c),
+        Command::Abstract(a) => abstract_cmd::run(a),
     };
     match result {
         Ok(code) => code,

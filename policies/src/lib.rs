@@ -10,6 +10,7 @@
 // chains would hide the maths.
 #![allow(clippy::needless_range_loop)]
 
+pub mod abstraction;
 pub mod actions;
 pub mod bayes;
 pub mod deictic;
