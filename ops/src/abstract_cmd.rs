@@ -211,6 +211,12 @@ fn print_report(r: &AbstractionReport) {
         r.matched,
         r.truth
     );
+    let kinds = ["present_object", "face_to_face", "waiting", "none"];
+    println!("formation confusion (rows: truth, columns: produced)");
+    println!("{:<16}{}", "", kinds.map(|k| format!("{k:>15}")).concat());
+    for (k, row) in kinds.iter().zip(&r.formation.confusion) {
+        println!("{k:<16}{}", row.map(|n| format!("{n:>15}")).concat());
+    }
     println!("{:<18} {:>9} {:>7}", "field", "agreement", "n");
     for (name, f) in r.table() {
         println!("{name:<18} {:>9} {:>7}", pct(f.share()), f.total);

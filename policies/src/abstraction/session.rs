@@ -15,7 +15,7 @@ use super::store::StoreCalibration;
 use super::tidy::tidy;
 use crate::motion::types::{Point, Role, SpatialState};
 use crate::motion::{
-    AbstractTrack, Estimate, FormationParams, Person, TargetEstimator, TargetParams, formation,
+    AbstractTrack, Estimate, FormationParams, FormationRule, Person, TargetEstimator, TargetParams, formation,
     target_formation_by_lookahead,
 };
 
@@ -36,7 +36,10 @@ impl Default for AbstractParams {
     fn default() -> Self {
         Self {
             target: TargetParams::default(),
-            formation: FormationParams::default(),
+            formation: FormationParams {
+                rule: FormationRule::WaitingFirst,
+                ..FormationParams::default()
+            },
             merge_window: 1.0,
             min_stop: 1.5,
             robot: None,
@@ -73,7 +76,7 @@ pub fn abstract_session(
     let track = |samples, role| -> Result<AbstractTrack, AbstractError> {
         let rc = c.role(role)?;
         let mut t = AbstractTrack::offline(samples, &c.segment, rc);
-        tidy(&mut t, rc, p.min_stop);
+        tidy(&mut t, rc, &cal.landmarks, p.min_stop);
         if t.spans.is_empty() {
             return Err(AbstractError::NoTrack(role));
         }

@@ -8,11 +8,19 @@
 
 use crate::motion::calibration::RoleCalibration;
 use crate::motion::track::{AbstractTrack, StateSpan};
-use crate::motion::types::{Point, SpatialState};
+use crate::motion::types::{Landmark, Point, SpatialState, nearest_landmark};
 
 /// Rewrites `track.spans` in place; `min_stop` seconds is the shortest stop
 /// between two walks that counts.
-pub fn tidy(track: &mut AbstractTrack, role: &RoleCalibration, min_stop: f64) {
+/// A walk at either end of the track without a stop there (a customer
+/// enters walking and leaves through the door) is named by the nearest
+/// landmark, since no stopping location was fitted where nobody stops.
+pub fn tidy(
+    track: &mut AbstractTrack,
+    role: &RoleCalibration,
+    landmarks: &[Landmark],
+    min_stop: f64,
+) {
     let mut spans = std::mem::take(&mut track.spans);
     let n = spans.len();
     for i in 1..n.saturating_sub(1) {
@@ -26,8 +34,9 @@ pub fn tidy(track: &mut AbstractTrack, role: &RoleCalibration, min_stop: f64) {
     }
     let mut spans = merge_same(spans);
     let name = |p: Option<Point>| {
-        p.and_then(|p| role.nearest_stop(p))
-            .map(|s| s.landmark.clone())
+        p.and_then(|p| nearest_landmark(landmarks, p))
+            .map(|l| l.id.clone())
+            .or_else(|| p.and_then(|p| role.nearest_stop(p)).map(|s| s.landmark.clone()))
     };
     let first = name(track.samples.first().map(|s| s.pos()));
     let last = name(track.samples.last().map(|s| s.pos()));

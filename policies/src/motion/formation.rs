@@ -19,6 +19,22 @@ pub struct FormationParams {
     /// clerk's arrival only; a follower who lingers a moment at 20 Hz is
     /// still "stopped" then, so we look a little further.
     pub lead_horizon: f64,
+    /// Which display positions rule out face_to_face, and which rule wins
+    /// when both face_to_face and waiting hold: the thesis's sentence
+    /// ("within 1.5 m of each other but not at a camera") reads both ways.
+    pub rule: FormationRule,
+}
+
+/// Two readings of the thesis's face_to_face rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FormationRule {
+    /// Neither person at a display; face_to_face is tested before waiting.
+    #[default]
+    NeitherAtDisplay,
+    /// Not both at displays; waiting is tested first (the simulator's
+    /// reading, which writes the records human-human training data has).
+    WaitingFirst,
 }
 
 impl Default for FormationParams {
@@ -26,6 +42,7 @@ impl Default for FormationParams {
         Self {
             face_to_face_distance: 1.5,
             lead_horizon: 3.0,
+            rule: FormationRule::NeitherAtDisplay,
         }
     }
 }
@@ -57,17 +74,22 @@ pub fn formation(
     {
         return Formation::present_object(a);
     }
-    let d = customer.pos.dist(clerk.pos);
-    if d <= p.face_to_face_distance && c_display.is_none() && k_display.is_none() {
-        return Formation::face_to_face();
-    }
+    let close = customer.pos.dist(clerk.pos) <= p.face_to_face_distance;
     let k_counter = at_kind(&clerk, landmarks, LandmarkKind::Counter);
-    if let Some(counter) = k_counter
-        && customer.state.at() != Some(counter)
-    {
-        return Formation::waiting();
+    let waiting = k_counter.is_some_and(|counter| customer.state.at() != Some(counter));
+    let face_to_face = match p.rule {
+        FormationRule::NeitherAtDisplay => close && c_display.is_none() && k_display.is_none(),
+        FormationRule::WaitingFirst => {
+            close && !waiting && !(c_display.is_some() && k_display.is_some())
+        }
+    };
+    if face_to_face {
+        Formation::face_to_face()
+    } else if waiting {
+        Formation::waiting()
+    } else {
+        Formation::none()
     }
-    Formation::none()
 }
 
 /// The target formation of a clerk action at `t`: the current formation if
@@ -199,6 +221,33 @@ mod tests {
         );
         assert_eq!(
             f(at(&counter, 5.0, 1.5), at(&counter, 7.5, 1.0)),
+            Formation::none()
+        );
+        // The other reading: one person at a display still talks face to
+        // face with a clerk beside it; a clerk at the counter makes it waiting.
+        let q = FormationParams {
+            rule: FormationRule::WaitingFirst,
+            ..p
+        };
+        let g = |c, k| formation(c, k, &lm, &q);
+        assert_eq!(
+            g(at(&sony, 0.5, 8.0), at(&walking, 1.5, 8.5)),
+            Formation::face_to_face()
+        );
+        assert_eq!(
+            f(at(&sony, 0.5, 8.0), at(&walking, 1.5, 8.5)),
+            Formation::none()
+        );
+        assert_eq!(
+            g(at(&walking, 7.0, 1.5), at(&counter, 7.5, 1.0)),
+            Formation::waiting()
+        );
+        assert_eq!(
+            f(at(&walking, 7.0, 1.5), at(&counter, 7.5, 1.0)),
+            Formation::face_to_face()
+        );
+        assert_eq!(
+            g(at(&sony, 0.5, 8.0), at(&nikon, 1.5, 8.5)),
             Formation::none()
         );
     }
