@@ -155,7 +155,12 @@ pub fn run(a: AbstractArgs) -> Result<ExitCode> {
         let problems = record::validate(&out.session);
         if !problems.is_empty() {
             invalid += 1;
-            tracing::warn!("{}: {} record problem(s), first: {}", path.display(), problems.len(), problems[0]);
+            tracing::warn!(
+                "{}: {} record problem(s), first: {}",
+                path.display(),
+                problems.len(),
+                problems[0]
+            );
         }
         let dest = a.out.join(format!("{stem}.jsonl"));
         record::write_session_file(&dest, &out.session)
@@ -189,7 +194,10 @@ fn pct(x: Option<f64>) -> String {
 }
 
 fn print_report(r: &AbstractionReport) {
-    println!("compared with the simulator's records of {} sessions", r.sessions);
+    println!(
+        "compared with the simulator's records of {} sessions",
+        r.sessions
+    );
     println!(
         "motion target right within 3 s of the move's start: {} ({} of {} customer moves)",
         pct(r.target_hit_rate()),

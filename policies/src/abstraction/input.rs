@@ -85,7 +85,11 @@ impl SessionLog {
             },
             SensorMessage::Tracks(f) => {
                 let customer = pick(&f.people, &[Role::Customer], self.customer.last());
-                let clerk = pick(&f.people, &[Role::Shopkeeper, Role::Robot], self.clerk.last());
+                let clerk = pick(
+                    &f.people,
+                    &[Role::Shopkeeper, Role::Robot],
+                    self.clerk.last(),
+                );
                 if let Some(p) = customer {
                     self.ids.insert(p.id.clone(), Actor::Customer);
                     push_sample(&mut self.customer, f.t, p);
@@ -174,7 +178,10 @@ mod tests {
         let msgs = [
             SensorMessage::Tracks(TrackFrame {
                 t: 1.0,
-                people: vec![person("1", Role::Customer, 0.0), person("2", Role::Robot, 5.0)],
+                people: vec![
+                    person("1", Role::Customer, 0.0),
+                    person("2", Role::Robot, 5.0),
+                ],
             }),
             // The customer's id swapped; a stray second customer far away.
             SensorMessage::Tracks(TrackFrame {

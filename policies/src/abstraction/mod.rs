@@ -15,11 +15,9 @@ mod session;
 mod store;
 mod tidy;
 
-pub use convert::{
-    landmarks_of, motion_formation, motion_state, record_formation, record_state,
-};
+pub use convert::{landmarks_of, motion_formation, motion_state, record_formation, record_state};
 pub use input::{SessionLog, Utterance};
-pub use report::{AbstractionReport, FieldAgreement, FIELDS, match_actions, true_moves};
+pub use report::{AbstractionReport, FIELDS, FieldAgreement, match_actions, true_moves};
 pub use session::{AbstractParams, Abstracted, abstract_session};
 pub use store::{CALIBRATION_FORMAT, StoreCalibration};
 

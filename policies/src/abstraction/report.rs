@@ -119,8 +119,10 @@ impl AbstractionReport {
         for (i, j) in match_actions(p, t, window) {
             let (a, b) = (&p[i], &t[j]);
             self.matched += 1;
-            self.formation
-                .add(&motion_formation(&a.formation), &motion_formation(&b.formation));
+            self.formation.add(
+                &motion_formation(&a.formation),
+                &motion_formation(&b.formation),
+            );
             for (k, agree) in field_agreement(a, b).into_iter().enumerate() {
                 if let Some(ok) = agree {
                     self.fields[k].total += 1;

@@ -15,8 +15,8 @@ use super::store::StoreCalibration;
 use super::tidy::tidy;
 use crate::motion::types::{Point, Role, SpatialState};
 use crate::motion::{
-    AbstractTrack, Estimate, FormationParams, FormationRule, Person, TargetEstimator, TargetParams, formation,
-    target_formation_by_lookahead,
+    AbstractTrack, Estimate, FormationParams, FormationRule, Person, TargetEstimator, TargetParams,
+    formation, target_formation_by_lookahead,
 };
 
 #[derive(Debug, Clone, PartialEq)]
@@ -152,8 +152,14 @@ pub fn abstract_session(
             *to = target_at(&targets, t);
         }
         let f = formation(
-            Person { state: &cs, pos: cp },
-            Person { state: &ks, pos: kp },
+            Person {
+                state: &cs,
+                pos: cp,
+            },
+            Person {
+                state: &ks,
+                pos: kp,
+            },
             &cal.landmarks,
             &p.formation,
         );

@@ -36,11 +36,17 @@ pub fn tidy(
     let name = |p: Option<Point>| {
         p.and_then(|p| nearest_landmark(landmarks, p))
             .map(|l| l.id.clone())
-            .or_else(|| p.and_then(|p| role.nearest_stop(p)).map(|s| s.landmark.clone()))
+            .or_else(|| {
+                p.and_then(|p| role.nearest_stop(p))
+                    .map(|s| s.landmark.clone())
+            })
     };
     let first = name(track.samples.first().map(|s| s.pos()));
     let last = name(track.samples.last().map(|s| s.pos()));
-    let stops: Vec<Option<String>> = spans.iter().map(|s| s.state.at().map(str::to_owned)).collect();
+    let stops: Vec<Option<String>> = spans
+        .iter()
+        .map(|s| s.state.at().map(str::to_owned))
+        .collect();
     for (i, s) in spans.iter_mut().enumerate() {
         if is_moving(s) {
             let from = stops[..i].iter().rev().flatten().next().cloned();
@@ -80,7 +86,10 @@ fn merge_same(spans: Vec<StateSpan>) -> Vec<StateSpan> {
         match out.last_mut() {
             Some(p) if same(p, &s) => {
                 let (wa, wb) = (p.t1 - p.t0 + 0.05, s.t1 - s.t0 + 0.05);
-                p.mean = p.mean.scale(wa / (wa + wb)).plus(s.mean.scale(wb / (wa + wb)));
+                p.mean = p
+                    .mean
+                    .scale(wa / (wa + wb))
+                    .plus(s.mean.scale(wb / (wa + wb)));
                 p.t1 = s.t1;
             }
             _ => out.push(s),

@@ -28,7 +28,9 @@ pub use calibration::{
     Calibration, MotionConfig, RoleCalibration, StoppingLocation, TypicalTrajectory,
 };
 pub use dtw::DtwParams;
-pub use formation::{FormationParams, FormationRule, Person, formation, target_formation_by_lookahead};
+pub use formation::{
+    FormationParams, FormationRule, Person, formation, target_formation_by_lookahead,
+};
 pub use metrics::{FormationScore, MoveTruth, target_hit_rate};
 pub use proxemics::{ProxemicsParams, robot_goal};
 pub use segment::{SegmentConfig, segment};
