@@ -13,7 +13,7 @@ use super::convert::{record_formation, record_state};
 use super::input::SessionLog;
 use super::store::StoreCalibration;
 use super::tidy::tidy;
-use crate::motion::types::{Point, Role, SpatialState};
+use crate::motion::types::{Role, SpatialState};
 use crate::motion::{
     AbstractTrack, Estimate, FormationParams, FormationRule, Person, TargetEstimator, TargetParams,
     formation, target_formation_by_lookahead,
@@ -139,7 +139,7 @@ pub fn abstract_session(
         };
         let at = |tr: &AbstractTrack, walk: Option<&crate::motion::StateSpan>| {
             let state = walk.map_or_else(|| tr.state_at(t).cloned(), |w| Some(w.state.clone()));
-            let pos = tr.position_at(t).unwrap_or(Point::default());
+            let pos = tr.position_at(t).unwrap_or_default();
             (state, pos)
         };
         let (Some(mut cs), cp) = at(&ctrack, c_walk) else {
@@ -214,16 +214,19 @@ pub fn abstract_session(
     })
 }
 
+/// The estimator's current target from each time on.
+type Timeline = Vec<(f64, Option<String>)>;
+
 /// Runs the online estimator over the customer's track: every emitted
 /// estimate, and the current target after each sample (changes only).
 fn online_targets(
     track: &AbstractTrack,
     cal: &StoreCalibration,
     params: TargetParams,
-) -> Result<(Vec<Estimate>, Vec<(f64, Option<String>)>), AbstractError> {
+) -> Result<(Vec<Estimate>, Timeline), AbstractError> {
     let mut est = TargetEstimator::new(&cal.calibration, Role::Customer, params)?;
     let mut emitted = Vec::new();
-    let mut timeline: Vec<(f64, Option<String>)> = Vec::new();
+    let mut timeline: Timeline = Vec::new();
     for s in &track.samples {
         if let Some(e) = est.push(*s) {
             emitted.push(e);
