@@ -1,6 +1,6 @@
 //! The fleet learner process: one Zenoh session, the session store, and
-//! the tasks that serve them. Today that is ingest; the training schedule,
-//! the gate and rollout join here as further tasks over the same store.
+//! the tasks that serve them: ingest, the control loop (schedule,
+//! training, gate, staged rollout), the registry and admin queryables.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -10,9 +10,15 @@ use hri_shared::keys::Keys;
 use tokio::sync::{broadcast, watch};
 use tokio::task::JoinHandle;
 
+use crate::admin::FleetStatus;
+use crate::control::{Command, Control, Shared, Snapshot};
 use crate::ingest::{self, IngestError, IngestEvent};
 use crate::net::{ZenohConfigError, zenoh_config};
+use crate::registry::{Registry, RegistryError};
+use crate::rollout::{RolloutError, RolloutState};
+use crate::schedule::{Clock, SystemClock};
 use crate::store::{SessionStore, StoreError};
+use crate::train::{LearnConfig, RunRecord};
 
 /// Events kept for a slow listener before it starts missing some.
 const EVENT_BUFFER: usize = 4096;
@@ -23,6 +29,8 @@ pub struct LearnerConfig {
     pub prefix: String,
     pub data_dir: PathBuf,
     pub zenoh: ZenohEndpoints,
+    pub learn: LearnConfig,
+    pub clock: Arc<dyn Clock>,
 }
 
 impl From<&FleetConfig> for LearnerConfig {
@@ -31,6 +39,8 @@ impl From<&FleetConfig> for LearnerConfig {
             prefix: c.prefix.clone(),
             data_dir: c.data_dir.clone(),
             zenoh: c.zenoh.clone(),
+            learn: LearnConfig::from(c),
+            clock: Arc::new(SystemClock),
         }
     }
 }
@@ -49,6 +59,12 @@ pub enum LearnerError {
     Ingest(#[from] IngestError),
     #[error("learner task failed: {0}")]
     Task(String),
+    #[error(transparent)]
+    Registry(#[from] RegistryError),
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    #[error("{0}")]
+    Command(String),
 }
 
 pub struct Learner {
@@ -57,6 +73,9 @@ pub struct Learner {
     events: broadcast::Sender<IngestEvent>,
     stop: watch::Sender<bool>,
     ingest: JoinHandle<Result<(), IngestError>>,
+    shared: Arc<Shared>,
+    commands: tokio::sync::mpsc::Sender<Command>,
+    tasks: Vec<JoinHandle<Result<(), String>>>,
 }
 
 impl Learner {
@@ -76,15 +95,55 @@ impl Learner {
         let session = zenoh::open(zcfg)
             .await
             .map_err(|e| LearnerError::Zenoh(e.to_string()))?;
+        let registry = Registry::open(&cfg.data_dir)?;
+        let state = RolloutState::load(&cfg.data_dir.join("rollout.json"))?;
         let (events, rx) = broadcast::channel(EVENT_BUFFER);
+        let control_events = events.subscribe();
         let (stop, stop_rx) = watch::channel(false);
+        let shared = Arc::new(Shared {
+            keys: keys.clone(),
+            registry,
+            store: Arc::clone(&store),
+            rollout: watch::channel(state.announcement()).0,
+            snapshot: std::sync::Mutex::new(Snapshot {
+                state: state.clone(),
+                last_run: crate::train::read_records(&cfg.data_dir).pop(),
+                ..Snapshot::default()
+            }),
+        });
+        let (commands, commands_rx) = tokio::sync::mpsc::channel(16);
+        let control = Control {
+            session: session.clone(),
+            shared: Arc::clone(&shared),
+            cfg: cfg.learn.clone(),
+            clock: Arc::clone(&cfg.clock),
+            state,
+        };
         let ingest = tokio::spawn(ingest::serve(
             session.clone(),
             keys,
             Arc::clone(&store),
             events.clone(),
-            stop_rx,
+            stop_rx.clone(),
         ));
+        let c_stop = stop_rx.clone();
+        let tasks = vec![
+            tokio::spawn(crate::serve::registry(
+                session.clone(),
+                Arc::clone(&shared),
+                stop_rx.clone(),
+            )),
+            tokio::spawn(crate::serve::admin(
+                session.clone(),
+                Arc::clone(&shared),
+                commands.clone(),
+                stop_rx,
+            )),
+            tokio::spawn(async move {
+                control.run(control_events, commands_rx, c_stop).await;
+                Ok(())
+            }),
+        ];
         Ok((
             Self {
                 session,
@@ -92,6 +151,9 @@ impl Learner {
                 events,
                 stop,
                 ingest,
+                shared,
+                commands,
+                tasks,
             },
             rx,
         ))
@@ -105,15 +167,72 @@ impl Learner {
         self.events.subscribe()
     }
 
+    pub fn registry(&self) -> &Registry {
+        &self.shared.registry
+    }
+
+    /// What `hri fleet status` shows (robots are asked over Zenoh).
+    pub async fn status(&self) -> FleetStatus {
+        self.shared.status(&self.session).await
+    }
+
+    /// The rollout announcement as last published.
+    pub fn rollout(&self) -> hri_shared::wire::Rollout {
+        self.shared.rollout.borrow().clone()
+    }
+
+    async fn ask<T>(
+        &self,
+        make: impl FnOnce(tokio::sync::oneshot::Sender<Result<T, String>>) -> Command,
+    ) -> Result<T, LearnerError> {
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        let stopping = || LearnerError::Command("the learner is stopping".into());
+        self.commands.send(make(tx)).await.map_err(|_| stopping())?;
+        rx.await
+            .map_err(|_| stopping())?
+            .map_err(LearnerError::Command)
+    }
+
+    /// Trains now (after a run in progress) and returns the run's record.
+    pub async fn train_now(&self) -> Result<RunRecord, LearnerError> {
+        self.ask(Command::TrainNow).await
+    }
+
+    /// Rolls `version` out, to `canary` first (`None`: the configured ones).
+    pub async fn start_rollout(
+        &self,
+        version: &str,
+        canary: Option<Vec<String>>,
+    ) -> Result<String, LearnerError> {
+        let version = version.to_owned();
+        self.ask(|reply| Command::Rollout {
+            version,
+            canary,
+            reply,
+        })
+        .await
+    }
+
+    pub async fn rollback(&self) -> Result<String, LearnerError> {
+        self.ask(Command::Rollback).await
+    }
+
     /// True once a task has ended on its own (a failed declaration).
     pub fn is_finished(&self) -> bool {
-        self.ingest.is_finished()
+        self.ingest.is_finished() || self.tasks.iter().any(JoinHandle::is_finished)
     }
 
     /// Stops the tasks (a batch being written is finished and answered
     /// first) and closes Zenoh.
     pub async fn stop(self) -> Result<(), LearnerError> {
         let _ = self.stop.send(true);
+        for t in self.tasks {
+            match t.await {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => tracing::error!("{e}"),
+                Err(e) => tracing::error!("learner task: {e}"),
+            }
+        }
         let res = self
             .ingest
             .await

@@ -1,11 +1,20 @@
 //! The fleet learner: ingest of session records from every shop into a
-//! durable session store (training, the promotion gate and rollout come
-//! later and plug into [`learner::Learner`]).
+//! durable session store, the training schedule and promotion gate, the
+//! model registry and the staged rollout, and the operator's admin
+//! commands, all plugged into [`learner::Learner`].
 //!
 //! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
 //! from `hri-shared`.
 
+pub mod admin;
+pub mod control;
 pub mod ingest;
 pub mod learner;
 pub mod net;
+pub mod probe;
+pub mod registry;
+pub mod rollout;
+pub mod schedule;
+pub mod serve;
 pub mod store;
+pub mod train;

@@ -11,6 +11,7 @@
 //! <prefix>/<store>/sensors/<stream>           live sensor input, JSON
 //! <prefix>/fleet/model/<version>              queryable serving a bundle
 //! <prefix>/fleet/rollout                      desired model versions
+//! <prefix>/fleet/admin/<verb>                  operator commands, JSON
 //! ```
 
 use crate::ids::{self, IdError};
@@ -91,6 +92,50 @@ impl Keys {
 
     pub fn rollout(&self) -> String {
         format!("{}/fleet/rollout", self.prefix)
+    }
+
+    /// Every model version, for the learner's registry queryable.
+    pub fn all_models(&self) -> String {
+        format!("{}/fleet/model/*", self.prefix)
+    }
+
+    /// The version named by a model key, if `key` is one.
+    pub fn parse_model<'a>(&self, key: &'a str) -> Option<&'a str> {
+        let v = key
+            .strip_prefix(self.prefix.as_str())?
+            .strip_prefix("/fleet/model/")?;
+        ids::check_chunk("model version", v).ok()?;
+        Some(v)
+    }
+
+    pub fn admin(&self, verb: &str) -> Result<String, IdError> {
+        ids::check_chunk("admin verb", verb)?;
+        Ok(format!("{}/fleet/admin/{verb}", self.prefix))
+    }
+
+    /// Every admin verb, for the learner's admin queryable.
+    pub fn all_admin(&self) -> String {
+        format!("{}/fleet/admin/*", self.prefix)
+    }
+
+    /// The verb named by an admin key, if `key` is one.
+    pub fn parse_admin<'a>(&self, key: &'a str) -> Option<&'a str> {
+        key.strip_prefix(self.prefix.as_str())?
+            .strip_prefix("/fleet/admin/")
+            .filter(|v| ids::check_chunk("admin verb", v).is_ok())
+    }
+
+    /// The store and robot of a status or liveliness key.
+    pub fn parse_robot_key<'a>(&self, key: &'a str, last: &str) -> Option<(&'a str, &'a str)> {
+        let rest = key.strip_prefix(self.prefix.as_str())?.strip_prefix('/')?;
+        let mut parts = rest.split('/');
+        let (Some(store), Some(robot), Some(l), None) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            return None;
+        };
+        (l == last && check_store(store).is_ok() && ids::check_chunk("robot", robot).is_ok())
+            .then_some((store, robot))
     }
 
     /// Subscribes to the records of every store and robot.
@@ -188,6 +233,16 @@ mod tests {
         assert_eq!(k.sensors("s", "tracks").unwrap(), "hri/s/sensors/tracks");
         assert_eq!(k.model("v3").unwrap(), "hri/fleet/model/v3");
         assert_eq!(k.rollout(), "hri/fleet/rollout");
+        assert_eq!(k.parse_model("hri/fleet/model/v3"), Some("v3"));
+        assert_eq!(k.parse_model("hri/fleet/model/v3/x"), None);
+        assert_eq!(k.admin("status").unwrap(), "hri/fleet/admin/status");
+        assert_eq!(k.parse_admin("hri/fleet/admin/rollback"), Some("rollback"));
+        assert_eq!(
+            k.parse_robot_key("hri/s/r/status", "status"),
+            Some(("s", "r"))
+        );
+        assert_eq!(k.parse_robot_key("hri/s/r/alive", "status"), None);
+        assert_eq!(k.parse_robot_key("hri/fleet/r/alive", "alive"), None);
         assert_eq!(
             Keys::new("acme/hri").unwrap().alive("s", "r").unwrap(),
             "acme/hri/s/r/alive"

@@ -15,4 +15,5 @@ pub mod eval;
 pub mod ids;
 pub mod keys;
 pub mod record;
+pub mod status;
 pub mod wire;

@@ -9,6 +9,8 @@
 //! is a Zenoh error reply instead: the record was neither stored nor judged,
 //! so the edge keeps it and retries.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::envelope::Wire;
@@ -46,6 +48,37 @@ impl Wire for OutboxEntry {
     const VERSION: u16 = 1;
 }
 
+/// The learner's announcement of which model version each robot should
+/// run, published on `<prefix>/fleet/rollout` whenever it changes and
+/// served there too, so an edge that starts late asks for it.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Rollout {
+    /// Grows with every change, so an edge can ignore an older copy that
+    /// arrives after a newer one.
+    pub seq: u64,
+    /// The version this announcement is about (the one being rolled out,
+    /// or rolled back to).
+    pub version: Option<String>,
+    /// Desired version per `store/robot`, overriding `default`.
+    pub targets: BTreeMap<String, String>,
+    /// Desired version of everyone not in `targets` (`None`: no model yet).
+    pub default: Option<String>,
+}
+
+impl Rollout {
+    pub fn desired(&self, store: &str, robot: &str) -> Option<&str> {
+        self.targets
+            .get(&format!("{store}/{robot}"))
+            .or(self.default.as_ref())
+            .map(String::as_str)
+    }
+}
+
+impl Wire for Rollout {
+    const SCHEMA: &'static str = "hri.rollout";
+    const VERSION: u16 = 1;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,5 +105,19 @@ mod tests {
             payload: vec![0, 1, 255],
         };
         assert_eq!(decode::<OutboxEntry>(&encode(&e)).unwrap(), e);
+    }
+
+    #[test]
+    fn rollout_targets_override_the_default() {
+        let r = Rollout {
+            seq: 3,
+            version: Some("v2".into()),
+            targets: BTreeMap::from([("s/r1".into(), "v2".into())]),
+            default: Some("v1".into()),
+        };
+        assert_eq!(r.desired("s", "r1"), Some("v2"));
+        assert_eq!(r.desired("s", "r2"), Some("v1"));
+        assert_eq!(Rollout::default().desired("s", "r1"), None);
+        assert_eq!(decode::<Rollout>(&encode(&r)).unwrap(), r);
     }
 }

@@ -1,0 +1,141 @@
+//! The operator's view of a running learner over Zenoh: queries on
+//! `<prefix>/fleet/admin/<verb>` (status, train-now, rollout, rollback)
+//! with JSON bodies, answered with an [`AdminReply`] in JSON or a Zenoh
+//! error reply carrying the reason.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use hri_shared::keys::Keys;
+use hri_shared::status::RobotStatus;
+use serde::{Deserialize, Serialize};
+
+use crate::rollout::Stage;
+use crate::train::RunRecord;
+
+pub const VERBS: &[&str] = &["status", "train-now", "rollout", "rollback"];
+
+/// Body of a `rollout` query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutRequest {
+    pub version: String,
+    /// Canaries for this rollout; `None`: the configured ones.
+    #[serde(default)]
+    pub canary: Option<Vec<String>>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotRow {
+    pub store: String,
+    pub robot: String,
+    /// Sessions of this robot in the session store.
+    pub sessions: usize,
+    pub alive: bool,
+    pub status: Option<RobotStatus>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FleetStatus {
+    pub production: Option<String>,
+    pub stage: Stage,
+    /// Versions in the registry, ascending.
+    pub versions: Vec<String>,
+    /// Training sessions stored since the last run started.
+    pub pending_sessions: usize,
+    pub training: bool,
+    pub last_run: Option<RunRecord>,
+    pub robots: Vec<RobotRow>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdminReply {
+    pub message: String,
+    #[serde(default)]
+    pub status: Option<FleetStatus>,
+    #[serde(default)]
+    pub run: Option<RunRecord>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum AdminError {
+    #[error("unknown admin verb {0:?}")]
+    Verb(String),
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    #[error("no learner answered on {0} (is `hri fleet` running and reachable?)")]
+    NoAnswer(String),
+    #[error("the learner refused: {0}")]
+    Refused(String),
+    #[error("unreadable reply: {0}")]
+    Reply(String),
+}
+
+/// Sends one admin query and waits up to `timeout` for the learner.
+pub async fn request(
+    session: &zenoh::Session,
+    keys: &Keys,
+    verb: &str,
+    body: Option<serde_json::Value>,
+    timeout: Duration,
+) -> Result<AdminReply, AdminError> {
+    if !VERBS.contains(&verb) {
+        return Err(AdminError::Verb(verb.to_owned()));
+    }
+    let key = keys
+        .admin(verb)
+        .map_err(|_| AdminError::Verb(verb.to_owned()))?;
+    let mut get = session.get(&key).timeout(timeout);
+    if let Some(b) = body {
+        get = get.payload(b.to_string());
+    }
+    let replies = get.await.map_err(|e| AdminError::Zenoh(e.to_string()))?;
+    let Ok(reply) = replies.recv_async().await else {
+        return Err(AdminError::NoAnswer(key));
+    };
+    match reply.result() {
+        Ok(sample) => serde_json::from_slice(&sample.payload().to_bytes())
+            .map_err(|e| AdminError::Reply(e.to_string())),
+        Err(e) => {
+            let msg = String::from_utf8_lossy(&e.payload().to_bytes()).into_owned();
+            if msg.contains("Timeout") && msg.len() < 40 {
+                Err(AdminError::NoAnswer(key))
+            } else {
+                Err(AdminError::Refused(msg))
+            }
+        }
+    }
+}
+
+/// Every robot known from sessions, liveliness or status, sorted.
+pub fn robot_rows(
+    sessions: &BTreeMap<(String, String), usize>,
+    alive: &[(String, String)],
+    status: Vec<RobotStatus>,
+) -> Vec<RobotRow> {
+    let mut rows: BTreeMap<(String, String), RobotRow> = BTreeMap::new();
+    fn row<'a>(
+        rows: &'a mut BTreeMap<(String, String), RobotRow>,
+        s: &str,
+        r: &str,
+    ) -> &'a mut RobotRow {
+        rows.entry((s.to_owned(), r.to_owned()))
+            .or_insert_with(|| RobotRow {
+                store: s.to_owned(),
+                robot: r.to_owned(),
+                sessions: 0,
+                alive: false,
+                status: None,
+            })
+    }
+    for ((s, r), n) in sessions {
+        row(&mut rows, s, r).sessions = *n;
+    }
+    for (s, r) in alive {
+        row(&mut rows, s, r).alive = true;
+    }
+    for st in status {
+        let (s, r) = (st.store.clone(), st.robot.clone());
+        row(&mut rows, &s, &r).status = Some(st);
+    }
+    rows.into_values().collect()
+}

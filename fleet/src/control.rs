@@ -1,0 +1,290 @@
+//! The learner's control loop: counts training sessions from ingest
+//! events, watches the clock, runs training on a blocking thread (one run
+//! at a time), drives the staged rollout, and answers operator commands.
+//! It alone changes the rollout state; the queryables read snapshots.
+
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use hri_shared::envelope;
+use hri_shared::keys::Keys;
+use hri_shared::record::Source;
+use hri_shared::wire::Rollout;
+use tokio::sync::{broadcast, mpsc, oneshot, watch};
+
+use crate::admin::{FleetStatus, robot_rows};
+use crate::ingest::IngestEvent;
+use crate::registry::Registry;
+use crate::rollout::{Change, RolloutState};
+use crate::schedule::{Clock, Schedule, Trigger};
+use crate::store::{SessionFilter, SessionStore};
+use crate::train::{self, LearnConfig, RunRecord};
+use crate::{probe, train::read_records};
+
+/// How often the clock triggers are looked at.
+const TICK: Duration = Duration::from_millis(200);
+/// How long one robot has to answer a probe.
+const PROBE_TIMEOUT: Duration = Duration::from_millis(800);
+
+pub type Reply<T> = oneshot::Sender<Result<T, String>>;
+
+pub enum Command {
+    TrainNow(Reply<RunRecord>),
+    Rollout {
+        version: String,
+        canary: Option<Vec<String>>,
+        reply: Reply<String>,
+    },
+    Rollback(Reply<String>),
+}
+
+/// What the queryables read.
+#[derive(Debug, Default)]
+pub struct Snapshot {
+    pub state: RolloutState,
+    pub pending: usize,
+    pub training: bool,
+    pub last_run: Option<RunRecord>,
+}
+
+pub struct Shared {
+    pub keys: Keys,
+    pub registry: Registry,
+    pub store: Arc<SessionStore>,
+    pub rollout: watch::Sender<Rollout>,
+    pub snapshot: Mutex<Snapshot>,
+}
+
+impl Shared {
+    fn snap(&self) -> std::sync::MutexGuard<'_, Snapshot> {
+        self.snapshot.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The whole fleet as `hri fleet status` shows it.
+    pub async fn status(&self, session: &zenoh::Session) -> FleetStatus {
+        let mut per_robot: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for e in self
+            .store
+            .list(&SessionFilter::default())
+            .unwrap_or_default()
+        {
+            *per_robot.entry((e.store, e.robot)).or_default() += 1;
+        }
+        let alive = probe::alive(session, &self.keys, PROBE_TIMEOUT).await;
+        let st = probe::statuses(session, &self.keys.all_status(), PROBE_TIMEOUT).await;
+        let versions = self
+            .registry
+            .versions()
+            .unwrap_or_default()
+            .into_iter()
+            .map(|n| format!("v{n}"))
+            .collect();
+        let s = self.snap();
+        FleetStatus {
+            production: s.state.production.clone(),
+            stage: s.state.stage.clone(),
+            versions,
+            pending_sessions: s.pending,
+            training: s.training,
+            last_run: s.last_run.clone(),
+            robots: robot_rows(&per_robot, &alive, st),
+        }
+    }
+}
+
+pub struct Control {
+    pub session: zenoh::Session,
+    pub shared: Arc<Shared>,
+    pub cfg: LearnConfig,
+    pub clock: Arc<dyn Clock>,
+    pub state: RolloutState,
+}
+
+type RunResult = Result<RunRecord, String>;
+
+impl Control {
+    fn state_path(&self) -> std::path::PathBuf {
+        self.shared.registry.data_dir().join("rollout.json")
+    }
+
+    /// Saves, snapshots and announces the rollout state.
+    async fn publish(&self) {
+        if let Err(e) = self.state.save(&self.state_path()) {
+            tracing::error!("{e}");
+        }
+        let ann = self.state.announcement();
+        self.shared.snap().state = self.state.clone();
+        self.shared.rollout.send_replace(ann.clone());
+        let key = self.shared.keys.rollout();
+        if let Err(e) = self.session.put(&key, envelope::encode(&ann)).await {
+            tracing::warn!("announcing the rollout on {key}: {e}");
+        }
+    }
+
+    fn start_run(&self, trigger: Trigger) -> tokio::task::JoinHandle<RunResult> {
+        let sh = Arc::clone(&self.shared);
+        let cfg = self.cfg.clone();
+        let production = self.state.production.clone();
+        let now = self.clock.now();
+        self.shared.snap().training = true;
+        tokio::task::spawn_blocking(move || {
+            let id = format!("run-{:05}", read_records(sh.registry.data_dir()).len() + 1);
+            train::run(
+                &sh.store,
+                &sh.registry,
+                &cfg,
+                production.as_deref(),
+                &id,
+                trigger,
+                now,
+            )
+            .map_err(|e| e.to_string())
+        })
+    }
+
+    async fn finish_run(&mut self, res: RunResult) -> RunResult {
+        {
+            let mut s = self.shared.snap();
+            s.training = false;
+            if let Ok(r) = &res {
+                s.last_run = Some(r.clone());
+            }
+        }
+        match &res {
+            Ok(r) if r.promoted => {
+                let v = r.version.clone().unwrap_or_default();
+                tracing::info!("run {}: promoted {v} ({})", r.id, r.reason);
+                self.state.start(&v, &self.cfg.canary, self.clock.now());
+                self.publish().await;
+            }
+            Ok(r) => tracing::info!("run {}: not promoted ({})", r.id, r.reason),
+            Err(e) => tracing::error!("training run failed: {e}"),
+        }
+        res
+    }
+
+    fn rollout(&mut self, version: &str, canary: Option<Vec<String>>) -> Result<String, String> {
+        if !self.shared.registry.contains(version) {
+            return Err(format!("no model version {version:?} in the registry"));
+        }
+        let canary = canary.unwrap_or_else(|| self.cfg.canary.clone());
+        self.state.start(version, &canary, self.clock.now());
+        Ok(if canary.is_empty() {
+            format!("{version} is production for everyone")
+        } else {
+            format!("{version} on trial on {}", canary.join(", "))
+        })
+    }
+
+    /// Runs until `stop` turns true; a run in progress is awaited first.
+    pub async fn run(
+        mut self,
+        mut events: broadcast::Receiver<IngestEvent>,
+        mut commands: mpsc::Receiver<Command>,
+        mut stop: watch::Receiver<bool>,
+    ) {
+        let mut schedule = Schedule::new(
+            self.cfg.every_sessions,
+            self.cfg.at.clone(),
+            self.clock.now(),
+        );
+        let mut running: Option<tokio::task::JoinHandle<RunResult>> = None;
+        let mut queued: Option<Trigger> = None;
+        let mut waiters: Vec<Reply<RunRecord>> = Vec::new();
+        let mut next_waiters: Vec<Reply<RunRecord>> = Vec::new();
+        let mut tick = tokio::time::interval(TICK);
+        let mut last_check = tokio::time::Instant::now();
+        self.publish().await;
+        loop {
+            tokio::select! {
+                _ = async { let _ = stop.wait_for(|s| *s).await; } => break,
+                ev = events.recv() => {
+                    let n = match ev {
+                        Ok(IngestEvent::Stored(e)) => usize::from(
+                            self.cfg.include_robot_sessions || e.source == Source::HumanHuman,
+                        ),
+                        Ok(_) => 0,
+                        Err(broadcast::error::RecvError::Lagged(n)) => n as usize,
+                        Err(broadcast::error::RecvError::Closed) => break,
+                    };
+                    if n > 0 && schedule.on_sessions(n) {
+                        queued.get_or_insert(Trigger::Sessions);
+                    }
+                    self.shared.snap().pending = schedule.pending();
+                }
+                cmd = commands.recv() => match cmd {
+                    Some(Command::TrainNow(r)) => {
+                        queued = Some(Trigger::Command);
+                        next_waiters.push(r);
+                    }
+                    Some(Command::Rollout { version, canary, reply }) => {
+                        let res = self.rollout(&version, canary);
+                        if res.is_ok() {
+                            self.publish().await;
+                        }
+                        let _ = reply.send(res);
+                    }
+                    Some(Command::Rollback(reply)) => {
+                        let res = self.state.rollback().map_err(|e| e.to_string());
+                        if res.is_ok() {
+                            self.publish().await;
+                        }
+                        let _ = reply.send(res.map(|v| {
+                            format!("everyone returns to {}", v.as_deref().unwrap_or("no model"))
+                        }));
+                    }
+                    None => {}
+                },
+                res = async { running.as_mut().expect("guarded").await }, if running.is_some() => {
+                    running = None;
+                    let res = res.unwrap_or_else(|e| Err(format!("training task: {e}")));
+                    let res = self.finish_run(res).await;
+                    for w in waiters.drain(..) {
+                        let _ = w.send(res.clone());
+                    }
+                }
+                _ = tick.tick() => {
+                    if schedule.clock_due(self.clock.now()) {
+                        queued.get_or_insert(Trigger::Schedule);
+                    }
+                    if last_check.elapsed() >= self.cfg.check_every {
+                        last_check = tokio::time::Instant::now();
+                        self.check_canaries().await;
+                    }
+                }
+            }
+            if running.is_none()
+                && let Some(trigger) = queued.take()
+            {
+                schedule.started();
+                self.shared.snap().pending = 0;
+                waiters.append(&mut next_waiters);
+                running = Some(self.start_run(trigger));
+            }
+        }
+        if let Some(h) = running {
+            let _ = h.await;
+        }
+    }
+
+    async fn check_canaries(&mut self) {
+        let crate::rollout::Stage::Canary { canaries, .. } = &self.state.stage else {
+            return;
+        };
+        let health =
+            probe::canaries(&self.session, &self.shared.keys, canaries, PROBE_TIMEOUT).await;
+        let now = self.clock.now();
+        match self.state.check(&health, now, self.cfg.window_secs) {
+            Some(Change::Completed { version }) => {
+                tracing::info!("rollout of {version}: canaries healthy, everyone gets it");
+                self.publish().await;
+            }
+            Some(Change::Failed { version, reason }) => {
+                tracing::warn!("rollout of {version} failed ({reason}): back to production");
+                self.publish().await;
+            }
+            None => {}
+        }
+    }
+}

@@ -1,0 +1,284 @@
+//! The staged rollout as a state machine with no I/O of its own: which
+//! version is production, which is on trial on the canaries, and what the
+//! fleet is told ([`Rollout`]). The learner feeds it canary health and
+//! persists it as `<data_dir>/rollout.json`.
+//!
+//! A canary is healthy when its liveliness token is up, its status answers,
+//! it reports the version on trial, and its error count has not grown
+//! since it first reported that version. The version goes to everyone once
+//! every canary has been healthy for a whole window; a canary still (or
+//! again) unhealthy once a window has passed since the start fails the
+//! rollout, and the canaries return to production.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use hri_shared::durable;
+use hri_shared::status::RobotStatus;
+use hri_shared::wire::Rollout;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "stage", rename_all = "kebab-case")]
+pub enum Stage {
+    #[default]
+    Stable,
+    Canary {
+        version: String,
+        canaries: Vec<String>,
+        started_at: f64,
+        healthy_since: Option<f64>,
+        /// Each canary's error count when it first reported the version.
+        baseline_errors: BTreeMap<String, u64>,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct RolloutState {
+    pub seq: u64,
+    pub production: Option<String>,
+    /// Earlier production versions, the most recent last: what a rollback
+    /// returns to.
+    pub history: Vec<String>,
+    pub stage: Stage,
+}
+
+/// One canary as seen by a check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Health {
+    pub alive: bool,
+    pub status: Option<RobotStatus>,
+}
+
+/// What a check or command changed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Change {
+    /// The canaries run the version; everyone gets it.
+    Completed {
+        version: String,
+    },
+    Failed {
+        version: String,
+        reason: String,
+    },
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RolloutError {
+    #[error("nothing to roll back to: no earlier production version")]
+    NothingToRollBack,
+    #[error("reading or writing the rollout state {path}: {message}")]
+    File { path: String, message: String },
+}
+
+impl RolloutState {
+    pub fn load(path: &Path) -> Result<Self, RolloutError> {
+        let err = |message: String| RolloutError::File {
+            path: path.display().to_string(),
+            message,
+        };
+        match std::fs::read(path) {
+            Ok(b) => serde_json::from_slice(&b).map_err(|e| err(e.to_string())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Self::default()),
+            Err(e) => Err(err(e.to_string())),
+        }
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), RolloutError> {
+        let json = serde_json::to_vec_pretty(self).unwrap_or_default();
+        durable::write_atomic(path, &json).map_err(|e| RolloutError::File {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// What the fleet is told: production for everyone, the trial version
+    /// for the canaries.
+    pub fn announcement(&self) -> Rollout {
+        let (version, targets) = match &self.stage {
+            Stage::Stable => (self.production.clone(), BTreeMap::new()),
+            Stage::Canary {
+                version, canaries, ..
+            } => (
+                Some(version.clone()),
+                canaries
+                    .iter()
+                    .map(|c| (c.clone(), version.clone()))
+                    .collect(),
+            ),
+        };
+        Rollout {
+            seq: self.seq,
+            version,
+            targets,
+            default: self.production.clone(),
+        }
+    }
+
+    /// Puts `version` on trial on `canaries`, or straight to everyone when
+    /// there are none. A trial in progress is replaced.
+    pub fn start(&mut self, version: &str, canaries: &[String], now: f64) {
+        if canaries.is_empty() {
+            self.make_production(version);
+            return;
+        }
+        self.seq += 1;
+        self.stage = Stage::Canary {
+            version: version.to_owned(),
+            canaries: canaries.to_vec(),
+            started_at: now,
+            healthy_since: None,
+            baseline_errors: BTreeMap::new(),
+        };
+    }
+
+    fn make_production(&mut self, version: &str) {
+        if let Some(p) = self.production.take().filter(|p| p != version) {
+            self.history.push(p);
+        }
+        self.production = Some(version.to_owned());
+        self.stage = Stage::Stable;
+        self.seq += 1;
+    }
+
+    /// Judges the canaries (`health` by `store/robot`; a missing entry is
+    /// unhealthy).
+    pub fn check(
+        &mut self,
+        health: &BTreeMap<String, Health>,
+        now: f64,
+        window: f64,
+    ) -> Option<Change> {
+        let Stage::Canary {
+            version,
+            canaries,
+            started_at,
+            healthy_since,
+            baseline_errors,
+        } = &mut self.stage
+        else {
+            return None;
+        };
+        let mut sick = Vec::new();
+        for c in canaries.iter() {
+            let h = health.get(c);
+            let why = match h {
+                None | Some(Health { alive: false, .. }) => Some("not alive".to_owned()),
+                Some(Health { status: None, .. }) => Some("no status".to_owned()),
+                Some(Health {
+                    status: Some(st), ..
+                }) if st.model_version.as_deref() != Some(version.as_str()) => Some(format!(
+                    "runs {}",
+                    st.model_version.as_deref().unwrap_or("no model")
+                )),
+                Some(Health {
+                    status: Some(st), ..
+                }) => {
+                    let base = *baseline_errors.entry(c.clone()).or_insert(st.errors);
+                    (st.errors > base).then(|| format!("{} new error(s)", st.errors - base))
+                }
+            };
+            if let Some(why) = why {
+                sick.push(format!("{c}: {why}"));
+            }
+        }
+        if sick.is_empty() {
+            let since = *healthy_since.get_or_insert(now);
+            if now - since >= window {
+                let version = version.clone();
+                self.make_production(&version);
+                return Some(Change::Completed { version });
+            }
+            return None;
+        }
+        *healthy_since = None;
+        if now - *started_at < window {
+            return None;
+        }
+        let (version, reason) = (version.clone(), sick.join("; "));
+        self.stage = Stage::Stable;
+        self.seq += 1;
+        Some(Change::Failed { version, reason })
+    }
+
+    /// Ends a trial (the canaries return to production) or, with none in
+    /// progress, makes the previous production version current again.
+    /// Returns the version everyone now runs.
+    pub fn rollback(&mut self) -> Result<Option<String>, RolloutError> {
+        if matches!(self.stage, Stage::Canary { .. }) {
+            self.stage = Stage::Stable;
+        } else {
+            let prev = self.history.pop().ok_or(RolloutError::NothingToRollBack)?;
+            self.production = Some(prev);
+        }
+        self.seq += 1;
+        Ok(self.production.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn healthy(version: &str, errors: u64) -> Health {
+        Health {
+            alive: true,
+            status: Some(RobotStatus {
+                model_version: Some(version.into()),
+                errors,
+                ..RobotStatus::default()
+            }),
+        }
+    }
+
+    #[test]
+    fn canary_then_everyone_then_rollback() {
+        let mut st = RolloutState::default();
+        st.start("v1", &[], 0.0);
+        assert_eq!(st.announcement().default.as_deref(), Some("v1"));
+        let c = vec!["s/r1".to_owned()];
+        st.start("v2", &c, 10.0);
+        let a = st.announcement();
+        assert_eq!(
+            (a.desired("s", "r1"), a.desired("s", "r2")),
+            (Some("v2"), Some("v1"))
+        );
+        let mut h = BTreeMap::from([("s/r1".to_owned(), healthy("v1", 0))]);
+        assert_eq!(st.check(&h, 11.0, 5.0), None, "still fetching");
+        h.insert("s/r1".into(), healthy("v2", 0));
+        assert_eq!(st.check(&h, 12.0, 5.0), None);
+        assert_eq!(st.check(&h, 16.0, 5.0), None, "window not over");
+        assert_eq!(
+            st.check(&h, 17.0, 5.0),
+            Some(Change::Completed {
+                version: "v2".into()
+            })
+        );
+        assert_eq!(st.announcement().desired("s", "r2"), Some("v2"));
+        assert!(st.announcement().targets.is_empty());
+        assert_eq!(st.rollback(), Ok(Some("v1".into())));
+        assert_eq!(st.rollback(), Err(RolloutError::NothingToRollBack));
+    }
+
+    #[test]
+    fn sick_canaries_fail_after_the_window() {
+        let mut st = RolloutState::default();
+        st.start("v1", &[], 0.0);
+        let c = vec!["s/r1".to_owned()];
+        st.start("v2", &c, 0.0);
+        let seq = st.seq;
+        let mut h = BTreeMap::from([("s/r1".to_owned(), healthy("v2", 3))]);
+        assert_eq!(st.check(&h, 1.0, 5.0), None);
+        h.insert("s/r1".into(), healthy("v2", 4));
+        assert_eq!(st.check(&h, 2.0, 5.0), None, "inside the first window");
+        let Some(Change::Failed { reason, .. }) = st.check(&h, 5.0, 5.0) else {
+            panic!("should fail");
+        };
+        assert!(reason.contains("1 new error"), "{reason}");
+        assert!(st.seq > seq);
+        assert_eq!(st.announcement().desired("s", "r1"), Some("v1"));
+        st.start("v3", &c, 10.0);
+        assert_eq!(st.check(&BTreeMap::new(), 15.0, 5.0).is_some(), true);
+        assert_eq!(st.production.as_deref(), Some("v1"));
+    }
+}

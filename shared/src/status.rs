@@ -1,0 +1,23 @@
+//! The JSON an edge answers on its `<prefix>/<store>/<robot>/status`
+//! queryable: what `hri fleet status` shows and what the rollout reads to
+//! judge a canary. JSON, not postcard, so an operator can `z_get` it.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct RobotStatus {
+    pub store: String,
+    pub robot: String,
+    /// What the robot is doing, e.g. `serving`, `idle`, `no-model`.
+    pub mode: String,
+    /// The installed model bundle's version, if any.
+    pub model_version: Option<String>,
+    /// Decisions taken since the process started.
+    pub decisions: u64,
+    /// Failed decisions (model errors) since the process started.
+    pub errors: u64,
+    /// Records waiting in the outbox, when the edge reports it.
+    #[serde(default)]
+    pub outbox_depth: Option<usize>,
+    pub uptime_secs: f64,
+}
