@@ -275,7 +275,9 @@ impl Control {
         let health =
             probe::canaries(&self.session, &self.shared.keys, canaries, PROBE_TIMEOUT).await;
         let now = self.clock.now();
-        match self.state.check(&health, now, self.cfg.window_secs) {
+        let change = self.state.check(&health, now, self.cfg.window_secs);
+        self.shared.snap().state = self.state.clone();
+        match change {
             Some(Change::Completed { version }) => {
                 tracing::info!("rollout of {version}: canaries healthy, everyone gets it");
                 self.publish().await;

@@ -176,6 +176,17 @@ impl Learner {
         self.shared.status(&self.session).await
     }
 
+    /// The rollout stage as the control loop last left it.
+    pub fn stage(&self) -> crate::rollout::Stage {
+        self.shared
+            .snapshot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .state
+            .stage
+            .clone()
+    }
+
     /// The rollout announcement as last published.
     pub fn rollout(&self) -> hri_shared::wire::Rollout {
         self.shared.rollout.borrow().clone()

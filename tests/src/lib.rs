@@ -32,6 +32,8 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
             connect: vec![],
             config: None,
         },
+        learn: hri_fleet::train::LearnConfig::default(),
+        clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
     }
 }
 

@@ -1,0 +1,161 @@
+//! An edge's presence and health on the fleet: a liveliness token on
+//! `<prefix>/<store>/<robot>/alive` and a queryable on `.../status`
+//! answering [`RobotStatus`] JSON. The decision loop and the uplink update
+//! a shared [`StatusBoard`]; the rollout reads it to judge canaries.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use hri_shared::keys::Keys;
+use hri_shared::status::RobotStatus;
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
+
+/// Counters and labels an edge reports; cheap to update from any thread.
+#[derive(Debug)]
+pub struct StatusBoard {
+    store: String,
+    robot: String,
+    started: Instant,
+    decisions: AtomicU64,
+    errors: AtomicU64,
+    labels: Mutex<(String, Option<String>, Option<usize>)>,
+}
+
+impl StatusBoard {
+    pub fn new(store: &str, robot: &str) -> Arc<Self> {
+        Arc::new(Self {
+            store: store.to_owned(),
+            robot: robot.to_owned(),
+            started: Instant::now(),
+            decisions: AtomicU64::new(0),
+            errors: AtomicU64::new(0),
+            labels: Mutex::new(("starting".to_owned(), None, None)),
+        })
+    }
+
+    fn labels(&self) -> std::sync::MutexGuard<'_, (String, Option<String>, Option<usize>)> {
+        self.labels.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    pub fn set_mode(&self, mode: &str) {
+        self.labels().0 = mode.to_owned();
+    }
+
+    pub fn set_model_version(&self, v: Option<&str>) {
+        self.labels().1 = v.map(str::to_owned);
+    }
+
+    pub fn set_outbox_depth(&self, depth: usize) {
+        self.labels().2 = Some(depth);
+    }
+
+    pub fn decided(&self) {
+        self.decisions.fetch_add(1, Ordering::Relaxed);
+    }
+
+    pub fn failed(&self) {
+        self.errors.fetch_add(1, Ordering::Relaxed);
+    }
+
+    pub fn snapshot(&self) -> RobotStatus {
+        let l = self.labels();
+        RobotStatus {
+            store: self.store.clone(),
+            robot: self.robot.clone(),
+            mode: l.0.clone(),
+            model_version: l.1.clone(),
+            decisions: self.decisions.load(Ordering::Relaxed),
+            errors: self.errors.load(Ordering::Relaxed),
+            outbox_depth: l.2,
+            uptime_secs: self.started.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// The token and the queryable; both go away on [`StatusServer::stop`]
+/// (or when the session closes), which the fleet sees as "not alive".
+pub struct StatusServer {
+    stop: watch::Sender<bool>,
+    task: JoinHandle<()>,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("declaring {key}: {message}")]
+pub struct StatusError {
+    pub key: String,
+    pub message: String,
+}
+
+impl StatusServer {
+    pub async fn start(
+        session: &zenoh::Session,
+        keys: &Keys,
+        board: Arc<StatusBoard>,
+    ) -> Result<Self, StatusError> {
+        let err = |key: &str, e: &dyn std::fmt::Display| StatusError {
+            key: key.to_owned(),
+            message: e.to_string(),
+        };
+        let alive = keys
+            .alive(&board.store, &board.robot)
+            .map_err(|e| err("alive", &e))?;
+        let status = keys
+            .status(&board.store, &board.robot)
+            .map_err(|e| err("status", &e))?;
+        let token = session
+            .liveliness()
+            .declare_token(&alive)
+            .await
+            .map_err(|e| err(&alive, &e))?;
+        let q = session
+            .declare_queryable(&status)
+            .await
+            .map_err(|e| err(&status, &e))?;
+        let (stop, mut stop_rx) = watch::channel(false);
+        let task = tokio::spawn(async move {
+            loop {
+                let query = tokio::select! {
+                    _ = async { let _ = stop_rx.wait_for(|s| *s).await; } => break,
+                    r = q.recv_async() => match r { Ok(r) => r, Err(_) => break },
+                };
+                let json = serde_json::to_vec(&board.snapshot()).unwrap_or_default();
+                if let Err(e) = query.reply(&status, json).await {
+                    tracing::debug!("status reply not sent: {e}");
+                }
+            }
+            let _ = token.undeclare().await;
+        });
+        Ok(Self { stop, task })
+    }
+
+    pub async fn stop(self) {
+        let _ = self.stop.send(true);
+        let _ = self.task.await;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_board_counts() {
+        let b = StatusBoard::new("s", "r");
+        b.decided();
+        b.decided();
+        b.failed();
+        b.set_model_version(Some("v2"));
+        b.set_mode("serving");
+        b.set_outbox_depth(4);
+        let s = b.snapshot();
+        assert_eq!((s.decisions, s.errors, s.outbox_depth), (2, 1, Some(4)));
+        assert_eq!(
+            (s.mode.as_str(), s.model_version.as_deref()),
+            ("serving", Some("v2"))
+        );
+        let back: RobotStatus = serde_json::from_slice(&serde_json::to_vec(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+    }
+}
