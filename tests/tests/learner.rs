@@ -253,22 +253,16 @@ fn the_gate_keeps_a_worse_candidate_out() {
     assert!(first.promoted, "{}", first.reason);
     let prod = reg.get("v1").unwrap();
 
-    // A candidate from 2 sessions against it, both judged on 8 others.
-    let cfg = LearnConfig {
-        holdout: 0.8,
-        ..cfg
-    };
-    let small = dir.path().join("small");
-    let store = SessionStore::open(&small).unwrap();
-    for s in &sessions(10, 22) {
-        store.put("robot-1", s).unwrap();
-    }
-    let reg = Registry::open(&small).unwrap();
-    reg.put("v1", &prod).unwrap();
+    // A candidate deaf to the customer (one LSA dimension for customer
+    // speech and keywords; the clerk side, and so the action space, is
+    // unchanged), judged on the same held-out sessions.
+    let mut deaf = cfg.clone();
+    deaf.fit.customer_text.dim = Dim::Fixed(1);
+    deaf.fit.keywords.lsa.dim = Dim::Fixed(1);
     let rec = train::run(
         &store,
         &reg,
-        &cfg,
+        &deaf,
         Some("v1"),
         "run-2",
         Trigger::Command,
@@ -283,5 +277,6 @@ fn the_gate_keeps_a_worse_candidate_out() {
     assert!(c.accuracy < p.accuracy, "{} vs {}", c.accuracy, p.accuracy);
     assert!(!rec.promoted && rec.version.is_none(), "{}", rec.reason);
     assert_eq!(reg.versions().unwrap(), vec![1]);
-    assert_eq!(train::read_records(&small), vec![rec]);
+    assert_eq!(reg.get("v1").unwrap(), prod);
+    assert_eq!(train::read_records(&big), vec![first, rec]);
 }
