@@ -139,3 +139,28 @@ pub fn robot_rows(
     }
     rows.into_values().collect()
 }
+
+/// Opens a short-lived Zenoh session to `connect` (scouting off), sends
+/// one admin query and closes: what the `hri fleet` operator verbs do.
+pub async fn call(
+    prefix: &str,
+    connect: &[String],
+    verb: &str,
+    body: Option<serde_json::Value>,
+    timeout: Duration,
+) -> Result<AdminReply, AdminError> {
+    let keys = Keys::new(prefix).map_err(|e| AdminError::Zenoh(e.to_string()))?;
+    let endpoints = hri_shared::config::ZenohEndpoints {
+        connect: connect.to_vec(),
+        listen: Vec::new(),
+        config: None,
+    };
+    let cfg = crate::net::zenoh_config(&endpoints, hri_shared::config::ZenohMode::Peer)
+        .map_err(|e| AdminError::Zenoh(e.to_string()))?;
+    let session = zenoh::open(cfg)
+        .await
+        .map_err(|e| AdminError::Zenoh(e.to_string()))?;
+    let res = request(&session, &keys, verb, body, timeout).await;
+    let _ = session.close().await;
+    res
+}

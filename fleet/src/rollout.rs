@@ -278,7 +278,7 @@ mod tests {
         assert!(st.seq > seq);
         assert_eq!(st.announcement().desired("s", "r1"), Some("v1"));
         st.start("v3", &c, 10.0);
-        assert_eq!(st.check(&BTreeMap::new(), 15.0, 5.0).is_some(), true);
+        assert!(st.check(&BTreeMap::new(), 15.0, 5.0).is_some());
         assert_eq!(st.production.as_deref(), Some("v1"));
     }
 }

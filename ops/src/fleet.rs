@@ -1,5 +1,6 @@
-//! `hri fleet`: run the fleet learner (ingest until Ctrl-C), and
-//! `hri fleet sessions`: list what it has stored.
+//! `hri fleet`: run the fleet learner (ingest, training, rollout until
+//! Ctrl-C); `hri fleet sessions`: list what it has stored; `status`,
+//! `train-now`, `rollout`, `rollback`: talk to the running learner.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -7,8 +8,12 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use std::time::Duration;
+
+use hri_fleet::admin::{self, FleetStatus, RolloutRequest};
 use hri_fleet::ingest::IngestEvent;
 use hri_fleet::learner::{Learner, LearnerConfig};
+use hri_fleet::rollout::Stage;
 use hri_fleet::store::{SessionFilter, SessionStore};
 use hri_shared::config::FleetConfig;
 use hri_shared::record::Source;
@@ -36,6 +41,32 @@ enum FleetCommand {
         #[arg(long)]
         source: Option<String>,
     },
+    /// Stores, robots (alive, model version, outbox), production version
+    /// and rollout stage of the running learner.
+    Status(Remote),
+    /// Train now and print the run's record (waits for the run).
+    TrainNow(Remote),
+    /// Roll a registered version out, to the canaries first.
+    Rollout {
+        version: String,
+        /// `store/robot`; repeatable. Default: the configured canaries.
+        #[arg(long)]
+        canary: Vec<String>,
+        #[command(flatten)]
+        remote: Remote,
+    },
+    /// End a trial, or return everyone to the previous production version.
+    Rollback(Remote),
+}
+
+#[derive(Args)]
+struct Remote {
+    /// The learner's endpoint; default: the config's listen endpoints.
+    #[arg(long)]
+    connect: Vec<String>,
+    /// Seconds to wait for the learner.
+    #[arg(long, default_value_t = 30)]
+    timeout: u64,
 }
 
 pub fn run(args: &FleetArgs) -> Result<ExitCode> {
@@ -65,6 +96,115 @@ pub fn run(args: &FleetArgs) -> Result<ExitCode> {
             };
             sessions(&cfg, &filter)
         }
+        Some(FleetCommand::Status(r)) => remote(&cfg, r, "status", None),
+        Some(FleetCommand::TrainNow(r)) => remote(&cfg, r, "train-now", None),
+        Some(FleetCommand::Rollout {
+            version,
+            canary,
+            remote: r,
+        }) => {
+            let req = RolloutRequest {
+                version: version.clone(),
+                canary: (!canary.is_empty()).then(|| canary.clone()),
+            };
+            remote(&cfg, r, "rollout", Some(serde_json::to_value(req)?))
+        }
+        Some(FleetCommand::Rollback(r)) => remote(&cfg, r, "rollback", None),
+    }
+}
+
+fn remote(
+    cfg: &FleetConfig,
+    r: &Remote,
+    verb: &str,
+    body: Option<serde_json::Value>,
+) -> Result<ExitCode> {
+    let connect = if r.connect.is_empty() {
+        cfg.zenoh.listen.clone()
+    } else {
+        r.connect.clone()
+    };
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let reply = rt.block_on(admin::call(
+        &cfg.prefix,
+        &connect,
+        verb,
+        body,
+        Duration::from_secs(r.timeout),
+    ))?;
+    if let Some(st) = &reply.status {
+        print_status(st);
+    }
+    if let Some(run) = &reply.run {
+        println!("{}", serde_json::to_string_pretty(run)?);
+    }
+    if !reply.message.is_empty() {
+        println!("{}", reply.message);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_status(st: &FleetStatus) {
+    println!("production: {}", st.production.as_deref().unwrap_or("none"));
+    match &st.stage {
+        Stage::Stable => println!("rollout: stable"),
+        Stage::Canary {
+            version,
+            canaries,
+            healthy_since,
+            ..
+        } => println!(
+            "rollout: {version} on trial on {} ({})",
+            canaries.join(", "),
+            if healthy_since.is_some() {
+                "healthy, window running"
+            } else {
+                "waiting for healthy canaries"
+            }
+        ),
+    }
+    println!("versions: {}", st.versions.join(" "));
+    println!(
+        "training: {}, {} new training session(s) since the last run",
+        if st.training { "running" } else { "idle" },
+        st.pending_sessions
+    );
+    if let Some(r) = &st.last_run {
+        println!(
+            "last run: {} {} ({})",
+            r.id,
+            if r.promoted {
+                "promoted"
+            } else {
+                "not promoted"
+            },
+            r.reason
+        );
+    }
+    println!(
+        "{:<12} {:<12} {:>8} {:<5} {:<8} {:>9} {:>6} {:>7}",
+        "store", "robot", "sessions", "alive", "model", "decisions", "errors", "outbox"
+    );
+    for r in &st.robots {
+        let s = r.status.as_ref();
+        println!(
+            "{:<12} {:<12} {:>8} {:<5} {:<8} {:>9} {:>6} {:>7}",
+            r.store,
+            r.robot,
+            r.sessions,
+            if r.alive { "yes" } else { "no" },
+            s.and_then(|s| s.model_version.as_deref()).unwrap_or("-"),
+            s.map(|s| s.decisions.to_string())
+                .unwrap_or_else(|| "-".into()),
+            s.map(|s| s.errors.to_string())
+                .unwrap_or_else(|| "-".into()),
+            s.and_then(|s| s.outbox_depth)
+                .map(|d| d.to_string())
+                .unwrap_or_else(|| "-".into()),
+        );
     }
 }
 
