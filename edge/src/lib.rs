@@ -2,7 +2,8 @@
 //! simulator), sensor logs on disk, the robot's decision loop ([`brain`])
 //! and its closed loop with the simulated shop ([`closed_loop`]), the
 //! durable outbox of finished records and the uplink that drains it to the
-//! fleet learner.
+//! fleet learner, the model receiver that follows the fleet's rollout, and
+//! the status a robot reports.
 //!
 //! Architecture invariant: the agent reads sensor input only through a
 //! [`source::Source`], so every message it sees passed the sanitizer; it
@@ -12,7 +13,9 @@
 pub mod brain;
 pub mod closed_loop;
 pub mod log;
+pub mod models;
 pub mod net;
 pub mod outbox;
 pub mod source;
+pub mod status;
 pub mod uplink;

@@ -17,4 +17,5 @@ pub mod ids;
 pub mod keys;
 pub mod record;
 pub mod sensor;
+pub mod status;
 pub mod wire;
