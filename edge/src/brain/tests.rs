@@ -203,7 +203,7 @@ fn a_second_question_during_the_delay_replaces_the_first() {
         found.iter().find_map(|(q2, d2)| {
             let (e1, e2) = (d1.due? - d1.t, d2.due? - d2.t);
             let differ = d1.text != d2.text || (e2 - e1).abs() > 0.5;
-            (differ && e1 > 0.4).then(|| (q1.clone(), q2.clone(), e1))
+            (differ && e1 > 0.4 && e2 > 0.4).then(|| (q1.clone(), q2.clone(), e1))
         })
     });
     let (q1, q2, e1) = pair.unwrap_or_else(|| {
@@ -218,6 +218,18 @@ fn a_second_question_during_the_delay_replaces_the_first() {
     s.hear(&q2);
     let log = s.decisions.last().cloned().expect("second decision logged");
     let second = s.brain.pending().cloned();
+    if second.is_none() && log.due.is_some_and(|due| due <= s.t) {
+        // The second decision was due at once (its learned delay is shorter
+        // than its speaking time) and ran in the same tick: what was said
+        // is the second decision, never the replaced first one.
+        assert_eq!(s.said.len(), 1, "{:?}", s.said);
+        if let Some(t) = &log.text {
+            assert_eq!(&s.said[0].1, t);
+        }
+        s.run(first.due - s.t + 0.5);
+        assert_eq!(s.said.len(), 1, "the replaced decision ran: {:?}", s.said);
+        return;
+    }
     assert_eq!(second.as_ref().map(|p| p.due), log.due);
     assert_eq!(log.history[2].text.as_deref(), Some(q2.as_str()));
     assert_eq!(log.history[0].text.as_deref(), Some(q1.as_str()));
