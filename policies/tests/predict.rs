@@ -6,7 +6,7 @@ use hri_policies::text::Dim;
 use hri_shared::bundle::BundleError;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::Session;
-use hri_sim::{Interpreter, SimParams, run::human_clerk, run_session};
+use hri_sim::SimParams;
 
 fn sessions(n: u64, seed: u64) -> Vec<Session> {
     let store = StoreLayout::load(
@@ -17,14 +17,7 @@ fn sessions(n: u64, seed: u64) -> Vec<Session> {
         .as_ref(),
     )
     .unwrap();
-    let params = SimParams::default();
-    let interp = Interpreter::new(&store.catalog);
-    (0..n)
-        .map(|i| {
-            let mut clerk = human_clerk(&store, &params, seed, i);
-            run_session(&store, &params, &interp, &mut clerk, seed, i, false).session
-        })
-        .collect()
+    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
 }
 
 /// Small and fast: tiny LSA, few epochs.

@@ -20,7 +20,7 @@ use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;
 use hri_shared::record::Session;
-use hri_sim::{Interpreter, SimParams, run::human_clerk, run_session};
+use hri_sim::SimParams;
 use hri_tests::*;
 use tokio::sync::mpsc;
 
@@ -32,14 +32,7 @@ fn sessions(n: u64, seed: u64) -> Vec<Session> {
         "/../configs/stores/store-a.toml"
     );
     let store = StoreLayout::load(path.as_ref()).unwrap();
-    let params = SimParams::default();
-    let interp = Interpreter::new(&store.catalog);
-    (0..n)
-        .map(|i| {
-            let mut clerk = human_clerk(&store, &params, seed, i);
-            run_session(&store, &params, &interp, &mut clerk, seed, i, false).session
-        })
-        .collect()
+    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
 }
 
 fn tiny_fit() -> FitConfig {

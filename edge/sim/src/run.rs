@@ -46,6 +46,20 @@ pub fn human_session(
     run_session(store, params, interp, &mut clerk, seed, index, logs)
 }
 
+/// `n` human-human records of `store` in memory (no files, no logs), for
+/// tests and tools that need data.
+pub fn human_sessions(
+    store: &StoreLayout,
+    params: &SimParams,
+    n: u64,
+    seed: u64,
+) -> Vec<hri_shared::record::Session> {
+    let interp = Interpreter::new(&store.catalog);
+    (0..n)
+        .map(|i| human_session(store, params, &interp, seed, i, false).session)
+        .collect()
+}
+
 /// Writes `sessions` human-human visits to `out` (`NNNNN.jsonl`, and
 /// `NNNNN.mcap` with `logs`); `progress` is called after each.
 pub fn generate(
