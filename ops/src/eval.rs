@@ -66,6 +66,9 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     };
     let judge = Judge::new(&catalog, &reference);
     let evaluated = evaluate(&rt, &test)?;
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
     let mut out = std::io::BufWriter::new(
         std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?,
     );
