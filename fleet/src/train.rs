@@ -2,9 +2,12 @@
 //! some out (seeded), fit a candidate, evaluate it and the production
 //! bundle on the same held-out sessions, and let the gate decide.
 //!
-//! The gate's metric is exact-action accuracy from `predict::evaluate`:
-//! the learner never reads `truth` (a fleet has none), so it can only ask
-//! whether a model does what the human clerk did.
+//! The gate's metric is the agreement of `predict::evaluate` (same target
+//! formation and overlapping words, or both doing nothing): the learner
+//! never reads `truth` (a fleet has none), so it can only ask whether a
+//! model does what the human clerk did. Exact-action accuracy would not do:
+//! it scores each model against its own action space, so a model with
+//! fewer classes looks better.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -89,6 +92,7 @@ pub struct Score {
     pub version: Option<String>,
     /// Decision points of the held-out sessions.
     pub points: usize,
+    /// Points where the model agrees with what the clerk did.
     pub exact: usize,
     /// exact / points (0 with no points).
     pub accuracy: f64,
@@ -169,7 +173,7 @@ pub fn training_sessions(
 
 fn score(version: Option<String>, rt: &Runtime, held: &[Session]) -> Result<Score, TrainError> {
     let ev = predict::evaluate(rt, held)?;
-    let exact = ev.iter().filter(|e| e.exact).count();
+    let exact = ev.iter().filter(|e| e.agrees).count();
     let points = ev.len();
     let accuracy = if points == 0 {
         0.0

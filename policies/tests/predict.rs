@@ -127,3 +127,28 @@ fn broken_bundles_are_refused_with_a_reason() {
     );
     assert!(err(b"not a bundle").contains("not a model bundle"));
 }
+
+#[test]
+fn agreement_prefers_the_model_trained_on_more_data() {
+    // Exact-action accuracy scores a model against its own action space,
+    // so a model that knows fewer actions can look better; agreement does
+    // not depend on the action space.
+    let held = sessions(8, 21);
+    let score = |n: u64| {
+        let (_, bytes) = fit(&sessions(n, 20), &config(PredictorKind::Nn), &mut |_| {}).unwrap();
+        let (_, rt) = Runtime::load(&bytes).unwrap();
+        let ev = evaluate(&rt, &held).unwrap();
+        let agree = ev.iter().filter(|e| e.agrees).count() as f64 / ev.len() as f64;
+        let exact = ev.iter().filter(|e| e.exact).count() as f64 / ev.len() as f64;
+        (agree, exact)
+    };
+    let (small, small_exact) = score(4);
+    let (large, large_exact) = score(30);
+    eprintln!(
+        "agreement 4 sessions {small:.3} (exact {small_exact:.3}), 30 sessions {large:.3} (exact {large_exact:.3})"
+    );
+    assert!(
+        large > small,
+        "30 sessions agree {large:.3}, 4 sessions {small:.3}"
+    );
+}

@@ -12,6 +12,7 @@ use super::fit::{history_inputs, training_set};
 use super::space::{FormationKey, RobotAction, target_formation};
 use super::{PredictError, Runtime};
 use crate::actions::{Response, StepKind};
+use crate::text::tokenize::stems;
 
 /// One evaluated decision point.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +28,16 @@ pub struct Evaluated {
     /// action space (its nearest speech cluster and its target formation),
     /// or both are "no action".
     pub exact: bool,
+    /// A judgement that does not depend on the model's own action space, so
+    /// two models can be compared on it: both did nothing, or both acted
+    /// with the same target formation and (where either speaks) texts whose
+    /// stems overlap with a cosine of at least [`AGREE_COSINE`].
+    pub agrees: bool,
 }
+
+/// Stem-overlap cosine above which a predicted and an actual utterance
+/// count as saying the same thing (ASR noise keeps paraphrases near 0.5).
+pub const AGREE_COSINE: f64 = 0.5;
 
 /// Evaluates every decision point, in session order.
 pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, PredictError> {
@@ -82,6 +92,18 @@ pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, Pr
                 (Some(_), Some(Some(c))) => c == decision.class,
                 _ => false,
             };
+            let agrees = match (&decision.chosen, &actual) {
+                (None, None) => true,
+                (Some(c), Some(a)) => {
+                    c.target == a.target_formation
+                        && match (c.text.as_deref(), a.text.as_deref()) {
+                            (None, None) => true,
+                            (Some(p), Some(q)) => stem_cosine(p, q) >= AGREE_COSINE,
+                            _ => false,
+                        }
+                }
+                _ => false,
+            };
             let predicted = decision.chosen.as_ref().map(|c| Predicted {
                 cluster: c.cluster,
                 text: c.text.clone(),
@@ -115,10 +137,28 @@ pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, Pr
                 trigger_action,
                 actual_action,
                 exact,
+                agrees,
             });
         }
     }
     Ok(out)
+}
+
+/// Cosine of the stem counts of two texts.
+fn stem_cosine(a: &str, b: &str) -> f64 {
+    use std::collections::BTreeMap;
+    let count = |t: &str| {
+        let mut m: BTreeMap<String, f64> = BTreeMap::new();
+        for s in stems(t) {
+            *m.entry(s).or_default() += 1.0;
+        }
+        m
+    };
+    let (x, y) = (count(a), count(b));
+    let dot: f64 = x.iter().filter_map(|(k, v)| y.get(k).map(|w| v * w)).sum();
+    let norm = |m: &BTreeMap<String, f64>| m.values().map(|v| v * v).sum::<f64>().sqrt();
+    let d = norm(&x) * norm(&y);
+    if d > 0.0 { dot / d } else { 0.0 }
 }
 
 fn clerk_vector(rt: &Runtime, text: &str) -> Vec<f32> {
