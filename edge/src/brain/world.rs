@@ -2,7 +2,7 @@
 //! types and the products it may point at.
 
 use hri_policies::motion::{Landmark, LandmarkKind, Point};
-use hri_shared::config::{self, StoreLayout};
+use hri_shared::config::StoreLayout;
 
 /// A product on display, with the words that name it in an utterance.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,19 +30,7 @@ pub fn words(text: &str) -> Vec<String> {
 
 impl World {
     pub fn from_store(store: &StoreLayout) -> Self {
-        let landmarks: Vec<Landmark> = store
-            .landmarks
-            .iter()
-            .map(|l| {
-                let kind = match l.kind {
-                    config::LandmarkKind::Door => LandmarkKind::Door,
-                    config::LandmarkKind::Counter => LandmarkKind::Counter,
-                    config::LandmarkKind::Display => LandmarkKind::Display,
-                    config::LandmarkKind::Area => LandmarkKind::Area,
-                };
-                Landmark::new(&l.id, kind, l.x, l.y)
-            })
-            .collect();
+        let landmarks: Vec<Landmark> = hri_policies::abstraction::landmarks_of(store);
         let products = store
             .catalog
             .products
