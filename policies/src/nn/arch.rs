@@ -159,18 +159,7 @@ impl Net {
 
     /// Checks `x` is `batch x steps x input_dim` and finite.
     pub(crate) fn check_input(&self, x: &[f32], batch: usize) -> Result<(), NnError> {
-        let want = batch * self.steps * self.input_dim;
-        if x.len() != want {
-            return Err(NnError::Shape {
-                what: "input",
-                expected: want,
-                got: x.len(),
-            });
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(NnError::NonFinite("input"));
-        }
-        Ok(())
+        check_input(x, batch, self.steps, self.input_dim)
     }
 
     /// Class probabilities for `batch` samples laid out `batch x steps x
@@ -234,4 +223,26 @@ impl Net {
     pub fn parameter_count(&self) -> usize {
         self.tensors().iter().map(|t| t.len()).sum()
     }
+}
+
+/// Checks `x` is `batch x steps x dim` and finite: the one input rule of
+/// the training net and of its ONNX runtime.
+pub(crate) fn check_input(
+    x: &[f32],
+    batch: usize,
+    steps: usize,
+    dim: usize,
+) -> Result<(), NnError> {
+    let want = batch * steps * dim;
+    if x.len() != want {
+        return Err(NnError::Shape {
+            what: "input",
+            expected: want,
+            got: x.len(),
+        });
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(NnError::NonFinite("input"));
+    }
+    Ok(())
 }

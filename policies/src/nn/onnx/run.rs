@@ -113,17 +113,7 @@ impl OnnxPredictor {
         x: &[f32],
         batch: usize,
     ) -> Result<(Vec<f32>, Option<Vec<f32>>), NnError> {
-        let want = batch * self.steps * self.dim;
-        if x.len() != want {
-            return Err(NnError::Shape {
-                what: "input",
-                expected: want,
-                got: x.len(),
-            });
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(NnError::NonFinite("input"));
-        }
+        crate::nn::arch::check_input(x, batch, self.steps, self.dim)?;
         if batch == 0 {
             return Ok((Vec::new(), self.has_attention.then(Vec::new)));
         }
