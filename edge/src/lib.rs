@@ -10,6 +10,7 @@
 //! never reads `/hri/truth`. Only `edge` and `fleet` know Zenoh; formats
 //! come from `hri-shared`.
 
+pub mod agent;
 pub mod brain;
 pub mod closed_loop;
 pub mod log;

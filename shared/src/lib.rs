@@ -8,6 +8,7 @@
 //! stays dependency-light so that every tool can read a record.
 
 pub mod bundle;
+pub mod command;
 pub mod config;
 pub mod deictic;
 pub mod durable;

@@ -1,9 +1,11 @@
 //! Sensor logs on disk: reading an MCAP file into time-ordered raw
 //! entries, and writing one (see [`mcap_writer`]).
 
+pub mod foxglove;
 pub mod mcap_writer;
 pub mod publish;
 pub mod summary;
+pub mod visit;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -11,6 +13,7 @@ use std::path::{Path, PathBuf};
 pub use mcap_writer::{JsonMcapWriter, SensorLogWriter};
 pub use publish::{PublishReport, publish_log, publish_to};
 pub use summary::{LogSummary, SessionSpan};
+pub use visit::VisitLog;
 
 /// Reading or writing a log failed.
 #[derive(Debug, thiserror::Error)]

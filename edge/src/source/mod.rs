@@ -5,6 +5,7 @@
 
 mod gate;
 pub mod replay;
+pub mod sim;
 pub mod zenoh_live;
 
 use std::sync::{Arc, Mutex};
@@ -15,6 +16,7 @@ use tokio::sync::mpsc;
 
 pub use gate::Gate;
 pub use replay::{MemorySource, ReplaySource};
+pub use sim::{SimSourceError, sim_log, sim_sources};
 pub use zenoh_live::LiveSource;
 
 /// How fast a recorded stream is delivered.

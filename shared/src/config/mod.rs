@@ -3,13 +3,15 @@
 //! name the file, the line, the key and what was expected.
 
 mod catalog;
+mod edge;
 mod fleet;
 mod store;
 mod zenoh;
 
 pub use catalog::{Better, Catalog, FeatureDef, FeatureValue, Product};
+pub use edge::{EdgeConfig, EdgeMode};
 pub use fleet::{FleetConfig, GateConfig, RolloutConfig, TrainConfig, ZenohEndpoints};
-pub use store::{Landmark, LandmarkKind, StoreLayout};
+pub use store::{DOOR, Landmark, LandmarkKind, SERVICE_COUNTER, StoreLayout};
 pub use zenoh::{RETRY_INIT_MS, RETRY_MAX_MS, ZenohMode, render_zenoh_json5, zenoh_settings};
 
 use std::path::{Path, PathBuf};

@@ -66,6 +66,9 @@ struct LayoutFile {
     size: Size,
     #[serde(rename = "landmark")]
     landmarks: Vec<Landmark>,
+    /// The agent's settings, read by [`super::EdgeConfig::load`].
+    #[serde(default, rename = "edge")]
+    _edge: Option<toml::Table>,
 }
 
 impl StoreLayout {

@@ -1,0 +1,288 @@
+//! The agent as a process: a source feeds [`Agent`]; its commands go out
+//! on `<prefix>/<store>/<robot>/cmd/<verb>`, its records into the durable
+//! outbox that the uplink drains; the model receiver's bundles are
+//! installed between two messages; the status queryable and liveliness
+//! token show it on the fleet. Without a Zenoh session it runs offline:
+//! records wait in the outbox for the next run.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use hri_shared::command::RobotCommand;
+use hri_shared::keys::Keys;
+use tokio::sync::{mpsc, watch};
+use zenoh::qos::CongestionControl;
+
+use super::{Agent, AgentStats, Produced};
+use crate::models::{Installed, ModelReceiver, ReceiverConfig};
+use crate::outbox::Outbox;
+use crate::source::{Source, SourceEnd};
+use crate::status::{StatusBoard, StatusServer};
+use crate::uplink::{Uplink, UplinkConfig, UplinkStatus};
+
+/// How the agent reaches the fleet and its disk.
+pub struct Wiring {
+    /// `None`: offline; commands go nowhere, records stay in the outbox.
+    pub session: Option<zenoh::Session>,
+    pub keys: Keys,
+    pub outbox: Option<Outbox>,
+    /// Where the model receiver keeps the last good bundles; `None`: no
+    /// receiver (a fixed model).
+    pub models_dir: Option<PathBuf>,
+    pub uplink: UplinkConfig,
+    /// How often the receiver asks for the rollout when it missed one.
+    pub model_poll: Duration,
+    /// After the source ends, wait this long for the outbox to drain.
+    pub drain: Duration,
+}
+
+/// Wall-clock processing times, microseconds, for the benchmark and the
+/// console: from the agent taking a message to its decisions made, and
+/// to its commands published (the learned delay is between the two and
+/// not in either).
+#[derive(Debug, Clone, Default)]
+pub struct Latencies {
+    pub decide_us: Vec<u32>,
+    pub command_us: Vec<u32>,
+}
+
+impl Latencies {
+    /// The `q`-quantile (0..=1) of a sample, `None` when empty.
+    pub fn quantile(v: &[u32], q: f64) -> Option<u32> {
+        if v.is_empty() {
+            return None;
+        }
+        let mut s = v.to_vec();
+        s.sort_unstable();
+        let i = ((s.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+        Some(s[i])
+    }
+}
+
+#[derive(Debug)]
+pub struct AgentReport {
+    pub stats: AgentStats,
+    /// Sensor messages accepted and skipped (malformed), over all sources.
+    pub accepted: u64,
+    pub skipped: u64,
+    /// How the last source ended.
+    pub end: Option<SourceEnd>,
+    pub uplink: Option<UplinkStatus>,
+    pub outbox_depth: Option<usize>,
+    pub model_version: Option<String>,
+    pub latencies: Latencies,
+    pub logs: Vec<PathBuf>,
+}
+
+struct Out {
+    session: Option<zenoh::Session>,
+    publishers: BTreeMap<&'static str, zenoh::pubsub::Publisher<'static>>,
+    keys: Keys,
+    store: String,
+    robot: String,
+    outbox: Option<Outbox>,
+    board: Arc<StatusBoard>,
+    logs: Vec<PathBuf>,
+    latencies: Latencies,
+}
+
+impl Out {
+    async fn publish(&mut self, c: &RobotCommand) {
+        let Some(session) = &self.session else { return };
+        let verb = c.body.verb();
+        if !self.publishers.contains_key(verb) {
+            let key = match self.keys.cmd(&self.store, &self.robot, verb) {
+                Ok(k) => k,
+                Err(e) => {
+                    tracing::warn!("command key: {e}");
+                    return;
+                }
+            };
+            // Commands are few and matter: block rather than drop, and
+            // skip batching so a command leaves at once.
+            match session
+                .declare_publisher(key)
+                .congestion_control(CongestionControl::Block)
+                .express(true)
+                .await
+            {
+                Ok(p) => {
+                    self.publishers.insert(verb, p);
+                }
+                Err(e) => {
+                    tracing::warn!("declaring the {verb} publisher: {e}");
+                    return;
+                }
+            }
+        }
+        if let Some(p) = self.publishers.get(verb)
+            && let Err(e) = p.put(c.to_json()).await
+        {
+            tracing::warn!("command {} not sent: {e}", c.seq);
+        }
+    }
+
+    async fn take(&mut self, p: Produced, started: Instant, before: AgentStats, after: AgentStats) {
+        if !p.decisions.is_empty() {
+            self.latencies.decide_us.push(micros(started));
+        }
+        for c in &p.commands {
+            self.publish(c).await;
+        }
+        if !p.commands.is_empty() {
+            self.latencies.command_us.push(micros(started));
+        }
+        for _ in before.decisions..after.decisions {
+            self.board.decided();
+        }
+        for _ in before.predict_errors..after.predict_errors {
+            self.board.failed();
+        }
+        if let Some(rec) = &p.record
+            && let Some(ob) = &self.outbox
+        {
+            if let Err(e) = ob.push_session(&self.keys, &self.robot, rec) {
+                // The visit's MCAP still holds everything; say so loudly.
+                tracing::error!("record {} not queued: {e}", rec.header.session);
+                self.board.failed();
+            }
+            self.board.set_outbox_depth(ob.depth());
+        }
+        self.logs.extend(p.log);
+    }
+}
+
+fn micros(t: Instant) -> u32 {
+    t.elapsed().as_micros().min(u32::MAX as u128) as u32
+}
+
+/// Runs `agent` on `sources`, one after the other, until the last ends or
+/// `stop` turns true.
+pub async fn run(
+    mut agent: Agent,
+    sources: Vec<Source>,
+    w: Wiring,
+    mut stop: watch::Receiver<bool>,
+) -> AgentReport {
+    let store = agent.store().store.clone();
+    let robot = agent.robot().to_owned();
+    let board = StatusBoard::new(&store, &robot);
+    board.set_mode(agent.mode_label());
+    board.set_model_version(agent.model_version());
+    if let Some(ob) = &w.outbox {
+        board.set_outbox_depth(ob.depth());
+    }
+    let mut status = None;
+    let mut uplink = None;
+    let mut receiver = None;
+    let (model_tx, mut models) = mpsc::channel::<Installed>(4);
+    if let Some(session) = &w.session {
+        match StatusServer::start(session, &w.keys, board.clone()).await {
+            Ok(s) => status = Some(s),
+            Err(e) => tracing::warn!("status not served: {e}"),
+        }
+        if let Some(ob) = &w.outbox {
+            uplink = Some(Uplink::spawn(session.clone(), ob.clone(), w.uplink.clone()).0);
+        }
+        if let Some(dir) = &w.models_dir {
+            let mut cfg = ReceiverConfig::new(&store, &robot, dir);
+            cfg.poll = w.model_poll;
+            let current = agent.model_version().map(str::to_owned);
+            receiver = Some(ModelReceiver::spawn(
+                session.clone(),
+                w.keys.clone(),
+                cfg,
+                current,
+                model_tx,
+            ));
+        }
+    }
+    let mut out = Out {
+        session: w.session.clone(),
+        publishers: BTreeMap::new(),
+        keys: w.keys.clone(),
+        store,
+        robot,
+        outbox: w.outbox.clone(),
+        board: board.clone(),
+        logs: Vec::new(),
+        latencies: Latencies::default(),
+    };
+    let (mut accepted, mut skipped, mut end) = (0, 0, None);
+    let mut stopped = false;
+    for source in sources {
+        if stopped {
+            break;
+        }
+        let (mut rx, counters, task) = source.spawn(1024);
+        loop {
+            tokio::select! {
+                biased;
+                _ = stop.wait_for(|s| *s) => { stopped = true; break }
+                Some(inst) = models.recv() => {
+                    tracing::info!("model {} installed", inst.manifest.version);
+                    agent.install(inst.manifest.version, inst.runtime);
+                    board.set_model_version(agent.model_version());
+                    board.set_mode(agent.mode_label());
+                }
+                m = rx.recv() => {
+                    let Some(m) = m else { break };
+                    let started = Instant::now();
+                    let before = agent.stats;
+                    let p = agent.handle(&m);
+                    let after = agent.stats;
+                    out.take(p, started, before, after).await;
+                }
+            }
+        }
+        drop(rx);
+        end = match task.await {
+            Ok(Ok((e, _))) => Some(e),
+            Ok(Err(e)) => {
+                tracing::warn!("source failed: {e}");
+                None
+            }
+            Err(_) => None,
+        };
+        let c = counters.snapshot();
+        accepted += c.total_accepted();
+        skipped += c.total_skipped();
+    }
+    let before = agent.stats;
+    let p = agent.close();
+    let after = agent.stats;
+    out.take(p, Instant::now(), before, after).await;
+    if let (Some(_), Some(ob)) = (&uplink, &w.outbox) {
+        let deadline = tokio::time::Instant::now() + w.drain;
+        while ob.depth() > 0 && tokio::time::Instant::now() < deadline {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+    let uplink_status = match uplink {
+        Some(u) => {
+            let s = u.status();
+            u.stop().await;
+            Some(s)
+        }
+        None => None,
+    };
+    if let Some(r) = receiver {
+        r.stop().await;
+    }
+    if let Some(s) = status {
+        s.stop().await;
+    }
+    AgentReport {
+        stats: agent.stats,
+        accepted,
+        skipped,
+        end,
+        uplink: uplink_status,
+        outbox_depth: w.outbox.as_ref().map(Outbox::depth),
+        model_version: agent.model_version().map(str::to_owned),
+        latencies: out.latencies,
+        logs: out.logs,
+    }
+}

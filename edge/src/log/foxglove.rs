@@ -1,0 +1,227 @@
+//! The two Foxglove message types a session log uses, as JSON with JSON
+//! schemas (`foxglove.SceneUpdate` for the 3D panel, `foxglove.Log` for
+//! the log panel). Foxglove recognizes them by schema name; the schemas
+//! below are the subset of the published ones that we fill, so the
+//! `mcap` tools can still validate the messages. Written by hand: the
+//! `foxglove` crate would bring its own websocket and protobuf stack for
+//! two small structs.
+
+use serde_json::{Value, json};
+
+pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
+pub const LOG_SCHEMA: &str = "foxglove.Log";
+
+/// Log levels of `foxglove.Log`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Info = 2,
+    Warning = 3,
+}
+
+/// A filled marker: what a person, the robot or a display looks like.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    pub id: String,
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub rgba: [f64; 4],
+    pub label: String,
+    /// Cylinders for people and robots, cubes for furniture.
+    pub person: bool,
+}
+
+fn time(t: f64) -> Value {
+    let t = t.max(0.0);
+    let sec = t.floor();
+    json!({"sec": sec as u64, "nsec": ((t - sec) * 1e9) as u64})
+}
+
+fn pose(x: f64, y: f64, z: f64, theta: f64) -> Value {
+    let h = theta / 2.0;
+    json!({
+        "position": {"x": x, "y": y, "z": z},
+        "orientation": {"x": 0.0, "y": 0.0, "z": h.sin(), "w": h.cos()},
+    })
+}
+
+fn color(c: [f64; 4]) -> Value {
+    json!({"r": c[0], "g": c[1], "b": c[2], "a": c[3]})
+}
+
+/// One `foxglove.SceneUpdate` with an entity per marker in frame `map`.
+/// `lifetime` 0 keeps the entities until replaced (the store's furniture).
+pub fn scene(t: f64, markers: &[Marker], lifetime: f64) -> Value {
+    let entities: Vec<Value> = markers
+        .iter()
+        .map(|m| {
+            let (h, size) = if m.person {
+                (1.6, json!({"x": 0.5, "y": 0.5, "z": 1.6}))
+            } else {
+                (1.0, json!({"x": 0.8, "y": 0.5, "z": 1.0}))
+            };
+            let shape = json!({
+                "pose": pose(m.x, m.y, h / 2.0, m.theta),
+                "size": size,
+                "color": color(m.rgba),
+            });
+            let mut cyl = Vec::new();
+            let mut cubes = Vec::new();
+            if m.person {
+                let mut c = shape;
+                c["bottom_scale"] = json!(1.0);
+                c["top_scale"] = json!(0.6);
+                cyl.push(c);
+            } else {
+                cubes.push(shape);
+            }
+            json!({
+                "timestamp": time(t),
+                "frame_id": "map",
+                "id": m.id,
+                "lifetime": time(lifetime),
+                "frame_locked": false,
+                "metadata": [],
+                "arrows": [],
+                "cubes": cubes,
+                "spheres": [],
+                "cylinders": cyl,
+                "lines": [],
+                "triangles": [],
+                "texts": [{
+                    "pose": pose(m.x, m.y, h + 0.3, 0.0),
+                    "billboard": true,
+                    "font_size": 14.0,
+                    "scale_invariant": true,
+                    "color": color([1.0, 1.0, 1.0, 1.0]),
+                    "text": m.label,
+                }],
+                "models": [],
+            })
+        })
+        .collect();
+    json!({"deletions": [], "entities": entities})
+}
+
+/// One `foxglove.Log` line; `name` is who speaks or decides.
+pub fn log(t: f64, level: Level, name: &str, message: &str) -> Value {
+    json!({
+        "timestamp": time(t),
+        "level": level as u8,
+        "message": message,
+        "name": name,
+        "file": "",
+        "line": 0,
+    })
+}
+
+fn object(props: Value, required: &[&str]) -> Value {
+    json!({"type": "object", "properties": props, "required": required})
+}
+
+fn time_schema() -> Value {
+    object(
+        json!({"sec": {"type": "integer"}, "nsec": {"type": "integer"}}),
+        &["sec", "nsec"],
+    )
+}
+
+fn pose_schema() -> Value {
+    let n = json!({"type": "number"});
+    let xyz = object(json!({"x": n, "y": n, "z": n}), &["x", "y", "z"]);
+    let q = object(
+        json!({"x": n, "y": n, "z": n, "w": n}),
+        &["x", "y", "z", "w"],
+    );
+    object(
+        json!({"position": xyz, "orientation": q}),
+        &["position", "orientation"],
+    )
+}
+
+pub fn scene_schema() -> Value {
+    let n = json!({"type": "number"});
+    let rgba = object(
+        json!({"r": n, "g": n, "b": n, "a": n}),
+        &["r", "g", "b", "a"],
+    );
+    let size = object(json!({"x": n, "y": n, "z": n}), &["x", "y", "z"]);
+    let prim = object(
+        json!({"pose": pose_schema(), "size": size, "color": rgba}),
+        &["pose", "size", "color"],
+    );
+    let text = object(
+        json!({"pose": pose_schema(), "billboard": {"type": "boolean"},
+               "font_size": n, "scale_invariant": {"type": "boolean"},
+               "color": rgba, "text": {"type": "string"}}),
+        &["pose", "text"],
+    );
+    let list = |item: &Value| json!({"type": "array", "items": item});
+    let any = json!({"type": "array"});
+    let entity = object(
+        json!({
+            "timestamp": time_schema(), "frame_id": {"type": "string"},
+            "id": {"type": "string"}, "lifetime": time_schema(),
+            "frame_locked": {"type": "boolean"}, "metadata": any,
+            "arrows": any, "cubes": list(&prim), "spheres": any,
+            "cylinders": list(&prim), "lines": any, "triangles": any,
+            "texts": list(&text), "models": any,
+        }),
+        &["timestamp", "frame_id", "id"],
+    );
+    let mut s = object(
+        json!({"deletions": any, "entities": list(&entity)}),
+        &["entities"],
+    );
+    s["title"] = json!(SCENE_SCHEMA);
+    s
+}
+
+pub fn log_schema() -> Value {
+    let mut s = object(
+        json!({
+            "timestamp": time_schema(),
+            "level": {"type": "integer", "minimum": 0, "maximum": 5},
+            "message": {"type": "string"}, "name": {"type": "string"},
+            "file": {"type": "string"}, "line": {"type": "integer"},
+        }),
+        &["timestamp", "level", "message"],
+    );
+    s["title"] = json!(LOG_SCHEMA);
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_split_into_seconds_and_nanoseconds() {
+        assert_eq!(time(12.25), json!({"sec": 12, "nsec": 250_000_000}));
+        assert_eq!(time(-1.0), json!({"sec": 0, "nsec": 0}));
+    }
+
+    #[test]
+    fn a_person_is_a_labelled_cylinder_in_the_map_frame() {
+        let m = Marker {
+            id: "c1".into(),
+            x: 1.0,
+            y: 2.0,
+            theta: std::f64::consts::PI,
+            rgba: [0.2, 0.4, 1.0, 1.0],
+            label: "customer".into(),
+            person: true,
+        };
+        let s = scene(3.5, &[m], 0.2);
+        let e = &s["entities"][0];
+        assert_eq!(e["frame_id"], "map");
+        assert_eq!(e["cylinders"].as_array().unwrap().len(), 1);
+        assert_eq!(e["cubes"].as_array().unwrap().len(), 0);
+        assert_eq!(e["texts"][0]["text"], "customer");
+        let w = e["cylinders"][0]["pose"]["orientation"]["w"]
+            .as_f64()
+            .unwrap();
+        assert!(w.abs() < 1e-9, "a half turn about z");
+        assert_eq!(log(1.0, Level::Warning, "agent", "x")["level"], 3);
+    }
+}

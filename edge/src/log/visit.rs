@@ -1,0 +1,246 @@
+//! The agent's MCAP of one visit: the sensor input as it arrived (the
+//! spec's channels, so the file replays like any sensor log), every
+//! decision with its history, probabilities and attention, every command,
+//! the abstracted record actions, and Foxglove views of all of it (people
+//! and robot as a scene, speech and decisions as log lines).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use hri_shared::command::{CommandBody, RobotCommand};
+use hri_shared::config::{LandmarkKind, StoreLayout};
+use hri_shared::record::Action;
+use hri_shared::sensor::{self, Role, SensorMessage, Topic};
+use serde_json::json;
+
+use super::foxglove::{self, Level, Marker};
+use super::{JsonMcapWriter, LogError};
+use crate::brain::DecisionLog;
+
+pub const DECISION_TOPIC: &str = "/hri/decision";
+pub const COMMAND_TOPIC: &str = "/hri/command";
+pub const ACTION_TOPIC: &str = "/hri/action";
+pub const SCENE_TOPIC: &str = "/foxglove/scene";
+pub const LOG_TOPIC: &str = "/foxglove/log";
+
+struct Channels {
+    sensors: [u16; 4],
+    decision: u16,
+    command: u16,
+    action: u16,
+    scene: u16,
+    log: u16,
+}
+
+pub struct VisitLog {
+    w: JsonMcapWriter<BufWriter<File>>,
+    ch: Channels,
+    path: PathBuf,
+    robot: String,
+}
+
+fn ns(t: f64) -> Result<u64, LogError> {
+    sensor::seconds_to_ns(t).ok_or(LogError::BadTime { t })
+}
+
+fn loose(title: &str) -> serde_json::Value {
+    json!({"title": title, "type": "object"})
+}
+
+fn rgba(role: Role) -> [f64; 4] {
+    match role {
+        Role::Customer => [0.25, 0.55, 1.0, 1.0],
+        Role::Shopkeeper => [0.2, 0.8, 0.3, 1.0],
+        Role::Robot => [1.0, 0.55, 0.1, 1.0],
+        Role::Unknown => [0.6, 0.6, 0.6, 1.0],
+    }
+}
+
+impl VisitLog {
+    /// Creates `path` and draws the store's furniture at `t`.
+    pub fn create(path: &Path, store: &StoreLayout, robot: &str, t: f64) -> Result<Self, LogError> {
+        let file = File::create(path).map_err(|source| LogError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let mut w = JsonMcapWriter::new(BufWriter::new(file))?;
+        let mut sensors = [0; 4];
+        for (slot, topic) in sensors.iter_mut().zip(Topic::ALL) {
+            *slot = w.add_channel(
+                topic.name(),
+                topic.schema_name(),
+                &sensor::schema_json(topic),
+            )?;
+        }
+        let ch = Channels {
+            sensors,
+            decision: w.add_channel(DECISION_TOPIC, "hri.Decision", &loose("A decision"))?,
+            command: w.add_channel(COMMAND_TOPIC, "hri.Command", &loose("hri.cmd/1"))?,
+            action: w.add_channel(ACTION_TOPIC, "hri.Action", &loose("A record action"))?,
+            scene: w.add_channel(
+                SCENE_TOPIC,
+                foxglove::SCENE_SCHEMA,
+                &foxglove::scene_schema(),
+            )?,
+            log: w.add_channel(LOG_TOPIC, foxglove::LOG_SCHEMA, &foxglove::log_schema())?,
+        };
+        let mut v = Self {
+            w,
+            ch,
+            path: path.to_owned(),
+            robot: robot.to_owned(),
+        };
+        let furniture: Vec<Marker> = store
+            .landmarks
+            .iter()
+            .filter(|l| matches!(l.kind, LandmarkKind::Display | LandmarkKind::Counter))
+            .map(|l| Marker {
+                id: format!("landmark/{}", l.id),
+                x: l.x,
+                y: l.y,
+                theta: l.facing.unwrap_or(0.0),
+                rgba: [0.5, 0.5, 0.55, 0.8],
+                label: l.id.clone(),
+                person: false,
+            })
+            .collect();
+        v.json(v.ch.scene, t, &foxglove::scene(t, &furniture, 0.0))?;
+        Ok(v)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn json(&mut self, ch: u16, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
+        let bytes = serde_json::to_vec(v)?;
+        self.w.write(ch, ns(t)?, &bytes)
+    }
+
+    fn line(&mut self, t: f64, level: Level, name: &str, msg: &str) -> Result<(), LogError> {
+        self.json(self.ch.log, t, &foxglove::log(t, level, name, msg))
+    }
+
+    /// A sensor message as received, plus its Foxglove view. `robot` is
+    /// the robot's pose when the agent dead-reckons it (no tracker pose).
+    pub fn sensor(
+        &mut self,
+        m: &SensorMessage,
+        robot: Option<(f64, f64, f64)>,
+    ) -> Result<(), LogError> {
+        let t = m.time();
+        self.w
+            .write(self.ch.sensors[m.topic() as usize], ns(t)?, &m.to_json())?;
+        match m {
+            SensorMessage::Tracks(f) => {
+                let mut people: Vec<Marker> = f
+                    .people
+                    .iter()
+                    .map(|p| Marker {
+                        id: format!("person/{}", p.id),
+                        x: p.x,
+                        y: p.y,
+                        theta: p.theta,
+                        rgba: rgba(p.role),
+                        label: format!("{} {}", p.role.as_str(), p.id),
+                        person: true,
+                    })
+                    .collect();
+                if let Some((x, y, theta)) = robot {
+                    people.push(Marker {
+                        id: format!("robot/{}", self.robot),
+                        x,
+                        y,
+                        theta,
+                        rgba: rgba(Role::Robot),
+                        label: self.robot.clone(),
+                        person: true,
+                    });
+                }
+                // Entities outlive a frame a little so a dropped one does
+                // not flicker.
+                self.json(self.ch.scene, t, &foxglove::scene(t, &people, 0.15))
+            }
+            SensorMessage::Speech(s) => {
+                let who = format!("{} {}", s.role.as_str(), s.speaker);
+                self.line(s.t_end, Level::Info, &who, &s.text)
+            }
+            SensorMessage::Session(e) => {
+                let what = format!("session {} {:?}", e.session, e.event).to_lowercase();
+                self.line(t, Level::Info, "tracker", &what)
+            }
+            SensorMessage::Truth(_) => Ok(()),
+        }
+    }
+
+    pub fn decision(&mut self, d: &DecisionLog) -> Result<(), LogError> {
+        self.json(self.ch.decision, d.t, &serde_json::to_value(d)?)?;
+        let what = match (&d.text, &d.target) {
+            (Some(t), _) => format!("say {t:?}"),
+            (None, Some(f)) => {
+                format!("move to {:?} {}", f.kind, f.target.as_deref().unwrap_or(""))
+            }
+            (None, None) => "no action".to_owned(),
+        };
+        let when = d
+            .due
+            .map(|due| format!(" in {:.1} s", due - d.t))
+            .unwrap_or_default();
+        let att = d
+            .attention
+            .as_ref()
+            .map(|a| format!(" attention {a:.2?}"))
+            .unwrap_or_default();
+        let msg = format!(
+            "{:?}: {what}{when} (class {}, p {:.2}){att}",
+            d.trigger, d.class, d.probability
+        );
+        self.line(d.t, Level::Info, "decision", &msg)
+    }
+
+    pub fn command(&mut self, c: &RobotCommand) -> Result<(), LogError> {
+        self.json(self.ch.command, c.t, &serde_json::to_value(c)?)?;
+        let msg = match &c.body {
+            CommandBody::Say { text } => format!("say {text:?}"),
+            CommandBody::GoTo { x, y, replan, .. } => {
+                format!(
+                    "go to ({x:.2}, {y:.2}){}",
+                    if *replan { " (re-plan)" } else { "" }
+                )
+            }
+            CommandBody::Point {
+                pointing,
+                descriptive,
+                utterance,
+                ..
+            } => {
+                format!(
+                    "point {pointing:?}{} {utterance:?}",
+                    if *descriptive { " + term" } else { "" }
+                )
+            }
+        };
+        let name = format!("robot {}", self.robot);
+        self.line(c.t, Level::Info, &name, &msg)
+    }
+
+    /// An action of the visit's record (written when the record is made).
+    pub fn action(&mut self, a: &Action) -> Result<(), LogError> {
+        self.json(self.ch.action, a.t, &serde_json::to_value(a)?)
+    }
+
+    pub fn warn(&mut self, t: f64, msg: &str) -> Result<(), LogError> {
+        self.line(t, Level::Warning, "agent", msg)
+    }
+
+    /// Writes the summary and flushes the file.
+    pub fn close(self) -> Result<PathBuf, LogError> {
+        let mut out = self.w.finish()?;
+        out.flush().map_err(|source| LogError::Io {
+            path: self.path.clone(),
+            source,
+        })?;
+        Ok(self.path)
+    }
+}

@@ -1,0 +1,390 @@
+//! The shop agent end to end over real Zenoh on loopback: simulated
+//! visits replayed into a serving agent come out as the commands its core
+//! decides, on the documented keys; a collecting agent's records leave its
+//! outbox only when a learner acknowledges them, and a backlog gathered
+//! offline drains later with nothing lost or doubled.
+
+use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Duration;
+
+use hri_edge::agent::run::{Wiring, run};
+use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::brain::BrainConfig;
+use hri_edge::outbox::Outbox;
+use hri_edge::source::{Pacing, ReplaySource, Source, SourceOptions, sim_log, sim_sources};
+use hri_policies::abstraction::{SessionLog, StoreCalibration};
+use hri_policies::motion::MotionConfig;
+use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
+use hri_policies::text::Dim;
+use hri_shared::command::{CommandBody, RobotCommand};
+use hri_shared::config::{EdgeMode, StoreLayout};
+use hri_shared::envelope;
+use hri_shared::keys::Keys;
+use hri_shared::record::Session;
+use hri_shared::sensor::SensorMessage;
+use hri_shared::wire::IngestReply;
+use hri_sim::{Interpreter, SimParams, run::human_sessions};
+use hri_tests::*;
+use rand::SeedableRng;
+use tokio::sync::watch;
+
+const LIMIT: Duration = Duration::from_secs(30);
+
+fn store() -> StoreLayout {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
+    StoreLayout::load(p.as_ref()).unwrap()
+}
+
+/// A small DNN-1 (run by tract) and a calibration, fitted once per binary.
+fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
+    static F: OnceLock<(Vec<u8>, StoreCalibration)> = OnceLock::new();
+    F.get_or_init(|| {
+        let store = store();
+        let params = SimParams::default();
+        let train = human_sessions(&store, &params, 24, 31);
+        let mut cfg = FitConfig::new(PredictorKind::Dnn1);
+        cfg.customer_text.dim = Dim::Fixed(24);
+        cfg.clerk_text.dim = Dim::Fixed(24);
+        cfg.keywords.lsa.dim = Dim::Fixed(16);
+        cfg.train.max_epochs = 15;
+        cfg.version = "v-test".into();
+        let (_, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
+        let interp = Interpreter::new(&store.catalog);
+        let logs: Vec<SessionLog> = (0..8)
+            .map(|i| {
+                let c = sim_log(&store, &params, &interp, 41, i).unwrap();
+                let mut log = SessionLog::default();
+                ReplaySource::new(c, Pacing::Fast, SourceOptions::default())
+                    .for_each(|m| log.push(&m));
+                log
+            })
+            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let cal = StoreCalibration::fit(&store, &logs, &MotionConfig::default(), &mut rng).unwrap();
+        (bytes, cal)
+    })
+}
+
+fn agent(mode: EdgeMode, with_model: bool) -> Agent {
+    let (bytes, cal) = fixtures();
+    let model = with_model.then(|| ("v-test".to_owned(), Runtime::load(bytes).unwrap().1));
+    Agent::new(
+        AgentSetup {
+            store: store(),
+            robot: "robot-1".into(),
+            mode,
+            brain: BrainConfig::default(),
+            calibration: Some(cal.clone()),
+            log_dir: None,
+        },
+        model,
+    )
+}
+
+/// Every accepted message of simulated visits `indices` (seed 77).
+fn messages(indices: std::ops::Range<u64>) -> Vec<SensorMessage> {
+    let store = store();
+    let params = SimParams::default();
+    let interp = Interpreter::new(&store.catalog);
+    let mut out = Vec::new();
+    for i in indices {
+        let c = sim_log(&store, &params, &interp, 77, i).unwrap();
+        ReplaySource::new(c, Pacing::Fast, SourceOptions::default()).for_each(|m| out.push(m));
+    }
+    out
+}
+
+fn sources(indices: std::ops::Range<u64>) -> Vec<Source> {
+    sim_sources(
+        &store(),
+        &SimParams::default(),
+        77,
+        indices,
+        Pacing::Fast,
+        SourceOptions::default(),
+    )
+    .unwrap()
+}
+
+fn wiring(session: Option<zenoh::Session>, outbox: Option<Outbox>, drain: Duration) -> Wiring {
+    Wiring {
+        session,
+        keys: Keys::default(),
+        outbox,
+        models_dir: None,
+        uplink: fast_uplink(),
+        model_poll: Duration::from_secs(1),
+        drain,
+    }
+}
+
+#[test]
+fn a_serving_agent_answers_customers_and_reports_a_human_robot_record() {
+    let mut a = agent(EdgeMode::Serve, true);
+    let msgs = messages(0..3);
+    let mut commands = Vec::new();
+    let mut records = Vec::new();
+    let mut decisions = Vec::new();
+    for m in &msgs {
+        let p = a.handle(m);
+        commands.extend(p.commands);
+        decisions.extend(p.decisions);
+        records.extend(p.record);
+    }
+    let says: Vec<&RobotCommand> = commands
+        .iter()
+        .filter(|c| matches!(c.body, CommandBody::Say { .. }))
+        .collect();
+    let customer_utterances = msgs
+        .iter()
+        .filter(|m| matches!(m, SensorMessage::Speech(s) if s.role == hri_shared::sensor::Role::Customer))
+        .count();
+    eprintln!(
+        "{} messages, {customer_utterances} customer utterances, {} decisions, {} commands ({} says), stats {:?}",
+        msgs.len(),
+        decisions.len(),
+        commands.len(),
+        says.len(),
+        a.stats
+    );
+    assert!(customer_utterances > 10);
+    assert!(
+        decisions.len() >= customer_utterances,
+        "every customer utterance is a decision point: {} decisions, {customer_utterances} utterances",
+        decisions.len()
+    );
+    assert!(
+        says.len() * 4 >= customer_utterances,
+        "{} says for {customer_utterances} customer utterances",
+        says.len()
+    );
+    // A say is a decision's chosen text, said no earlier than it was due.
+    for s in &says {
+        let CommandBody::Say { text } = &s.body else {
+            unreachable!()
+        };
+        let d = decisions
+            .iter()
+            .rev()
+            .find(|d| d.t <= s.t && d.text.as_deref() == Some(text.as_str()))
+            .unwrap_or_else(|| panic!("say {text:?} at {} was never decided", s.t));
+        assert!(s.t + 1e-9 >= d.due.unwrap(), "said before due: {s:?} {d:?}");
+    }
+    let (w, h) = (a.store().size.width, a.store().size.depth);
+    for c in &commands {
+        if let CommandBody::GoTo { x, y, .. } = c.body {
+            assert!((0.0..=w).contains(&x) && (0.0..=h).contains(&y), "{c:?}");
+        }
+    }
+    let seqs: Vec<u64> = commands.iter().map(|c| c.seq).collect();
+    assert_eq!(seqs, (1..=commands.len() as u64).collect::<Vec<_>>());
+    assert_eq!(records.len(), 3, "{:?}", a.stats);
+    for r in &records {
+        assert_eq!(r.header.source, hri_shared::record::Source::HumanRobot);
+        assert!(
+            r.actions
+                .iter()
+                .any(|x| x.actor == hri_shared::record::Actor::Robot)
+        );
+        assert!(
+            r.actions
+                .iter()
+                .any(|x| x.actor == hri_shared::record::Actor::Customer)
+        );
+    }
+}
+
+#[test]
+fn a_model_swap_under_load_loses_no_decision() {
+    let msgs = messages(0..2);
+    let (bytes, _) = fixtures();
+    let run_all = |swap_every: Option<usize>| {
+        let mut a = agent(EdgeMode::Serve, true);
+        let mut ds = Vec::new();
+        for (i, m) in msgs.iter().enumerate() {
+            if swap_every.is_some_and(|k| i % k == k - 1) {
+                a.install(format!("v{i}"), Runtime::load(bytes).unwrap().1);
+            }
+            ds.extend(a.handle(m).decisions);
+        }
+        (a, ds)
+    };
+    let (_, plain) = run_all(None);
+    let (swapped_agent, swapped) = run_all(Some(97));
+    assert!(swapped_agent.stats.swaps > 20, "{:?}", swapped_agent.stats);
+    assert_eq!(plain.len(), swapped.len(), "a decision was lost or added");
+    for (p, s) in plain.iter().zip(&swapped) {
+        assert_eq!(
+            (p.t, p.class, &p.text, p.due),
+            (s.t, s.class, &s.text, s.due)
+        );
+    }
+    let gens: Vec<u32> = swapped.iter().map(|d| d.model_generation).collect();
+    assert!(gens.windows(2).all(|w| w[0] <= w[1]) && gens.last() > gens.first());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn commands_reach_a_robot_bridge_over_zenoh_as_the_core_decided() {
+    let mut core = agent(EdgeMode::Serve, true);
+    let mut expected = Vec::new();
+    for m in &messages(0..2) {
+        expected.extend(core.handle(m).commands);
+    }
+    assert!(!expected.is_empty());
+
+    let port = free_port();
+    let bridge = zenoh::open(
+        hri_edge::net::zenoh_config(
+            &hri_shared::config::ZenohEndpoints {
+                listen: vec![endpoint(port)],
+                connect: vec![],
+                config: None,
+            },
+            hri_shared::config::ZenohMode::Peer,
+        )
+        .unwrap(),
+    )
+    .await
+    .unwrap();
+    let got = Arc::new(Mutex::new(Vec::<(String, RobotCommand)>::new()));
+    let sink = got.clone();
+    let _sub = bridge
+        .declare_subscriber("hri/store-a/robot-1/cmd/*")
+        .callback(move |s| {
+            let c = RobotCommand::from_json(&s.payload().to_bytes()).expect("hri.cmd/1 JSON");
+            sink.lock().unwrap().push((s.key_expr().to_string(), c));
+        })
+        .await
+        .unwrap();
+    let edge = edge_session(port).await;
+    wait_for_peer(&edge).await;
+    let (_stop_tx, stop) = watch::channel(false);
+    let report = run(
+        agent(EdgeMode::Serve, true),
+        sources(0..2),
+        wiring(Some(edge), None, Duration::ZERO),
+        stop,
+    )
+    .await;
+    assert_eq!(report.stats.commands as usize, expected.len());
+    assert!(wait_until(LIMIT, || got.lock().unwrap().len() >= expected.len()).await);
+    let got = got.lock().unwrap();
+    let bodies: Vec<&RobotCommand> = got.iter().map(|(_, c)| c).collect();
+    assert_eq!(bodies, expected.iter().collect::<Vec<_>>());
+    for (key, c) in got.iter() {
+        assert_eq!(key, &format!("hri/store-a/robot-1/cmd/{}", c.body.verb()));
+    }
+    assert!(!report.latencies.command_us.is_empty());
+}
+
+/// Until `s` is connected to a peer, and a little more for the peer's
+/// subscriber declaration to arrive.
+async fn wait_for_peer(s: &zenoh::Session) {
+    let t0 = std::time::Instant::now();
+    while s.info().peers_zid().await.count() == 0 {
+        assert!(t0.elapsed() < LIMIT, "no peer");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+}
+
+/// A stand-in learner: answers record queries with `Stored` only while
+/// `ack` is set, and notes every session id it was offered.
+async fn test_learner(
+    port: u16,
+    ack: Arc<AtomicBool>,
+    offered: Arc<Mutex<Vec<String>>>,
+    queries: Arc<AtomicUsize>,
+) -> (zenoh::Session, tokio::task::JoinHandle<()>) {
+    let s = zenoh::open(
+        hri_edge::net::zenoh_config(
+            &hri_shared::config::ZenohEndpoints {
+                listen: vec![endpoint(port)],
+                connect: vec![],
+                config: None,
+            },
+            hri_shared::config::ZenohMode::Peer,
+        )
+        .unwrap(),
+    )
+    .await
+    .unwrap();
+    let keys = Keys::default();
+    let q = s.declare_queryable(keys.all_records()).await.unwrap();
+    let task = tokio::spawn(async move {
+        while let Ok(query) = q.recv_async().await {
+            queries.fetch_add(1, Ordering::SeqCst);
+            if !ack.load(Ordering::SeqCst) {
+                continue; // no answer: the edge times out and retries
+            }
+            let rec: Session = query
+                .payload()
+                .and_then(|p| envelope::decode(&p.to_bytes()).ok())
+                .expect("an enveloped record");
+            offered.lock().unwrap().push(rec.header.session.clone());
+            let key = query.key_expr().clone();
+            query
+                .reply(key, envelope::encode(&IngestReply::Stored))
+                .await
+                .unwrap();
+        }
+    });
+    (s, task)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn collected_records_leave_the_outbox_only_when_acknowledged() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let outbox = Outbox::open(&dir.path().join("outbox")).unwrap();
+
+    // Offline: the learner is not there; records wait on disk.
+    let (_stop_tx, stop) = watch::channel(false);
+    let r = run(
+        agent(EdgeMode::Collect, false),
+        sources(0..3),
+        wiring(
+            Some(edge_session(port).await),
+            Some(outbox.clone()),
+            Duration::ZERO,
+        ),
+        stop.clone(),
+    )
+    .await;
+    assert_eq!(r.stats.records, 3, "{:?}", r.stats);
+    assert_eq!(outbox.depth(), 3);
+
+    // A learner that hears but does not acknowledge: nothing leaves.
+    let (ack, offered, queries) = (
+        Arc::new(AtomicBool::new(false)),
+        Arc::new(Mutex::new(Vec::new())),
+        Arc::new(AtomicUsize::new(0)),
+    );
+    let (_learner, _task) = test_learner(port, ack.clone(), offered.clone(), queries.clone()).await;
+    let ob = Outbox::open(&dir.path().join("outbox")).unwrap();
+    let edge = edge_session(port).await;
+    let (up, _ev) = hri_edge::uplink::Uplink::spawn(edge.clone(), ob.clone(), fast_uplink());
+    assert!(wait_until(LIMIT, || queries.load(Ordering::SeqCst) >= 2).await);
+    assert_eq!(ob.depth(), 3, "a record left without an acknowledgement");
+    up.stop().await;
+
+    // Acknowledging now: the backlog and two new visits all arrive.
+    ack.store(true, Ordering::SeqCst);
+    let r = run(
+        agent(EdgeMode::Collect, false),
+        sources(3..5),
+        wiring(Some(edge), Some(ob.clone()), LIMIT),
+        stop,
+    )
+    .await;
+    assert_eq!(r.stats.records, 2);
+    assert_eq!(r.outbox_depth, Some(0), "{:?}", r.uplink);
+    let offered = offered.lock().unwrap();
+    let distinct: BTreeSet<&String> = offered.iter().collect();
+    assert_eq!(distinct.len(), 5, "{offered:?}");
+}
