@@ -26,3 +26,15 @@ pub async fn open_peer(
         .await
         .map_err(crate::source::SourceError::Zenoh)
 }
+
+/// Opens a peer session on configured endpoints (a JSON5 base file
+/// included), through [`zenoh_config`].
+pub async fn open_configured(
+    e: &ZenohEndpoints,
+) -> Result<zenoh::Session, crate::source::SourceError> {
+    let config = zenoh_config(e, ZenohMode::Peer)
+        .map_err(|err| crate::source::SourceError::Zenoh(err.to_string().into()))?;
+    zenoh::open(config)
+        .await
+        .map_err(crate::source::SourceError::Zenoh)
+}

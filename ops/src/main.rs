@@ -3,6 +3,7 @@
 
 mod abstract_cmd;
 mod deictic;
+mod edge;
 mod eval;
 mod fleet;
 mod learn;
@@ -47,6 +48,8 @@ enum Command {
     /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
     /// accepted messages and a summary.
     Replay(replay::ReplayArgs),
+    /// Run a shop's agent: sensors in, robot commands and session records out.
+    Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
     /// Sensor logs: publish one to a live agent.
@@ -72,6 +75,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(&args),
         Command::Log(c) => sensor_log::run(c),
         Command::Abstract(a) => abstract_cmd::run(a),
+        Command::Edge(a) => edge::run_edge(a),
     };
     match result {
         Ok(code) => code,

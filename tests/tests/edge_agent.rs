@@ -71,6 +71,10 @@ fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
 }
 
 fn agent(mode: EdgeMode, with_model: bool) -> Agent {
+    agent_logging(mode, with_model, None)
+}
+
+fn agent_logging(mode: EdgeMode, with_model: bool, log_dir: Option<&std::path::Path>) -> Agent {
     let (bytes, cal) = fixtures();
     let model = with_model.then(|| ("v-test".to_owned(), Runtime::load(bytes).unwrap().1));
     Agent::new(
@@ -80,7 +84,7 @@ fn agent(mode: EdgeMode, with_model: bool) -> Agent {
             mode,
             brain: BrainConfig::default(),
             calibration: Some(cal.clone()),
-            log_dir: None,
+            log_dir: log_dir.map(|d| d.to_owned()),
         },
         model,
     )
@@ -125,16 +129,36 @@ fn wiring(session: Option<zenoh::Session>, outbox: Option<Outbox>, drain: Durati
 
 #[test]
 fn a_serving_agent_answers_customers_and_reports_a_human_robot_record() {
-    let mut a = agent(EdgeMode::Serve, true);
+    let logs = tempfile::tempdir().unwrap();
+    let mut a = agent_logging(EdgeMode::Serve, true, Some(logs.path()));
     let msgs = messages(0..3);
     let mut commands = Vec::new();
     let mut records = Vec::new();
     let mut decisions = Vec::new();
+    let mut files = Vec::new();
     for m in &msgs {
         let p = a.handle(m);
         commands.extend(p.commands);
         decisions.extend(p.decisions);
         records.extend(p.record);
+        files.extend(p.log);
+    }
+    // One MCAP per visit, with the sensor channels and the agent's own.
+    assert_eq!(files.len(), 3);
+    let log = hri_edge::log::read_log(&files[0]).unwrap();
+    assert!(log.damage.is_none());
+    let topics: BTreeSet<&str> = log.entries.iter().map(|e| e.topic.as_str()).collect();
+    for t in [
+        "/hri/tracks",
+        "/hri/speech",
+        "/hri/session",
+        "/hri/decision",
+        "/hri/command",
+        "/hri/action",
+        "/foxglove/scene",
+        "/foxglove/log",
+    ] {
+        assert!(topics.contains(t), "{t} missing from {topics:?}");
     }
     let says: Vec<&RobotCommand> = commands
         .iter()

@@ -272,7 +272,8 @@ impl Agent {
         self.heard.clear();
         self.customer_at = None;
         let mcap = self.setup.log_dir.as_ref().and_then(|dir| {
-            let path = dir.join(format!("{}.mcap", e.session));
+            // Session ids may hold '/' (store/day/n): one flat file each.
+            let path = dir.join(format!("{}.mcap", e.session.replace('/', "_")));
             match VisitLog::create(&path, &self.setup.store, &self.setup.robot, e.t) {
                 Ok(l) => Some(l),
                 Err(err) => {

@@ -1,0 +1,293 @@
+//! `hri edge --config configs/stores/X.toml`: the shop agent as a
+//! process. The store file's `[edge]` table says how it runs; flags
+//! override it for one run.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use hri_edge::agent::run::{AgentReport, Latencies, Wiring, run};
+use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::brain::BrainConfig;
+use hri_edge::models::load_last_good;
+use hri_edge::outbox::Outbox;
+use hri_edge::source::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
+use hri_edge::uplink::UplinkConfig;
+use hri_policies::abstraction::StoreCalibration;
+use hri_policies::predict::Runtime;
+use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout};
+use hri_shared::keys::Keys;
+use hri_sim::SimParams;
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SourceKind {
+    /// `<prefix>/<store>/sensors/*` on Zenoh.
+    Live,
+    /// MCAP sensor logs (--log).
+    Replay,
+    /// Simulated human-human visits, generated in process.
+    Sim,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Mode {
+    Collect,
+    Serve,
+}
+
+#[derive(Args)]
+pub struct EdgeArgs {
+    /// The store file (configs/stores/*.toml) with its [edge] table.
+    #[arg(long)]
+    config: PathBuf,
+    /// Override the configured mode.
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// Override the configured robot id.
+    #[arg(long)]
+    robot: Option<String>,
+    #[arg(long, value_enum, default_value = "live")]
+    source: SourceKind,
+    /// Sensor logs for --source replay (files or folders of *.mcap).
+    #[arg(long = "log")]
+    logs: Vec<PathBuf>,
+    /// Replay speed, 1 = real time; 0 = as fast as the agent takes them.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// --source sim: how many visits, from which seed.
+    #[arg(long, default_value_t = 10)]
+    sessions: u64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A bundle to serve with when no good one is kept on disk.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Override the configured Zenoh endpoints.
+    #[arg(long)]
+    connect: Vec<String>,
+    #[arg(long)]
+    listen: Vec<String>,
+    /// No Zenoh: commands go nowhere, records wait in the outbox.
+    #[arg(long)]
+    offline: bool,
+    /// Override the configured data folder (outbox, models, visit logs).
+    #[arg(long)]
+    data_dir: Option<PathBuf>,
+    /// When a replay or simulation ends, wait this long (s) for the
+    /// outbox to drain.
+    #[arg(long, default_value_t = 10)]
+    drain: u64,
+}
+
+fn mcap_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("reading {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "mcap"))
+                .collect();
+            v.sort();
+            out.extend(v);
+        } else {
+            out.push(p.clone());
+        }
+    }
+    Ok(out)
+}
+
+fn load_model(path: &Path) -> Result<(String, Runtime)> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let (m, rt) = Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
+    Ok((m.version, rt))
+}
+
+/// The last good bundle kept on disk, else the configured file.
+fn starting_model(models: &Path, fallback: Option<&Path>) -> Result<Option<(String, Runtime)>> {
+    if let Some(i) = load_last_good(models) {
+        return Ok(Some((i.manifest.version, i.runtime)));
+    }
+    fallback.map(load_model).transpose()
+}
+
+pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
+    let store = StoreLayout::load(&a.config)?;
+    let mut cfg = EdgeConfig::load(&a.config)?;
+    if let Some(m) = a.mode {
+        cfg.mode = match m {
+            Mode::Collect => EdgeMode::Collect,
+            Mode::Serve => EdgeMode::Serve,
+        };
+    }
+    if let Some(r) = &a.robot {
+        cfg.robot = r.clone();
+    }
+    if let Some(d) = &a.data_dir {
+        cfg.data_dir = d.clone();
+    }
+    if let Some(m) = &a.model {
+        cfg.model = Some(m.clone());
+    }
+    if !a.connect.is_empty() || !a.listen.is_empty() {
+        cfg.zenoh.connect = a.connect.clone();
+        cfg.zenoh.listen = a.listen.clone();
+    }
+    cfg.check(&a.config)?;
+    if a.source == SourceKind::Live && a.offline {
+        bail!("--source live needs Zenoh; drop --offline");
+    }
+    let dir = cfg.robot_dir(&store.store);
+    let calibration = match &cfg.calibration {
+        Some(p) => {
+            let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+            Some(
+                StoreCalibration::from_json(&bytes, &store.store)
+                    .with_context(|| format!("loading {}", p.display()))?,
+            )
+        }
+        None if cfg.mode == EdgeMode::Collect => bail!(
+            "{}: collect mode needs [edge] calibration = \"...\" (fit one with `hri abstract --fit-calibration`)",
+            a.config.display()
+        ),
+        None => None,
+    };
+    let models_dir = dir.join("models");
+    let model = if cfg.mode == EdgeMode::Serve {
+        starting_model(&models_dir, cfg.model.as_deref())?
+    } else {
+        None
+    };
+    let outbox = Outbox::open(&dir.join("outbox"))?;
+    let log_dir = cfg.session_logs.then(|| dir.join("logs"));
+    if let Some(d) = &log_dir {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+    }
+    let pacing = if a.speed == 0.0 {
+        Pacing::Fast
+    } else {
+        Pacing::real_time(a.speed)?
+    };
+    let setup = AgentSetup {
+        store: store.clone(),
+        robot: cfg.robot.clone(),
+        mode: cfg.mode,
+        brain: BrainConfig {
+            yields: cfg.yields,
+            ..BrainConfig::default()
+        },
+        calibration,
+        log_dir: log_dir.clone(),
+    };
+    let keys = Keys::new(&cfg.prefix)?;
+    eprintln!(
+        "edge {}/{} in {} mode, model {}, data in {}",
+        store.store,
+        cfg.robot,
+        cfg.mode.as_str(),
+        model
+            .as_ref()
+            .map_or("none (waiting for a rollout)", |m| m.0.as_str()),
+        dir.display()
+    );
+    let agent = Agent::new(setup, model);
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let report = rt.block_on(async {
+        let session = if a.offline {
+            None
+        } else {
+            Some(hri_edge::net::open_configured(&cfg.zenoh).await?)
+        };
+        let opts = SourceOptions::default();
+        let sources = match a.source {
+            SourceKind::Live => {
+                let s = session.as_ref().context("live needs zenoh")?;
+                vec![Source::Live(
+                    LiveSource::subscribe(s, &keys, &store.store, opts).await?,
+                )]
+            }
+            SourceKind::Replay => {
+                let files = mcap_files(&a.logs)?;
+                if files.is_empty() {
+                    bail!("--source replay needs --log FILE or a folder of *.mcap");
+                }
+                files
+                    .iter()
+                    .map(|f| Ok(Source::Replay(ReplaySource::open(f, pacing, opts)?)))
+                    .collect::<Result<Vec<_>>>()?
+            }
+            SourceKind::Sim => sim_sources(
+                &store,
+                &SimParams::default(),
+                a.seed,
+                0..a.sessions,
+                pacing,
+                opts,
+            )?,
+        };
+        let (stop_tx, stop) = tokio::sync::watch::channel(false);
+        tokio::spawn(async move {
+            if tokio::signal::ctrl_c().await.is_ok() {
+                eprintln!("stopping (the open visit is closed and kept)");
+                let _ = stop_tx.send(true);
+            }
+        });
+        let wiring = Wiring {
+            session,
+            keys: keys.clone(),
+            outbox: Some(outbox),
+            models_dir: Some(models_dir),
+            uplink: UplinkConfig::default(),
+            model_poll: Duration::from_secs(10),
+            drain: Duration::from_secs(a.drain),
+        };
+        Ok::<AgentReport, anyhow::Error>(run(agent, sources, wiring, stop).await)
+    })?;
+    print_report(&report, log_dir.as_deref());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn us(v: &[u32], q: f64) -> String {
+    Latencies::quantile(v, q).map_or("-".into(), |x| format!("{x} µs"))
+}
+
+fn print_report(r: &AgentReport, logs: Option<&Path>) {
+    let s = &r.stats;
+    println!(
+        "visits {}, records {} ({} not built), decisions {}, commands {}, model {}",
+        s.visits,
+        s.records,
+        s.record_failures,
+        s.decisions,
+        s.commands,
+        r.model_version.as_deref().unwrap_or("none")
+    );
+    println!(
+        "sensor messages accepted {}, skipped {}; decision errors {}; outbox depth {}",
+        r.accepted,
+        r.skipped,
+        s.predict_errors,
+        r.outbox_depth.unwrap_or(0)
+    );
+    println!(
+        "processing: decide p50 {} p99 {}, command p50 {} p99 {}",
+        us(&r.latencies.decide_us, 0.5),
+        us(&r.latencies.decide_us, 0.99),
+        us(&r.latencies.command_us, 0.5),
+        us(&r.latencies.command_us, 0.99)
+    );
+    if let Some(u) = &r.uplink {
+        println!(
+            "uplink: stored {}, duplicates {}, rejected {}, failed attempts {}",
+            u.stored, u.duplicates, u.rejected, u.failures
+        );
+    }
+    if let Some(d) = logs {
+        println!("visit logs (MCAP, open in Foxglove): {}", d.display());
+    }
+}

@@ -1,0 +1,118 @@
+//! `hri edge` as a user runs it, offline: a collecting shop fills its
+//! outbox with one record per simulated visit (kept across runs), and a
+//! serving robot replays a recorded visit into decisions with a visit log;
+//! bad settings fail with the file and key.
+
+use std::path::Path;
+use std::process::Command;
+
+fn hri(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hri"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn config() -> String {
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-b.toml"
+    )
+    .to_owned()
+}
+
+fn count(dir: &Path, ext: &str) -> usize {
+    std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.flatten()
+                .filter(|e| e.path().extension().is_some_and(|x| x == ext))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_collecting_shop_queues_a_record_per_visit_and_keeps_them_across_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().to_str().unwrap();
+    let cfg = config();
+    let args = [
+        "edge",
+        "--config",
+        &cfg,
+        "--source",
+        "sim",
+        "--sessions",
+        "2",
+        "--speed",
+        "0",
+        "--offline",
+        "--data-dir",
+        data,
+    ];
+    let (code, out, err) = hri(&args);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("visits 2, records 2"), "{out}");
+    let robot = dir.path().join("store-b/robot-1");
+    assert_eq!(count(&robot.join("outbox"), "rec"), 2);
+    assert_eq!(count(&robot.join("logs"), "mcap"), 2);
+    let (code, out, err) = hri(&[&args[..], &["--seed", "9"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("outbox depth 4"),
+        "nothing sent, nothing lost: {out}"
+    );
+}
+
+#[test]
+fn a_serving_robot_without_any_model_waits_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config();
+    let (code, out, err) = hri(&[
+        "edge",
+        "--config",
+        &cfg,
+        "--mode",
+        "serve",
+        "--source",
+        "sim",
+        "--sessions",
+        "1",
+        "--speed",
+        "0",
+        "--offline",
+        "--data-dir",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("waiting for a rollout"), "{err}");
+    assert!(
+        out.contains("decisions 0") && out.contains("records 1"),
+        "{out}"
+    );
+}
+
+#[test]
+fn bad_edge_settings_name_the_file_and_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(config())
+        .unwrap()
+        .replace("mode = \"collect\"", "mode = \"dance\"")
+        .replace(
+            "../catalog.toml",
+            &format!("{}/../configs/catalog.toml", env!("CARGO_MANIFEST_DIR")),
+        );
+    let p = dir.path().join("bad.toml");
+    std::fs::write(&p, text).unwrap();
+    let (code, _, err) = hri(&["edge", "--config", p.to_str().unwrap(), "--offline"]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("bad.toml") && err.contains("edge.mode"),
+        "{err}"
+    );
+}
