@@ -126,8 +126,14 @@ impl Judge {
         }
     }
 
-    /// Time passes: a silence past the threshold becomes a yield.
-    pub fn tick(&mut self, t: f64, store: &StoreLayout) {
+    /// Time passes: a silence past the threshold becomes a yield. A
+    /// customer who has begun to speak has taken the turn, though the
+    /// utterance becomes an action only when it ends (ch. 3.4.3: a yield is
+    /// not beginning to speak or move within the threshold).
+    pub fn tick(&mut self, t: f64, store: &StoreLayout, customer_speaking: bool) {
+        if customer_speaking && matches!(self.state, YieldState::Watching(_)) {
+            self.state = YieldState::Idle;
+        }
         if let YieldState::Watching(te) = self.state
             && t >= te + self.yield_after
         {

@@ -125,7 +125,7 @@ pub fn run_session(
                 .customer_place(Some(&place), is_display(store, &place));
             last_place = Some(place);
         }
-        judge.tick(t, store);
+        judge.tick(t, store, c_utt.is_some());
         // Utterances that end now become actions.
         if let Some(u) = c_utt.take_if(|u| t >= u.t_end) {
             let moved = match &u.then_go {
