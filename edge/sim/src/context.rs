@@ -114,10 +114,21 @@ impl Context {
         };
         let topic = r.topic.as_deref();
         match r.intent.as_str() {
-            c::ENTER => vec![
-                meaning(k::GREET, None, None),
-                meaning(k::OFFER_HELP, None, None),
-            ],
+            c::ENTER => {
+                let mut v = vec![
+                    meaning(k::GREET, None, None),
+                    meaning(k::OFFER_HELP, None, None),
+                ];
+                // One heading for a camera may be left to browse (ch. 2.5.5.1).
+                if self.customer_place.as_deref().is_some_and(|l| {
+                    store
+                        .landmark(l)
+                        .is_some_and(|l| l.kind == LandmarkKind::Display)
+                }) {
+                    v.push(meaning(k::WAIT, None, None));
+                }
+                v
+            }
             c::GREET => vec![
                 meaning(k::OFFER_HELP, None, None),
                 meaning(k::GREET, None, None),

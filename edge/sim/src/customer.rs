@@ -106,8 +106,8 @@ impl Customer {
             .collect();
         let need = (!needs.is_empty()).then(|| needs[rng.random_range(0..needs.len())].to_owned());
         let questions = match kind {
-            Kind::NeedBased => rng.random_range(9..=12),
-            Kind::Curious => rng.random_range(10..=13),
+            Kind::NeedBased => rng.random_range(8..=11),
+            Kind::Curious => rng.random_range(9..=12),
             Kind::Quiet => rng.random_range(4..=7),
             Kind::WindowShopping => rng.random_range(0..=2),
         };
@@ -175,7 +175,7 @@ impl Customer {
             self.checks = 0;
             let (lo, hi) = match self.kind {
                 Kind::WindowShopping | Kind::Quiet => (8.0, 20.0),
-                _ => (1.5, 4.0),
+                _ => (1.0, 3.0),
             };
             if self.next.is_none() || matches!(self.next, Some((_, Next::Walk(_)))) {
                 self.plan(t, lo, hi, Next::Check, rng);
@@ -282,9 +282,9 @@ impl Customer {
             return;
         }
         let silent = match self.kind {
-            Kind::Quiet => 0.4,
+            Kind::Quiet => 0.3,
             Kind::WindowShopping => 0.6,
-            _ => 0.15,
+            _ => 0.05,
         };
         let r: f64 = rng.random();
         if r < p.backchannel {
@@ -312,7 +312,13 @@ impl Customer {
         rng: &mut R,
     ) -> CustomerAct {
         match next {
-            Next::Say(m) => self.say(t, m),
+            Next::Say(m) => {
+                if m.intent == c::BACKCHANNEL {
+                    // Goes on if the clerk lets the remark pass.
+                    self.plan(t, 2.5, 5.0, Next::Check, rng);
+                }
+                self.say(t, m)
+            }
             Next::Walk(to) => self.walk(&to),
             Next::Check => {
                 if self.questions == 0 || self.kind == Kind::WindowShopping && self.said_alone {

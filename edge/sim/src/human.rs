@@ -39,6 +39,8 @@ pub struct HumanClerk {
     was_speaking: bool,
     customer_place: Option<String>,
     my_place: Option<String>,
+    /// Whether this visit's customer is greeted on entering.
+    greet_at_door: Option<bool>,
 }
 
 impl HumanClerk {
@@ -54,6 +56,7 @@ impl HumanClerk {
             was_speaking: false,
             customer_place: None,
             my_place: None,
+            greet_at_door: None,
         }
     }
 
@@ -70,12 +73,32 @@ impl HumanClerk {
                 let topic = r.topic.as_deref();
                 match r.intent.as_str() {
                     c::ENTER => {
-                        let m = if self.rng.random_bool(0.8) {
-                            k::GREET
+                        // Decided once per visit: replans must not re-roll it.
+                        let browse = self
+                            .ctx
+                            .customer_place
+                            .as_deref()
+                            .is_some_and(|l| is_display(&store, l));
+                        let greet_now = *self.greet_at_door.get_or_insert_with(|| {
+                            !browse
+                                || self
+                                    .rng
+                                    .random_bool(self.params.greet_browsing.clamp(0.0, 1.0))
+                        });
+                        if greet_now {
+                            let m = if self.rng.random_bool(0.8) {
+                                k::GREET
+                            } else {
+                                k::OFFER_HELP
+                            };
+                            Some((meaning(m, None, None), self.rng.random_range(1.0..3.0)))
                         } else {
-                            k::OFFER_HELP
-                        };
-                        Some((meaning(m, None, None), self.rng.random_range(1.0..3.0)))
+                            // Heading for a camera: let them browse before approaching (ch. 2.5.5.1).
+                            let wait = self.rng.random_range(
+                                self.params.approach_wait.0..self.params.approach_wait.1,
+                            );
+                            Some((meaning(k::OFFER_HELP, None, None), wait))
+                        }
                     }
                     c::GREET => Some((meaning(k::OFFER_HELP, None, None), quick)),
                     c::NEED => {
@@ -126,6 +149,8 @@ impl HumanClerk {
                         };
                         Some((m, self.rng.random_range(0.3..1.5)))
                     }
+                    // "Oh, ok": often, not always, the cue to go on (ch. 3.3.5).
+                    c::BACKCHANNEL if !self.takes_up_backchannel() => None,
                     _ => self.proactive(t),
                 }
             }
@@ -134,7 +159,13 @@ impl HumanClerk {
         let Some((m, delay)) = chosen else {
             return;
         };
-        let extra = self.extra_facts(&m);
+        // Extra facts are volunteered when answering (ch. 3.3.5); an
+        // unprompted statement is one fact.
+        let extra = if delay.is_nan() {
+            Vec::new()
+        } else {
+            self.extra_facts(&m)
+        };
         let say = (m.intent != k::FOLLOW).then(|| Say {
             text: clerk_text(
                 &m,
@@ -212,6 +243,13 @@ impl HumanClerk {
         Some((m, f64::NAN))
     }
 
+    /// Whether a backchannel is answered with a proactive action.
+    fn takes_up_backchannel(&mut self) -> bool {
+        let p = self.params.backchannel_reply;
+        let p = if self.style.proactive { p } else { p * 0.75 };
+        self.rng.random_bool(p.clamp(0.0, 1.0))
+    }
+
     fn extra_facts(&mut self, m: &Meaning) -> Vec<String> {
         if m.intent != k::FEATURE || !self.rng.random_bool(self.style.long.clamp(0.0, 1.0)) {
             return Vec::new();
@@ -256,6 +294,7 @@ impl Clerk for HumanClerk {
         self.ctx = Context::default();
         self.plan = None;
         self.customer_place = None;
+        self.greet_at_door = None;
     }
 
     fn tick(&mut self, p: &Perception<'_>) -> Decision {

@@ -101,6 +101,12 @@ pub struct SimParams {
     /// Silence before a clerk's proactive action (from the end of the last
     /// utterance of either side), seconds; a passive clerk waits 1.6 times longer.
     pub proactive_silence: (f64, f64),
+    /// Share of customers heading straight for a camera whom the clerk
+    /// greets on entering (the rest browse first; ch. 2.5.5.1).
+    pub greet_browsing: f64,
+    /// Share of backchannels a proactive clerk takes up with a proactive
+    /// action (a passive one three quarters as often).
+    pub backchannel_reply: f64,
     /// Wait before approaching a customer who browses silently, seconds.
     pub approach_wait: (f64, f64),
     /// The customer's silence counts as a yield after this long (ch. 3.4.3).
@@ -130,6 +136,8 @@ impl Default for SimParams {
             advanced: 0.5,
             answer_delay_max: 2.5,
             proactive_silence: (0.8, 1.8),
+            greet_browsing: 0.3,
+            backchannel_reply: 0.6,
             approach_wait: (12.0, 20.0),
             yield_after: 3.52,
             patience: 6.0,
