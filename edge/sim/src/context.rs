@@ -32,6 +32,9 @@ pub struct Context {
     pub guided: Option<String>,
     /// The latest customer action still awaiting a response.
     pub request: Option<Meaning>,
+    /// The customer just followed the clerk to the camera it introduced:
+    /// the clerk may go on there, or let them look first.
+    pub followed: bool,
 }
 
 impl Context {
@@ -48,8 +51,10 @@ impl Context {
         // clerk; it asks for nothing new.
         if m.intent == c::WALK && m.product.is_some() && m.product == self.guided {
             self.guided = None;
+            self.followed = true;
             return;
         }
+        self.followed = false;
         match m.intent.as_str() {
             c::NEED => {
                 self.need = m.topic.clone();
@@ -68,6 +73,7 @@ impl Context {
 
     /// A clerk acted with meaning `m`; `extra` are features it also stated.
     pub fn on_clerk(&mut self, m: &Meaning, extra: &[String]) {
+        self.followed = false;
         let product = m.product.clone().or_else(|| self.product.clone());
         match m.intent.as_str() {
             k::GREET | k::OFFER_HELP => self.greeted = true,
@@ -110,7 +116,11 @@ impl Context {
         let cat = &store.catalog;
         let cur = self.product.as_deref();
         let Some(r) = &self.request else {
-            return self.proactive(store);
+            let mut v = self.proactive(store);
+            if self.followed && !v.iter().any(|m| m.intent == k::WAIT) {
+                v.push(meaning(k::WAIT, None, None));
+            }
+            return v;
         };
         let topic = r.topic.as_deref();
         match r.intent.as_str() {

@@ -24,6 +24,8 @@ struct Plan {
     due: f64,
     say: Option<Say>,
     meaning: Meaning,
+    /// Unprompted (timed from a silence), not an answer.
+    proactive: bool,
 }
 
 /// A human demonstrator.
@@ -41,6 +43,7 @@ pub struct HumanClerk {
     my_place: Option<String>,
     /// Whether this visit's customer is greeted on entering.
     greet_at_door: Option<bool>,
+    customer_stopped: bool,
 }
 
 impl HumanClerk {
@@ -57,6 +60,7 @@ impl HumanClerk {
             customer_place: None,
             my_place: None,
             greet_at_door: None,
+            customer_stopped: false,
         }
     }
 
@@ -142,7 +146,13 @@ impl HumanClerk {
                     }
                     c::WALK => {
                         let p = r.product.as_deref();
-                        let m = if p.is_some_and(|p| !self.ctx.introduced.contains(p)) {
+                        // Often the clerk just follows and lets the customer
+                        // speak first (table 2.4, step 5).
+                        let m = if p.is_some_and(|p| !self.ctx.introduced.contains(p))
+                            && self
+                                .rng
+                                .random_bool(self.params.introduce_on_walk.clamp(0.0, 1.0))
+                        {
                             meaning(k::INTRODUCE, None, p)
                         } else {
                             meaning(k::FOLLOW, None, p)
@@ -191,6 +201,7 @@ impl HumanClerk {
             due,
             say,
             meaning: m,
+            proactive: delay.is_nan(),
         });
     }
 
@@ -295,11 +306,21 @@ impl Clerk for HumanClerk {
         self.plan = None;
         self.customer_place = None;
         self.greet_at_door = None;
+        self.customer_stopped = false;
     }
 
     fn tick(&mut self, p: &Perception<'_>) -> Decision {
         let mut event = false;
         if let Some(scene) = p.scene {
+            // A customer who has just stopped gets a moment before the clerk
+            // speaks up on their own.
+            if scene.customer.at.is_some() && !self.customer_stopped {
+                let (lo, hi) = self.params.arrival_pause;
+                let pause = self.rng.random_range(lo..hi.max(lo + 0.01));
+                self.last_end = self.last_end.max(p.t + pause);
+                event = true;
+            }
+            self.customer_stopped = scene.customer.at.is_some();
             let place = scene.customer.at.clone().or(scene.customer.to.clone());
             if place != self.customer_place {
                 self.customer_place = place.clone();
@@ -328,7 +349,12 @@ impl Clerk for HumanClerk {
         if event {
             self.replan(p.t);
         }
-        let due = self.plan.as_ref().is_some_and(|pl| p.t >= pl.due);
+        // Nothing unprompted while the customer is on the way somewhere.
+        let walking = p.scene.is_some() && !self.customer_stopped;
+        let due = self
+            .plan
+            .as_ref()
+            .is_some_and(|pl| p.t >= pl.due && !(pl.proactive && walking));
         if !due || p.speaking || p.customer_speaking {
             return Decision::nothing();
         }

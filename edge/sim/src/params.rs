@@ -107,6 +107,12 @@ pub struct SimParams {
     /// Share of backchannels a proactive clerk takes up with a proactive
     /// action (a passive one three quarters as often).
     pub backchannel_reply: f64,
+    /// Share of walks to a camera not yet presented that the clerk
+    /// accompanies with its introduction (else it follows in silence).
+    pub introduce_on_walk: f64,
+    /// Added to the proactive silence when the customer has just stopped at
+    /// a place, seconds: a customer who came to look usually speaks first.
+    pub arrival_pause: (f64, f64),
     /// Wait before approaching a customer who browses silently, seconds.
     pub approach_wait: (f64, f64),
     /// The customer's silence counts as a yield after this long (ch. 3.4.3).
@@ -128,7 +134,7 @@ impl Default for SimParams {
             walk_speed_range: (0.8, 1.4),
             robot_speed: 0.7,
             speech_rate: 3.4,
-            backchannel: 0.22,
+            backchannel: 0.26,
             greet: 0.6,
             ask_from_afar: 0.1,
             interrupt: 0.05,
@@ -138,6 +144,8 @@ impl Default for SimParams {
             proactive_silence: (0.8, 1.8),
             greet_browsing: 0.3,
             backchannel_reply: 0.6,
+            introduce_on_walk: 0.5,
+            arrival_pause: (1.0, 2.5),
             approach_wait: (12.0, 20.0),
             yield_after: 3.52,
             patience: 6.0,
