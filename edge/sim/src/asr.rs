@@ -49,9 +49,21 @@ const NONSENSE: &[&str] = &[
     "parking lot",
 ];
 
+/// Words in the utterance length at which `AsrParams::nonsense` applies as given.
+const NONSENSE_LENGTH: f64 = 4.0;
+
+/// The chance that an utterance of `n` words comes back as nonsense: a
+/// short one ("it's expensive" -> "sixpence", table 2.5) gives the
+/// recognizer little context and is lost whole more often than a long
+/// one, which rather loses a word here and there.
+pub fn nonsense_chance(p: &AsrParams, n: usize) -> f64 {
+    let n = n.max(1) as f64;
+    (p.nonsense * (NONSENSE_LENGTH + 2.0) / (n + 2.0)).clamp(0.0, 1.0)
+}
+
 /// The recognizer's hypothesis of a clean utterance.
 pub fn recognize<R: Rng + ?Sized>(clean: &str, p: &AsrParams, rng: &mut R) -> String {
-    if rng.random_bool(p.nonsense.clamp(0.0, 1.0)) {
+    if rng.random_bool(nonsense_chance(p, words(clean).len())) {
         let n = rng.random_range(1..=3);
         let v: Vec<&str> = (0..n)
             .map(|_| NONSENSE[rng.random_range(0..NONSENSE.len())])

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 /// 30-40 % utterance accuracy and 17 % nonsense, as in table 2.6.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AsrParams {
-    /// Whole utterance replaced by unrelated words ("it's expensive" -> "sixpence").
+    /// Whole utterance replaced by unrelated words ("it's expensive" ->
+    /// "sixpence"), at a four-word utterance; see [`crate::asr::nonsense_chance`]
+    /// (about 17 % of the simulated utterances overall).
     pub nonsense: f64,
     /// A word with a known recurring confusion is confused this often.
     pub confusion: f64,
@@ -22,9 +24,9 @@ pub struct AsrParams {
 impl Default for AsrParams {
     fn default() -> Self {
         Self {
-            nonsense: 0.17,
-            confusion: 0.45,
-            substitution: 0.03,
+            nonsense: 0.225,
+            confusion: 0.6,
+            substitution: 0.025,
             deletion: 0.02,
             insertion: 0.015,
         }

@@ -5,9 +5,10 @@ use std::path::Path;
 
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Actor};
-use hri_sim::asr::{AsrAccuracy, recognize};
+use hri_sim::asr::{AsrAccuracy, nonsense_chance, recognize};
 use hri_sim::mcap_out::write_mcap;
 use hri_sim::meaning::matches;
+use hri_sim::phrases::words;
 use hri_sim::run::{human_clerk, human_session};
 use hri_sim::{
     AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, run_session,
@@ -55,16 +56,27 @@ fn asr_rates_are_near_the_thesis() {
     let s = store();
     let mut acc = AsrAccuracy::default();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    for (clean, _, _) in utterances(&s, false) {
-        acc.add(&clean, &recognize(&clean, &AsrParams::default(), &mut rng));
+    let utts = utterances(&s, false);
+    let mut nonsense = 0.0;
+    for (clean, _, _) in &utts {
+        acc.add(clean, &recognize(clean, &AsrParams::default(), &mut rng));
+        nonsense += nonsense_chance(&AsrParams::default(), words(clean).len());
     }
+    // About one utterance in six is lost whole, short ones more often.
+    let nonsense = nonsense / utts.len() as f64;
+    assert!(
+        (0.15..=0.19).contains(&nonsense),
+        "nonsense share {nonsense}"
+    );
+    let p = AsrParams::default();
+    assert!(nonsense_chance(&p, 2) > nonsense_chance(&p, 12));
     let (w, u) = (acc.word_accuracy(), acc.utterance_accuracy());
     eprintln!(
         "word accuracy {w:.3}, utterance accuracy {u:.3} over {} utterances",
         acc.utterances
     );
-    assert!((0.70..=0.85).contains(&w), "word accuracy {w}");
-    assert!((0.25..=0.45).contains(&u), "utterance accuracy {u}");
+    assert!((0.75..=0.80).contains(&w), "word accuracy {w}");
+    assert!((0.30..=0.40).contains(&u), "utterance accuracy {u}");
     let mut perfect = AsrAccuracy::default();
     perfect.add(
         "how many colors does this camera come in",

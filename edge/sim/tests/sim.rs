@@ -68,37 +68,55 @@ fn same_seed_same_bytes_other_seed_other_sessions() {
     assert_ne!(a, text(4));
 }
 
+/// The figures of issue 3 (thesis ch. 3.3.4: 2299 customer and 2568 clerk
+/// utterances over 199 visits; ch. 3.4.3: 3.52 s between clerk actions),
+/// in every store.
 #[test]
 fn statistics_fall_in_their_bands() {
-    let s = store("store-a.toml");
-    let (sessions, m) = human_sessions(&s, 11, 200);
-    let mut st = RecordStats::default();
-    for sess in &sessions {
-        st.add(sess);
-    }
-    let per = |a| st.per_session(st.utterances.get(&a).copied().unwrap_or(0));
-    let cust = per(Actor::Customer);
-    let clerk = per(Actor::Shopkeeper);
-    assert!((10.0..=15.0).contains(&cust), "customer utterances {cust}");
-    assert!((10.0..=20.0).contains(&clerk), "clerk utterances {clerk}");
-    let gap = st.mean_clerk_gap().unwrap_or(0.0);
-    assert!((3.0..=5.0).contains(&gap), "mean clerk gap {gap}");
-    // Backchannels: about a fifth of customer utterances.
-    let (mut bc, mut utt) = (0, 0);
-    for a in sessions.iter().flat_map(|s| &s.actions) {
-        if a.actor == Actor::Customer && a.speech.is_some() {
-            utt += 1;
-            bc += usize::from(
-                a.truth.as_ref().and_then(|t| t.intent.as_deref()) == Some("backchannel"),
-            );
+    for name in ["store-a.toml", "store-b.toml", "store-c.toml"] {
+        let s = store(name);
+        let (sessions, m) = human_sessions(&s, 11, 200);
+        let mut st = RecordStats::default();
+        for sess in &sessions {
+            st.add(sess);
         }
+        let per = |a| st.per_session(st.utterances.get(&a).copied().unwrap_or(0));
+        let cust = per(Actor::Customer);
+        let clerk = per(Actor::Shopkeeper);
+        eprintln!(
+            "{name}: customer {cust:.2}, clerk {clerk:.2} utterances per session, clerk gap {:.2} s",
+            st.mean_clerk_gap().unwrap_or(0.0)
+        );
+        assert!(
+            (11.5..=13.5).contains(&cust),
+            "{name} customer utterances {cust}"
+        );
+        assert!(
+            (11.5..=13.5).contains(&clerk),
+            "{name} clerk utterances {clerk}"
+        );
+        let gap = st.mean_clerk_gap().unwrap_or(0.0);
+        assert!((3.0..=4.0).contains(&gap), "{name} mean clerk gap {gap}");
+        // Backchannels: about a fifth of customer utterances (22.8 %).
+        let (mut bc, mut utt) = (0, 0);
+        for a in sessions.iter().flat_map(|s| &s.actions) {
+            if a.actor == Actor::Customer && a.speech.is_some() {
+                utt += 1;
+                bc += usize::from(
+                    a.truth.as_ref().and_then(|t| t.intent.as_deref()) == Some("backchannel"),
+                );
+            }
+        }
+        let share = bc as f64 / utt as f64;
+        assert!(
+            (0.15..=0.3).contains(&share),
+            "{name} backchannel share {share}"
+        );
+        assert!(m.behaviour_correctness() > 0.85, "{name} human clerk {m:?}");
+        assert!(m.proactivity() > 0.7, "{name} human clerk {m:?}");
+        let asr = m.asr_correctness();
+        assert!((0.4..=0.75).contains(&asr), "{name} asr correctness {asr}");
     }
-    let share = bc as f64 / utt as f64;
-    assert!((0.12..=0.3).contains(&share), "backchannel share {share}");
-    assert!(m.behaviour_correctness() > 0.8, "human clerk {:?}", m);
-    assert!(m.proactivity() > 0.6, "human clerk {:?}", m);
-    let asr = m.asr_correctness();
-    assert!((0.4..=0.75).contains(&asr), "asr correctness {asr}");
 }
 
 #[test]
