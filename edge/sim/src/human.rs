@@ -1,7 +1,8 @@
 //! The simulated human clerk: hears true meanings, keeps the interaction
 //! history and acts on the judge's rules in its own style and timing
-//! (answers within 2.5 s, proactive 3-4 s into a silence, long waits
-//! before approaching a browsing customer).
+//! (answers within 2.5 s, a proactive action about 3-4 s after its
+//! previous one when the customer stays silent, nothing unprompted while
+//! the customer walks, long waits before approaching a browsing customer).
 
 use hri_shared::config::StoreLayout;
 

@@ -101,7 +101,7 @@ pub struct SimParams {
     /// Clerk answer delay after a question ends, seconds (max of 0..max).
     pub answer_delay_max: f64,
     /// Silence before a clerk's proactive action (from the end of the last
-    /// utterance of either side), seconds; a passive clerk waits 1.6 times longer.
+    /// utterance of either side), seconds; a passive clerk waits 1.3 times longer.
     pub proactive_silence: (f64, f64),
     /// Share of customers heading straight for a camera whom the clerk
     /// greets on entering (the rest browse first; ch. 2.5.5.1).
