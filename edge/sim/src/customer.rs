@@ -313,7 +313,7 @@ impl Customer {
     ) -> CustomerAct {
         match next {
             Next::Say(m) => {
-                if m.intent == c::BACKCHANNEL {
+                if matches!(m.intent.as_str(), c::BACKCHANNEL | c::UNSURE) {
                     // Goes on if the clerk lets the remark pass.
                     self.plan(t, 2.5, 5.0, Next::Check, rng);
                 }
