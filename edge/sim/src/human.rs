@@ -1,7 +1,8 @@
 //! The simulated human clerk: hears true meanings, keeps the interaction
 //! history and acts on the judge's rules in its own style and timing
-//! (answers within 2.5 s, proactive 3-4 s into a silence, long waits
-//! before approaching a browsing customer).
+//! (answers within 2.5 s, a proactive action about 3-4 s after its
+//! previous one when the customer stays silent, nothing unprompted while
+//! the customer walks, long waits before approaching a browsing customer).
 
 use hri_shared::config::StoreLayout;
 
@@ -24,6 +25,8 @@ struct Plan {
     due: f64,
     say: Option<Say>,
     meaning: Meaning,
+    /// Unprompted (timed from a silence), not an answer.
+    proactive: bool,
 }
 
 /// A human demonstrator.
@@ -39,6 +42,9 @@ pub struct HumanClerk {
     was_speaking: bool,
     customer_place: Option<String>,
     my_place: Option<String>,
+    /// Whether this visit's customer is greeted on entering.
+    greet_at_door: Option<bool>,
+    customer_stopped: bool,
 }
 
 impl HumanClerk {
@@ -54,6 +60,8 @@ impl HumanClerk {
             was_speaking: false,
             customer_place: None,
             my_place: None,
+            greet_at_door: None,
+            customer_stopped: false,
         }
     }
 
@@ -70,12 +78,32 @@ impl HumanClerk {
                 let topic = r.topic.as_deref();
                 match r.intent.as_str() {
                     c::ENTER => {
-                        let m = if self.rng.random_bool(0.8) {
-                            k::GREET
+                        // Decided once per visit: replans must not re-roll it.
+                        let browse = self
+                            .ctx
+                            .customer_place
+                            .as_deref()
+                            .is_some_and(|l| is_display(&store, l));
+                        let greet_now = *self.greet_at_door.get_or_insert_with(|| {
+                            !browse
+                                || self
+                                    .rng
+                                    .random_bool(self.params.greet_browsing.clamp(0.0, 1.0))
+                        });
+                        if greet_now {
+                            let m = if self.rng.random_bool(0.8) {
+                                k::GREET
+                            } else {
+                                k::OFFER_HELP
+                            };
+                            Some((meaning(m, None, None), self.rng.random_range(1.0..3.0)))
                         } else {
-                            k::OFFER_HELP
-                        };
-                        Some((meaning(m, None, None), self.rng.random_range(1.0..3.0)))
+                            // Heading for a camera: let them browse before approaching (ch. 2.5.5.1).
+                            let wait = self.rng.random_range(
+                                self.params.approach_wait.0..self.params.approach_wait.1,
+                            );
+                            Some((meaning(k::OFFER_HELP, None, None), wait))
+                        }
                     }
                     c::GREET => Some((meaning(k::OFFER_HELP, None, None), quick)),
                     c::NEED => {
@@ -119,13 +147,21 @@ impl HumanClerk {
                     }
                     c::WALK => {
                         let p = r.product.as_deref();
-                        let m = if p.is_some_and(|p| !self.ctx.introduced.contains(p)) {
+                        // Often the clerk just follows and lets the customer
+                        // speak first (table 2.4, step 5).
+                        let m = if p.is_some_and(|p| !self.ctx.introduced.contains(p))
+                            && self
+                                .rng
+                                .random_bool(self.params.introduce_on_walk.clamp(0.0, 1.0))
+                        {
                             meaning(k::INTRODUCE, None, p)
                         } else {
                             meaning(k::FOLLOW, None, p)
                         };
                         Some((m, self.rng.random_range(0.3..1.5)))
                     }
+                    // "Oh, ok": often, not always, the cue to go on (ch. 3.3.5).
+                    c::BACKCHANNEL if !self.takes_up_backchannel() => None,
                     _ => self.proactive(t),
                 }
             }
@@ -134,7 +170,13 @@ impl HumanClerk {
         let Some((m, delay)) = chosen else {
             return;
         };
-        let extra = self.extra_facts(&m);
+        // Extra facts are volunteered when answering (ch. 3.3.5); an
+        // unprompted statement is one fact.
+        let extra = if delay.is_nan() {
+            Vec::new()
+        } else {
+            self.extra_facts(&m)
+        };
         let say = (m.intent != k::FOLLOW).then(|| Say {
             text: clerk_text(
                 &m,
@@ -160,6 +202,7 @@ impl HumanClerk {
             due,
             say,
             meaning: m,
+            proactive: delay.is_nan(),
         });
     }
 
@@ -212,6 +255,13 @@ impl HumanClerk {
         Some((m, f64::NAN))
     }
 
+    /// Whether a backchannel is answered with a proactive action.
+    fn takes_up_backchannel(&mut self) -> bool {
+        let p = self.params.backchannel_reply;
+        let p = if self.style.proactive { p } else { p * 0.75 };
+        self.rng.random_bool(p.clamp(0.0, 1.0))
+    }
+
     fn extra_facts(&mut self, m: &Meaning) -> Vec<String> {
         if m.intent != k::FEATURE || !self.rng.random_bool(self.style.long.clamp(0.0, 1.0)) {
             return Vec::new();
@@ -256,11 +306,22 @@ impl Clerk for HumanClerk {
         self.ctx = Context::default();
         self.plan = None;
         self.customer_place = None;
+        self.greet_at_door = None;
+        self.customer_stopped = false;
     }
 
     fn tick(&mut self, p: &Perception<'_>) -> Decision {
         let mut event = false;
         if let Some(scene) = p.scene {
+            // A customer who has just stopped gets a moment before the clerk
+            // speaks up on their own.
+            if scene.customer.at.is_some() && !self.customer_stopped {
+                let (lo, hi) = self.params.arrival_pause;
+                let pause = self.rng.random_range(lo..hi.max(lo + 0.01));
+                self.last_end = self.last_end.max(p.t + pause);
+                event = true;
+            }
+            self.customer_stopped = scene.customer.at.is_some();
             let place = scene.customer.at.clone().or(scene.customer.to.clone());
             if place != self.customer_place {
                 self.customer_place = place.clone();
@@ -289,7 +350,12 @@ impl Clerk for HumanClerk {
         if event {
             self.replan(p.t);
         }
-        let due = self.plan.as_ref().is_some_and(|pl| p.t >= pl.due);
+        // Nothing unprompted while the customer is on the way somewhere.
+        let walking = p.scene.is_some() && !self.customer_stopped;
+        let due = self
+            .plan
+            .as_ref()
+            .is_some_and(|pl| p.t >= pl.due && !(pl.proactive && walking));
         if !due || p.speaking || p.customer_speaking {
             return Decision::nothing();
         }

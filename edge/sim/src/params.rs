@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 /// 30-40 % utterance accuracy and 17 % nonsense, as in table 2.6.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AsrParams {
-    /// Whole utterance replaced by unrelated words ("it's expensive" -> "sixpence").
+    /// Whole utterance replaced by unrelated words ("it's expensive" ->
+    /// "sixpence"), at a four-word utterance; see [`crate::asr::nonsense_chance`]
+    /// (about 17 % of the simulated utterances overall).
     pub nonsense: f64,
     /// A word with a known recurring confusion is confused this often.
     pub confusion: f64,
@@ -22,9 +24,9 @@ pub struct AsrParams {
 impl Default for AsrParams {
     fn default() -> Self {
         Self {
-            nonsense: 0.17,
-            confusion: 0.45,
-            substitution: 0.03,
+            nonsense: 0.225,
+            confusion: 0.6,
+            substitution: 0.025,
             deletion: 0.02,
             insertion: 0.015,
         }
@@ -99,8 +101,20 @@ pub struct SimParams {
     /// Clerk answer delay after a question ends, seconds (max of 0..max).
     pub answer_delay_max: f64,
     /// Silence before a clerk's proactive action (from the end of the last
-    /// utterance of either side), seconds; a passive clerk waits 1.6 times longer.
+    /// utterance of either side), seconds; a passive clerk waits 1.3 times longer.
     pub proactive_silence: (f64, f64),
+    /// Share of customers heading straight for a camera whom the clerk
+    /// greets on entering (the rest browse first; ch. 2.5.5.1).
+    pub greet_browsing: f64,
+    /// Share of backchannels a proactive clerk takes up with a proactive
+    /// action (a passive one three quarters as often).
+    pub backchannel_reply: f64,
+    /// Share of walks to a camera not yet presented that the clerk
+    /// accompanies with its introduction (else it follows in silence).
+    pub introduce_on_walk: f64,
+    /// Added to the proactive silence when the customer has just stopped at
+    /// a place, seconds: a customer who came to look usually speaks first.
+    pub arrival_pause: (f64, f64),
     /// Wait before approaching a customer who browses silently, seconds.
     pub approach_wait: (f64, f64),
     /// The customer's silence counts as a yield after this long (ch. 3.4.3).
@@ -122,7 +136,7 @@ impl Default for SimParams {
             walk_speed_range: (0.8, 1.4),
             robot_speed: 0.7,
             speech_rate: 3.4,
-            backchannel: 0.22,
+            backchannel: 0.26,
             greet: 0.6,
             ask_from_afar: 0.1,
             interrupt: 0.05,
@@ -130,6 +144,10 @@ impl Default for SimParams {
             advanced: 0.5,
             answer_delay_max: 2.5,
             proactive_silence: (0.8, 1.8),
+            greet_browsing: 0.3,
+            backchannel_reply: 0.6,
+            introduce_on_walk: 0.5,
+            arrival_pause: (1.0, 2.5),
             approach_wait: (12.0, 20.0),
             yield_after: 3.52,
             patience: 6.0,
