@@ -46,12 +46,12 @@ fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
     F.get_or_init(|| {
         let store = store();
         let params = SimParams::default();
-        let train = human_sessions(&store, &params, 24, 31);
+        let train = human_sessions(&store, &params, 40, 31);
         let mut cfg = FitConfig::new(PredictorKind::Dnn1);
         cfg.customer_text.dim = Dim::Fixed(24);
         cfg.clerk_text.dim = Dim::Fixed(24);
         cfg.keywords.lsa.dim = Dim::Fixed(16);
-        cfg.train.max_epochs = 15;
+        cfg.train.max_epochs = 40;
         cfg.version = "v-test".into();
         let (_, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
         let interp = Interpreter::new(&store.catalog);

@@ -55,6 +55,14 @@ impl Brain {
             &self.world.landmarks,
             &self.cfg.proxemics,
         )
+        .map(|g| {
+            let p = self.world.inside(g.pos());
+            motion::Pose {
+                x: p.x,
+                y: p.y,
+                theta: g.theta,
+            }
+        })
     }
 
     pub(super) fn execute(&mut self, o: &Observation<'_>, p: Pending, out: &mut Output) {

@@ -18,7 +18,12 @@ pub struct Product {
 pub struct World {
     pub landmarks: Vec<Landmark>,
     pub products: Vec<Product>,
+    /// The floor's width and depth, m; `None` leaves goals unclamped.
+    pub size: Option<(f64, f64)>,
 }
+
+/// How far from a wall the robot's goals stay, m (about its radius).
+pub const WALL_MARGIN: f64 = 0.3;
 
 /// Lower-case alphanumeric words.
 pub fn words(text: &str) -> Vec<String> {
@@ -58,6 +63,19 @@ impl World {
         Self {
             landmarks,
             products,
+            size: Some((store.size.width, store.size.depth)),
+        }
+    }
+
+    /// `p` moved inside the floor, [`WALL_MARGIN`] from the walls: a
+    /// proxemics goal beside a display on a wall can fall outside.
+    pub fn inside(&self, p: Point) -> Point {
+        match self.size {
+            Some((w, d)) if w > 2.0 * WALL_MARGIN && d > 2.0 * WALL_MARGIN => Point::new(
+                p.x.clamp(WALL_MARGIN, w - WALL_MARGIN),
+                p.y.clamp(WALL_MARGIN, d - WALL_MARGIN),
+            ),
+            _ => p,
         }
     }
 
