@@ -408,10 +408,7 @@ impl Brain {
     fn decide_with(&mut self, t: f64, trigger: Trigger, extra: Option<&Step>, out: &mut Output) {
         let w = self.history.window(extra);
         let x = self.runtime.encode(&inputs(&w));
-        let result = self
-            .runtime
-            .probabilities(&x)
-            .and_then(|(p, _)| Ok((p, self.runtime.decide_encoded(&x)?)));
+        let result = self.runtime.decide_with_probabilities(&x);
         let (probs, d) = match result {
             Ok(r) => r,
             Err(e) => {

@@ -38,7 +38,14 @@ pub struct VisitLog {
     ch: Channels,
     path: PathBuf,
     robot: String,
+    /// Log time of the last scene drawn.
+    last_scene: f64,
 }
+
+/// Seconds between two scenes: the tracks themselves are logged at the
+/// tracker's rate, the 3D view needs less, and drawing 30 people as JSON
+/// entities is most of a frame's logging cost.
+pub const SCENE_EVERY: f64 = 0.2;
 
 fn ns(t: f64) -> Result<u64, LogError> {
     sensor::seconds_to_ns(t).ok_or(LogError::BadTime { t })
@@ -90,6 +97,7 @@ impl VisitLog {
             ch,
             path: path.to_owned(),
             robot: robot.to_owned(),
+            last_scene: f64::NEG_INFINITY,
         };
         let furniture: Vec<Marker> = store
             .landmarks
@@ -133,7 +141,8 @@ impl VisitLog {
         self.w
             .write(self.ch.sensors[m.topic() as usize], ns(t)?, &m.to_json())?;
         match m {
-            SensorMessage::Tracks(f) => {
+            SensorMessage::Tracks(f) if f.t - self.last_scene >= SCENE_EVERY => {
+                self.last_scene = f.t;
                 let mut people: Vec<Marker> = f
                     .people
                     .iter()
@@ -158,10 +167,14 @@ impl VisitLog {
                         person: true,
                     });
                 }
-                // Entities outlive a frame a little so a dropped one does
-                // not flicker.
-                self.json(self.ch.scene, t, &foxglove::scene(t, &people, 0.15))
+                // Entities outlive a scene a little so they do not flicker.
+                self.json(
+                    self.ch.scene,
+                    t,
+                    &foxglove::scene(t, &people, 1.5 * SCENE_EVERY),
+                )
             }
+            SensorMessage::Tracks(_) => Ok(()),
             SensorMessage::Speech(s) => {
                 let who = format!("{} {}", s.role.as_str(), s.speaker);
                 self.line(s.t_end, Level::Info, &who, &s.text)

@@ -102,6 +102,15 @@ impl Runtime {
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
+        Ok(self.decide_with_probabilities(x)?.1)
+    }
+
+    /// The decision and the probabilities it came from, from one run of
+    /// the model (the edge logs both).
+    pub fn decide_with_probabilities(
+        &self,
+        x: &[f32],
+    ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
             let chosen = r.and_then(|r| {
@@ -114,12 +123,15 @@ impl Runtime {
                 })
             });
             let class = if chosen.is_some() { 1 } else { NO_ACTION };
-            return Ok(Decision {
-                class,
-                probability: 1.0,
-                attention: None,
-                chosen,
-            });
+            return Ok((
+                Vec::new(),
+                Decision {
+                    class,
+                    probability: 1.0,
+                    attention: None,
+                    chosen,
+                },
+            ));
         }
         let (probs, attention) = self.probabilities(x)?;
         let (class, probability) =
@@ -142,12 +154,13 @@ impl Runtime {
                 delay: self.model.delays.delay(class),
             }
         });
-        Ok(Decision {
+        let d = Decision {
             class,
             probability: probability.max(0.0),
             attention,
             chosen,
-        })
+        };
+        Ok((probs, d))
     }
 
     /// Checks this runtime against the trainer's recorded outputs.

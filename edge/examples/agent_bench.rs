@@ -1,0 +1,284 @@
+//! The serving agent under a crowded shop: simulated visits with 28 more
+//! people walking about (30 tracked per 20 Hz frame), replayed as fast as
+//! the agent takes them through the real loop (sanitizer, brain, tract,
+//! Zenoh publication to a subscriber on loopback, visit MCAPs). Prints the
+//! processing latency from taking a message to its decision and to its
+//! published commands (the learned delay lies between and is in neither),
+//! the CPU the loop needs per second of shop time, and peak memory.
+//!
+//! `cargo run -p hri-edge --example agent_bench -- [VISITS] [--model FILE]`
+//! (without --model, a DNN-3-AM is fitted on 60 simulated visits first).
+
+use std::time::{Duration, Instant};
+
+use hri_edge::agent::run::{Latencies, Wiring, run};
+use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::brain::BrainConfig;
+use hri_edge::log::LogEntry;
+use hri_edge::source::{Pacing, ReplaySource, Source, SourceOptions, sim_log};
+use hri_policies::abstraction::{SessionLog, StoreCalibration};
+use hri_policies::motion::MotionConfig;
+use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
+use hri_shared::config::{EdgeMode, StoreLayout, ZenohEndpoints, ZenohMode};
+use hri_shared::keys::Keys;
+use hri_shared::sensor::{Role, TrackedPerson};
+use hri_sim::run::human_sessions;
+use hri_sim::{Interpreter, SimParams};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const EXTRA: usize = 28;
+
+/// CPU seconds (user + system) of this process so far, from /proc.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn peak_rss_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = s
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
+}
+
+/// Walkers drifting about the floor, added to every tracker frame.
+struct Crowd {
+    people: Vec<(f64, f64, f64, f64)>,
+    rng: ChaCha8Rng,
+    w: f64,
+    h: f64,
+}
+
+impl Crowd {
+    fn new(w: f64, h: f64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let people = (0..EXTRA)
+            .map(|_| {
+                (
+                    rng.random_range(0.5..w - 0.5),
+                    rng.random_range(0.5..h - 0.5),
+                    rng.random_range(-0.05..0.05),
+                    rng.random_range(-0.05..0.05),
+                )
+            })
+            .collect();
+        Self { people, rng, w, h }
+    }
+
+    fn frame(&mut self, entry: &mut LogEntry) {
+        let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(&entry.data) else {
+            return;
+        };
+        let Some(list) = v.get_mut("people").and_then(|p| p.as_array_mut()) else {
+            return;
+        };
+        for (i, p) in self.people.iter_mut().enumerate() {
+            p.2 += self.rng.random_range(-0.01..0.01);
+            p.3 += self.rng.random_range(-0.01..0.01);
+            p.0 = (p.0 + p.2).clamp(0.3, self.w - 0.3);
+            p.1 = (p.1 + p.3).clamp(0.3, self.h - 0.3);
+            let person = TrackedPerson {
+                id: format!("x{i}"),
+                role: if i % 2 == 0 {
+                    Role::Customer
+                } else {
+                    Role::Unknown
+                },
+                x: p.0,
+                y: p.1,
+                theta: p.3.atan2(p.2),
+            };
+            list.push(serde_json::to_value(person).unwrap_or_default());
+        }
+        entry.data = serde_json::to_vec(&v).unwrap_or_default();
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let visits: u64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(20);
+    let model_path = args
+        .iter()
+        .position(|a| a == "--model")
+        .and_then(|i| args.get(i + 1));
+    let store = StoreLayout::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/stores/store-a.toml"
+        )
+        .as_ref(),
+    )
+    .expect("store-a");
+    let params = SimParams::default();
+    let bytes = match model_path {
+        Some(p) => std::fs::read(p).expect("the model file"),
+        None => {
+            eprintln!("fitting DNN-3-AM on 60 simulated visits ...");
+            let train = human_sessions(&store, &params, 60, 5);
+            let mut cfg = FitConfig::new(PredictorKind::Dnn3Am);
+            cfg.train.max_epochs = 30;
+            fit(&train, &cfg, &mut |_| {}).expect("fit").1
+        }
+    };
+    let (manifest, rt) = Runtime::load(&bytes).expect("bundle loads");
+    let interp = Interpreter::new(&store.catalog);
+    let mut crowd = Crowd::new(store.size.width, store.size.depth);
+    let mut cal_logs = Vec::new();
+    let mut sources = Vec::new();
+    let mut shop_seconds = 0.0;
+    for i in 0..visits {
+        let mut log = sim_log(&store, &params, &interp, 123, i).expect("sim log");
+        for e in &mut log.entries {
+            if e.topic == "/hri/tracks" {
+                crowd.frame(e);
+            }
+        }
+        let (a, b) = (
+            log.entries.first().map_or(0, |e| e.log_time),
+            log.entries.last().map_or(0, |e| e.log_time),
+        );
+        shop_seconds += (b - a) as f64 * 1e-9;
+        if i < 8 {
+            let mut l = SessionLog::default();
+            let copy = hri_edge::log::LogContents {
+                entries: log.entries.clone(),
+                damage: None,
+            };
+            ReplaySource::new(copy, Pacing::Fast, SourceOptions::default())
+                .for_each(|m| l.push(&m));
+            cal_logs.push(l);
+        }
+        sources.push(Source::Replay(ReplaySource::new(
+            log,
+            Pacing::Fast,
+            SourceOptions::default(),
+        )));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let cal = StoreCalibration::fit(&store, &cal_logs, &MotionConfig::default(), &mut rng)
+        .expect("calibration");
+    let logs_dir = tempfile::tempdir().expect("a temp folder");
+    let logs = logs_dir.path().to_owned();
+    let agent = Agent::new(
+        AgentSetup {
+            store: store.clone(),
+            robot: "robot-1".into(),
+            mode: EdgeMode::Serve,
+            brain: BrainConfig::default(),
+            calibration: Some(cal),
+            log_dir: Some(logs.clone()),
+        },
+        Some((manifest.version.clone(), rt)),
+    );
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .expect("runtime");
+    let (report, wall, cpu) = rt.block_on(async {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free port")
+            .port();
+        let ep = |listen: bool| ZenohEndpoints {
+            listen: if listen {
+                vec![format!("tcp/127.0.0.1:{port}")]
+            } else {
+                vec![]
+            },
+            connect: if listen {
+                vec![]
+            } else {
+                vec![format!("tcp/127.0.0.1:{port}")]
+            },
+            config: None,
+        };
+        let bridge = zenoh::open(hri_edge::net::zenoh_config(&ep(true), ZenohMode::Peer).unwrap())
+            .await
+            .expect("bridge session");
+        let got = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let g = got.clone();
+        let _sub = bridge
+            .declare_subscriber("hri/store-a/robot-1/cmd/*")
+            .callback(move |_| {
+                g.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            })
+            .await
+            .expect("subscriber");
+        let edge = zenoh::open(hri_edge::net::zenoh_config(&ep(false), ZenohMode::Peer).unwrap())
+            .await
+            .expect("edge session");
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        let (_tx, stop) = tokio::sync::watch::channel(false);
+        let cpu0 = cpu_seconds();
+        let t0 = Instant::now();
+        let report = run(
+            agent,
+            sources,
+            Wiring {
+                session: Some(edge),
+                keys: Keys::default(),
+                outbox: None,
+                models_dir: None,
+                uplink: Default::default(),
+                model_poll: Duration::from_secs(10),
+                drain: Duration::ZERO,
+            },
+            stop,
+        )
+        .await;
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| b - a);
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        eprintln!(
+            "bridge received {} of {} commands",
+            got.load(std::sync::atomic::Ordering::Relaxed),
+            report.stats.commands
+        );
+        (report, wall, cpu)
+    });
+    let q = |v: &[u32], p: f64| Latencies::quantile(v, p).unwrap_or(0);
+    let l = &report.latencies;
+    println!("| measure | value |");
+    println!("|---|---|");
+    println!("| visits, shop time | {visits}, {shop_seconds:.0} s |");
+    println!("| tracked people per frame | {} |", EXTRA + 2);
+    println!(
+        "| messages, decisions, commands | {}, {}, {} |",
+        report.stats.messages, report.stats.decisions, report.stats.commands
+    );
+    println!(
+        "| decide latency p50 / p99 | {} / {} µs (n={}) |",
+        q(&l.decide_us, 0.5),
+        q(&l.decide_us, 0.99),
+        l.decide_us.len()
+    );
+    println!(
+        "| command latency p50 / p99 | {} / {} µs (n={}) |",
+        q(&l.command_us, 0.5),
+        q(&l.command_us, 0.99),
+        l.command_us.len()
+    );
+    println!(
+        "| wall time | {wall:.2} s ({:.0}x real time) |",
+        shop_seconds / wall
+    );
+    if let Some(c) = cpu {
+        println!(
+            "| CPU per shop second at 20 Hz | {:.2} % of a core |",
+            100.0 * c / shop_seconds
+        );
+    }
+    if let Some(m) = peak_rss_mb() {
+        println!("| peak RSS (incl. fitting) | {m:.0} MB |");
+    }
+}
