@@ -21,7 +21,6 @@ pub enum Arch {
     /// (Raffel & Ellis 2015, thesis eq. 3.4.1-3.4.2).
     Dnn3Am,
 }
-
 /// Layer sizes. The thesis gives none, so the defaults are chosen to make
 /// the three nets equally deep: every net is `trunk` then `head`; DNN-3-AM
 /// pools the per-step trunk outputs with attention in between.
@@ -34,6 +33,15 @@ pub struct NetConfig {
     /// before the output layer.
     pub head_hidden: Vec<usize>,
     pub activation: Activation,
+    /// DNN-3-AM only: feed the classifier `[sum_t a_t h_t ; h_{t-1}]`
+    /// instead of the context vector alone. The convex combination of
+    /// eq. 3.4.2 cannot tell which step said what and, with `tanh`-bounded
+    /// scores over three steps, never puts more than 0.79 on one step, so it
+    /// sees less of the latest step than DNN-1 does; concatenating the last
+    /// hidden state (a common variant, e.g. Luong et al. 2015's attentional
+    /// hidden state) gives it DNN-1's input plus the attended history.
+    #[serde(default)]
+    pub context_with_last: bool,
 }
 
 impl Default for NetConfig {
@@ -42,6 +50,7 @@ impl Default for NetConfig {
             hidden: vec![256],
             head_hidden: vec![256],
             activation: Activation::Relu,
+            context_with_last: true,
         }
     }
 }
@@ -59,6 +68,10 @@ pub struct Net {
     pub trunk: Vec<Dense>,
     /// The attention scorer `w . h_t + b` (DNN-3-AM only): `hidden x 1`.
     pub attention: Option<Dense>,
+    /// The classifier reads the last step's hidden state beside the context
+    /// vector ([`NetConfig::context_with_last`]; DNN-3-AM only).
+    #[serde(default)]
+    pub context_with_last: bool,
     /// Classifier layers; the last one outputs `classes` logits.
     pub head: Vec<Dense>,
 }
@@ -100,6 +113,10 @@ impl Net {
             width = size;
         }
         let attention = (arch == Arch::Dnn3Am).then(|| Dense::glorot(width, 1, rng));
+        let context_with_last = arch == Arch::Dnn3Am && cfg.context_with_last;
+        if context_with_last {
+            width *= 2;
+        }
         let mut head = Vec::new();
         for &size in cfg.head_hidden.iter().chain([&classes]) {
             head.push(Dense::glorot(width, size, rng));
@@ -113,6 +130,7 @@ impl Net {
             activation: cfg.activation,
             trunk,
             attention,
+            context_with_last,
             head,
         })
     }
@@ -132,8 +150,14 @@ impl Net {
         if self.input_dim == 0 || self.steps == 0 || self.classes == 0 {
             return bad("zero input_dim, steps or classes".into());
         }
+        if self.context_with_last && self.arch != Arch::Dnn3Am {
+            return bad("only DNN-3-AM has a context vector to extend".into());
+        }
         let mut width = self.trunk_input();
         for (i, d) in self.trunk.iter().chain(&self.head).enumerate() {
+            if i == self.trunk.len() && self.context_with_last {
+                width *= 2;
+            }
             if !d.is_consistent() || d.input != width {
                 return bad(format!(
                     "layer {i} does not take {width} inputs or is malformed"

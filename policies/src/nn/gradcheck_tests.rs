@@ -14,12 +14,17 @@ fn loss(net: &Net, x: &[f32], y: &[u32], batch: usize) -> f64 {
 /// Compares analytic and central-difference gradients element by element;
 /// returns how many elements were checked.
 fn check(arch: Arch, activation: Activation, eps: f32, seed: u64) -> usize {
+    check_with(arch, activation, eps, seed, false)
+}
+
+fn check_with(arch: Arch, activation: Activation, eps: f32, seed: u64, with_last: bool) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (dim, steps, classes, batch) = (4, 3, 3, 5);
     let cfg = NetConfig {
         hidden: vec![5, 4],
         head_hidden: vec![4],
         activation,
+        context_with_last: with_last,
     };
     let mut net = Net::new(arch, dim, steps, classes, &cfg, &mut rng).unwrap();
     // Non-zero biases, so their gradients matter as much as the weights'.
@@ -50,7 +55,7 @@ fn check(arch: Arch, activation: Activation, eps: f32, seed: u64) -> usize {
             let tol = 2e-3 + 2e-2 * numeric.abs().max(analytic.abs());
             assert!(
                 (numeric - analytic).abs() <= tol,
-                "{arch:?} {activation:?} {name}[{j}]: analytic {analytic} vs numeric {numeric}"
+                "{arch:?} {activation:?} last {with_last} {name}[{j}]: analytic {analytic} vs numeric {numeric}"
             );
             nonzero |= analytic.abs() > 1e-4;
             checked += 1;
@@ -82,12 +87,19 @@ fn dnn3_am_gradients_match_finite_differences() {
 }
 
 #[test]
+fn dnn3_am_with_last_step_gradients_match_finite_differences() {
+    assert!(check_with(Arch::Dnn3Am, Activation::Tanh, 1e-2, 7, true) > 70);
+    check_with(Arch::Dnn3Am, Activation::Relu, 1e-3, 8, true);
+}
+
+#[test]
 fn dnn3_am_without_trunk_still_trains_attention() {
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let cfg = NetConfig {
         hidden: vec![],
         head_hidden: vec![],
         activation: Activation::Tanh,
+        context_with_last: false,
     };
     let net = Net::new(Arch::Dnn3Am, 4, 3, 3, &cfg, &mut rng).unwrap();
     let x: Vec<f32> = (0..2 * 12).map(|_| rng.random_range(-1.0..1.0)).collect();

@@ -24,7 +24,8 @@ pub(crate) struct Tape<'a> {
     gamma: Option<Vec<f32>>,
     /// `softmax_t(gamma)`, `batch x steps` (DNN-3-AM).
     pub(crate) alpha: Option<Vec<f32>>,
-    /// `sum_t alpha_t h_t`, `batch x hidden` (DNN-3-AM).
+    /// `sum_t alpha_t h_t`, `batch x hidden`, followed in each row by
+    /// `h_{t-1}` with `context_with_last` (DNN-3-AM): the head's input.
     pooled: Option<Vec<f32>>,
     /// Outputs of the head layers; the last is the softmax.
     head_out: Vec<Vec<f32>>,
@@ -65,12 +66,21 @@ impl<'a> Tape<'a> {
             g.iter_mut().for_each(|v| *v = v.tanh());
             let mut a = g.clone();
             softmax_rows(&mut a, steps);
-            let mut p = vec![0.0f32; batch * width];
-            for (b, out) in p.chunks_exact_mut(width).enumerate() {
+            let row = if net.context_with_last {
+                2 * width
+            } else {
+                width
+            };
+            let mut p = vec![0.0f32; batch * row];
+            for (b, out) in p.chunks_exact_mut(row).enumerate() {
+                let (ctx, last) = out.split_at_mut(width);
                 for t in 0..steps {
                     let w = a[b * steps + t];
                     let h = &hidden[(b * steps + t) * width..][..width];
-                    out.iter_mut().zip(h).for_each(|(o, h)| *o += w * h);
+                    ctx.iter_mut().zip(h).for_each(|(o, h)| *o += w * h);
+                }
+                if net.context_with_last {
+                    last.copy_from_slice(&hidden[(b * steps + steps - 1) * width..][..width]);
                 }
             }
             (gamma, alpha, pooled) = (Some(g), Some(a), Some(p));
@@ -174,8 +184,13 @@ impl<'a> Tape<'a> {
             let (steps, width, h) = (net.steps, att.input, self.hidden());
             let mut dh = vec![0.0f32; self.trunk_rows * width];
             let mut de = vec![0.0f32; self.trunk_rows];
+            let row = if net.context_with_last {
+                2 * width
+            } else {
+                width
+            };
             for b in 0..batch {
-                let dp = &d[b * width..][..width];
+                let dp = &d[b * row..][..width];
                 let a = &alpha[b * steps..][..steps];
                 let mut da = vec![0.0f32; steps];
                 for t in 0..steps {
@@ -185,6 +200,13 @@ impl<'a> Tape<'a> {
                         .iter_mut()
                         .zip(dp)
                         .for_each(|(o, g)| *o = a[t] * g);
+                }
+                if net.context_with_last {
+                    let r = (b * steps + steps - 1) * width;
+                    dh[r..r + width]
+                        .iter_mut()
+                        .zip(&d[b * row + width..][..width])
+                        .for_each(|(o, g)| *o += g);
                 }
                 let mean: f32 = a.iter().zip(&da).map(|(a, g)| a * g).sum();
                 for t in 0..steps {

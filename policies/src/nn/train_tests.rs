@@ -351,3 +351,25 @@ fn construction_rejects_zero_sizes() {
         Err(NnError::Config(_))
     ));
 }
+
+#[test]
+fn context_with_last_is_checked_against_the_head() {
+    let rng = &mut ChaCha8Rng::seed_from_u64(4);
+    let cfg = NetConfig {
+        context_with_last: true,
+        ..small_cfg()
+    };
+    let am = Net::new(Arch::Dnn3Am, 3, 3, 2, &cfg, rng).unwrap();
+    assert!(am.context_with_last);
+    assert_eq!(am.head[0].input, 32);
+    assert!(am.validate().is_ok());
+    let mut flipped = am.clone();
+    flipped.context_with_last = false;
+    assert!(matches!(flipped.validate(), Err(NnError::Config(_))));
+    // Only DNN-3-AM has a context vector; the flag is ignored elsewhere on
+    // construction and refused on a deserialized net.
+    let mut dnn3 = Net::new(Arch::Dnn3, 3, 3, 2, &cfg, rng).unwrap();
+    assert!(!dnn3.context_with_last);
+    dnn3.context_with_last = true;
+    assert!(matches!(dnn3.validate(), Err(NnError::Config(_))));
+}

@@ -53,6 +53,14 @@ pub fn export(net: &Net) -> Vec<u8> {
         let pooled = g.fresh("pooled");
         g.node("MatMul", &[&a3, &h3], &pooled, vec![]);
         cur = g.reshape(&pooled, &[-1, width]);
+        if net.context_with_last {
+            let idx = g.const_i64("last_step", &[], &[steps - 1]);
+            let last = g.fresh("h_last");
+            g.node("Gather", &[&h3, &idx], &last, vec![attr_int("axis", 1)]);
+            let joined = g.fresh("context_last");
+            g.node("Concat", &[&cur, &last], &joined, vec![attr_int("axis", 1)]);
+            cur = joined;
+        }
     }
     let last = net.head.len().saturating_sub(1);
     for (i, layer) in net.head.iter().enumerate() {

@@ -18,12 +18,19 @@ fn max_diff(a: &[f32], b: &[f32]) -> f32 {
 fn tract_matches_forward_on_many_inputs_for_every_arch() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (dim, steps, classes) = (17, 3, 9);
-    for arch in [Arch::Dnn1, Arch::Dnn3, Arch::Dnn3Am] {
+    let variants = [
+        (Arch::Dnn1, false),
+        (Arch::Dnn3, false),
+        (Arch::Dnn3Am, false),
+        (Arch::Dnn3Am, true),
+    ];
+    for (arch, with_last) in variants {
         for activation in [Activation::Relu, Activation::Tanh] {
             let cfg = NetConfig {
                 hidden: vec![12, 8],
                 head_hidden: vec![10],
                 activation,
+                context_with_last: with_last,
             };
             let net = Net::new(arch, dim, steps, classes, &cfg, &mut rng).unwrap();
             let onnx = OnnxPredictor::load(&export(&net)).unwrap();
@@ -41,7 +48,7 @@ fn tract_matches_forward_on_many_inputs_for_every_arch() {
                 let d = max_diff(&probs, &want.probs);
                 assert!(
                     d < 1e-5,
-                    "{arch:?} {activation:?} batch {batch}: probs differ by {d}"
+                    "{arch:?} {activation:?} last {with_last} batch {batch}: probs differ by {d}"
                 );
                 match (attention, want.attention) {
                     (Some(a), Some(w)) => assert!(max_diff(&a, &w) < 1e-5),
@@ -62,7 +69,9 @@ fn attention_free_trunk_exports_too() {
         ..Default::default()
     };
     for arch in [Arch::Dnn1, Arch::Dnn3, Arch::Dnn3Am] {
+        // The default config extends DNN-3-AM's context with the last step.
         let net = Net::new(arch, 5, 3, 4, &cfg, &mut rng).unwrap();
+        assert_eq!(net.context_with_last, arch == Arch::Dnn3Am);
         let onnx = OnnxPredictor::load(&export(&net)).unwrap();
         let x: Vec<f32> = (0..2 * 15).map(|i| (i as f32 * 0.37).sin()).collect();
         let (p, _) = onnx.predict(&x, 2).unwrap();
