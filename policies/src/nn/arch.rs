@@ -18,9 +18,11 @@ pub enum Arch {
     Dnn3,
     /// Per step `h_t = DNN(x_t)` (shared weights), attention
     /// `a = softmax_t(tanh(w . h_t + b))`, `p = g(sum_t a_t h_t)`
-    /// (Raffel & Ellis 2015, thesis eq. 3.4.1-3.4.2).
+    /// (Raffel & Ellis 2015, thesis eq. 3.4.1-3.4.2), or by default
+    /// `p = g([sum_t a_t h_t ; h_{t-1}])` ([`NetConfig::context_with_last`]).
     Dnn3Am,
 }
+
 /// Layer sizes. The thesis gives none, so the defaults are chosen to make
 /// the three nets equally deep: every net is `trunk` then `head`; DNN-3-AM
 /// pools the per-step trunk outputs with attention in between.
