@@ -201,6 +201,7 @@ fn main() {
                 vec![format!("tcp/127.0.0.1:{port}")]
             },
             config: None,
+            mode: None,
         };
         let bridge = zenoh::open(hri_edge::net::zenoh_config(&ep(true), ZenohMode::Peer).unwrap())
             .await

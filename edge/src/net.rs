@@ -12,6 +12,7 @@ pub fn peer_config(connect: &[String], listen: &[String]) -> Result<zenoh::Confi
         connect: connect.to_vec(),
         listen: listen.to_vec(),
         config: None,
+        mode: None,
     };
     zenoh_config(&endpoints, ZenohMode::Peer).map_err(|e| e.to_string().into())
 }
@@ -33,6 +34,22 @@ pub async fn open_configured(
     e: &ZenohEndpoints,
 ) -> Result<zenoh::Session, crate::source::SourceError> {
     let config = zenoh_config(e, ZenohMode::Peer)
+        .map_err(|err| crate::source::SourceError::Zenoh(err.to_string().into()))?;
+    zenoh::open(config)
+        .await
+        .map_err(crate::source::SourceError::Zenoh)
+}
+
+/// Opens an embedded router listening on `listen` (the demo's and the
+/// tests' stand-in for a site router).
+pub async fn open_router(listen: &[String]) -> Result<zenoh::Session, crate::source::SourceError> {
+    let e = ZenohEndpoints {
+        connect: Vec::new(),
+        listen: listen.to_vec(),
+        config: None,
+        mode: None,
+    };
+    let config = zenoh_config(&e, ZenohMode::Router)
         .map_err(|err| crate::source::SourceError::Zenoh(err.to_string().into()))?;
     zenoh::open(config)
         .await

@@ -154,6 +154,7 @@ pub async fn call(
         connect: connect.to_vec(),
         listen: Vec::new(),
         config: None,
+        mode: None,
     };
     let cfg = crate::net::zenoh_config(&endpoints, hri_shared::config::ZenohMode::Peer)
         .map_err(|e| AdminError::Zenoh(e.to_string()))?;

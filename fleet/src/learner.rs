@@ -29,6 +29,10 @@ pub struct LearnerConfig {
     pub prefix: String,
     pub data_dir: PathBuf,
     pub zenoh: ZenohEndpoints,
+    /// Peer (listening for edges, the default) or client of a site
+    /// router. Zenoh 1.x with gossip off does not route between two peers
+    /// through a router, so a learner behind a router is its client.
+    pub mode: ZenohMode,
     pub learn: LearnConfig,
     pub clock: Arc<dyn Clock>,
 }
@@ -39,6 +43,7 @@ impl From<&FleetConfig> for LearnerConfig {
             prefix: c.prefix.clone(),
             data_dir: c.data_dir.clone(),
             zenoh: c.zenoh.clone(),
+            mode: ZenohMode::Peer,
             learn: LearnConfig::from(c),
             clock: Arc::new(SystemClock),
         }
@@ -91,7 +96,7 @@ impl Learner {
             .await
             .map_err(|e| LearnerError::Task(e.to_string()))??;
         let store = Arc::new(store);
-        let zcfg = zenoh_config(&cfg.zenoh, ZenohMode::Peer)?;
+        let zcfg = zenoh_config(&cfg.zenoh, cfg.mode)?;
         let session = zenoh::open(zcfg)
             .await
             .map_err(|e| LearnerError::Zenoh(e.to_string()))?;

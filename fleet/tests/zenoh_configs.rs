@@ -34,6 +34,7 @@ fn rendered_configs_parse_in_every_mode() {
         connect: vec!["tcp/127.0.0.1:7447".into()],
         listen: vec!["tcp/127.0.0.1:7448".into()],
         config: None,
+        mode: None,
     };
     for mode in [ZenohMode::Peer, ZenohMode::Client, ZenohMode::Router] {
         let cfg = zenoh::Config::from_json5(&render_zenoh_json5(&e, mode)).unwrap();
@@ -52,6 +53,7 @@ fn a_base_file_keeps_its_endpoints_unless_the_toml_names_some() {
         connect: vec![],
         listen: vec![],
         config: Some(configs().join("learner.json5")),
+        mode: None,
     };
     let cfg = hri_fleet::net::zenoh_config(&e, ZenohMode::Peer).unwrap();
     assert!(

@@ -3,6 +3,7 @@
 
 mod abstract_cmd;
 mod deictic;
+mod demo;
 mod edge;
 mod eval;
 mod fleet;
@@ -48,6 +49,9 @@ enum Command {
     /// Replay a sensor log (MCAP) through the agent's sanitizer: print the
     /// accepted messages and a summary.
     Replay(replay::ReplayArgs),
+    /// The whole fleet on this machine: a router, the learner and three
+    /// simulated shops; human clerks teach, the robots then serve.
+    Demo(demo::DemoArgs),
     /// Run a shop's agent: sensors in, robot commands and session records out.
     Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
@@ -60,7 +64,8 @@ enum Command {
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn".into()),
         )
         .with_writer(std::io::stderr)
         .init();
@@ -76,6 +81,7 @@ fn main() -> ExitCode {
         Command::Log(c) => sensor_log::run(c),
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
+        Command::Demo(a) => demo::run_demo(a),
     };
     match result {
         Ok(code) => code,

@@ -31,7 +31,9 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
             listen: vec![endpoint(port)],
             connect: vec![],
             config: None,
+            mode: None,
         },
+        mode: ZenohMode::Peer,
         learn: hri_fleet::train::LearnConfig::default(),
         clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
     }
@@ -53,6 +55,7 @@ pub async fn edge_session(port: u16) -> zenoh::Session {
         connect: vec![endpoint(port)],
         listen: vec![],
         config: None,
+        mode: None,
     };
     let cfg = hri_edge::net::zenoh_config(&e, ZenohMode::Peer).expect("edge zenoh config");
     zenoh::open(cfg)

@@ -268,6 +268,7 @@ async fn commands_reach_a_robot_bridge_over_zenoh_as_the_core_decided() {
                 listen: vec![endpoint(port)],
                 connect: vec![],
                 config: None,
+                mode: None,
             },
             hri_shared::config::ZenohMode::Peer,
         )
@@ -331,6 +332,7 @@ async fn test_learner(
                 listen: vec![endpoint(port)],
                 connect: vec![],
                 config: None,
+                mode: None,
             },
             hri_shared::config::ZenohMode::Peer,
         )

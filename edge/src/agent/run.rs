@@ -220,7 +220,7 @@ pub async fn run(
         loop {
             tokio::select! {
                 biased;
-                _ = stop.wait_for(|s| *s) => { stopped = true; break }
+                _ = async { let _ = stop.wait_for(|s| *s).await; } => { stopped = true; break }
                 Some(inst) = models.recv() => {
                     tracing::info!("model {} installed", inst.manifest.version);
                     agent.install(inst.manifest.version, inst.runtime);

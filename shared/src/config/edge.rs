@@ -80,6 +80,7 @@ fn default_zenoh() -> ZenohEndpoints {
         connect: vec!["tcp/127.0.0.1:7447".to_owned()],
         listen: Vec::new(),
         config: None,
+        mode: None,
     }
 }
 

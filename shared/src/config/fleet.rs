@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{ConfigError, read_toml};
+use super::{ConfigError, ZenohMode, read_toml};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,6 +40,11 @@ pub struct ZenohEndpoints {
     /// A Zenoh JSON5 file to start from, for TLS and authentication.
     #[serde(default)]
     pub config: Option<PathBuf>,
+    /// Overrides the process's usual mode (peer). A learner behind a site
+    /// router must be its `client`: with scouting off, Zenoh 1.x routes
+    /// between a client and a peer through a router, not between two peers.
+    #[serde(default)]
+    pub mode: Option<ZenohMode>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

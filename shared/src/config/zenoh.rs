@@ -20,7 +20,8 @@ pub const RETRY_MAX_MS: u64 = 2000;
 pub const RETRY_INIT_MS: u64 = 250;
 
 /// The Zenoh node kind.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ZenohMode {
     /// Edges and the learner: talk directly to the configured endpoints.
     Peer,
@@ -44,6 +45,7 @@ impl ZenohMode {
 /// the form `zenoh::Config::insert_json5` takes. Endpoint lists are always
 /// included, empty ones too (an empty `listen` means "accept nothing").
 pub fn zenoh_settings(endpoints: &ZenohEndpoints, mode: ZenohMode) -> Vec<(&'static str, Value)> {
+    let mode = endpoints.mode.unwrap_or(mode);
     vec![
         ("mode", json!(mode.as_str())),
         ("scouting/multicast/enabled", json!(false)),
@@ -105,6 +107,7 @@ mod tests {
             connect: vec!["tcp/127.0.0.1:7447".into()],
             listen: vec![],
             config: None,
+            mode: None,
         };
         let text = render_zenoh_json5(&e, ZenohMode::Peer);
         let body: Value = serde_json::from_str(text.split_once('\n').unwrap().1).unwrap();

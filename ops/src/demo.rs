@@ -1,0 +1,414 @@
+//! `hri demo`: the whole fleet on one machine, in one command. An
+//! embedded Zenoh router; the learner; three simulated shops with
+//! different layouts, each with its edge agent. Phase 1: human clerks
+//! serve simulated customers, the agents abstract the visits and upload
+//! the records; the learner retrains when it has them all, gates, and
+//! rolls the model out (canary first). Phase 2: each shop's robot serves
+//! simulated customers with the bundle its agent installed from the
+//! rollout, and its human-robot records go up for monitoring. Everything
+//! is written under one folder.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use hri_edge::agent::run::{AgentReport, Wiring, run};
+use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::brain::{Brain, BrainConfig, World};
+use hri_edge::closed_loop::{RobotClerk, run_robot};
+use hri_edge::models::load_last_good;
+use hri_edge::outbox::Outbox;
+use hri_edge::source::{LiveSource, Pacing, Source, SourceOptions, sim_sources};
+use hri_edge::uplink::UplinkConfig;
+use hri_fleet::ingest::IngestEvent;
+use hri_fleet::learner::{Learner, LearnerConfig};
+use hri_fleet::rollout::Stage;
+use hri_fleet::schedule::SystemClock;
+use hri_fleet::train::LearnConfig;
+use hri_policies::abstraction::StoreCalibration;
+use hri_policies::predict::{FitConfig, PredictorKind};
+use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout, ZenohEndpoints};
+use hri_shared::keys::Keys;
+use hri_shared::record::Source as RecordSource;
+use hri_sim::{Measures, SimParams};
+use indicatif::{ProgressBar, ProgressStyle};
+use tokio::sync::watch;
+
+const ROBOT: &str = "robot-1";
+const STORES: [&str; 3] = ["store-a", "store-b", "store-c"];
+
+#[derive(Args)]
+pub struct DemoArgs {
+    /// The folder for everything the demo writes (default: a new
+    /// hri-demo-<time> folder here).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The project's configs folder (store files, calibrations).
+    #[arg(long, default_value = "configs")]
+    configs: PathBuf,
+    /// Human-served visits per shop in phase 1.
+    #[arg(long, default_value_t = 60)]
+    sessions: u64,
+    /// Robot-served visits per shop in phase 2.
+    #[arg(long, default_value_t = 30)]
+    robot_sessions: u64,
+    #[arg(long, default_value = "dnn-3-am")]
+    predictor: String,
+    #[arg(long, default_value_t = 40)]
+    max_epochs: usize,
+    /// Seconds the canary must stay healthy before everyone gets the model.
+    #[arg(long, default_value_t = 5)]
+    canary_window: u64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+struct Shop {
+    store: StoreLayout,
+    dir: PathBuf,
+    outbox: Outbox,
+    stop: watch::Sender<bool>,
+    task: tokio::task::JoinHandle<AgentReport>,
+}
+
+struct Row {
+    store: String,
+    name: String,
+    collected: usize,
+    version: String,
+    robot: Measures,
+    uploaded: usize,
+}
+
+fn free_port() -> Result<u16> {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").context("finding a free port")?;
+    Ok(l.local_addr()?.port())
+}
+
+fn spinner(msg: &str) -> ProgressBar {
+    let b = ProgressBar::new_spinner();
+    b.set_style(ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("template"));
+    b.enable_steady_tick(Duration::from_millis(200));
+    b.set_message(msg.to_owned());
+    b
+}
+
+pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
+    let kind = PredictorKind::parse(&a.predictor)
+        .with_context(|| format!("--predictor {:?}: not a predictor", a.predictor))?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        let t = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        PathBuf::from(format!("hri-demo-{t}"))
+    });
+    if out.exists() && std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_some()) {
+        bail!(
+            "{} exists and is not empty: pick another --out",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    println!("hri demo: writing everything under {}", out.display());
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let t0 = Instant::now();
+    let rows = rt.block_on(demo(&a, kind, &out))?;
+    let table = table(&rows);
+    print!("\n{table}");
+    std::fs::write(out.join("summary.md"), &table)?;
+    println!(
+        "\ndone in {:.0} s; the table is in {}, records in fleet/, visit logs in edge/*/robot-1/logs/",
+        t0.elapsed().as_secs_f64(),
+        out.join("summary.md").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>> {
+    let port = free_port()?;
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let router = hri_edge::net::open_router(std::slice::from_ref(&ep))
+        .await
+        .with_context(|| format!("starting the embedded router on {ep}"))?;
+    println!("router listening on {ep}");
+    let connect = ZenohEndpoints {
+        connect: vec![ep.clone()],
+        listen: vec![],
+        config: None,
+        mode: None,
+    };
+    let mut fit = FitConfig::new(kind);
+    fit.train.max_epochs = a.max_epochs;
+    fit.seed = a.seed;
+    let total = a.sessions as usize * STORES.len();
+    let learn = LearnConfig {
+        fit,
+        every_sessions: total,
+        canary: vec![format!("{}/{ROBOT}", STORES[0])],
+        window_secs: a.canary_window as f64,
+        check_every: Duration::from_secs(1),
+        seed: a.seed,
+        ..LearnConfig::default()
+    };
+    let (learner, mut events) = Learner::start(&LearnerConfig {
+        prefix: "hri".into(),
+        data_dir: out.join("fleet"),
+        zenoh: connect.clone(),
+        // Edges are peers; between two peers a router does not relay.
+        mode: hri_shared::config::ZenohMode::Client,
+        learn,
+        clock: std::sync::Arc::new(SystemClock),
+    })
+    .await?;
+    let keys = Keys::default();
+
+    // Phase 1: human clerks; the agents collect and upload.
+    println!(
+        "phase 1: {} human-served visits in each of {}",
+        a.sessions,
+        STORES.join(", ")
+    );
+    let mut shops = Vec::new();
+    for (k, name) in STORES.iter().enumerate() {
+        let path = a.configs.join("stores").join(format!("{name}.toml"));
+        shops.push(start_shop(a, &path, out, &connect, &keys, k as u64).await?);
+    }
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed:>4} records stored at the learner {pos}/{len} {bar:30}",
+        )
+        .expect("template"),
+    );
+    let mut stored = 0;
+    while stored < total {
+        match tokio::time::timeout(Duration::from_secs(120), events.recv()).await {
+            Ok(Ok(IngestEvent::Stored(e))) if e.source == RecordSource::HumanHuman => {
+                stored += 1;
+                bar.set_position(stored as u64);
+            }
+            Ok(Ok(_)) => {}
+            Ok(Err(tokio::sync::broadcast::error::RecvError::Lagged(n))) => stored += n as usize,
+            Ok(Err(_)) => bail!("the learner stopped"),
+            Err(_) => bail!("no record for 2 minutes ({stored} of {total} stored)"),
+        }
+    }
+    bar.finish();
+
+    // The learner trains on schedule, gates and rolls out.
+    let sp = spinner(&format!("training {} on {total} sessions", kind.as_str()));
+    let version = loop {
+        let st = learner.status().await;
+        match (&st.production, &st.stage, &st.last_run) {
+            (Some(v), Stage::Stable, _) => break v.clone(),
+            (_, Stage::Canary { version, .. }, _) => {
+                sp.set_message(format!("{version}: on trial on {}/{ROBOT}", STORES[0]))
+            }
+            (None, Stage::Stable, Some(r)) if !st.training && !r.promoted => {
+                bail!("the learner did not promote its model: {}", r.reason)
+            }
+            _ => {}
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
+    };
+    sp.finish_with_message(format!("{version} is production"));
+    let sp = spinner("waiting for every shop to install it");
+    for s in &shops {
+        let models = s.dir.join("models");
+        while load_last_good(&models).is_none_or(|i| i.manifest.version != version) {
+            tokio::time::sleep(Duration::from_millis(300)).await;
+        }
+    }
+    sp.finish_with_message(format!("every shop runs {version}"));
+
+    // Phase 2: the robots serve with what they installed.
+    println!(
+        "phase 2: {} robot-served visits in each shop",
+        a.robot_sessions
+    );
+    let mut rows = Vec::new();
+    for (k, s) in shops.iter().enumerate() {
+        let m = serve_shop(a, s, &keys, k as u64, out).await?;
+        rows.push(Row {
+            store: s.store.store.clone(),
+            name: s.store.name.clone(),
+            collected: 0,
+            version: version.clone(),
+            robot: m,
+            uploaded: 0,
+        });
+    }
+    let sp = spinner("uploading the robots' records");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while shops.iter().any(|s| s.outbox.depth() > 0) && Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    sp.finish_and_clear();
+    let status = learner.status().await;
+    for (row, shop) in rows.iter_mut().zip(shops) {
+        let _ = shop.stop.send(true);
+        let report = shop.task.await.context("a shop's agent task")?;
+        tracing::debug!("{}: {:?}", row.store, report.stats);
+        let r = status.robots.iter().find(|r| r.store == row.store);
+        let sessions = learner
+            .store()
+            .list(&hri_fleet::store::SessionFilter {
+                store: Some(row.store.clone()),
+                ..Default::default()
+            })
+            .unwrap_or_default();
+        row.collected = sessions
+            .iter()
+            .filter(|e| e.source == RecordSource::HumanHuman)
+            .count();
+        row.uploaded = sessions.len() - row.collected;
+        if let Some(v) = r
+            .and_then(|r| r.status.as_ref())
+            .and_then(|s| s.model_version.clone())
+        {
+            row.version = v;
+        }
+    }
+    learner.stop().await?;
+    let _ = router.close().await;
+    Ok(rows)
+}
+
+async fn start_shop(
+    a: &DemoArgs,
+    path: &Path,
+    out: &Path,
+    connect: &ZenohEndpoints,
+    keys: &Keys,
+    k: u64,
+) -> Result<Shop> {
+    let store = StoreLayout::load(path)?;
+    let cfg = EdgeConfig::load(path)?;
+    let cal_path = cfg
+        .calibration
+        .with_context(|| format!("{}: no [edge] calibration", path.display()))?;
+    let bytes =
+        std::fs::read(&cal_path).with_context(|| format!("reading {}", cal_path.display()))?;
+    let calibration = StoreCalibration::from_json(&bytes, &store.store)
+        .with_context(|| format!("loading {}", cal_path.display()))?;
+    let dir = out.join("edge").join(&store.store).join(ROBOT);
+    let outbox = Outbox::open(&dir.join("outbox"))?;
+    let logs = dir.join("logs");
+    std::fs::create_dir_all(&logs)?;
+    let session = hri_edge::net::open_configured(connect).await?;
+    let mut sources = sim_sources(
+        &store,
+        &SimParams::default(),
+        a.seed * 100 + k,
+        0..a.sessions,
+        Pacing::Fast,
+        SourceOptions::default(),
+    )?;
+    // Then the shop stays up (status, rollout) until the demo ends.
+    sources.push(Source::Live(
+        LiveSource::subscribe(&session, keys, &store.store, SourceOptions::default()).await?,
+    ));
+    let agent = Agent::new(
+        AgentSetup {
+            store: store.clone(),
+            robot: ROBOT.into(),
+            mode: EdgeMode::Collect,
+            brain: BrainConfig::default(),
+            calibration: Some(calibration),
+            log_dir: Some(logs),
+        },
+        None,
+    );
+    let (stop, stop_rx) = watch::channel(false);
+    let wiring = Wiring {
+        session: Some(session),
+        keys: keys.clone(),
+        outbox: Some(outbox.clone()),
+        models_dir: Some(dir.join("models")),
+        uplink: UplinkConfig::default(),
+        model_poll: Duration::from_secs(2),
+        drain: Duration::from_secs(30),
+    };
+    let task = tokio::spawn(run(agent, sources, wiring, stop_rx));
+    Ok(Shop {
+        store,
+        dir,
+        outbox,
+        stop,
+        task,
+    })
+}
+
+/// The shop's robot serves closed-loop visits with its installed bundle;
+/// its records go into the shop's outbox.
+async fn serve_shop(a: &DemoArgs, s: &Shop, keys: &Keys, k: u64, out: &Path) -> Result<Measures> {
+    let inst = load_last_good(&s.dir.join("models")).context("no installed model")?;
+    let store = s.store.clone();
+    let outbox = s.outbox.clone();
+    let keys = keys.clone();
+    let n = a.robot_sessions;
+    let seed = 10_000 + a.seed * 100 + k;
+    let dir = out.join("robot").join(&store.store);
+    let bar = ProgressBar::new(n);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed:>4} {msg} {pos}/{len} {bar:30}").expect("template"),
+    );
+    bar.set_message(format!("{} robot visits", store.store));
+    let b = bar.clone();
+    let m = tokio::task::spawn_blocking(move || {
+        let brain = Brain::new(
+            inst.runtime,
+            World::from_store(&store),
+            BrainConfig::default(),
+            None,
+        );
+        let mut clerk = RobotClerk::new(brain, ROBOT);
+        run_robot(
+            &store,
+            &SimParams::default(),
+            &mut clerk,
+            n,
+            seed,
+            Some(&dir),
+            |i, rec| {
+                b.set_position(i);
+                if let Err(e) = outbox.push_session(&keys, ROBOT, rec) {
+                    tracing::error!("robot record not queued: {e}");
+                }
+            },
+        )
+    })
+    .await
+    .context("the robot task")??;
+    bar.finish();
+    Ok(m)
+}
+
+fn table(rows: &[Row]) -> String {
+    let mut t = String::from(
+        "| shop | layout | human sessions collected | model | robot sessions uploaded | behaviour correctness | proactivity | ASR correctness |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        t.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:.1} % ({}/{}) | {:.1} % ({}/{}) | {:.1} % |\n",
+            r.store,
+            r.name,
+            r.collected,
+            r.version,
+            r.uploaded,
+            100.0 * r.robot.behaviour_correctness(),
+            r.robot.customer_ok + r.robot.yields_ok,
+            r.robot.customer_actions + r.robot.yields,
+            100.0 * r.robot.proactivity(),
+            r.robot.yields_ok,
+            r.robot.yields,
+            100.0 * r.robot.asr_correctness(),
+        ));
+    }
+    t
+}
