@@ -48,15 +48,16 @@ pub struct DemoArgs {
     /// The project's configs folder (store files, calibrations).
     #[arg(long, default_value = "configs")]
     configs: PathBuf,
-    /// Human-served visits per shop in phase 1.
-    #[arg(long, default_value_t = 60)]
+    /// Human-served visits per shop in phase 1; the learner retrains after
+    /// each half of them.
+    #[arg(long, default_value_t = 120)]
     sessions: u64,
     /// Robot-served visits per shop in phase 2.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 40)]
     robot_sessions: u64,
     #[arg(long, default_value = "dnn-3-am")]
     predictor: String,
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 60)]
     max_epochs: usize,
     /// Seconds the canary must stay healthy before everyone gets the model.
     #[arg(long, default_value_t = 5)]
@@ -148,7 +149,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let total = a.sessions as usize * STORES.len();
     let learn = LearnConfig {
         fit,
-        every_sessions: total,
+        every_sessions: total.div_ceil(2),
         canary: vec![format!("{}/{ROBOT}", STORES[0])],
         window_secs: a.canary_window as f64,
         check_every: Duration::from_secs(1),
@@ -200,22 +201,47 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     }
     bar.finish();
 
-    // The learner trains on schedule, gates and rolls out.
-    let sp = spinner(&format!("training {} on {total} sessions", kind.as_str()));
+    // The learner trains on schedule (after each half), gates and rolls out.
+    let sp = spinner(&format!(
+        "training {} on the shops' sessions",
+        kind.as_str()
+    ));
+    let runs_wanted = total / total.div_ceil(2).max(1);
     let version = loop {
         let st = learner.status().await;
-        match (&st.production, &st.stage, &st.last_run) {
-            (Some(v), Stage::Stable, _) => break v.clone(),
-            (_, Stage::Canary { version, .. }, _) => {
-                sp.set_message(format!("{version}: on trial on {}/{ROBOT}", STORES[0]))
-            }
-            (None, Stage::Stable, Some(r)) if !st.training && !r.promoted => {
-                bail!("the learner did not promote its model: {}", r.reason)
-            }
-            _ => {}
+        let runs = hri_fleet::train::read_records(&out.join("fleet")).len();
+        match (&st.production, &st.stage) {
+            (Some(v), Stage::Stable) if runs >= runs_wanted && !st.training => break v.clone(),
+            (None, Stage::Stable) if runs >= runs_wanted && !st.training => bail!(
+                "the learner promoted no model: {}",
+                st.last_run.map_or("no run".into(), |r| r.reason)
+            ),
+            (_, Stage::Canary { version, .. }) => sp.set_message(format!(
+                "run {runs}: {version} on trial on {}/{ROBOT}",
+                STORES[0]
+            )),
+            _ => sp.set_message(format!(
+                "run {runs} of {runs_wanted}, production {}",
+                st.production.as_deref().unwrap_or("none")
+            )),
         }
         tokio::time::sleep(Duration::from_millis(500)).await;
     };
+    for r in hri_fleet::train::read_records(&out.join("fleet")) {
+        sp.suspend(|| {
+            println!(
+                "  {} on {} sessions: {} ({})",
+                r.id,
+                r.data.train_sessions,
+                if r.promoted {
+                    "promoted"
+                } else {
+                    "kept production"
+                },
+                r.reason
+            )
+        });
+    }
     sp.finish_with_message(format!("{version} is production"));
     let sp = spinner("waiting for every shop to install it");
     for s in &shops {
@@ -395,7 +421,7 @@ fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         t.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.1} % ({}/{}) | {:.1} % ({}/{}) | {:.1} % |\n",
+            "| {} | {} | {} | {} | {} | {:.1} % ({}/{}) | {} | {:.1} % |\n",
             r.store,
             r.name,
             r.collected,
@@ -404,9 +430,16 @@ fn table(rows: &[Row]) -> String {
             100.0 * r.robot.behaviour_correctness(),
             r.robot.customer_ok + r.robot.yields_ok,
             r.robot.customer_actions + r.robot.yields,
-            100.0 * r.robot.proactivity(),
-            r.robot.yields_ok,
-            r.robot.yields,
+            if r.robot.yields == 0 {
+                "– (no yields)".to_owned()
+            } else {
+                format!(
+                    "{:.1} % ({}/{})",
+                    100.0 * r.robot.proactivity(),
+                    r.robot.yields_ok,
+                    r.robot.yields
+                )
+            },
             100.0 * r.robot.asr_correctness(),
         ));
     }

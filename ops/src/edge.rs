@@ -75,6 +75,10 @@ pub struct EdgeArgs {
     /// Override the configured data folder (outbox, models, visit logs).
     #[arg(long)]
     data_dir: Option<PathBuf>,
+    /// After a replay or simulation, stay up (status, rollout, uplink)
+    /// until Ctrl-C, listening to the live sensor keys.
+    #[arg(long)]
+    keep_running: bool,
     /// When a replay or simulation ends, wait this long (s) for the
     /// outbox to drain.
     #[arg(long, default_value_t = 10)]
@@ -136,8 +140,8 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         cfg.zenoh.listen = a.listen.clone();
     }
     cfg.check(&a.config)?;
-    if a.source == SourceKind::Live && a.offline {
-        bail!("--source live needs Zenoh; drop --offline");
+    if (a.source == SourceKind::Live || a.keep_running) && a.offline {
+        bail!("--source live and --keep-running need Zenoh; drop --offline");
     }
     let dir = cfg.robot_dir(&store.store);
     let calibration = match &cfg.calibration {
@@ -230,6 +234,13 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
                 opts,
             )?,
         };
+        let mut sources = sources;
+        if a.keep_running && a.source != SourceKind::Live {
+            let s = session.as_ref().context("--keep-running needs zenoh")?;
+            sources.push(Source::Live(
+                LiveSource::subscribe(s, &keys, &store.store, opts).await?,
+            ));
+        }
         let (stop_tx, stop) = tokio::sync::watch::channel(false);
         tokio::spawn(async move {
             if tokio::signal::ctrl_c().await.is_ok() {
@@ -290,4 +301,19 @@ fn print_report(r: &AgentReport, logs: Option<&Path>) {
     if let Some(d) = logs {
         println!("visit logs (MCAP, open in Foxglove): {}", d.display());
     }
+}
+
+/// `hri router`: relays until Ctrl-C.
+pub fn run_router(listen: &[String]) -> Result<ExitCode> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    rt.block_on(async {
+        let r = hri_edge::net::open_router(listen).await?;
+        println!("hri router: listening on {}", listen.join(", "));
+        tokio::signal::ctrl_c().await?;
+        let _ = r.close().await;
+        Ok(ExitCode::SUCCESS)
+    })
 }

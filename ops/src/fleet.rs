@@ -185,17 +185,18 @@ fn print_status(st: &FleetStatus) {
         );
     }
     println!(
-        "{:<12} {:<12} {:>8} {:<5} {:<8} {:>9} {:>6} {:>7}",
-        "store", "robot", "sessions", "alive", "model", "decisions", "errors", "outbox"
+        "{:<12} {:<12} {:>8} {:<5} {:<9} {:<8} {:>9} {:>6} {:>7}",
+        "store", "robot", "sessions", "alive", "mode", "model", "decisions", "errors", "outbox"
     );
     for r in &st.robots {
         let s = r.status.as_ref();
         println!(
-            "{:<12} {:<12} {:>8} {:<5} {:<8} {:>9} {:>6} {:>7}",
+            "{:<12} {:<12} {:>8} {:<5} {:<9} {:<8} {:>9} {:>6} {:>7}",
             r.store,
             r.robot,
             r.sessions,
             if r.alive { "yes" } else { "no" },
+            s.map(|s| s.mode.as_str()).unwrap_or("-"),
             s.and_then(|s| s.model_version.as_deref()).unwrap_or("-"),
             s.map(|s| s.decisions.to_string())
                 .unwrap_or_else(|| "-".into()),

@@ -52,6 +52,13 @@ enum Command {
     /// The whole fleet on this machine: a router, the learner and three
     /// simulated shops; human clerks teach, the robots then serve.
     Demo(demo::DemoArgs),
+    /// A Zenoh router for sites whose edges cannot reach the learner
+    /// directly (the learner then connects to it with `mode = "client"`).
+    Router {
+        /// Endpoints to listen on.
+        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        listen: Vec<String>,
+    },
     /// Run a shop's agent: sensors in, robot commands and session records out.
     Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
@@ -82,6 +89,7 @@ fn main() -> ExitCode {
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
         Command::Demo(a) => demo::run_demo(a),
+        Command::Router { listen } => edge::run_router(&listen),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,227 @@
+//! The fleet as separate processes on loopback: `hri router`, `hri fleet`
+//! (a client of the router) and two `hri edge` shops (peers of the router)
+//! collecting simulated visits. The records counted at both ends match;
+//! the retrain the schedule triggers produces a version; both edges
+//! install it; `hri fleet status` shows them running it.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use hri_fleet::store::{SessionFilter, SessionStore};
+use hri_tests::free_port;
+
+const VISITS: u64 = 4;
+const LIMIT: Duration = Duration::from_secs(120);
+
+fn hri() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_hri"));
+    c.env("RUST_LOG", "warn");
+    c
+}
+
+/// Starts a long-running `hri` and waits for a first stdout line that
+/// starts with `ready`; later lines go to the returned channel.
+fn spawn(args: &[&str], log: &Path, ready: &str) -> (Child, mpsc::Receiver<String>) {
+    let mut child = hri()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::from(std::fs::File::create(log).unwrap()))
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel();
+    let out = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    if !ready.is_empty() {
+        let first = rx
+            .recv_timeout(Duration::from_secs(30))
+            .unwrap_or_else(|_| {
+                panic!(
+                    "{args:?} did not start: {}",
+                    std::fs::read_to_string(log).unwrap_or_default()
+                )
+            });
+        assert!(first.starts_with(ready), "{first}");
+    }
+    (child, rx)
+}
+
+/// SIGINT, as Ctrl-C: the processes close cleanly and print their report.
+fn interrupt(c: &Child) {
+    let ok = Command::new("kill")
+        .args(["-INT", &c.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+}
+
+fn wait_exit(c: &mut Child) {
+    let t0 = Instant::now();
+    while c.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < LIMIT, "process {} did not stop", c.id());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn store_file(dir: &Path, name: &str, router: &str) -> std::path::PathBuf {
+    let configs = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs");
+    let text = std::fs::read_to_string(format!("{configs}/stores/{name}.toml"))
+        .unwrap()
+        .replace("../catalog.toml", &format!("{configs}/catalog.toml"))
+        .replace(
+            &format!("../calibration/{name}.json"),
+            &format!("{configs}/calibration/{name}.json"),
+        )
+        .replace("tcp/127.0.0.1:7447", router);
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let router_ep = format!("tcp/127.0.0.1:{}", free_port());
+    let (mut router, _) = spawn(
+        &["router", "--listen", &router_ep],
+        &d.join("router.log"),
+        "hri router",
+    );
+    let fleet_toml = d.join("fleet.toml");
+    std::fs::write(
+        &fleet_toml,
+        format!(
+            "data_dir = \"fleet\"\n[zenoh]\nconnect = [\"{router_ep}\"]\nmode = \"client\"\n\
+             [train]\npredictor = \"nb-1\"\nevery_sessions = {}\n",
+            2 * VISITS
+        ),
+    )
+    .unwrap();
+    let fleet_cfg = fleet_toml.to_str().unwrap();
+    let (mut learner, _) = spawn(
+        &["fleet", "--config", fleet_cfg],
+        &d.join("fleet.log"),
+        "hri fleet",
+    );
+
+    let mut edges = Vec::new();
+    for (k, name) in ["store-a", "store-b"].iter().enumerate() {
+        let cfg = store_file(d, name, &router_ep);
+        let seed = (k + 3).to_string();
+        let visits = VISITS.to_string();
+        let data = d.join("edge");
+        let args = [
+            "edge",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--source",
+            "sim",
+            "--sessions",
+            &visits,
+            "--seed",
+            &seed,
+            "--speed",
+            "0",
+            "--keep-running",
+            "--data-dir",
+            data.to_str().unwrap(),
+        ];
+        edges.push(spawn(&args, &d.join(format!("{name}.log")), ""));
+    }
+
+    // Both shops install the version the schedule produced.
+    let current = |name: &str| d.join(format!("edge/{name}/robot-1/models/current.hri"));
+    let t0 = Instant::now();
+    while !(current("store-a").exists() && current("store-b").exists()) {
+        assert!(
+            t0.elapsed() < LIMIT,
+            "no rollout reached the shops; learner log:\n{}",
+            std::fs::read_to_string(d.join("fleet.log")).unwrap_or_default()
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    // Their status reports it once the agent has swapped it in.
+    let status = || {
+        let out = hri()
+            .args([
+                "fleet",
+                "--config",
+                fleet_cfg,
+                "status",
+                "--connect",
+                &router_ep,
+                "--timeout",
+                "10",
+            ])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let t0 = Instant::now();
+    let text = loop {
+        let s = status();
+        let rows: Vec<&str> = s.lines().filter(|l| l.starts_with("store-")).collect();
+        if s.contains("production: v1")
+            && rows.len() == 2
+            && rows
+                .iter()
+                .all(|r| r.contains(" yes ") && r.contains(" v1 "))
+        {
+            break s;
+        }
+        assert!(
+            t0.elapsed() < LIMIT,
+            "status never showed both edges on v1:\n{s}"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    };
+    assert!(text.contains("collect"), "{text}");
+
+    // Stop everything; the edges report what they sent.
+    let mut reports = Vec::new();
+    for (mut child, lines) in edges {
+        interrupt(&child);
+        wait_exit(&mut child);
+        let out: Vec<String> = lines.try_iter().collect();
+        reports.push(out.join("\n"));
+    }
+    for r in &reports {
+        assert!(
+            r.contains(&format!("visits {VISITS}, records {VISITS}")),
+            "{r}"
+        );
+        assert!(r.contains("outbox depth 0"), "{r}");
+        assert!(
+            r.contains(&format!("uplink: stored {VISITS}, duplicates 0")),
+            "{r}"
+        );
+    }
+    interrupt(&learner);
+    wait_exit(&mut learner);
+    interrupt(&router);
+    wait_exit(&mut router);
+
+    let store = SessionStore::open(&d.join("fleet")).unwrap();
+    let listed = store.list(&SessionFilter::default()).unwrap();
+    assert_eq!(listed.len() as u64, 2 * VISITS);
+    for name in ["store-a", "store-b"] {
+        assert_eq!(
+            listed.iter().filter(|e| e.store == name).count() as u64,
+            VISITS
+        );
+    }
+    let runs = hri_fleet::train::read_records(&d.join("fleet"));
+    assert!(
+        runs.iter()
+            .any(|r| r.promoted && r.version.as_deref() == Some("v1")),
+        "{runs:?}"
+    );
+}
