@@ -1,0 +1,99 @@
+//! Rollout reach: a learner with a registered DNN-3-AM bundle announces
+//! it to everyone at once; N edges (each its own Zenoh session and model
+//! receiver, as in a shop) fetch it, verify it (hash, golden inputs) and
+//! install it on disk. Prints the time from the announcement until the
+//! first, median and last edge has it installed.
+//!
+//! `cargo run -p hri-tests --example rollout_bench -- [edges] [sessions to fit on]`
+
+use std::time::{Duration, Instant};
+
+use hri_edge::models::{ModelReceiver, ReceiverConfig};
+use hri_fleet::learner::Learner;
+use hri_policies::predict::{FitConfig, PredictorKind, fit};
+use hri_shared::config::StoreLayout;
+use hri_shared::keys::Keys;
+use hri_sim::{SimParams, run::human_sessions};
+use hri_tests::{edge_session, free_port, learner_config};
+use tokio::sync::mpsc;
+
+#[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+async fn main() {
+    let arg = |i: usize, d: usize| {
+        std::env::args()
+            .nth(i)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(d)
+    };
+    let (edges, sessions) = (arg(1, 50), arg(2, 100));
+    let store = StoreLayout::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/stores/store-a.toml"
+        )
+        .as_ref(),
+    )
+    .expect("store-a");
+    eprintln!("fitting DNN-3-AM on {sessions} simulated visits ...");
+    let train = human_sessions(&store, &SimParams::default(), sessions as u64, 3);
+    let mut cfg = FitConfig::new(PredictorKind::Dnn3Am);
+    cfg.train.max_epochs = 5;
+    cfg.version = "v1".into();
+    let (_, bytes) = fit(&train, &cfg, &mut |_| {}).expect("fit");
+
+    let dir = tempfile::tempdir().expect("temp dir");
+    let port = free_port();
+    let lc = learner_config(&dir.path().join("fleet"), port);
+    hri_fleet::registry::Registry::open(&lc.data_dir)
+        .expect("registry")
+        .put("v1", &bytes)
+        .expect("register v1");
+    let (learner, _ev) = Learner::start(&lc).await.expect("learner");
+    let keys = Keys::default();
+    let (tx, mut rx) = mpsc::channel(edges);
+    let mut receivers = Vec::new();
+    for e in 0..edges {
+        let session = edge_session(port).await;
+        let mut rc = ReceiverConfig::new(
+            &format!("store-{}", e % 5),
+            &format!("robot-{e}"),
+            &dir.path().join(format!("edge-{e}")),
+        );
+        rc.poll = Duration::from_secs(60);
+        receivers.push(ModelReceiver::spawn(
+            session,
+            keys.clone(),
+            rc,
+            None,
+            tx.clone(),
+        ));
+    }
+    // Let every edge's subscription reach the learner first.
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    let t0 = Instant::now();
+    learner
+        .start_rollout("v1", Some(Vec::new()))
+        .await
+        .expect("rollout");
+    let mut times = Vec::with_capacity(edges);
+    while times.len() < edges {
+        match tokio::time::timeout(Duration::from_secs(120), rx.recv()).await {
+            Ok(Some(_)) => times.push(t0.elapsed().as_secs_f64()),
+            _ => break,
+        }
+    }
+    let n = times.len();
+    println!("| edges | bundle | installed | first | median | last |");
+    println!("|---|---|---|---|---|---|");
+    println!(
+        "| {edges} | {:.1} MB | {n} | {:.3} s | {:.3} s | {:.3} s |",
+        bytes.len() as f64 / 1e6,
+        times.first().copied().unwrap_or(f64::NAN),
+        times.get(n / 2).copied().unwrap_or(f64::NAN),
+        times.last().copied().unwrap_or(f64::NAN),
+    );
+    for r in receivers {
+        r.stop().await;
+    }
+    learner.stop().await.expect("stop");
+}

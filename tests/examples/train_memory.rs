@@ -1,0 +1,91 @@
+//! The learner's memory while it trains on many sessions: fills a real
+//! session store with simulated visits of the three shops, then runs one
+//! training run exactly as the schedule does (load every human-human
+//! session, hold out, fit, evaluate candidate, register), and prints the
+//! process's resident memory before and at its peak (Linux /proc).
+//!
+//! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs]`
+
+use std::time::Instant;
+
+use hri_fleet::registry::Registry;
+use hri_fleet::schedule::Trigger;
+use hri_fleet::store::SessionStore;
+use hri_fleet::train::{LearnConfig, run};
+use hri_policies::predict::{FitConfig, PredictorKind};
+use hri_shared::config::StoreLayout;
+use hri_sim::{SimParams, run::human_sessions};
+
+fn rss_mb(field: &str) -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with(field))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let n: u64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(2000);
+    let kind = args
+        .get(1)
+        .and_then(|a| PredictorKind::parse(a))
+        .unwrap_or(PredictorKind::Dnn3Am);
+    let epochs: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(60);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let data = dir.path().join("fleet");
+    {
+        let store = SessionStore::open(&data).expect("store");
+        for (k, name) in ["store-a", "store-b", "store-c"].iter().enumerate() {
+            let layout = StoreLayout::load(
+                format!(
+                    "{}/../configs/stores/{name}.toml",
+                    env!("CARGO_MANIFEST_DIR")
+                )
+                .as_ref(),
+            )
+            .expect("layout");
+            let share = n / 3 + u64::from((k as u64) < n % 3);
+            for s in human_sessions(&layout, &SimParams::default(), share, 40 + k as u64) {
+                store.put("robot-1", &s).expect("put");
+            }
+        }
+    }
+    // Only the store and registry stay open from here, as in the learner.
+    let store = SessionStore::open(&data).expect("store");
+    let registry = Registry::open(&data).expect("registry");
+    let mut fit = FitConfig::new(kind);
+    fit.train.max_epochs = epochs;
+    let cfg = LearnConfig {
+        fit,
+        ..LearnConfig::default()
+    };
+    let before = rss_mb("VmRSS:");
+    let t0 = Instant::now();
+    let rec = run(
+        &store,
+        &registry,
+        &cfg,
+        None,
+        "run-bench",
+        Trigger::Command,
+        0.0,
+    )
+    .expect("run");
+    let secs = t0.elapsed().as_secs_f64();
+    println!(
+        "| sessions | predictor | epochs | decision points (held out) | time | RSS before | peak RSS |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| {} | {} | {epochs} | {} | {secs:.0} s | {before:.0} MB | {:.0} MB |",
+        rec.data.sessions,
+        kind.as_str(),
+        rec.candidate.as_ref().map_or(0, |c| c.points),
+        rss_mb("VmHWM:"),
+    );
+}
