@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use hri_policies::predict::{self, FitConfig, PredictorKind, Runtime, compare};
+use hri_policies::text::Dim;
 use hri_shared::config::FleetConfig;
 use hri_shared::durable;
 use hri_shared::record::{Session, Source};
@@ -66,6 +67,9 @@ impl From<&FleetConfig> for LearnConfig {
         let kind = PredictorKind::parse(&c.train.predictor).unwrap_or(PredictorKind::Dnn3Am);
         let mut fit = FitConfig::new(kind);
         fit.seed = c.train.seed;
+        fit.customer_text.dim = Dim::Fixed(c.train.lsa_dim);
+        fit.clerk_text.dim = Dim::Fixed(c.train.lsa_dim);
+        fit.train.max_epochs = c.train.max_epochs;
         Self {
             fit,
             every_sessions: c.train.every_sessions,

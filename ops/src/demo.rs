@@ -29,6 +29,7 @@ use hri_fleet::schedule::SystemClock;
 use hri_fleet::train::LearnConfig;
 use hri_policies::abstraction::StoreCalibration;
 use hri_policies::predict::{FitConfig, PredictorKind};
+use hri_policies::text::Dim;
 use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout, ZenohEndpoints};
 use hri_shared::keys::Keys;
 use hri_shared::record::Source as RecordSource;
@@ -37,6 +38,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use tokio::sync::watch;
 
 const ROBOT: &str = "robot-1";
+/// As `hri train` and the fleet learner by default.
+const LSA_DIM: usize = 300;
 const STORES: [&str; 3] = ["store-a", "store-b", "store-c"];
 
 #[derive(Args)]
@@ -145,6 +148,8 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     };
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = a.max_epochs;
+    fit.customer_text.dim = Dim::Fixed(LSA_DIM);
+    fit.clerk_text.dim = Dim::Fixed(LSA_DIM);
     fit.seed = a.seed;
     let total = a.sessions as usize * STORES.len();
     let learn = LearnConfig {

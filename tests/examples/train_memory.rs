@@ -60,6 +60,9 @@ fn main() {
     let registry = Registry::open(&data).expect("registry");
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = epochs;
+    // As the learner trains by default (`[train] lsa_dim = 300`).
+    fit.customer_text.dim = hri_policies::text::Dim::Fixed(300);
+    fit.clerk_text.dim = hri_policies::text::Dim::Fixed(300);
     let cfg = LearnConfig {
         fit,
         ..LearnConfig::default()
@@ -77,6 +80,10 @@ fn main() {
     )
     .expect("run");
     let secs = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "run: promoted {} ({}), {} training sessions",
+        rec.promoted, rec.reason, rec.data.train_sessions
+    );
     println!(
         "| sessions | predictor | epochs | decision points (held out) | time | RSS before | peak RSS |"
     );

@@ -65,12 +65,27 @@ pub struct TrainConfig {
     /// Share of sessions held out for the promotion gate.
     #[serde(default = "default_holdout")]
     pub holdout: f64,
+    /// LSA dimensions of customer and clerk speech (as `hri train
+    /// --lsa-dim`); a fixed size keeps training working at any data size.
+    #[serde(default = "default_lsa_dim")]
+    pub lsa_dim: usize,
+    /// Upper bound on training epochs (early stopping usually ends sooner).
+    #[serde(default = "default_max_epochs")]
+    pub max_epochs: usize,
     #[serde(default)]
     pub seed: u64,
 }
 
 fn default_holdout() -> f64 {
     0.2
+}
+
+fn default_lsa_dim() -> usize {
+    300
+}
+
+fn default_max_epochs() -> usize {
+    200
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
