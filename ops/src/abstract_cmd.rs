@@ -50,7 +50,7 @@ pub struct AbstractArgs {
 }
 
 /// Every *.mcap named or inside a named folder, sorted within each folder.
-fn mcap_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+pub fn mcap_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {

@@ -21,6 +21,8 @@ use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout};
 use hri_shared::keys::Keys;
 use hri_sim::SimParams;
 
+use crate::abstract_cmd::mcap_files;
+
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum SourceKind {
     /// `<prefix>/<store>/sensors/*` on Zenoh.
@@ -83,24 +85,6 @@ pub struct EdgeArgs {
     /// outbox to drain.
     #[arg(long, default_value_t = 10)]
     drain: u64,
-}
-
-fn mcap_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    for p in paths {
-        if p.is_dir() {
-            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-                .with_context(|| format!("reading {}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|x| x == "mcap"))
-                .collect();
-            v.sort();
-            out.extend(v);
-        } else {
-            out.push(p.clone());
-        }
-    }
-    Ok(out)
 }
 
 fn load_model(path: &Path) -> Result<(String, Runtime)> {

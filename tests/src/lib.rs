@@ -63,6 +63,20 @@ pub async fn edge_session(port: u16) -> zenoh::Session {
         .expect("open the edge's zenoh session")
 }
 
+/// A peer listening on `port` (a learner's or a robot bridge's side).
+pub async fn listening_session(port: u16) -> zenoh::Session {
+    let e = ZenohEndpoints {
+        connect: vec![],
+        listen: vec![endpoint(port)],
+        config: None,
+        mode: None,
+    };
+    let cfg = hri_edge::net::zenoh_config(&e, ZenohMode::Peer).expect("listener zenoh config");
+    zenoh::open(cfg)
+        .await
+        .expect("open the listening zenoh session")
+}
+
 /// An edge: its outbox in `dir` and an uplink draining it to `port`.
 pub async fn start_edge(
     dir: &Path,

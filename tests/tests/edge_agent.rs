@@ -262,20 +262,7 @@ async fn commands_reach_a_robot_bridge_over_zenoh_as_the_core_decided() {
     assert!(!expected.is_empty());
 
     let port = free_port();
-    let bridge = zenoh::open(
-        hri_edge::net::zenoh_config(
-            &hri_shared::config::ZenohEndpoints {
-                listen: vec![endpoint(port)],
-                connect: vec![],
-                config: None,
-                mode: None,
-            },
-            hri_shared::config::ZenohMode::Peer,
-        )
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let bridge = listening_session(port).await;
     let got = Arc::new(Mutex::new(Vec::<(String, RobotCommand)>::new()));
     let sink = got.clone();
     let _sub = bridge
@@ -326,20 +313,7 @@ async fn test_learner(
     offered: Arc<Mutex<Vec<String>>>,
     queries: Arc<AtomicUsize>,
 ) -> (zenoh::Session, tokio::task::JoinHandle<()>) {
-    let s = zenoh::open(
-        hri_edge::net::zenoh_config(
-            &hri_shared::config::ZenohEndpoints {
-                listen: vec![endpoint(port)],
-                connect: vec![],
-                config: None,
-                mode: None,
-            },
-            hri_shared::config::ZenohMode::Peer,
-        )
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let s = listening_session(port).await;
     let keys = Keys::default();
     let q = s.declare_queryable(keys.all_records()).await.unwrap();
     let task = tokio::spawn(async move {
