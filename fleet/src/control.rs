@@ -125,7 +125,12 @@ impl Control {
     fn start_run(&self, trigger: Trigger) -> tokio::task::JoinHandle<RunResult> {
         let sh = Arc::clone(&self.shared);
         let cfg = self.cfg.clone();
-        let production = self.state.production.clone();
+        // A version on trial is what the candidate must beat: it becomes
+        // production unless its canaries fail.
+        let production = match &self.state.stage {
+            crate::rollout::Stage::Canary { version, .. } => Some(version.clone()),
+            crate::rollout::Stage::Stable => self.state.production.clone(),
+        };
         let now = self.clock.now();
         self.shared.snap().training = true;
         tokio::task::spawn_blocking(move || {
