@@ -173,7 +173,7 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
             && rows.len() == 2
             && rows
                 .iter()
-                .all(|r| r.contains(" yes ") && r.contains(" v1 "))
+                .all(|r| r.contains(" yes ") && r.contains(" v1 ") && r.trim_end().ends_with(" 0"))
         {
             break s;
         }

@@ -212,6 +212,8 @@ pub async fn run(
     };
     let (mut accepted, mut skipped, mut end) = (0, 0, None);
     let mut stopped = false;
+    // The uplink drains the outbox on its own: the status follows it.
+    let mut refresh = tokio::time::interval(Duration::from_secs(1));
     for source in sources {
         if stopped {
             break;
@@ -226,6 +228,11 @@ pub async fn run(
                     agent.install(inst.manifest.version, inst.runtime);
                     board.set_model_version(agent.model_version());
                     board.set_mode(agent.mode_label());
+                }
+                _ = refresh.tick() => {
+                    if let Some(ob) = &w.outbox {
+                        board.set_outbox_depth(ob.depth());
+                    }
                 }
                 m = rx.recv() => {
                     let Some(m) = m else { break };
