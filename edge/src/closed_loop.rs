@@ -84,6 +84,7 @@ impl Clerk for RobotClerk {
             })
             .collect();
         let out = self.brain.tick(&Observation {
+            others: &[],
             t: p.t,
             heard: &heard,
             customer: p.customer.map(pose),

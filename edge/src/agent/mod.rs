@@ -18,7 +18,7 @@ pub mod run;
 use std::path::PathBuf;
 
 use hri_policies::abstraction::{AbstractParams, SessionLog, StoreCalibration, abstract_session};
-use hri_policies::motion::Pose;
+use hri_policies::motion::{Point, Pose};
 use hri_policies::predict::Runtime;
 use hri_shared::command::{CommandBody, RobotCommand};
 use hri_shared::config::{EdgeMode, SERVICE_COUNTER, StoreLayout};
@@ -304,6 +304,12 @@ impl Agent {
         }
         let customer = follow(&f.people, self.customer_at);
         self.customer_at = customer.map(|c| (c.x, c.y));
+        let others: Vec<Point> = f
+            .people
+            .iter()
+            .filter(|p| p.role != Role::Robot && customer.is_none_or(|c| !std::ptr::eq(*p, c)))
+            .map(|p| Point::new(p.x, p.y))
+            .collect();
         let me = self.body.pose();
         let session = self.visit.as_ref().map(|v| v.id.clone());
         if let Some(brain) = &mut self.brain {
@@ -315,6 +321,7 @@ impl Agent {
                 moving: self.body.moving(),
                 speaking: self.body.speaking(f.t),
                 customer_speaking: false,
+                others: &others,
             });
             self.heard.clear();
             self.stats.decisions += o.decisions.len() as u64;

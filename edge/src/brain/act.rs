@@ -129,12 +129,17 @@ impl Brain {
         }
         let robot = deictic::Pose::new(o.me.x, o.me.y, o.me.theta);
         let at = deictic::Point::new(product.pos.x, product.pos.y);
+        let people: Vec<deictic::Point> = o
+            .others
+            .iter()
+            .map(|p| deictic::Point::new(p.x, p.y))
+            .collect();
         let r = refer_to_product(
             robot,
             at,
             &product.label,
             &BTreeMap::new(),
-            &[],
+            &people,
             &self.cfg.deictic,
         )
         .ok()?;

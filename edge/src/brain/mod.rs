@@ -95,6 +95,9 @@ pub struct Observation<'a> {
     pub speaking: bool,
     /// The customer is speaking (voice activity).
     pub customer_speaking: bool,
+    /// Everyone else the tracker sees: bystanders a pointing gesture must
+    /// not be mistaken for (ch. 4).
+    pub others: &'a [Point],
 }
 
 /// What one tick produced.

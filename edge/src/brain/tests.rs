@@ -91,6 +91,7 @@ impl Script {
     fn tick(&mut self, heard: &[Utterance]) -> Output {
         self.t += DT;
         let out = self.brain.tick(&Observation {
+            others: &[],
             t: self.t,
             heard,
             customer: Some(Pose {
