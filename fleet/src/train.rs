@@ -33,6 +33,8 @@ pub struct LearnConfig {
     /// Minutes after midnight UTC.
     pub at: Vec<u32>,
     pub include_robot_sessions: bool,
+    /// Train on the most recent this many sessions (0: all).
+    pub window: usize,
     pub holdout: f64,
     pub seed: u64,
     pub max_drop: f64,
@@ -51,6 +53,7 @@ impl Default for LearnConfig {
             every_sessions: 0,
             at: Vec::new(),
             include_robot_sessions: false,
+            window: 0,
             holdout: 0.2,
             seed: 0,
             max_drop: 0.0,
@@ -80,6 +83,7 @@ impl From<&FleetConfig> for LearnConfig {
                 .filter_map(|t| parse_time_of_day(t))
                 .collect(),
             include_robot_sessions: c.train.include_robot_sessions,
+            window: c.train.window_sessions,
             holdout: c.train.holdout,
             seed: c.train.seed,
             max_drop: c.gate.max_drop,
@@ -117,6 +121,9 @@ pub struct RunParams {
     pub seed: u64,
     pub max_drop: f64,
     pub include_robot_sessions: bool,
+    /// Most recent sessions trained on (0: all); absent in older records.
+    #[serde(default)]
+    pub window: usize,
     pub fit: FitConfig,
 }
 
@@ -156,13 +163,24 @@ pub enum TrainError {
 }
 
 /// The training sessions, ordered by session id so the seeded split does
-/// not depend on ingest order.
+/// not depend on ingest order. `window` > 0 keeps only the most recent
+/// that many (by start time): the shops' behaviour drifts, and a run's
+/// memory grows with its data.
 pub fn training_sessions(
     store: &SessionStore,
     include_robot: bool,
+    window: usize,
 ) -> Result<Vec<Session>, TrainError> {
     let mut entries = store.list(&SessionFilter::default())?;
     entries.retain(|e| include_robot || e.source == Source::HumanHuman);
+    if window > 0 && entries.len() > window {
+        entries.sort_by(|a, b| {
+            b.started
+                .total_cmp(&a.started)
+                .then_with(|| a.session.cmp(&b.session))
+        });
+        entries.truncate(window);
+    }
     entries.sort_by(|a, b| a.session.cmp(&b.session));
     entries
         .iter()
@@ -231,7 +249,7 @@ pub fn run(
     now: f64,
 ) -> Result<RunRecord, TrainError> {
     let t0 = Instant::now();
-    let sessions = training_sessions(store, cfg.include_robot_sessions)?;
+    let sessions = training_sessions(store, cfg.include_robot_sessions, cfg.window)?;
     let stores: BTreeSet<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
     let (train_idx, held_idx) = if sessions.len() < 2 {
         ((0..sessions.len()).collect(), Vec::new())
@@ -260,6 +278,7 @@ pub fn run(
             seed: cfg.seed,
             max_drop: cfg.max_drop,
             include_robot_sessions: cfg.include_robot_sessions,
+            window: cfg.window,
             fit: fit_cfg.clone(),
         },
         candidate: None,
@@ -343,6 +362,27 @@ mod tests {
             exact,
             accuracy: exact as f64 / points.max(1) as f64,
         }
+    }
+
+    #[test]
+    fn a_window_keeps_the_most_recent_human_sessions() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = SessionStore::open(dir.path()).unwrap();
+        for i in 0..6 {
+            let started = 100.0 * (5 - i) as f64;
+            let s =
+                hri_shared::record::sample_session("store-a", &format!("store-a/{i}"), started, 3);
+            store.put("robot-1", &s).unwrap();
+        }
+        let all = training_sessions(&store, false, 0).unwrap();
+        assert_eq!(all.len(), 6);
+        let recent = training_sessions(&store, false, 2).unwrap();
+        let ids: Vec<&str> = recent.iter().map(|s| s.header.session.as_str()).collect();
+        assert_eq!(
+            ids,
+            ["store-a/0", "store-a/1"],
+            "the two latest, in id order"
+        );
     }
 
     #[test]

@@ -62,6 +62,9 @@ pub struct TrainConfig {
     /// so that a robot never silently learns from itself.
     #[serde(default)]
     pub include_robot_sessions: bool,
+    /// Train on the most recent this many sessions only (0: all of them).
+    #[serde(default)]
+    pub window_sessions: usize,
     /// Share of sessions held out for the promotion gate.
     #[serde(default = "default_holdout")]
     pub holdout: f64,
