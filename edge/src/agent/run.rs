@@ -261,7 +261,9 @@ pub async fn run(
     let p = agent.close();
     let after = agent.stats;
     out.take(p, Instant::now(), before, after).await;
-    if let (Some(_), Some(ob)) = (&uplink, &w.outbox) {
+    // On a stop the records are safe on disk: leave at once. When the
+    // input ran out, give the uplink a moment to deliver them.
+    if !stopped && let (Some(_), Some(ob)) = (&uplink, &w.outbox) {
         let deadline = tokio::time::Instant::now() + w.drain;
         while ob.depth() > 0 && tokio::time::Instant::now() < deadline {
             tokio::time::sleep(Duration::from_millis(50)).await;
