@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The most complete run of hri until `hri demo` lands: three simulated shops
-# with human clerks, a model trained on two of them, judged offline on the
-# third, and table 3.1 for every predictor. Everything goes under one folder.
+# The offline counterpart of `hri demo` (no Zenoh, no fleet): three simulated
+# shops with human clerks, a model trained on two of them, judged offline on
+# the third, and table 3.1 for every predictor. Everything goes under one folder.
 # Usage: ops/quickstart.sh [OUT_DIR] [SESSIONS_PER_STORE]
 set -euo pipefail
 cd "$(dirname "$0")/.."
