@@ -41,19 +41,27 @@ fn store() -> StoreLayout {
 }
 
 /// A small DNN-1 (run by tract) and a calibration, fitted once per binary.
+/// The model's fit settings; the same seed and data give the same net.
+fn fit_config(version: &str) -> FitConfig {
+    let mut cfg = FitConfig::new(PredictorKind::Dnn1);
+    cfg.customer_text.dim = Dim::Fixed(24);
+    cfg.clerk_text.dim = Dim::Fixed(24);
+    cfg.keywords.lsa.dim = Dim::Fixed(16);
+    cfg.train.max_epochs = 40;
+    cfg.version = version.into();
+    cfg
+}
+
+fn training_sessions() -> Vec<Session> {
+    human_sessions(&store(), &SimParams::default(), 40, 31)
+}
+
 fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
     static F: OnceLock<(Vec<u8>, StoreCalibration)> = OnceLock::new();
     F.get_or_init(|| {
         let store = store();
         let params = SimParams::default();
-        let train = human_sessions(&store, &params, 40, 31);
-        let mut cfg = FitConfig::new(PredictorKind::Dnn1);
-        cfg.customer_text.dim = Dim::Fixed(24);
-        cfg.clerk_text.dim = Dim::Fixed(24);
-        cfg.keywords.lsa.dim = Dim::Fixed(16);
-        cfg.train.max_epochs = 40;
-        cfg.version = "v-test".into();
-        let (_, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
+        let (_, bytes) = fit(&training_sessions(), &fit_config("v-test"), &mut |_| {}).unwrap();
         let interp = Interpreter::new(&store.catalog);
         let logs: Vec<SessionLog> = (0..8)
             .map(|i| {
@@ -387,4 +395,59 @@ async fn collected_records_leave_the_outbox_only_when_acknowledged() {
     let offered = offered.lock().unwrap();
     let distinct: BTreeSet<&String> = offered.iter().collect();
     assert_eq!(distinct.len(), 5, "{offered:?}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_rollout_during_service_swaps_the_model_without_losing_a_decision() {
+    // v2 is the same net as the running model under another version, so
+    // every decision must come out exactly as without the swap.
+    let (_, v2) = fit(&training_sessions(), &fit_config("v2"), &mut |_| {}).unwrap();
+    let mut core = agent(EdgeMode::Serve, true);
+    let (mut decisions, mut commands) = (0, 0);
+    for m in &messages(0..3) {
+        let p = core.handle(m);
+        decisions += p.decisions.len();
+        commands += p.commands.len();
+    }
+    assert!(decisions > 0);
+
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let lc = learner_config(&dir.path().join("fleet"), port);
+    hri_fleet::registry::Registry::open(&lc.data_dir)
+        .unwrap()
+        .put("v2", &v2)
+        .unwrap();
+    let (learner, _ev) = hri_fleet::learner::Learner::start(&lc).await.unwrap();
+    let session = edge_session(port).await;
+    let mut w = wiring(Some(session), None, Duration::ZERO);
+    w.models_dir = Some(dir.path().join("models"));
+    // Real time at 30x: the three visits take about 11 s, and the
+    // rollout lands in the middle of them.
+    let srcs = sim_sources(
+        &store(),
+        &SimParams::default(),
+        77,
+        0..3,
+        Pacing::real_time(30.0).unwrap(),
+        SourceOptions::default(),
+    )
+    .unwrap();
+    let (_stop_tx, stop) = watch::channel(false);
+    let task = tokio::spawn(run(agent(EdgeMode::Serve, true), srcs, w, stop));
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    assert!(!task.is_finished(), "the replay ended before the rollout");
+    learner.start_rollout("v2", Some(Vec::new())).await.unwrap();
+    let report = task.await.unwrap();
+    assert_eq!(
+        report.model_version.as_deref(),
+        Some("v2"),
+        "{:?}",
+        report.stats
+    );
+    assert_eq!(report.stats.swaps, 1);
+    assert_eq!(report.stats.decisions as usize, decisions);
+    assert_eq!(report.stats.commands as usize, commands);
+    assert!(dir.path().join("models/current.hri").is_file());
+    learner.stop().await.unwrap();
 }
