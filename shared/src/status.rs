@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 pub struct RobotStatus {
     pub store: String,
     pub robot: String,
-    /// What the robot is doing, e.g. `serving`, `idle`, `no-model`.
+    /// What the agent does: `collect`, `serve`, or `serve (waiting for a
+    /// model)`; `starting` before its loop runs.
     pub mode: String,
     /// The installed model bundle's version, if any.
     pub model_version: Option<String>,
