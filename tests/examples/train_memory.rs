@@ -4,7 +4,8 @@
 //! session, hold out, fit, evaluate candidate, register), and prints the
 //! process's resident memory before and at its peak (Linux /proc).
 //!
-//! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs]`
+//! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs] [window]`
+//! (`window` > 0: train on the most recent that many, `[train] window_sessions`).
 
 use std::time::Instant;
 
@@ -36,6 +37,7 @@ fn main() {
         .and_then(|a| PredictorKind::parse(a))
         .unwrap_or(PredictorKind::Dnn3Am);
     let epochs: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(60);
+    let window: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(0);
     let dir = tempfile::tempdir().expect("temp dir");
     let data = dir.path().join("fleet");
     {
@@ -65,6 +67,7 @@ fn main() {
     fit.clerk_text.dim = hri_policies::text::Dim::Fixed(300);
     let cfg = LearnConfig {
         fit,
+        window,
         ..LearnConfig::default()
     };
     let before = rss_mb("VmRSS:");
@@ -85,11 +88,11 @@ fn main() {
         rec.promoted, rec.reason, rec.data.train_sessions
     );
     println!(
-        "| sessions | predictor | epochs | decision points (held out) | time | RSS before | peak RSS |"
+        "| stored | trained on | predictor | epochs | decision points (held out) | time | RSS before | peak RSS |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     println!(
-        "| {} | {} | {epochs} | {} | {secs:.0} s | {before:.0} MB | {:.0} MB |",
+        "| {n} | {} | {} | {epochs} | {} | {secs:.0} s | {before:.0} MB | {:.0} MB |",
         rec.data.sessions,
         kind.as_str(),
         rec.candidate.as_ref().map_or(0, |c| c.points),
