@@ -1,0 +1,63 @@
+//! The end of a visit: its record from the abstraction (with the store's
+//! calibration) and its MCAP closed.
+
+use hri_policies::abstraction::{AbstractParams, abstract_session};
+use hri_shared::config::EdgeMode;
+use hri_shared::record::Session;
+
+use super::{Agent, Produced, Visit};
+
+impl Agent {
+    pub(super) fn finish(&mut self, out: &mut Produced) {
+        let Some(mut v) = self.visit.take() else {
+            return;
+        };
+        out.record = self.record(&mut v);
+        if let Some(s) = &out.record {
+            for a in &s.actions {
+                Self::log(&mut self.stats, &mut v, |l| l.action(a));
+            }
+        }
+        if let Some(l) = v.mcap.take() {
+            match l.close() {
+                Ok(p) => out.log = Some(p),
+                Err(e) => {
+                    self.stats.log_errors += 1;
+                    tracing::warn!("visit log {}: {e}", v.id);
+                }
+            }
+        }
+    }
+
+    fn record(&mut self, v: &mut Visit) -> Option<Session> {
+        let Some(cal) = &self.setup.calibration else {
+            self.stats.record_failures += 1;
+            if !self.warned_no_calibration {
+                self.warned_no_calibration = true;
+                tracing::warn!(
+                    "no motion calibration configured: visits are not recorded (fit one with `hri abstract --fit-calibration`)"
+                );
+            }
+            return None;
+        };
+        let params = AbstractParams {
+            robot: (self.setup.mode == EdgeMode::Serve).then(|| self.setup.robot.clone()),
+            ..AbstractParams::default()
+        };
+        match abstract_session(&v.input, cal, &params) {
+            Ok(a) => {
+                self.stats.records += 1;
+                Some(a.session)
+            }
+            Err(e) => {
+                self.stats.record_failures += 1;
+                tracing::warn!("visit {}: no record: {e}", v.id);
+                let t = v.last_t;
+                Self::log(&mut self.stats, v, |l| {
+                    l.warn(t, &format!("no record: {e}"))
+                });
+                None
+            }
+        }
+    }
+}
