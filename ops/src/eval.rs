@@ -42,6 +42,10 @@ pub struct EvalArgs {
     test_share: f64,
     #[arg(long, default_value_t = 500)]
     points: usize,
+    /// Seed of the train/test split (default: --seed). Fixing it while
+    /// varying --seed separates the nets' training noise from the split's.
+    #[arg(long)]
+    split_seed: Option<u64>,
     #[command(flatten)]
     fit: FitArgs,
 }
@@ -135,7 +139,7 @@ fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
     if all.len() < 2 {
         bail!("--compare needs at least two sessions to hold some out");
     }
-    let (tr, te) = compare::split(all.len(), a.test_share, a.fit.seed);
+    let (tr, te) = compare::split(all.len(), a.test_share, a.split_seed.unwrap_or(a.fit.seed));
     let train: Vec<Session> = tr.iter().map(|&i| all[i].clone()).collect();
     let test: Vec<Session> = te.iter().map(|&i| all[i].clone()).collect();
     let judge = Judge::new(catalog, &train);
