@@ -8,8 +8,7 @@ use rand::Rng;
 use crate::walk::{Pose, Walker};
 
 /// The landmark ids every layout has (the record spec reserves them).
-pub const DOOR: &str = "door";
-pub const SERVICE_COUNTER: &str = "service_counter";
+pub use hri_shared::config::{DOOR, SERVICE_COUNTER};
 
 /// Who stands where at a landmark: the customer at it, the clerk beside.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
