@@ -6,8 +6,11 @@ use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 use hri_shared::record::Meaning;
+use hri_shared::sensor::{
+    self, Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, Topic, TrackFrame,
+    TrackedPerson, TruthEvent,
+};
 use rand::Rng;
-use serde_json::{Value, json};
 
 use crate::params::TrackerParams;
 use crate::session::session_rng;
@@ -71,8 +74,14 @@ pub enum LogError {
     Json(#[from] serde_json::Error),
 }
 
-fn schema(props: Value, required: &[&str]) -> Value {
-    json!({"type": "object", "properties": props, "required": required})
+/// The sensor role of a simulated speaker or tracked person.
+fn role_of(who: &str) -> Role {
+    match who {
+        "customer" => Role::Customer,
+        "shopkeeper" => Role::Shopkeeper,
+        "robot" => Role::Robot,
+        _ => Role::Unknown,
+    }
 }
 
 fn ns(t: f64) -> u64 {
@@ -86,48 +95,14 @@ struct Channels {
     truth: u16,
 }
 
+/// The spec's four channels with the schemas `hri_shared::sensor` owns,
+/// so the simulator and the agent cannot disagree on them.
 fn channels<W: Write + Seek>(w: &mut mcap::Writer<W>) -> Result<Channels, LogError> {
-    let num = json!({"type": "number"});
-    let st = json!({"type": "string"});
-    let nst = json!({"type": ["string", "null"]});
-    let defs = [
-        (
-            "/hri/session",
-            "hri.Session",
-            schema(
-                json!({"t": num, "event": {"enum": ["begin", "end"]}, "session": st, "store": st}),
-                &["t", "event", "session", "store"],
-            ),
-        ),
-        (
-            "/hri/tracks",
-            "hri.Tracks",
-            schema(
-                json!({"t": num, "people": {"type": "array", "items": schema(json!({"id": st, "role": st, "x": num, "y": num, "theta": num}), &["id", "role", "x", "y", "theta"])}}),
-                &["t", "people"],
-            ),
-        ),
-        (
-            "/hri/speech",
-            "hri.Speech",
-            schema(
-                json!({"t_start": num, "t_end": num, "speaker": st, "role": st, "text": st}),
-                &["t_start", "t_end", "speaker", "role", "text"],
-            ),
-        ),
-        (
-            "/hri/truth",
-            "hri.Truth",
-            schema(
-                json!({"t": num, "speaker": st, "intent": st, "topic": nst, "product": nst, "clean_text": st}),
-                &["t", "speaker", "intent", "clean_text"],
-            ),
-        ),
-    ];
     let mut ids = [0u16; 4];
-    for (i, (topic, name, s)) in defs.iter().enumerate() {
-        let sid = w.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
-        ids[i] = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
+    for (i, topic) in Topic::ALL.iter().enumerate() {
+        let schema = serde_json::to_vec(&sensor::schema_json(*topic))?;
+        let sid = w.add_schema(topic.schema_name(), "jsonschema", &schema)?;
+        ids[i] = w.add_channel(sid, topic.name(), "json", &BTreeMap::new())?;
     }
     Ok(Channels {
         session: ids[0],
@@ -173,7 +148,7 @@ pub fn write_mcap<W: Write + Seek>(
     let ch = channels(&mut w)?;
     let mut seq = 0u32;
     let mut put =
-        |w: &mut mcap::Writer<W>, channel: u16, t: f64, v: Value| -> Result<(), LogError> {
+        |w: &mut mcap::Writer<W>, channel: u16, t: f64, m: SensorMessage| -> Result<(), LogError> {
             seq += 1;
             let header = mcap::records::MessageHeader {
                 channel_id: channel,
@@ -181,12 +156,23 @@ pub fn write_mcap<W: Write + Seek>(
                 log_time: ns(t),
                 publish_time: ns(t),
             };
-            w.write_to_known_channel(&header, &serde_json::to_vec(&v)?)?;
+            w.write_to_known_channel(&header, &m.to_json())?;
             Ok(())
         };
-    let ev =
-        |t: f64, e: &str| json!({"t": t, "event": e, "session": log.session, "store": log.store});
-    put(&mut w, ch.session, log.begin, ev(log.begin, "begin"))?;
+    let ev = |t: f64, event: SessionEventKind| {
+        SensorMessage::Session(SessionEvent {
+            t,
+            event,
+            session: log.session.clone(),
+            store: log.store.clone(),
+        })
+    };
+    put(
+        &mut w,
+        ch.session,
+        log.begin,
+        ev(log.begin, SessionEventKind::Begin),
+    )?;
     let mut next_id = 3;
     let mut cust = Track {
         id: 1,
@@ -212,7 +198,13 @@ pub fn write_mcap<W: Write + Seek>(
                 &mut w,
                 ch.speech,
                 s.t_end,
-                json!({"t_start": s.t_start, "t_end": s.t_end, "speaker": speaker.to_string(), "role": s.role, "text": s.text}),
+                SensorMessage::Speech(SpeechEvent {
+                    t_start: s.t_start,
+                    t_end: s.t_end,
+                    speaker: speaker.to_string(),
+                    role: role_of(s.role),
+                    text: s.text.clone(),
+                }),
             )?;
             si += 1;
         }
@@ -222,7 +214,14 @@ pub fn write_mcap<W: Write + Seek>(
                 &mut w,
                 ch.truth,
                 m.t,
-                json!({"t": m.t, "speaker": m.role, "intent": m.meaning.intent, "topic": m.meaning.topic, "product": m.meaning.product, "clean_text": m.clean}),
+                SensorMessage::Truth(TruthEvent {
+                    t: m.t,
+                    speaker: m.role.to_string(),
+                    intent: m.meaning.intent.to_string(),
+                    topic: m.meaning.topic.clone(),
+                    product: m.meaning.product.clone(),
+                    clean_text: m.clean.clone(),
+                }),
             )?;
             ti += 1;
         }
@@ -231,24 +230,34 @@ pub fn write_mcap<W: Write + Seek>(
         }
         next_frame += step;
         let mut people = Vec::new();
-        let mut add = |tr: &mut Track, pose: &Pose, role: &str, rng: &mut _| {
+        let mut add = |tr: &mut Track, pose: &Pose, who: &str, rng: &mut _| {
             if tr.observe(f.t, p, &mut next_id, rng) {
-                people.push(json!({
-                    "id": tr.id.to_string(),
-                    "role": role,
-                    "x": pose.x + p.noise * normal(rng),
-                    "y": pose.y + p.noise * normal(rng),
-                    "theta": pose.theta + p.theta_noise * normal(rng),
-                }));
+                people.push(TrackedPerson {
+                    id: tr.id.to_string(),
+                    role: role_of(who),
+                    x: pose.x + p.noise * normal(rng),
+                    y: pose.y + p.noise * normal(rng),
+                    theta: pose.theta + p.theta_noise * normal(rng),
+                });
             }
         };
         if let Some(c) = &f.customer {
             add(&mut cust, c, "customer", &mut rng);
         }
         add(&mut clerk, &f.clerk, log.clerk_role, &mut rng);
-        put(&mut w, ch.tracks, f.t, json!({"t": f.t, "people": people}))?;
+        put(
+            &mut w,
+            ch.tracks,
+            f.t,
+            SensorMessage::Tracks(TrackFrame { t: f.t, people }),
+        )?;
     }
-    put(&mut w, ch.session, log.end, ev(log.end, "end"))?;
+    put(
+        &mut w,
+        ch.session,
+        log.end,
+        ev(log.end, SessionEventKind::End),
+    )?;
     w.finish()?;
     Ok(())
 }
