@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 
 use hri_shared::bundle::{self, Manifest};
-use hri_shared::record::Session;
+use hri_shared::record::{FormationKind, Session};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -345,18 +345,30 @@ pub fn fit(
 }
 
 /// One weight per slot of eq. 2.4.2: each step's utterance, keywords,
-/// spatial and formation parts are one feature each.
+/// both spatial states, formation, target formation and flags are one
+/// feature each.
 fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
     let dim = encoder.dim();
-    let dc = encoder.customer_text().dim();
-    let dk = encoder.clerk_text().dim();
-    let dw = encoder.keywords().dim();
+    let l = encoder.landmarks().len();
+    let kinds = FormationKind::ALL.len();
+    let widths = [
+        encoder.customer_text().dim(),
+        encoder.clerk_text().dim(),
+        encoder.keywords().dim(),
+        3 * l,
+        3 * l,
+        kinds + l,
+        kinds + l,
+    ];
     let mut out = Vec::new();
     for s in 0..steps {
-        let o = s * dim;
-        out.push(o..o + dc);
-        out.push(o + dc..o + dc + dk);
-        out.push(o + dc + dk..o + dc + dk + dw);
+        let mut o = s * dim;
+        for w in widths {
+            out.push(o..o + w);
+            o += w;
+        }
+        // The flags that say what the step is.
+        out.push(o..(s + 1) * dim);
     }
     out
 }
