@@ -37,7 +37,10 @@ fn a_fact_copied_into_many_dimensions_does_not_drown_the_prior() {
     let copies = 20;
     let (x, y) = copied_indicator(copies, &mut ChaCha8Rng::seed_from_u64(4));
     let cfg = NbConfig {
-        groups: vec![0..copies],
+        groups: vec![Range {
+            start: 0,
+            end: copies,
+        }],
         ..NbConfig::default()
     };
     let nb = NaiveBayes::fit(&x, copies, &y, 2, &cfg).unwrap();
@@ -67,8 +70,18 @@ fn an_absent_term_is_no_evidence() {
         x.push(if label == 0 { 1.0 } else { 0.0 });
         y.push(label);
     }
-    let groups: Vec<Range<usize>> = vec![0..3];
-    let nb = NaiveBayes::fit(&x, 4, &y, 3, &NbConfig { groups, ..NbConfig::default() }).unwrap();
+    let groups: Vec<Range<usize>> = vec![Range { start: 0, end: 3 }];
+    let nb = NaiveBayes::fit(
+        &x,
+        4,
+        &y,
+        3,
+        &NbConfig {
+            groups,
+            ..NbConfig::default()
+        },
+    )
+    .unwrap();
     let silence = [0.0, 0.0, 0.0, 0.0];
     for c in 0..3 {
         let (_, terms) = nb.contributions(&silence, c).unwrap();
@@ -104,7 +117,7 @@ fn held_out_rows_scale_up_evidence_that_averaging_understates() {
     let (x, y) = weak_votes(1000, &mut rng);
     let fit = |holdout| {
         let cfg = NbConfig {
-            groups: vec![0..40],
+            groups: vec![Range { start: 0, end: 40 }],
             holdout,
             ..NbConfig::default()
         };

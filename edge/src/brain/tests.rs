@@ -280,7 +280,12 @@ fn silence_after_the_robots_action_is_a_yield_only_with_yields_on() {
 #[test]
 fn a_model_swap_between_decisions_keeps_the_pending_one() {
     let (am, nb) = bundles();
-    let (q, d) = answered(am, 1).pop().expect("an answered question");
+    // A decision due at once runs in the tick it is made and is never
+    // pending, so take one with a learned delay.
+    let (q, d) = answered(am, 40)
+        .into_iter()
+        .find(|(_, d)| d.due.is_some_and(|due| due > d.t))
+        .expect("a question answered after a delay");
     let mut s = Script::new(am, true);
     s.hear(&q);
     let before = s.brain.pending().cloned().expect("pending");

@@ -11,10 +11,12 @@
 
 use super::NaiveBayes;
 
-/// Candidate scales, ascending; ties go to the smaller one.
-const SCALES: [f64; 12] = [
-    0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0,
-];
+/// Candidate scales, ascending; ties go to the smaller one. None is below
+/// 1 (each feature counting once, eq. 2.4.2 with averaged terms): on few
+/// sessions most held-out actions are unseen, exact-class accuracy then
+/// rewards always predicting the frequent "no action", and a scale below 1
+/// would let that small-sample bias silence the model.
+const SCALES: [f64; 11] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
 
 /// Fewest rows on either side of the split for a choice to mean anything.
 const MIN_ROWS: usize = 20;
