@@ -3,20 +3,10 @@
 //! serving robot replays a recorded visit into decisions with a visit log;
 //! bad settings fail with the file and key.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::hri;
 
-fn hri(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hri"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::Path;
 
 fn config() -> String {
     concat!(

@@ -1,8 +1,10 @@
 //! `hri replay` and `hri log publish` run as a user would: the real binary
 //! on a real log, publishing to a real live source.
 
+mod common;
+use common::hri;
+
 use std::path::Path;
-use std::process::Command;
 use std::time::Duration;
 
 use hri_edge::log::SensorLogWriter;
@@ -13,18 +15,6 @@ use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, Topic, TrackFrame,
     TrackedPerson, TruthEvent, seconds_to_ns,
 };
-
-fn hri(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hri"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn session(t: f64, event: SessionEventKind) -> SensorMessage {
     SensorMessage::Session(SessionEvent {
