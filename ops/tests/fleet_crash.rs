@@ -2,11 +2,11 @@
 //! every record the edge saw acknowledged is on disk, none is there twice,
 //! and the rest arrive once the learner is started again.
 
+mod common;
+
 use std::collections::BTreeSet;
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc;
+use std::process::{Child, Command};
 use std::time::Duration;
 
 use hri_edge::uplink::{UplinkConfig, UplinkEvent};
@@ -20,25 +20,7 @@ const KILL_AFTER: usize = 25;
 
 /// Starts `hri fleet` and waits for its first line (Zenoh is listening).
 fn start_learner(config: &Path, log: &Path) -> Child {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hri"))
-        .args(["fleet", "--config", config.to_str().unwrap()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::from(
-            std::fs::OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(log)
-                .unwrap(),
-        ))
-        .spawn()
-        .unwrap();
-    let (tx, rx) = mpsc::channel();
-    let out = child.stdout.take().unwrap();
-    std::thread::spawn(move || {
-        for line in BufReader::new(out).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
+    let (child, rx) = common::spawn_lines(&["fleet", "--config", config.to_str().unwrap()], log);
     let first = rx
         .recv_timeout(Duration::from_secs(30))
         .unwrap_or_else(|_| {

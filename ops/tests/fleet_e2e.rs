@@ -4,9 +4,10 @@
 //! the retrain the schedule triggers produces a version; both edges
 //! install it; `hri fleet status` shows them running it.
 
-use std::io::{BufRead, BufReader};
+mod common;
+
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -25,19 +26,7 @@ fn hri() -> Command {
 /// Starts a long-running `hri` and waits for a first stdout line that
 /// starts with `ready`; later lines go to the returned channel.
 fn spawn(args: &[&str], log: &Path, ready: &str) -> (Child, mpsc::Receiver<String>) {
-    let mut child = hri()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::from(std::fs::File::create(log).unwrap()))
-        .spawn()
-        .unwrap();
-    let (tx, rx) = mpsc::channel();
-    let out = child.stdout.take().unwrap();
-    std::thread::spawn(move || {
-        for line in BufReader::new(out).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
+    let (child, rx) = common::spawn_lines(args, log);
     if !ready.is_empty() {
         let first = rx
             .recv_timeout(Duration::from_secs(30))

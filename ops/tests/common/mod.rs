@@ -3,6 +3,7 @@
 use std::process::Command;
 
 /// Runs `hri args...` to completion: (exit code, stdout, stderr).
+#[allow(dead_code)] // not every test binary runs short commands
 pub fn hri(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hri"))
         .args(args)
@@ -13,4 +14,34 @@ pub fn hri(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// Starts a long-running `hri args...` with stderr appended to `log`; its
+/// stdout lines arrive on the returned channel as they are printed.
+#[allow(dead_code)] // not every test binary starts long-running processes
+pub fn spawn_lines(
+    args: &[&str],
+    log: &std::path::Path,
+) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    use std::io::{BufRead, BufReader};
+    let stderr = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(log)
+        .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hri"))
+        .env("RUST_LOG", "warn")
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::from(stderr))
+        .spawn()
+        .unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let out = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    (child, rx)
 }
