@@ -87,6 +87,17 @@ pub struct EdgeArgs {
     drain: u64,
 }
 
+/// The store's motion calibration named in `[edge]`, if any.
+pub fn load_calibration(cfg: &EdgeConfig, store: &StoreLayout) -> Result<Option<StoreCalibration>> {
+    let Some(p) = &cfg.calibration else {
+        return Ok(None);
+    };
+    let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+    let c = StoreCalibration::from_json(&bytes, &store.store)
+        .with_context(|| format!("loading {}", p.display()))?;
+    Ok(Some(c))
+}
+
 fn load_model(path: &Path) -> Result<(String, Runtime)> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     let (m, rt) = Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
@@ -128,20 +139,13 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         bail!("--source live and --keep-running need Zenoh; drop --offline");
     }
     let dir = cfg.robot_dir(&store.store);
-    let calibration = match &cfg.calibration {
-        Some(p) => {
-            let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
-            Some(
-                StoreCalibration::from_json(&bytes, &store.store)
-                    .with_context(|| format!("loading {}", p.display()))?,
-            )
-        }
-        None if cfg.mode == EdgeMode::Collect => bail!(
+    let calibration = load_calibration(&cfg, &store)?;
+    if calibration.is_none() && cfg.mode == EdgeMode::Collect {
+        bail!(
             "{}: collect mode needs [edge] calibration = \"...\" (fit one with `hri abstract --fit-calibration`)",
             a.config.display()
-        ),
-        None => None,
-    };
+        );
+    }
     let models_dir = dir.join("models");
     let model = if cfg.mode == EdgeMode::Serve {
         starting_model(&models_dir, cfg.model.as_deref())?

@@ -13,7 +13,6 @@ use hri_edge::models::load_last_good;
 use hri_edge::outbox::Outbox;
 use hri_edge::source::{LiveSource, Pacing, Source, SourceOptions, sim_sources};
 use hri_edge::uplink::UplinkConfig;
-use hri_policies::abstraction::StoreCalibration;
 use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout, ZenohEndpoints};
 use hri_shared::keys::Keys;
 use hri_sim::{Measures, SimParams};
@@ -40,13 +39,8 @@ pub(super) async fn start_shop(
 ) -> Result<Shop> {
     let store = StoreLayout::load(path)?;
     let cfg = EdgeConfig::load(path)?;
-    let cal_path = cfg
-        .calibration
+    let calibration = crate::edge::load_calibration(&cfg, &store)?
         .with_context(|| format!("{}: no [edge] calibration", path.display()))?;
-    let bytes =
-        std::fs::read(&cal_path).with_context(|| format!("reading {}", cal_path.display()))?;
-    let calibration = StoreCalibration::from_json(&bytes, &store.store)
-        .with_context(|| format!("loading {}", cal_path.display()))?;
     let dir = out.join("edge").join(&store.store).join(ROBOT);
     let outbox = Outbox::open(&dir.join("outbox"))?;
     let logs = dir.join("logs");
