@@ -6,7 +6,7 @@
 //! published commands (the learned delay lies between and is in neither),
 //! the CPU the loop needs per second of shop time, and peak memory.
 //!
-//! `cargo run -p hri-edge --example agent_bench -- [VISITS] [--model FILE]`
+//! `cargo run -p hri-edge --features sim --example agent_bench -- [VISITS] [--model FILE]`
 //! (without --model, a DNN-3-AM is fitted on 60 simulated visits first).
 
 use std::time::{Duration, Instant};
@@ -19,7 +19,7 @@ use hri_edge::source::{Pacing, ReplaySource, Source, SourceOptions, sim_log};
 use hri_policies::abstraction::{SessionLog, StoreCalibration};
 use hri_policies::motion::MotionConfig;
 use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
-use hri_shared::config::{EdgeMode, StoreLayout, ZenohEndpoints, ZenohMode};
+use hri_shared::config::{EdgeMode, StoreLayout};
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{Role, TrackedPerson};
 use hri_sim::run::human_sessions;
@@ -189,23 +189,8 @@ fn main() {
             .and_then(|l| l.local_addr())
             .expect("a free port")
             .port();
-        let ep = |listen: bool| ZenohEndpoints {
-            listen: if listen {
-                vec![format!("tcp/127.0.0.1:{port}")]
-            } else {
-                vec![]
-            },
-            connect: if listen {
-                vec![]
-            } else {
-                vec![format!("tcp/127.0.0.1:{port}")]
-            },
-            config: None,
-            mode: None,
-        };
-        let bridge = zenoh::open(hri_edge::net::zenoh_config(&ep(true), ZenohMode::Peer).unwrap())
-            .await
-            .expect("bridge session");
+        let ep = vec![format!("tcp/127.0.0.1:{port}")];
+        let bridge = hri_net::open_peer(&[], &ep).await.expect("bridge session");
         let got = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
         let g = got.clone();
         let _sub = bridge
@@ -215,9 +200,7 @@ fn main() {
             })
             .await
             .expect("subscriber");
-        let edge = zenoh::open(hri_edge::net::zenoh_config(&ep(false), ZenohMode::Peer).unwrap())
-            .await
-            .expect("edge session");
+        let edge = hri_net::open_peer(&ep, &[]).await.expect("edge session");
         tokio::time::sleep(Duration::from_millis(500)).await;
         let (_tx, stop) = tokio::sync::watch::channel(false);
         let cpu0 = cpu_seconds();

@@ -1,5 +1,5 @@
 //! Prints the robot's decision log for one closed-loop visit:
-//! `cargo run -p hri-edge --example trace -- MODEL STORE [SEED INDEX]`.
+//! `cargo run -p hri-edge --features sim --example trace -- MODEL STORE [SEED INDEX]`.
 
 use hri_edge::brain::{Brain, BrainConfig, World};
 use hri_edge::closed_loop::RobotClerk;

@@ -1,6 +1,7 @@
 //! The shop agent: sensor sources (replay, live Zenoh, in-process
-//! simulator), sensor logs on disk, the robot's decision loop ([`brain`])
-//! and its closed loop with the simulated shop ([`closed_loop`]), the
+//! messages), sensor logs on disk, the robot's decision loop ([`brain`])
+//! and, with the `sim` feature, its closed loop with the simulated shop
+//! (`closed_loop`) and the simulator as a source, the
 //! durable outbox of finished records and the uplink that drains it to the
 //! fleet learner, the model receiver that follows the fleet's rollout, and
 //! the status a robot reports.
@@ -12,10 +13,10 @@
 
 pub mod agent;
 pub mod brain;
+#[cfg(feature = "sim")]
 pub mod closed_loop;
 pub mod log;
 pub mod models;
-pub mod net;
 pub mod outbox;
 pub mod source;
 pub mod status;

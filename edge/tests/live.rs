@@ -5,8 +5,8 @@
 use std::time::Duration;
 
 use hri_edge::log::{LogEntry, publish_log};
-use hri_edge::net::peer_config;
 use hri_edge::source::{LiveSource, Pacing, Source, SourceEnd, SourceOptions};
+use hri_net::peer_config;
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{
     Role, SensorMessage, SensorStats, SessionEvent, SessionEventKind, SkipReason, SpeechEvent,

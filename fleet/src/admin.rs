@@ -150,14 +150,7 @@ pub async fn call(
     timeout: Duration,
 ) -> Result<AdminReply, AdminError> {
     let keys = Keys::new(prefix).map_err(|e| AdminError::Zenoh(e.to_string()))?;
-    let endpoints = hri_shared::config::ZenohEndpoints {
-        connect: connect.to_vec(),
-        listen: Vec::new(),
-        config: None,
-        mode: None,
-    };
-    let cfg = crate::net::zenoh_config(&endpoints, hri_shared::config::ZenohMode::Peer)
-        .map_err(|e| AdminError::Zenoh(e.to_string()))?;
+    let cfg = hri_net::peer_config(connect, &[]).map_err(|e| AdminError::Zenoh(e.to_string()))?;
     let session = zenoh::open(cfg)
         .await
         .map_err(|e| AdminError::Zenoh(e.to_string()))?;

@@ -13,12 +13,12 @@ use tokio::task::JoinHandle;
 use crate::admin::FleetStatus;
 use crate::control::{Command, Control, Shared, Snapshot};
 use crate::ingest::{self, IngestError, IngestEvent};
-use crate::net::{ZenohConfigError, zenoh_config};
 use crate::registry::{Registry, RegistryError};
 use crate::rollout::{RolloutError, RolloutState};
 use crate::schedule::{Clock, SystemClock};
 use crate::store::{SessionStore, StoreError};
 use crate::train::{LearnConfig, RunRecord};
+use hri_net::{ZenohConfigError, zenoh_config};
 
 /// Events kept for a slow listener before it starts missing some.
 const EVENT_BUFFER: usize = 4096;

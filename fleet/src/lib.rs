@@ -10,7 +10,6 @@ pub mod admin;
 pub mod control;
 pub mod ingest;
 pub mod learner;
-pub mod net;
 pub mod probe;
 pub mod registry;
 pub mod rollout;

@@ -30,12 +30,10 @@ fn shipped_json5_files_parse() {
 
 #[test]
 fn rendered_configs_parse_in_every_mode() {
-    let e = ZenohEndpoints {
-        connect: vec!["tcp/127.0.0.1:7447".into()],
-        listen: vec!["tcp/127.0.0.1:7448".into()],
-        config: None,
-        mode: None,
-    };
+    let e = ZenohEndpoints::new(
+        &["tcp/127.0.0.1:7447".into()],
+        &["tcp/127.0.0.1:7448".into()],
+    );
     for mode in [ZenohMode::Peer, ZenohMode::Client, ZenohMode::Router] {
         let cfg = zenoh::Config::from_json5(&render_zenoh_json5(&e, mode)).unwrap();
         scouting_off(&cfg);
@@ -55,14 +53,14 @@ fn a_base_file_keeps_its_endpoints_unless_the_toml_names_some() {
         config: Some(configs().join("learner.json5")),
         mode: None,
     };
-    let cfg = hri_fleet::net::zenoh_config(&e, ZenohMode::Peer).unwrap();
+    let cfg = hri_net::zenoh_config(&e, ZenohMode::Peer).unwrap();
     assert!(
         cfg.get_json("listen/endpoints")
             .unwrap()
             .contains("127.0.0.1:7447")
     );
     e.listen = vec!["tcp/127.0.0.1:9999".into()];
-    let cfg = hri_fleet::net::zenoh_config(&e, ZenohMode::Peer).unwrap();
+    let cfg = hri_net::zenoh_config(&e, ZenohMode::Peer).unwrap();
     let listen = cfg.get_json("listen/endpoints").unwrap();
     assert!(
         listen.contains("9999") && !listen.contains("7447"),
@@ -70,6 +68,6 @@ fn a_base_file_keeps_its_endpoints_unless_the_toml_names_some() {
     );
     scouting_off(&cfg);
     e.config = Some(configs().join("missing.json5"));
-    let err = hri_fleet::net::zenoh_config(&e, ZenohMode::Peer).unwrap_err();
+    let err = hri_net::zenoh_config(&e, ZenohMode::Peer).unwrap_err();
     assert!(err.to_string().contains("missing.json5"), "{err}");
 }

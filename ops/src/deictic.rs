@@ -15,7 +15,7 @@ use crate::svg::{LineChart, Series};
 /// Arguments of `hri deictic`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DeicticArgs {
-    /// Scene file (format hri.deictic/1, spec/deictic-scene.md); the
+    /// Scene file (format hri.deictic/1, docs/deictic-scene.md); the
     /// answer is printed as one JSON object.
     #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,
@@ -98,7 +98,7 @@ fn read_scene(path: &Path) -> anyhow::Result<hri_shared::deictic::SceneFile> {
         .with_context(|| format!("reading scene file {}", path.display()))?;
     parse_scene(&text).with_context(|| {
         format!(
-            "{}: expected a deictic scene {SCENE_VERSION:?} (see spec/deictic-scene.md)",
+            "{}: expected a deictic scene {SCENE_VERSION:?} (see docs/deictic-scene.md)",
             path.display()
         )
     })

@@ -193,7 +193,7 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         let session = if a.offline {
             None
         } else {
-            Some(hri_edge::net::open_configured(&cfg.zenoh).await?)
+            Some(hri_net::open(&cfg.zenoh).await?)
         };
         let opts = SourceOptions::default();
         let sources = match a.source {
@@ -298,7 +298,7 @@ pub fn run_router(listen: &[String]) -> Result<ExitCode> {
         .build()
         .context("starting the async runtime")?;
     rt.block_on(async {
-        let r = hri_edge::net::open_router(listen).await?;
+        let r = hri_net::open_router(listen).await?;
         println!("hri router: listening on {}", listen.join(", "));
         tokio::signal::ctrl_c().await?;
         let _ = r.close().await;

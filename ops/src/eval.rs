@@ -1,4 +1,4 @@
-//! `hri eval`: judge a model on held-out sessions (spec/evaluation.md), or
+//! `hri eval`: judge a model on held-out sessions (`docs/evaluation.md`), or
 //! with `--compare` reproduce table 3.1 for every predictor.
 
 use std::io::Write;

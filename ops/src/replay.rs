@@ -13,7 +13,7 @@ use hri_shared::sensor::SensorMessage;
 /// Arguments of `hri replay`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReplayArgs {
-    /// The sensor log (MCAP, spec/sensor-log.md).
+    /// The sensor log (MCAP, docs/sensor-log.md).
     pub log: PathBuf,
     /// Deliver at recorded speed (times --speed) instead of as fast as possible.
     #[arg(long)]

@@ -14,7 +14,11 @@ fn hri(args: &[&str]) -> (i32, String) {
 }
 
 fn fixtures() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/tests/fixtures")
+    // The workspace's own hri-shared crate, not anything outside the checkout.
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("ops/ has a parent");
+    workspace.join("shared/tests/fixtures")
 }
 
 #[test]

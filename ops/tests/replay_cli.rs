@@ -8,8 +8,8 @@ use std::path::Path;
 use std::time::Duration;
 
 use hri_edge::log::SensorLogWriter;
-use hri_edge::net::open_peer;
 use hri_edge::source::{LiveSource, Source, SourceOptions};
+use hri_net::open_peer;
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, Topic, TrackFrame,

@@ -4,11 +4,11 @@ use hri_policies::actions::{self, DelayTable, Response, Side, StepKind, TurnMode
 use hri_shared::record::{self, Action, Actor, Formation, Session, SpatialState, Speech};
 
 fn session(actors: &[(Actor, f64)]) -> Session {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/tests/fixtures/good/example.jsonl"
-    ))
-    .unwrap();
+    let workspace = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("policies/ has a parent");
+    let text = std::fs::read_to_string(workspace.join("shared/tests/fixtures/good/example.jsonl"))
+        .unwrap();
     let mut s = record::parse_session(&text).unwrap();
     s.actions = actors
         .iter()

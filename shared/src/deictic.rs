@@ -1,4 +1,4 @@
-//! The deictic scene file format "hri.deictic/1" (spec/deictic-scene.md):
+//! The deictic scene file format "hri.deictic/1" (`docs/deictic-scene.md`):
 //! one reference the robot is about to make, and the model's answer.
 //!
 //! Only the format lives here; the model that fills [`DeicticOutput`] is

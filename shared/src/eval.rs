@@ -1,4 +1,4 @@
-//! The offline evaluation output, version 1 (`spec/evaluation.md`): one
+//! The offline evaluation output, version 1 (`docs/evaluation.md`): one
 //! JSON line per decision point, so anyone can judge predictions with their
 //! own ground truth without reading the model.
 

@@ -1,4 +1,4 @@
-//! Builders of the Zenoh key expressions of DESIGN.md, so no crate spells a
+//! Builders of the Zenoh key expressions of `docs/wire.md`, so no crate spells a
 //! key by hand. Every id is checked, so a key never carries a wildcard by
 //! accident.
 //!

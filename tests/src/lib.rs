@@ -27,12 +27,7 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
     LearnerConfig {
         prefix: "hri".to_owned(),
         data_dir: data_dir.to_owned(),
-        zenoh: ZenohEndpoints {
-            listen: vec![endpoint(port)],
-            connect: vec![],
-            config: None,
-            mode: None,
-        },
+        zenoh: ZenohEndpoints::listening(&[endpoint(port)]),
         mode: ZenohMode::Peer,
         learn: hri_fleet::train::LearnConfig::default(),
         clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
@@ -51,13 +46,7 @@ pub fn fast_uplink() -> UplinkConfig {
 /// An edge's Zenoh session, connecting to the learner on `port` (which
 /// need not be up yet).
 pub async fn edge_session(port: u16) -> zenoh::Session {
-    let e = ZenohEndpoints {
-        connect: vec![endpoint(port)],
-        listen: vec![],
-        config: None,
-        mode: None,
-    };
-    let cfg = hri_edge::net::zenoh_config(&e, ZenohMode::Peer).expect("edge zenoh config");
+    let cfg = hri_net::peer_config(&[endpoint(port)], &[]).expect("edge zenoh config");
     zenoh::open(cfg)
         .await
         .expect("open the edge's zenoh session")
@@ -65,13 +54,7 @@ pub async fn edge_session(port: u16) -> zenoh::Session {
 
 /// A peer listening on `port` (a learner's or a robot bridge's side).
 pub async fn listening_session(port: u16) -> zenoh::Session {
-    let e = ZenohEndpoints {
-        connect: vec![],
-        listen: vec![endpoint(port)],
-        config: None,
-        mode: None,
-    };
-    let cfg = hri_edge::net::zenoh_config(&e, ZenohMode::Peer).expect("listener zenoh config");
+    let cfg = hri_net::peer_config(&[], &[endpoint(port)]).expect("listener zenoh config");
     zenoh::open(cfg)
         .await
         .expect("open the listening zenoh session")

@@ -1,8 +1,7 @@
 //! Sensor logs on disk: reading an MCAP file into time-ordered raw
-//! entries, and writing one (see [`mcap_writer`]).
+//! entries; writing one is `hri_shared::sensor::SensorLogWriter`.
 
 pub mod foxglove;
-pub mod mcap_writer;
 pub mod publish;
 pub mod summary;
 pub mod visit;
@@ -10,7 +9,7 @@ pub mod visit;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-pub use mcap_writer::{JsonMcapWriter, SensorLogWriter};
+pub use hri_shared::sensor::{JsonMcapWriter, McapLogError, SensorLogWriter};
 pub use publish::{PublishReport, publish_log, publish_to};
 pub use summary::{LogSummary, SessionSpan};
 pub use visit::VisitLog;
@@ -30,6 +29,8 @@ pub enum LogError {
     },
     #[error("mcap: {0}")]
     Mcap(#[from] mcap::McapError),
+    #[error(transparent)]
+    Write(#[from] McapLogError),
     #[error("json: {0}")]
     Json(#[from] serde_json::Error),
     #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]

@@ -9,9 +9,9 @@ use hri_shared::sensor::Topic;
 use zenoh::pubsub::Publisher;
 
 use super::LogEntry;
-use crate::net::open_peer;
 use crate::source::replay::Pacer;
 use crate::source::{Pacing, SourceError};
+use hri_net::open_peer;
 
 /// What a publish sent and left out.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]

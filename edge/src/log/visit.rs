@@ -123,7 +123,7 @@ impl VisitLog {
 
     fn json(&mut self, ch: u16, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
         let bytes = serde_json::to_vec(v)?;
-        self.w.write(ch, ns(t)?, &bytes)
+        Ok(self.w.write(ch, ns(t)?, &bytes)?)
     }
 
     fn line(&mut self, t: f64, level: Level, name: &str, msg: &str) -> Result<(), LogError> {

@@ -5,6 +5,7 @@
 
 mod gate;
 pub mod replay;
+#[cfg(feature = "sim")]
 pub mod sim;
 pub mod zenoh_live;
 
@@ -16,6 +17,7 @@ use tokio::sync::mpsc;
 
 pub use gate::Gate;
 pub use replay::{MemorySource, ReplaySource};
+#[cfg(feature = "sim")]
 pub use sim::{SimSourceError, sim_log, sim_sources};
 pub use zenoh_live::LiveSource;
 
@@ -96,6 +98,8 @@ pub enum SourceError {
     Key(#[from] hri_shared::ids::IdError),
     #[error("zenoh: {0}")]
     Zenoh(zenoh::Error),
+    #[error(transparent)]
+    Open(#[from] hri_net::OpenError),
 }
 
 /// How a source ended, and its final counts.

@@ -122,16 +122,11 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
 async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>> {
     let port = free_port()?;
     let ep = format!("tcp/127.0.0.1:{port}");
-    let router = hri_edge::net::open_router(std::slice::from_ref(&ep))
+    let router = hri_net::open_router(std::slice::from_ref(&ep))
         .await
         .with_context(|| format!("starting the embedded router on {ep}"))?;
     println!("router listening on {ep}");
-    let connect = ZenohEndpoints {
-        connect: vec![ep.clone()],
-        listen: vec![],
-        config: None,
-        mode: None,
-    };
+    let connect = ZenohEndpoints::connecting(std::slice::from_ref(&ep));
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = a.max_epochs;
     fit.customer_text.dim = Dim::Fixed(LSA_DIM);

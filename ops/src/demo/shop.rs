@@ -45,7 +45,7 @@ pub(super) async fn start_shop(
     let outbox = Outbox::open(&dir.join("outbox"))?;
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs)?;
-    let session = hri_edge::net::open_configured(connect).await?;
+    let session = hri_net::open(connect).await?;
     let mut sources = sim_sources(
         &store,
         &SimParams::default(),

@@ -1,4 +1,4 @@
-//! Offline evaluation (spec/evaluation.md): run a model over every decision
+//! Offline evaluation (`docs/evaluation.md`): run a model over every decision
 //! point of held-out sessions and say what it predicted next to what the
 //! clerk did.
 //!

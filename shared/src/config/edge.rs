@@ -76,12 +76,7 @@ fn yes() -> bool {
 }
 
 fn default_zenoh() -> ZenohEndpoints {
-    ZenohEndpoints {
-        connect: vec!["tcp/127.0.0.1:7447".to_owned()],
-        listen: Vec::new(),
-        config: None,
-        mode: None,
-    }
+    ZenohEndpoints::connecting(&["tcp/127.0.0.1:7447".to_owned()])
 }
 
 impl Default for EdgeConfig {

@@ -47,6 +47,30 @@ pub struct ZenohEndpoints {
     pub mode: Option<ZenohMode>,
 }
 
+impl ZenohEndpoints {
+    /// Connect to `connect`, listen on `listen` (an empty list opens no
+    /// port), no base file, the process's usual mode: the common shape of
+    /// tools, tests and the demo.
+    pub fn new(connect: &[String], listen: &[String]) -> Self {
+        Self {
+            connect: connect.to_vec(),
+            listen: listen.to_vec(),
+            config: None,
+            mode: None,
+        }
+    }
+
+    /// Listen only, on the given endpoints.
+    pub fn listening(listen: &[String]) -> Self {
+        Self::new(&[], listen)
+    }
+
+    /// Connect only, to the given endpoints.
+    pub fn connecting(connect: &[String]) -> Self {
+        Self::new(connect, &[])
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainConfig {

@@ -103,12 +103,7 @@ mod tests {
 
     #[test]
     fn renders_explicit_endpoints_with_scouting_off() {
-        let e = ZenohEndpoints {
-            connect: vec!["tcp/127.0.0.1:7447".into()],
-            listen: vec![],
-            config: None,
-            mode: None,
-        };
+        let e = ZenohEndpoints::connecting(&["tcp/127.0.0.1:7447".into()]);
         let text = render_zenoh_json5(&e, ZenohMode::Peer);
         let body: Value = serde_json::from_str(text.split_once('\n').unwrap().1).unwrap();
         assert_eq!(body["mode"], "peer");

@@ -1,4 +1,4 @@
-//! The session record, version 1 (`spec/session-record.md`): one customer's
+//! The session record, version 1 (`docs/session-record.md`): one customer's
 //! visit after abstraction, as a header and a time-ordered list of actions.
 //!
 //! The same types travel on Zenoh (postcard, inside an envelope) and sit on

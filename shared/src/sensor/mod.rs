@@ -1,17 +1,22 @@
-//! The sensor log, version 1 (`spec/sensor-log.md`): the typed messages an
+//! The sensor log, version 1 (`docs/sensor-log.md`): the typed messages an
 //! edge agent reads from its shop's tracker and speech recognizer, their
 //! topics, JSON schemas, a lenient decoder and a stateful sanitizer.
 //!
 //! The same JSON bodies sit in MCAP files (one channel per topic) and
-//! arrive live on `<prefix>/<store>/sensors/<stream>`. This module does no
-//! I/O: the MCAP reader and writer and the Zenoh source live in `hri-edge`.
+//! arrive live on `<prefix>/<store>/sensors/<stream>`. Apart from the MCAP
+//! writer behind the `mcap` feature, this module does no I/O: the reader
+//! and the Zenoh source live in `hri-edge`.
 
 mod decode;
+#[cfg(feature = "mcap")]
+mod mcap_log;
 mod sanitize;
 mod schema;
 mod stats;
 
 pub use decode::{MAX_TIME_S, SensorError, check_message, decode, decode_as};
+#[cfg(feature = "mcap")]
+pub use mcap_log::{JsonMcapWriter, McapLogError, SensorLogWriter};
 pub use sanitize::{Limits, Sanitizer};
 pub use schema::schema_json;
 pub use stats::{SensorStats, SkipReason};

@@ -17,7 +17,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn store() -> StoreLayout {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/stores/store-a.toml");
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/stores/store-a.toml");
     StoreLayout::load(&p).expect("store layout")
 }
 

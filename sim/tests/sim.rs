@@ -10,7 +10,7 @@ use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, run_session};
 
 fn store(name: &str) -> StoreLayout {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../configs/stores")
+        .join("../configs/stores")
         .join(name);
     StoreLayout::load(&p).expect("store layout")
 }

@@ -10,7 +10,7 @@ use hri_sim::run::human_session;
 use hri_sim::{Interpreter, SimParams};
 
 fn bench(c: &mut Criterion) {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/stores/store-a.toml");
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/stores/store-a.toml");
     let store = StoreLayout::load(&p).expect("store layout");
     let params = SimParams::default();
     let interp = Interpreter::new(&store.catalog);

@@ -40,3 +40,40 @@ pub fn zenoh_config(
     }
     Ok(cfg)
 }
+
+/// A session could not be configured or opened.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error(transparent)]
+    Config(#[from] ZenohConfigError),
+    #[error("opening the zenoh session: {0}")]
+    Open(zenoh::Error),
+}
+
+/// A peer that connects to `connect` and listens on `listen` only (an
+/// empty `listen` opens no port): the shape of tools and tests.
+pub fn peer_config(
+    connect: &[String],
+    listen: &[String],
+) -> Result<zenoh::Config, ZenohConfigError> {
+    zenoh_config(&ZenohEndpoints::new(connect, listen), ZenohMode::Peer)
+}
+
+/// Opens a session on configured endpoints (a JSON5 base file included),
+/// in the endpoints' own mode or else as a peer.
+pub async fn open(endpoints: &ZenohEndpoints) -> Result<zenoh::Session, OpenError> {
+    let config = zenoh_config(endpoints, ZenohMode::Peer)?;
+    zenoh::open(config).await.map_err(OpenError::Open)
+}
+
+/// Opens a peer with [`peer_config`].
+pub async fn open_peer(connect: &[String], listen: &[String]) -> Result<zenoh::Session, OpenError> {
+    open(&ZenohEndpoints::new(connect, listen)).await
+}
+
+/// Opens an embedded router listening on `listen` (a site router, and the
+/// demo's and the tests' stand-in for one).
+pub async fn open_router(listen: &[String]) -> Result<zenoh::Session, OpenError> {
+    let config = zenoh_config(&ZenohEndpoints::listening(listen), ZenohMode::Router)?;
+    zenoh::open(config).await.map_err(OpenError::Open)
+}

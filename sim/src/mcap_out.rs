@@ -1,13 +1,12 @@
-//! Sensor logs (spec/sensor-log.md): the tracker's 20 Hz frames with
+//! Sensor logs (`docs/sensor-log.md`): the tracker's 20 Hz frames with
 //! position noise, dropouts and id swaps, recognized speech and the
-//! simulator's truth, written as MCAP with a JSON schema per channel.
+//! simulator's truth, written through the one sensor-log writer.
 
-use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 use hri_shared::record::Meaning;
 use hri_shared::sensor::{
-    self, Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, Topic, TrackFrame,
+    Role, SensorLogWriter, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, TrackFrame,
     TrackedPerson, TruthEvent,
 };
 use rand::Rng;
@@ -66,13 +65,7 @@ pub struct SensorLog {
     pub truth: Vec<TruthMsg>,
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum LogError {
-    #[error("mcap: {0}")]
-    Mcap(#[from] mcap::McapError),
-    #[error("json: {0}")]
-    Json(#[from] serde_json::Error),
-}
+pub use hri_shared::sensor::McapLogError as LogError;
 
 /// The sensor role of a simulated speaker or tracked person.
 fn role_of(who: &str) -> Role {
@@ -82,34 +75,6 @@ fn role_of(who: &str) -> Role {
         "robot" => Role::Robot,
         _ => Role::Unknown,
     }
-}
-
-fn ns(t: f64) -> u64 {
-    (t.max(0.0) * 1e9).round() as u64
-}
-
-struct Channels {
-    session: u16,
-    tracks: u16,
-    speech: u16,
-    truth: u16,
-}
-
-/// The spec's four channels with the schemas `hri_shared::sensor` owns,
-/// so the simulator and the agent cannot disagree on them.
-fn channels<W: Write + Seek>(w: &mut mcap::Writer<W>) -> Result<Channels, LogError> {
-    let mut ids = [0u16; 4];
-    for (i, topic) in Topic::ALL.iter().enumerate() {
-        let schema = serde_json::to_vec(&sensor::schema_json(*topic))?;
-        let sid = w.add_schema(topic.schema_name(), "jsonschema", &schema)?;
-        ids[i] = w.add_channel(sid, topic.name(), "json", &BTreeMap::new())?;
-    }
-    Ok(Channels {
-        session: ids[0],
-        tracks: ids[1],
-        speech: ids[2],
-        truth: ids[3],
-    })
 }
 
 /// A tracked person: the id changes on a swap, frames go missing in a dropout.
@@ -144,21 +109,7 @@ pub fn write_mcap<W: Write + Seek>(
     out: W,
 ) -> Result<(), LogError> {
     let mut rng = session_rng(log.seed, log.index, 1);
-    let mut w = mcap::WriteOptions::new().compression(None).create(out)?;
-    let ch = channels(&mut w)?;
-    let mut seq = 0u32;
-    let mut put =
-        |w: &mut mcap::Writer<W>, channel: u16, t: f64, m: SensorMessage| -> Result<(), LogError> {
-            seq += 1;
-            let header = mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: seq,
-                log_time: ns(t),
-                publish_time: ns(t),
-            };
-            w.write_to_known_channel(&header, &m.to_json())?;
-            Ok(())
-        };
+    let mut w = SensorLogWriter::new(out)?;
     let ev = |t: f64, event: SessionEventKind| {
         SensorMessage::Session(SessionEvent {
             t,
@@ -167,12 +118,7 @@ pub fn write_mcap<W: Write + Seek>(
             store: log.store.clone(),
         })
     };
-    put(
-        &mut w,
-        ch.session,
-        log.begin,
-        ev(log.begin, SessionEventKind::Begin),
-    )?;
+    w.write(&ev(log.begin, SessionEventKind::Begin))?;
     let mut next_id = 3;
     let mut cust = Track {
         id: 1,
@@ -194,35 +140,25 @@ pub fn write_mcap<W: Write + Seek>(
             } else {
                 clerk.id
             };
-            put(
-                &mut w,
-                ch.speech,
-                s.t_end,
-                SensorMessage::Speech(SpeechEvent {
-                    t_start: s.t_start,
-                    t_end: s.t_end,
-                    speaker: speaker.to_string(),
-                    role: role_of(s.role),
-                    text: s.text.clone(),
-                }),
-            )?;
+            w.write(&SensorMessage::Speech(SpeechEvent {
+                t_start: s.t_start,
+                t_end: s.t_end,
+                speaker: speaker.to_string(),
+                role: role_of(s.role),
+                text: s.text.clone(),
+            }))?;
             si += 1;
         }
         while ti < log.truth.len() && log.truth[ti].t <= f.t {
             let m = &log.truth[ti];
-            put(
-                &mut w,
-                ch.truth,
-                m.t,
-                SensorMessage::Truth(TruthEvent {
-                    t: m.t,
-                    speaker: m.role.to_string(),
-                    intent: m.meaning.intent.to_string(),
-                    topic: m.meaning.topic.clone(),
-                    product: m.meaning.product.clone(),
-                    clean_text: m.clean.clone(),
-                }),
-            )?;
+            w.write(&SensorMessage::Truth(TruthEvent {
+                t: m.t,
+                speaker: m.role.to_string(),
+                intent: m.meaning.intent.to_string(),
+                topic: m.meaning.topic.clone(),
+                product: m.meaning.product.clone(),
+                clean_text: m.clean.clone(),
+            }))?;
             ti += 1;
         }
         if f.t + 1e-9 < next_frame {
@@ -245,19 +181,9 @@ pub fn write_mcap<W: Write + Seek>(
             add(&mut cust, c, "customer", &mut rng);
         }
         add(&mut clerk, &f.clerk, log.clerk_role, &mut rng);
-        put(
-            &mut w,
-            ch.tracks,
-            f.t,
-            SensorMessage::Tracks(TrackFrame { t: f.t, people }),
-        )?;
+        w.write(&SensorMessage::Tracks(TrackFrame { t: f.t, people }))?;
     }
-    put(
-        &mut w,
-        ch.session,
-        log.end,
-        ev(log.end, SessionEventKind::End),
-    )?;
+    w.write(&ev(log.end, SessionEventKind::End))?;
     w.finish()?;
     Ok(())
 }

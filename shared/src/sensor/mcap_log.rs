@@ -1,16 +1,32 @@
-//! Writing JSON messages into MCAP with a JSON schema per channel: the
-//! generic writer, and the sensor-log writer that registers the four
-//! `spec/sensor-log.md` channels and stamps log time = message time.
+//! The one sensor-log writer (`docs/sensor-log.md`), used by the edge
+//! agent's recorder and by the simulator, so the two cannot disagree on
+//! channels, schemas or times. Behind the `mcap` feature: the rest of this
+//! crate does no I/O and stays light.
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use hri_shared::sensor::{self, MESSAGE_ENCODING, SCHEMA_ENCODING, SensorMessage, Topic};
 use mcap::records::MessageHeader;
 
-use super::LogError;
+use super::{MESSAGE_ENCODING, SCHEMA_ENCODING, SensorMessage, Topic, schema_json};
+
+/// Writing an MCAP log failed.
+#[derive(Debug, thiserror::Error)]
+pub enum McapLogError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("mcap: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("json: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]
+    BadTime { t: f64 },
+}
 
 /// An MCAP writer for JSON channels. Messages must be written in log-time
 /// order for readers that stream the file (replay sorts anyway).
@@ -22,10 +38,10 @@ pub struct JsonMcapWriter<W: Write + Seek> {
 impl<W: Write + Seek> JsonMcapWriter<W> {
     /// Chunked and indexed, uncompressed (this build has no zstd or lz4):
     /// sensor JSON is small and the `mcap` CLI compresses on demand.
-    pub fn new(out: W) -> Result<Self, LogError> {
+    pub fn new(out: W) -> Result<Self, McapLogError> {
         let w = mcap::WriteOptions::new()
             .compression(None)
-            .library(concat!("hri-edge/", env!("CARGO_PKG_VERSION")))
+            .library(concat!("hri/", env!("CARGO_PKG_VERSION")))
             .create(out)?;
         Ok(Self { w, sequence: 0 })
     }
@@ -36,7 +52,7 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
         topic: &str,
         schema_name: &str,
         schema: &serde_json::Value,
-    ) -> Result<u16, LogError> {
+    ) -> Result<u16, McapLogError> {
         let data = serde_json::to_vec(schema)?;
         let schema_id = self.w.add_schema(schema_name, SCHEMA_ENCODING, &data)?;
         Ok(self
@@ -45,7 +61,12 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
     }
 
     /// Writes one JSON body; publish time is the log time.
-    pub fn write(&mut self, channel: u16, log_time_ns: u64, json: &[u8]) -> Result<(), LogError> {
+    pub fn write(
+        &mut self,
+        channel: u16,
+        log_time_ns: u64,
+        json: &[u8],
+    ) -> Result<(), McapLogError> {
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
             channel_id: channel,
@@ -57,46 +78,52 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
     }
 
     /// Writes the summary and footer and hands back the output.
-    pub fn finish(mut self) -> Result<W, LogError> {
+    pub fn finish(mut self) -> Result<W, McapLogError> {
         self.w.finish()?;
         Ok(self.w.into_inner())
     }
 }
 
-/// A sensor log: the four channels of the spec, typed messages.
+/// A sensor log: the four channels of the format, typed messages.
 pub struct SensorLogWriter<W: Write + Seek> {
     inner: JsonMcapWriter<W>,
     channels: [u16; 4],
 }
 
 impl SensorLogWriter<BufWriter<File>> {
-    pub fn create(path: &Path) -> Result<Self, LogError> {
-        let file = File::create(path).map_err(|source| LogError::Io {
+    /// A log in a new file at `path` (truncated if it exists).
+    pub fn create(path: &Path) -> Result<Self, McapLogError> {
+        let file = File::create(path).map_err(|source| McapLogError::Io {
             path: path.to_owned(),
             source,
         })?;
         Self::new(BufWriter::new(file))
     }
+
+    /// [`Self::finish`], then flushes the file.
+    pub fn close(self) -> Result<(), McapLogError> {
+        let mut w = self.finish()?;
+        w.flush().map_err(|e| McapLogError::Mcap(e.into()))
+    }
 }
 
 impl<W: Write + Seek> SensorLogWriter<W> {
-    pub fn new(out: W) -> Result<Self, LogError> {
+    /// A log on any seekable output; the channels are registered at once.
+    pub fn new(out: W) -> Result<Self, McapLogError> {
         let mut inner = JsonMcapWriter::new(out)?;
         let mut channels = [0; 4];
         for (slot, topic) in channels.iter_mut().zip(Topic::ALL) {
-            *slot = inner.add_channel(
-                topic.name(),
-                topic.schema_name(),
-                &sensor::schema_json(topic),
-            )?;
+            *slot = inner.add_channel(topic.name(), topic.schema_name(), &schema_json(topic))?;
         }
         Ok(Self { inner, channels })
     }
 
-    /// Writes a message at its own time (an utterance at its end).
-    pub fn write(&mut self, msg: &SensorMessage) -> Result<(), LogError> {
+    /// Writes a message at its own time (an utterance at its end). A time
+    /// that is negative, NaN or past 2554 is refused, never clamped: a
+    /// clamped time would reorder the log silently.
+    pub fn write(&mut self, msg: &SensorMessage) -> Result<(), McapLogError> {
         let t = msg.time();
-        let ns = msg.log_time_ns().ok_or(LogError::BadTime { t })?;
+        let ns = msg.log_time_ns().ok_or(McapLogError::BadTime { t })?;
         self.write_raw(msg.topic(), ns, &msg.to_json())
     }
 
@@ -107,21 +134,13 @@ impl<W: Write + Seek> SensorLogWriter<W> {
         topic: Topic,
         log_time_ns: u64,
         body: &[u8],
-    ) -> Result<(), LogError> {
+    ) -> Result<(), McapLogError> {
         let channel = self.channels[topic as usize];
         self.inner.write(channel, log_time_ns, body)
     }
 
     /// Writes the summary; flush errors of a buffered file surface here.
-    pub fn finish(self) -> Result<W, LogError> {
+    pub fn finish(self) -> Result<W, McapLogError> {
         self.inner.finish()
-    }
-}
-
-impl SensorLogWriter<BufWriter<File>> {
-    /// [`Self::finish`], then flushes the file.
-    pub fn close(self) -> Result<(), LogError> {
-        let mut w = self.finish()?;
-        w.flush().map_err(|e| LogError::Mcap(e.into()))
     }
 }
