@@ -80,7 +80,7 @@ pub fn run(args: &DeicticArgs) -> anyhow::Result<ExitCode> {
         let scenario = Scenario::of(&s.referent.identity, s.conversation);
         plot_input = (
             scenario,
-            s.robot.position().distance(s.referent.position),
+            s.robot.pos().dist(s.referent.position),
             params,
         );
     }

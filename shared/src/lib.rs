@@ -14,6 +14,7 @@ pub mod deictic;
 pub mod durable;
 pub mod envelope;
 pub mod eval;
+pub mod geometry;
 pub mod ids;
 pub mod keys;
 pub mod record;

@@ -49,7 +49,7 @@ fn point_in<R: Rng>(rng: &mut R, lo: f64, hi: f64) -> Point {
 fn free_point<R: Rng>(rng: &mut R, side: f64, avoid: &[Point], gap: f64) -> Point {
     let mut p = point_in(rng, 0.0, side);
     for _ in 0..64 {
-        if avoid.iter().all(|a| a.distance(p) >= gap) {
+        if avoid.iter().all(|a| a.dist(p) >= gap) {
             break;
         }
         p = point_in(rng, 0.0, side);
@@ -261,7 +261,7 @@ mod tests {
             let inside =
                 |p: Point| (0.0..=hall.side).contains(&p.x) && (0.0..=hall.side).contains(&p.y);
             assert!(s.people.iter().all(|p| inside(p.position)));
-            assert!(s.robot.position().distance(s.referent.position) >= MIN_REFERENT_RANGE);
+            assert!(s.robot.pos().dist(s.referent.position) >= MIN_REFERENT_RANGE);
             assert_eq!(s.people[0].id, s.referent.id);
         }
     }

@@ -1,48 +1,7 @@
 //! Pointing-cone geometry: which people fall inside a cone, and the angle a
 //! referent occupies (thesis 4.4.2.2, spec "reading of the model").
 
-/// A position in the map frame (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point {
-    pub x: f64,
-    pub y: f64,
-}
-
-impl Point {
-    pub const fn new(x: f64, y: f64) -> Self {
-        Self { x, y }
-    }
-
-    pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite()
-    }
-
-    pub fn distance(self, other: Point) -> f64 {
-        (other.x - self.x).hypot(other.y - self.y)
-    }
-}
-
-/// A pose in the map frame (m, rad).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-}
-
-impl Pose {
-    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
-        Self { x, y, theta }
-    }
-
-    pub fn position(self) -> Point {
-        Point::new(self.x, self.y)
-    }
-
-    pub fn is_finite(self) -> bool {
-        self.position().is_finite() && self.theta.is_finite()
-    }
-}
+pub use hri_shared::geometry::{Point, Pose};
 
 /// Below this robot->referent distance (m) there is no direction to point.
 pub const MIN_REFERENT_DISTANCE: f64 = 1e-6;

@@ -235,9 +235,9 @@ fn check_inputs(scene: &Scene) -> Result<(), DeicticError> {
 pub fn evaluate(scene: &Scene, params: &Params) -> Result<Evaluation, DeicticError> {
     params.validate()?;
     check_inputs(scene)?;
-    let apex = scene.robot.position();
+    let apex = scene.robot.pos();
     let target = scene.referent.position;
-    let distance = apex.distance(target);
+    let distance = apex.dist(target);
     if distance < MIN_REFERENT_DISTANCE {
         return Err(DeicticError::ReferentAtRobot { distance });
     }

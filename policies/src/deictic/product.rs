@@ -46,7 +46,7 @@ pub fn refer_to_product(
     let scene = Scene {
         robot,
         // The listener does not enter the model; the robot stands for it.
-        listener: robot.position(),
+        listener: robot.pos(),
         referent,
         people: people
             .iter()

@@ -275,7 +275,7 @@ proptest! {
         let p = Params::default();
         let behaviour = Behaviour::ALL[which];
         let before = evaluate(&scene, &p).expect("finite scene");
-        let apex = scene.robot.position();
+        let apex = scene.robot.pos();
         let axis = (scene.referent.position.y - apex.y).atan2(scene.referent.position.x - apex.x);
         // Strictly inside (0.999 of the half-angle) so rounding cannot push
         // a point out of the cone.

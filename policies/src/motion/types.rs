@@ -5,47 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A position in the store's map frame, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Point {
-    pub x: f64,
-    pub y: f64,
-}
-
-impl Point {
-    pub const fn new(x: f64, y: f64) -> Self {
-        Self { x, y }
-    }
-    pub fn dist(self, o: Point) -> f64 {
-        (self.x - o.x).hypot(self.y - o.y)
-    }
-    pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
-    }
-    pub fn minus(self, o: Point) -> Point {
-        Point::new(self.x - o.x, self.y - o.y)
-    }
-    pub fn plus(self, o: Point) -> Point {
-        Point::new(self.x + o.x, self.y + o.y)
-    }
-    pub fn scale(self, k: f64) -> Point {
-        Point::new(self.x * k, self.y * k)
-    }
-    pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite()
-    }
-    /// The unit vector in this direction, or `None` when shorter than `eps`
-    /// (a direction that noise alone could flip).
-    pub fn unit(self, eps: f64) -> Option<Point> {
-        let n = self.norm();
-        (n.is_finite() && n > eps).then(|| self.scale(1.0 / n))
-    }
-    /// Rotated counter-clockwise by `a` radians.
-    pub fn rotate(self, a: f64) -> Point {
-        let (s, c) = a.sin_cos();
-        Point::new(c * self.x - s * self.y, s * self.x + c * self.y)
-    }
-}
+pub use hri_shared::geometry::{Point, Pose};
 
 /// One tracker observation of one person.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -64,20 +24,6 @@ impl TrackSample {
     }
     pub fn is_finite(&self) -> bool {
         self.t.is_finite() && self.x.is_finite() && self.y.is_finite()
-    }
-}
-
-/// A robot goal: position and heading (radians, map frame).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Pose {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-}
-
-impl Pose {
-    pub fn pos(&self) -> Point {
-        Point::new(self.x, self.y)
     }
 }
 
