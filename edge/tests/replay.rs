@@ -2,7 +2,6 @@
 //! pacing, and the in-process source.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use hri_edge::log::{self, SensorLogWriter};
 use hri_edge::source::{MemorySource, Pacing, ReplaySource, Source, SourceEnd, SourceOptions};
@@ -233,7 +232,17 @@ async fn a_truncated_log_replays_what_precedes_the_damage() {
     assert!(contents.damage.is_some());
     let (got, end, _) = replay_all(&cut, Pacing::Fast, SourceOptions::default()).await;
     assert_eq!(end, SourceEnd::Exhausted);
-    assert!(got.len() <= visit().len());
+    // Whatever survives is the log's own beginning, in order: nothing
+    // invented, nothing reordered, nothing from after the damage.
+    let agent_view: Vec<_> = visit()
+        .into_iter()
+        .filter(|m| m.topic() != Topic::Truth)
+        .collect();
+    assert!(
+        got.len() < agent_view.len(),
+        "half a file cannot hold it all"
+    );
+    assert_eq!(got, agent_view[..got.len()]);
 
     let junk = dir.path().join("junk.mcap");
     std::fs::write(&junk, b"this is not mcap").unwrap();
@@ -244,7 +253,9 @@ async fn a_truncated_log_replays_what_precedes_the_damage() {
     );
 }
 
-#[tokio::test]
+// On tokio's paused clock, which advances only to the next timer, the
+// replay's pacing is exact: no wall clock, no machine load in the result.
+#[tokio::test(start_paused = true)]
 async fn real_time_replay_takes_the_log_span_over_the_speed() {
     let dir = tempfile::tempdir().unwrap();
     let msgs: Vec<_> = (0..5)
@@ -256,15 +267,16 @@ async fn real_time_replay_takes_the_log_span_over_the_speed() {
         })
         .collect();
     let path = write_log(dir.path(), "paced.mcap", &msgs);
-    let start = Instant::now();
+    let start = tokio::time::Instant::now();
     let (got, _, _) = replay_all(
         &path,
         Pacing::real_time(2.0).unwrap(),
         SourceOptions::default(),
     )
     .await;
-    // A 0.4 s log at twice real time cannot finish in under 0.2 s.
-    assert!(start.elapsed().as_secs_f64() >= 0.2);
+    // A 0.4 s log at twice real time takes 0.2 s of (virtual) time.
+    let took = start.elapsed().as_secs_f64();
+    assert!((took - 0.2).abs() < 1e-3, "took {took} s of tokio time");
     assert_eq!(got, msgs);
     assert!(Pacing::real_time(0.0).is_err());
     assert!(Pacing::real_time(f64::NAN).is_err());
