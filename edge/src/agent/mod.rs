@@ -13,6 +13,7 @@
 //! the fleet's monitoring.
 
 pub mod body;
+pub mod recover;
 pub mod run;
 mod serve;
 mod visit;
@@ -28,7 +29,7 @@ use hri_shared::record::Session;
 use hri_shared::sensor::{Role, SensorMessage, SessionEvent, SessionEventKind, TrackedPerson};
 
 use crate::brain::{Brain, BrainConfig, DecisionLog, Utterance, World};
-use crate::log::VisitLog;
+use crate::log::{ChunkPolicy, VisitLog};
 use body::Body;
 
 /// Everything the agent is set up with.
@@ -58,6 +59,10 @@ pub struct AgentStats {
     pub predict_errors: u64,
     pub log_errors: u64,
     pub swaps: u64,
+    /// Visit logs found unfinished at start (the agent died mid-visit),
+    /// rebuilt from their complete chunks; each such visit is dropped
+    /// (no record), see [`recover`].
+    pub visits_dropped: u64,
 }
 
 /// What one message produced.
@@ -69,6 +74,11 @@ pub struct Produced {
     pub record: Option<Session>,
     /// The visit's MCAP, closed.
     pub log: Option<PathBuf>,
+    /// The MCAP of the visit whose `record` this is, every chunk fsynced
+    /// but not yet closed: close it once the record is durable (queued in
+    /// the outbox), so that a finished log always means a queued record
+    /// and an unfinished one a visit to recover. Dropping it closes it.
+    pub open_log: Option<VisitLog>,
 }
 
 struct Visit {
@@ -88,6 +98,7 @@ pub struct Agent {
     customer_at: Option<(f64, f64)>,
     seq: u64,
     warned_no_calibration: bool,
+    log_chunks: ChunkPolicy,
     pub stats: AgentStats,
 }
 
@@ -132,6 +143,7 @@ impl Agent {
             customer_at: None,
             seq: 0,
             warned_no_calibration: false,
+            log_chunks: ChunkPolicy::SHORT,
             stats: AgentStats::default(),
             setup,
         };
@@ -147,6 +159,13 @@ impl Agent {
 
     pub fn robot(&self) -> &str {
         &self.setup.robot
+    }
+
+    /// How the visit logs are chunked (default [`ChunkPolicy::SHORT`]):
+    /// what a crash can lose of a visit's log is its open chunk.
+    pub fn with_log_chunks(mut self, policy: ChunkPolicy) -> Self {
+        self.log_chunks = policy;
+        self
     }
 
     pub fn store(&self) -> &StoreLayout {
@@ -274,7 +293,13 @@ impl Agent {
         let mcap = self.setup.log_dir.as_ref().and_then(|dir| {
             // Session ids may hold '/' (store/day/n): one flat file each.
             let path = dir.join(format!("{}.mcap", e.session.replace('/', "_")));
-            match VisitLog::create(&path, &self.setup.store, &self.setup.robot, e.t) {
+            match VisitLog::create_with(
+                &path,
+                &self.setup.store,
+                &self.setup.robot,
+                e.t,
+                self.log_chunks,
+            ) {
                 Ok(l) => Some(l),
                 Err(err) => {
                     self.stats.log_errors += 1;

@@ -74,6 +74,8 @@ pub struct AgentReport {
     pub model_version: Option<String>,
     pub latencies: Latencies,
     pub logs: Vec<PathBuf>,
+    /// Visit logs found unfinished at start and what was kept of each.
+    pub recovered: Vec<super::recover::LogRecovery>,
 }
 
 struct Out {
@@ -124,7 +126,13 @@ impl Out {
         }
     }
 
-    async fn take(&mut self, p: Produced, started: Instant, before: AgentStats, after: AgentStats) {
+    async fn take(
+        &mut self,
+        mut p: Produced,
+        started: Instant,
+        before: AgentStats,
+        after: AgentStats,
+    ) {
         if !p.decisions.is_empty() {
             self.latencies.decide_us.push(micros(started));
         }
@@ -150,6 +158,17 @@ impl Out {
             }
             self.board.set_outbox_depth(ob.depth());
         }
+        // The record is durable (or failed loudly): now the log may say
+        // the visit is finished.
+        if let Some(l) = p.open_log.take() {
+            match l.close() {
+                Ok(path) => p.log = Some(path),
+                Err(e) => {
+                    tracing::warn!("{e}");
+                    self.board.failed();
+                }
+            }
+        }
         self.logs.extend(p.log);
     }
 }
@@ -166,6 +185,8 @@ pub async fn run(
     w: Wiring,
     mut stop: watch::Receiver<bool>,
 ) -> AgentReport {
+    // Before any new visit: what a crash left behind.
+    let recovered = agent.recover_logs();
     let store = agent.store().store.clone();
     let robot = agent.robot().to_owned();
     let board = StatusBoard::new(&store, &robot);
@@ -293,5 +314,6 @@ pub async fn run(
         model_version: agent.model_version().map(str::to_owned),
         latencies: out.latencies,
         logs: out.logs,
+        recovered,
     }
 }

@@ -1,5 +1,6 @@
 //! The end of a visit: its record from the abstraction (with the store's
-//! calibration) and its MCAP closed.
+//! calibration) and its MCAP flushed, to be closed once the record is
+//! queued (`Produced::open_log`).
 
 use hri_policies::abstraction::{AbstractParams, abstract_session};
 use hri_shared::config::EdgeMode;
@@ -18,7 +19,11 @@ impl Agent {
                 Self::log(&mut self.stats, &mut v, |l| l.action(a));
             }
         }
-        if let Some(l) = v.mcap.take() {
+        if out.record.is_some() {
+            // Closed by whoever queues the record, after it is durable.
+            Self::log(&mut self.stats, &mut v, |l| l.flush_chunk());
+            out.open_log = v.mcap.take();
+        } else if let Some(l) = v.mcap.take() {
             match l.close() {
                 Ok(p) => out.log = Some(p),
                 Err(e) => {

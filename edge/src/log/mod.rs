@@ -3,14 +3,16 @@
 
 pub mod foxglove;
 pub mod publish;
+pub mod recover;
 pub mod summary;
 pub mod visit;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-pub use hri_shared::sensor::{JsonMcapWriter, McapLogError, SensorLogWriter};
+pub use hri_shared::sensor::{ChunkPolicy, JsonMcapWriter, McapLogError, SensorLogWriter, SyncedFile};
 pub use publish::{PublishReport, publish_log, publish_to};
+pub use recover::{Recovered, is_complete, rebuild, recovery_note};
 pub use summary::{LogSummary, SessionSpan};
 pub use visit::VisitLog;
 
@@ -35,6 +37,32 @@ pub enum LogError {
     Json(#[from] serde_json::Error),
     #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]
     BadTime { t: f64 },
+    #[error("{}: cannot be recovered: {message}", path.display())]
+    Recover { path: PathBuf, message: String },
+}
+
+/// Rebuilds the MCAP at `input` from its complete chunks into `output`
+/// (written atomically and fsynced; `output` may be `input`), with `note`
+/// in its [`recover::RECOVERY_METADATA`] record. The one recovery of the
+/// agent's restart and of `hri log recover`.
+pub fn recover_file(
+    input: &Path,
+    output: &Path,
+    note: &std::collections::BTreeMap<String, String>,
+) -> Result<Recovered, LogError> {
+    let bytes = std::fs::read(input).map_err(|source| LogError::Io {
+        path: input.to_owned(),
+        source,
+    })?;
+    let (out, rec) = rebuild(&bytes, note).map_err(|e| LogError::Recover {
+        path: input.to_owned(),
+        message: e.to_string(),
+    })?;
+    hri_shared::durable::write_atomic(output, &out).map_err(|source| LogError::Io {
+        path: output.to_owned(),
+        source,
+    })?;
+    Ok(rec)
 }
 
 /// One message of a log, not yet decoded.

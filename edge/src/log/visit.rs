@@ -3,9 +3,14 @@
 //! decision with its history, probabilities and attention, every command,
 //! the abstracted record actions, and Foxglove views of all of it (people
 //! and robot as a scene, speech and decisions as log lines).
+//!
+//! Crash safety: the file is written as `<name>.mcap.part` in short,
+//! fsynced chunks ([`ChunkPolicy`]) and renamed to `<name>.mcap` only when
+//! closed (summary and footer written). So a `.part` file is a visit whose
+//! writer never finished: the agent's restart rebuilds it from its
+//! complete chunks (`super::recover`).
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use hri_shared::command::{CommandBody, RobotCommand};
@@ -15,7 +20,8 @@ use hri_shared::sensor::{self, Role, SensorMessage, Topic};
 use serde_json::json;
 
 use super::foxglove::{self, Level, Marker};
-use super::{JsonMcapWriter, LogError};
+use super::{ChunkPolicy, JsonMcapWriter, LogError, SyncedFile};
+use hri_shared::durable;
 use crate::brain::DecisionLog;
 
 pub const DECISION_TOPIC: &str = "/hri/decision";
@@ -33,9 +39,23 @@ struct Channels {
     log: u16,
 }
 
+/// Suffix of a visit log being written (or cut short by a crash).
+pub const PART_SUFFIX: &str = ".part";
+
+/// The name a log has while it is written: `path` + [`PART_SUFFIX`].
+pub fn part_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(PART_SUFFIX);
+    PathBuf::from(s)
+}
+
+/// A visit's MCAP, open. Dropping it closes it like [`VisitLog::close`]
+/// (errors are logged), so a caller that forgets leaves a finished file.
 pub struct VisitLog {
-    w: JsonMcapWriter<BufWriter<File>>,
+    /// `None` once closed.
+    w: Option<JsonMcapWriter<SyncedFile>>,
     ch: Channels,
+    /// The final name; the file is at [`part_path`] until closed.
     path: PathBuf,
     robot: String,
     /// Log time of the last scene drawn.
@@ -65,13 +85,33 @@ fn rgba(role: Role) -> [f64; 4] {
 }
 
 impl VisitLog {
-    /// Creates `path` and draws the store's furniture at `t`.
+    /// Starts the log of `path` (as its `.part`) and draws the store's
+    /// furniture at `t`; chunks as [`ChunkPolicy::SHORT`].
     pub fn create(path: &Path, store: &StoreLayout, robot: &str, t: f64) -> Result<Self, LogError> {
-        let file = File::create(path).map_err(|source| LogError::Io {
-            path: path.to_owned(),
+        Self::create_with(path, store, robot, t, ChunkPolicy::SHORT)
+    }
+
+    pub fn create_with(
+        path: &Path,
+        store: &StoreLayout,
+        robot: &str,
+        t: f64,
+        policy: ChunkPolicy,
+    ) -> Result<Self, LogError> {
+        let part = part_path(path);
+        let file = File::create(&part).map_err(|source| LogError::Io {
+            path: part.clone(),
             source,
         })?;
-        let mut w = JsonMcapWriter::new(BufWriter::new(file))?;
+        // The new name must survive a crash too, or the restart would not
+        // find the file to recover.
+        if let Some(dir) = path.parent() {
+            durable::sync_dir(dir).map_err(|source| LogError::Io {
+                path: dir.to_owned(),
+                source,
+            })?;
+        }
+        let mut w = JsonMcapWriter::with_policy(SyncedFile::new(file), policy)?;
         let mut sensors = [0; 4];
         for (slot, topic) in sensors.iter_mut().zip(Topic::ALL) {
             *slot = w.add_channel(
@@ -93,7 +133,7 @@ impl VisitLog {
             log: w.add_channel(LOG_TOPIC, foxglove::LOG_SCHEMA, &foxglove::log_schema())?,
         };
         let mut v = Self {
-            w,
+            w: Some(w),
             ch,
             path: path.to_owned(),
             robot: robot.to_owned(),
@@ -114,7 +154,22 @@ impl VisitLog {
             })
             .collect();
         v.json(v.ch.scene, t, &foxglove::scene(t, &furniture, 0.0))?;
+        // Schemas, channels and furniture on disk before the first frame.
+        v.flush_chunk()?;
         Ok(v)
+    }
+
+    fn writer(&mut self) -> Result<&mut JsonMcapWriter<SyncedFile>, LogError> {
+        self.w.as_mut().ok_or_else(|| LogError::Io {
+            path: self.path.clone(),
+            source: std::io::Error::other("the log is closed"),
+        })
+    }
+
+    /// Closes the open chunk and fsyncs it: everything logged so far
+    /// survives a crash from here on.
+    pub fn flush_chunk(&mut self) -> Result<(), LogError> {
+        Ok(self.writer()?.flush_chunk()?)
     }
 
     pub fn path(&self) -> &Path {
@@ -123,7 +178,8 @@ impl VisitLog {
 
     fn json(&mut self, ch: u16, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
         let bytes = serde_json::to_vec(v)?;
-        Ok(self.w.write(ch, ns(t)?, &bytes)?)
+        let ns = ns(t)?;
+        Ok(self.writer()?.write(ch, ns, &bytes)?)
     }
 
     fn line(&mut self, t: f64, level: Level, name: &str, msg: &str) -> Result<(), LogError> {
@@ -138,8 +194,8 @@ impl VisitLog {
         robot: Option<(f64, f64, f64)>,
     ) -> Result<(), LogError> {
         let t = m.time();
-        self.w
-            .write(self.ch.sensors[m.topic() as usize], ns(t)?, &m.to_json())?;
+        let (ch, ns) = (self.ch.sensors[m.topic() as usize], ns(t)?);
+        self.writer()?.write(ch, ns, &m.to_json())?;
         match m {
             SensorMessage::Tracks(f) if f.t - self.last_scene >= SCENE_EVERY => {
                 self.last_scene = f.t;
@@ -247,13 +303,39 @@ impl VisitLog {
         self.line(t, Level::Warning, "agent", msg)
     }
 
-    /// Writes the summary and flushes the file.
-    pub fn close(self) -> Result<PathBuf, LogError> {
-        let mut out = self.w.finish()?;
-        out.flush().map_err(|source| LogError::Io {
-            path: self.path.clone(),
+    /// Writes the summary and footer, fsyncs the file and gives it its
+    /// final name (the rename fsynced too). Returns the final path.
+    pub fn close(mut self) -> Result<PathBuf, LogError> {
+        self.finish()?;
+        Ok(self.path.clone())
+    }
+
+    fn finish(&mut self) -> Result<(), LogError> {
+        let Some(w) = self.w.take() else {
+            return Ok(());
+        };
+        w.finish()?;
+        let part = part_path(&self.path);
+        durable::rename_durable(&part, &self.path).map_err(|source| LogError::Io {
+            path: part,
             source,
-        })?;
-        Ok(self.path)
+        })
+    }
+}
+
+impl std::fmt::Debug for VisitLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VisitLog")
+            .field("path", &self.path)
+            .field("open", &self.w.is_some())
+            .finish()
+    }
+}
+
+impl Drop for VisitLog {
+    fn drop(&mut self) {
+        if let Err(e) = self.finish() {
+            tracing::warn!("visit log {}: {e}", self.path.display());
+        }
     }
 }

@@ -2,10 +2,18 @@
 //! agent's recorder and by the simulator, so the two cannot disagree on
 //! channels, schemas or times. Behind the `mcap` feature: the rest of this
 //! crate does no I/O and stays light.
+//!
+//! Crash safety (`docs/sensor-log.md`, "Surviving a crash"): the writer
+//! closes a chunk once it is [`ChunkPolicy::max_bytes`] big or spans
+//! [`ChunkPolicy::max_age_ns`] of log time, and flushes (and, on a
+//! [`SyncedFile`], fsyncs) each closed chunk. A kill at any instant then
+//! loses at most the open chunk: every chunk before it is complete on
+//! disk, which is what a recovery (`hri log recover`) rebuilds a valid
+//! file from.
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use mcap::records::MessageHeader;
@@ -28,22 +36,126 @@ pub enum McapLogError {
     BadTime { t: f64 },
 }
 
+/// When the writer closes a chunk. Short chunks bound what a crash loses
+/// (the open chunk) at the cost of a little size (one chunk header and
+/// message index per chunk) and CPU (one flush, and fsync, per chunk).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChunkPolicy {
+    /// Close the open chunk before a message that would start past this
+    /// many bytes of message data.
+    pub max_bytes: u64,
+    /// Close the open chunk before a message whose log time is this many
+    /// nanoseconds after the chunk's first. Log time, not the wall clock:
+    /// the file's layout then depends on the data alone, and live data
+    /// arrives at its own pace (a tracker at 20 Hz closes a chunk at most
+    /// one frame late).
+    pub max_age_ns: u64,
+}
+
+impl ChunkPolicy {
+    /// The default: chunks of at most 2 s or 256 KiB.
+    pub const SHORT: Self = Self {
+        max_bytes: 256 * 1024,
+        max_age_ns: 2_000_000_000,
+    };
+    /// The writer before crash safety (the `mcap` crate's 1 MiB chunks, no
+    /// age limit, one flush at the end): a whole visit in one chunk. Kept
+    /// to measure what short chunks cost.
+    pub const WHOLE: Self = Self {
+        max_bytes: mcap::WriteOptions::DEFAULT_CHUNK_SIZE,
+        max_age_ns: u64::MAX,
+    };
+
+    /// A policy of `max_seconds` and `max_bytes` (both above zero).
+    pub fn new(max_seconds: f64, max_bytes: u64) -> Option<Self> {
+        let ns = super::seconds_to_ns(max_seconds)?;
+        (ns > 0 && max_bytes > 0).then_some(Self {
+            max_bytes,
+            max_age_ns: ns,
+        })
+    }
+}
+
+impl Default for ChunkPolicy {
+    fn default() -> Self {
+        Self::SHORT
+    }
+}
+
+/// A buffered file whose `flush` also fsyncs its data: the MCAP writer
+/// flushes once per closed chunk and once at the end, so each complete
+/// chunk survives a power cut, not only a killed process.
+pub struct SyncedFile {
+    inner: BufWriter<File>,
+}
+
+impl SyncedFile {
+    pub fn new(file: File) -> Self {
+        Self {
+            inner: BufWriter::new(file),
+        }
+    }
+}
+
+impl Write for SyncedFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.inner.write(buf)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()?;
+        self.inner.get_ref().sync_data()
+    }
+}
+
+impl Seek for SyncedFile {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        self.inner.seek(pos)
+    }
+}
+
 /// An MCAP writer for JSON channels. Messages must be written in log-time
 /// order for readers that stream the file (replay sorts anyway).
 pub struct JsonMcapWriter<W: Write + Seek> {
     w: mcap::Writer<W>,
     sequence: u32,
+    policy: ChunkPolicy,
+    /// Log time of the open chunk's first message, and its message bytes.
+    open: Option<(u64, u64)>,
 }
 
 impl<W: Write + Seek> JsonMcapWriter<W> {
     /// Chunked and indexed, uncompressed (this build has no zstd or lz4):
     /// sensor JSON is small and the `mcap` CLI compresses on demand.
+    /// Chunks as [`ChunkPolicy::SHORT`].
     pub fn new(out: W) -> Result<Self, McapLogError> {
+        Self::with_policy(out, ChunkPolicy::SHORT)
+    }
+
+    pub fn with_policy(out: W, policy: ChunkPolicy) -> Result<Self, McapLogError> {
+        // The crate's own size limit stays off: it would close a chunk
+        // without flushing it. `flush_chunk` does both.
         let w = mcap::WriteOptions::new()
             .compression(None)
+            .chunk_size(None)
             .library(concat!("hri/", env!("CARGO_PKG_VERSION")))
             .create(out)?;
-        Ok(Self { w, sequence: 0 })
+        Ok(Self {
+            w,
+            sequence: 0,
+            policy,
+            open: None,
+        })
+    }
+
+    /// Closes the open chunk (if any) and flushes the output, so that all
+    /// written so far is in complete chunks on disk (fsynced for a
+    /// [`SyncedFile`]). Channels registered before the first message are
+    /// in the first chunk: closing it early makes them durable at once.
+    pub fn flush_chunk(&mut self) -> Result<(), McapLogError> {
+        self.w.flush()?;
+        self.open = None;
+        Ok(())
     }
 
     /// Registers a channel with its JSON schema; returns the channel id.
@@ -67,6 +179,14 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
         log_time_ns: u64,
         json: &[u8],
     ) -> Result<(), McapLogError> {
+        if let Some((first, bytes)) = self.open
+            && (bytes + json.len() as u64 > self.policy.max_bytes
+                || log_time_ns.saturating_sub(first) >= self.policy.max_age_ns)
+        {
+            self.flush_chunk()?;
+        }
+        let (_, bytes) = self.open.get_or_insert((log_time_ns, 0));
+        *bytes += json.len() as u64;
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
             channel_id: channel,
@@ -77,10 +197,13 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
         Ok(self.w.write_to_known_channel(&header, json)?)
     }
 
-    /// Writes the summary and footer and hands back the output.
+    /// Writes the summary and footer and hands back the output (flushed,
+    /// so a [`SyncedFile`] is fsynced).
     pub fn finish(mut self) -> Result<W, McapLogError> {
         self.w.finish()?;
-        Ok(self.w.into_inner())
+        let mut out = self.w.into_inner();
+        out.flush().map_err(|e| McapLogError::Mcap(e.into()))?;
+        Ok(out)
     }
 }
 
@@ -90,20 +213,20 @@ pub struct SensorLogWriter<W: Write + Seek> {
     channels: [u16; 4],
 }
 
-impl SensorLogWriter<BufWriter<File>> {
-    /// A log in a new file at `path` (truncated if it exists).
+impl SensorLogWriter<SyncedFile> {
+    /// A log in a new file at `path` (truncated if it exists); each
+    /// closed chunk is fsynced.
     pub fn create(path: &Path) -> Result<Self, McapLogError> {
         let file = File::create(path).map_err(|source| McapLogError::Io {
             path: path.to_owned(),
             source,
         })?;
-        Self::new(BufWriter::new(file))
+        Self::new(SyncedFile::new(file))
     }
 
-    /// [`Self::finish`], then flushes the file.
+    /// [`Self::finish`]: summary, footer, fsync.
     pub fn close(self) -> Result<(), McapLogError> {
-        let mut w = self.finish()?;
-        w.flush().map_err(|e| McapLogError::Mcap(e.into()))
+        self.finish().map(drop)
     }
 }
 
@@ -115,6 +238,7 @@ impl<W: Write + Seek> SensorLogWriter<W> {
         for (slot, topic) in channels.iter_mut().zip(Topic::ALL) {
             *slot = inner.add_channel(topic.name(), topic.schema_name(), &schema_json(topic))?;
         }
+        inner.flush_chunk()?;
         Ok(Self { inner, channels })
     }
 

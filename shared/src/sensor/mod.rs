@@ -16,7 +16,7 @@ mod stats;
 
 pub use decode::{MAX_TIME_S, SensorError, check_message, decode, decode_as};
 #[cfg(feature = "mcap")]
-pub use mcap_log::{JsonMcapWriter, McapLogError, SensorLogWriter};
+pub use mcap_log::{ChunkPolicy, JsonMcapWriter, McapLogError, SensorLogWriter, SyncedFile};
 pub use sanitize::{Limits, Sanitizer};
 pub use schema::schema_json;
 pub use stats::{SensorStats, SkipReason};
