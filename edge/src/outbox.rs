@@ -184,16 +184,14 @@ impl Outbox {
         }
     }
 
-    /// Forgets an entry the learner has stored (or already had). Not
-    /// fsynced: if the removal is lost in a crash, the entry is sent again
-    /// and answered `Duplicate`.
+    /// Forgets an entry the learner has stored (or already had): the file
+    /// is removed and the folder fsynced, so a forgotten entry stays
+    /// forgotten. A crash between the two steps leaves the entry in the
+    /// queue; the next start sends it again and the learner answers
+    /// `Duplicate` (it stores each session id once).
     pub fn remove(&self, seq: u64) -> Result<(), OutboxError> {
         let path = self.path(seq);
-        match std::fs::remove_file(&path) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(io_at(&path)(e)),
-        }
+        durable::remove_durable(&path).map_err(io_at(&path))?;
         self.state().waiting.remove(&seq);
         Ok(())
     }

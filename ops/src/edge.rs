@@ -256,12 +256,16 @@ fn us(v: &[u32], q: f64) -> String {
 }
 
 fn print_report(r: &AgentReport, logs: Option<&Path>) {
+    for rec in &r.recovered {
+        println!("{}", rec.describe());
+    }
     let s = &r.stats;
     println!(
-        "visits {}, records {} ({} not built), decisions {}, commands {}, model {}",
+        "visits {}, records {} ({} not built), cut short and dropped {}, decisions {}, commands {}, model {}",
         s.visits,
         s.records,
         s.record_failures,
+        s.visits_dropped,
         s.decisions,
         s.commands,
         r.model_version.as_deref().unwrap_or("none")

@@ -63,7 +63,7 @@ enum Command {
     Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
-    /// Sensor logs: publish one to a live agent.
+    /// Sensor logs: publish one to a live agent, recover cut-short ones.
     #[command(subcommand)]
     Log(sensor_log::LogCommand),
 }

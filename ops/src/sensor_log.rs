@@ -1,7 +1,9 @@
 //! `hri log publish`: drives a live agent without hardware by publishing a
-//! sensor log's bodies to `<prefix>/<store>/sensors/*`.
+//! sensor log's bodies to `<prefix>/<store>/sensors/*`. `hri log recover`:
+//! rebuilds MCAP files a crash cut short, with the agent's own recovery.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -38,18 +40,85 @@ pub enum LogCommand {
         #[arg(long, default_value_t = 5.0)]
         wait_secs: f64,
     },
+    /// Rebuild MCAP files that their writer never finished (a crash, a
+    /// robot's own recorder killed): every complete chunk is kept, the file
+    /// gets its summary and footer again, and an `hri.recovery` metadata
+    /// record says what was kept. Writes `NAME.recovered.mcap` beside each
+    /// file (or into --out); the input is never changed. A file that is
+    /// already complete is left alone.
+    Recover {
+        /// MCAP files (an agent's `*.mcap.part` included).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Folder for the rebuilt files (default: beside each input).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Where `hri log recover` writes the rebuilt `input`.
+fn recovered_path(input: &Path, out: Option<&Path>) -> PathBuf {
+    let name = input
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = name.strip_suffix(".part").unwrap_or(&name);
+    let stem = name.strip_suffix(".mcap").unwrap_or(name);
+    let file = format!("{stem}.recovered.mcap");
+    match out {
+        Some(dir) => dir.join(file),
+        None => input.with_file_name(file),
+    }
+}
+
+fn recover(files: &[PathBuf], out: Option<&Path>) -> Result<ExitCode> {
+    let mut failed = 0;
+    for f in files {
+        let bytes = match std::fs::read(f) {
+            Ok(b) => b,
+            Err(e) => {
+                eprintln!("{}: {e}", f.display());
+                failed += 1;
+                continue;
+            }
+        };
+        if log::is_complete(&bytes) {
+            println!("{}: complete, nothing to recover", f.display());
+            continue;
+        }
+        let target = recovered_path(f, out);
+        let note = BTreeMap::from([
+            ("tool".to_owned(), "hri log recover".to_owned()),
+            ("source".to_owned(), f.display().to_string()),
+        ]);
+        match log::recover_file(f, &target, &note) {
+            Ok(r) => println!("{} -> {}: {}", f.display(), target.display(), r.describe()),
+            Err(e) => {
+                eprintln!("{e}");
+                failed += 1;
+            }
+        }
+    }
+    Ok(if failed > 0 {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 pub fn run(cmd: LogCommand) -> Result<ExitCode> {
-    let LogCommand::Publish {
-        log,
-        connect,
-        store,
-        prefix,
-        realtime,
-        speed,
-        wait_secs,
-    } = cmd;
+    let (log, connect, store, prefix, realtime, speed, wait_secs) = match cmd {
+        LogCommand::Recover { files, out } => return recover(&files, out.as_deref()),
+        LogCommand::Publish {
+            log,
+            connect,
+            store,
+            prefix,
+            realtime,
+            speed,
+            wait_secs,
+        } => (log, connect, store, prefix, realtime, speed, wait_secs),
+    };
     let keys = Keys::new(&prefix)?;
     keys.sensors(&store, "tracks")?;
     let pacing = if realtime {

@@ -63,6 +63,17 @@ pub fn rename_durable(from: &Path, to: &Path) -> io::Result<()> {
     }
 }
 
+/// Removes a file and fsyncs its folder, so the removal survives a
+/// crash. A file already gone is not an error (a retry after a crash).
+pub fn remove_durable(path: &Path) -> io::Result<()> {
+    match fs::remove_file(path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    sync_parent(path)
+}
+
 /// Fsyncs a folder: makes creations, renames and removals in it durable.
 pub fn sync_dir(dir: &Path) -> io::Result<()> {
     File::open(dir)?.sync_all()
@@ -108,5 +119,8 @@ mod tests {
         rename_durable(&path, &moved).unwrap();
         assert!(!path.exists());
         assert_eq!(fs::read(&moved).unwrap(), b"two");
+        remove_durable(&moved).unwrap();
+        assert!(!moved.exists());
+        remove_durable(&moved).expect("removing twice is a retry, not an error");
     }
 }

@@ -6,6 +6,8 @@ use std::path::Path;
 
 use redb::{Database, ReadableDatabase, ReadableTable, ReadableTableMetadata, TableDefinition};
 
+use hri_shared::durable;
+
 use super::{SessionEntry, StoreError};
 
 const SESSIONS: TableDefinition<&str, &[u8]> = TableDefinition::new("sessions");
@@ -23,7 +25,14 @@ impl Index {
     /// (`<name>.broken`) and a new one started, since the files can always
     /// rebuild it.
     pub(super) fn open(path: &Path) -> Result<Self, StoreError> {
+        let new = !path.exists();
         let db = match Database::create(path) {
+            // A new file's name made durable with it (the index would be
+            // rebuilt anyway, but not redone on every crash).
+            Ok(db) if new => {
+                sync_parent(path)?;
+                db
+            }
             Ok(db) => db,
             Err(e) => {
                 let aside = path.with_extension("redb.broken");
@@ -32,11 +41,17 @@ impl Index {
                     path.display(),
                     aside.display()
                 );
-                std::fs::rename(path, &aside).map_err(|source| StoreError::Io {
+                // Both steps fsynced with their folder: after a crash the
+                // next open finds either the broken file (and moves it
+                // again) or none (and starts afresh); either way the files
+                // rebuild the index.
+                durable::rename_durable(path, &aside).map_err(|source| StoreError::Io {
                     path: path.to_owned(),
                     source,
                 })?;
-                Database::create(path).map_err(idx)?
+                let db = Database::create(path).map_err(idx)?;
+                sync_parent(path)?;
+                db
             }
         };
         let tx = db.begin_write().map_err(idx)?;
@@ -91,6 +106,17 @@ impl Index {
         }
         tx.commit().map_err(idx)
     }
+}
+
+fn sync_parent(path: &Path) -> Result<(), StoreError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    durable::sync_dir(dir).map_err(|source| StoreError::Io {
+        path: dir.to_owned(),
+        source,
+    })
 }
 
 fn decode(id: &str, bytes: &[u8]) -> Result<SessionEntry, StoreError> {

@@ -155,3 +155,45 @@ fn ids_that_cannot_name_a_file_fail_before_any_write() {
     assert!(store.is_empty().unwrap());
     assert!(layout::scan(store.sessions_dir()).unwrap().0.is_empty());
 }
+
+/// Every state a kill can leave while a broken index is set aside (before
+/// the rename, after it, after the new file is created, with an older
+/// `.broken` still there) is one the next open repairs from the files.
+#[test]
+fn a_kill_at_any_step_of_replacing_a_broken_index_is_repaired_on_open() {
+    let index = |d: &Path| d.join("sessions.redb");
+    let broken = |d: &Path| d.join("sessions.redb.broken");
+    let crafted: [(&str, fn(&Path)); 4] = [
+        ("before the rename", |d| {
+            std::fs::write(d.join("sessions.redb"), b"garbage").unwrap();
+        }),
+        ("after the rename", |d| {
+            std::fs::rename(d.join("sessions.redb"), d.join("sessions.redb.broken")).unwrap();
+        }),
+        ("after creating the new file, before its first commit", |d| {
+            std::fs::rename(d.join("sessions.redb"), d.join("sessions.redb.broken")).unwrap();
+            std::fs::write(d.join("sessions.redb"), b"").unwrap();
+        }),
+        ("a second breakage over an older .broken", |d| {
+            std::fs::write(d.join("sessions.redb.broken"), b"older").unwrap();
+            std::fs::write(d.join("sessions.redb"), b"garbage").unwrap();
+        }),
+    ];
+    for (step, craft) in crafted {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let store = SessionStore::open(dir.path()).unwrap();
+            for n in 0..3 {
+                store.put("r1", &rec(n)).unwrap();
+            }
+        }
+        craft(dir.path());
+        let store = SessionStore::open(dir.path()).unwrap_or_else(|e| panic!("{step}: {e}"));
+        assert_eq!(store.len().unwrap(), 3, "{step}");
+        assert_eq!(store.put("r1", &rec(1)).unwrap(), PutOutcome::Duplicate, "{step}");
+        assert!(index(dir.path()).exists(), "{step}");
+        if step != "after creating the new file, before its first commit" {
+            assert!(broken(dir.path()).exists(), "{step}");
+        }
+    }
+}
