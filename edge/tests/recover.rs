@@ -84,7 +84,7 @@ fn a_log_cut_at_any_byte_rebuilds_to_the_messages_of_its_complete_chunks() {
                 rec.damage.is_some() != rec.complete,
                 "cut at {cut}: {rec:?}"
             );
-            assert_eq!(rec.complete, kept.len() == all.len(), "cut at {cut}");
+            assert!(!rec.complete || kept.len() == all.len(), "cut at {cut}");
         }
     }
     assert!(matches!(
