@@ -156,9 +156,16 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
     let n = kills();
     for k in 0..n {
         let mut child = edge(k, "3", &d.join(format!("edge-{k}.log")));
-        // A visit under way: its log is being written.
+        // A visit of this run under way: its log is being written (the
+        // last run's `.part` is still there until this one recovers it).
+        let ours = format!("_sim-{k}_");
+        let writing = || {
+            files_ending(&logs, ".part")
+                .iter()
+                .any(|p| p.to_string_lossy().contains(&ours))
+        };
         let t0 = Instant::now();
-        while files_ending(&logs, ".part").is_empty() && child.try_wait().unwrap().is_none() {
+        while !writing() && child.try_wait().unwrap().is_none() {
             assert!(t0.elapsed() < LIMIT, "run {k}: no visit began");
             std::thread::sleep(Duration::from_millis(10));
         }
@@ -169,7 +176,7 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
             std::thread::sleep(Duration::from_millis(5));
         }
         if child.try_wait().unwrap().is_none() {
-            if !files_ending(&logs, ".part").is_empty() {
+            if writing() {
                 mid_visit += 1;
             }
             child.kill().unwrap(); // SIGKILL
