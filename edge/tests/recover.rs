@@ -71,7 +71,10 @@ fn a_log_cut_at_any_byte_rebuilds_to_the_messages_of_its_complete_chunks() {
         let kept = entries(&out);
         assert_eq!(kept.len() as u64, rec.messages);
         assert_eq!(kept[..], all[..kept.len()], "cut at {cut}: not a prefix");
-        assert!(kept.len() >= last_kept, "cut at {cut}: kept less than before");
+        assert!(
+            kept.len() >= last_kept,
+            "cut at {cut}: kept less than before"
+        );
         assert!(rec.bytes_kept <= cut as u64);
         last_kept = kept.len();
         if cut == full.len() {

@@ -131,7 +131,10 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
     )
     .unwrap();
     let mut learner = start_learner(&fleet_toml, &d.join("fleet.log"));
-    let store_toml = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/stores/store-a.toml");
+    let store_toml = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
     let data = d.join("edge");
     let logs = data.join("store-a/robot-1/logs");
     let outbox = data.join("store-a/robot-1/outbox");
@@ -143,7 +146,14 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
             .env("RUST_LOG", "warn")
             .args(["edge", "--config", store_toml, "--mode", "serve"])
             .args(["--source", "sim", "--sessions", sessions])
-            .args(["--seed", &seed.to_string(), "--speed", "25", "--drain", "20"])
+            .args([
+                "--seed",
+                &seed.to_string(),
+                "--speed",
+                "25",
+                "--drain",
+                "20",
+            ])
             .args(["--connect", &connect, "--data-dir", data.to_str().unwrap()])
             .stdout(stdout)
             .stderr(stderr)
@@ -208,7 +218,10 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
         .into_iter()
         .map(|e| e.session)
         .collect();
-    assert!(files_ending(&logs, ".part").is_empty(), "unfinished logs left");
+    assert!(
+        files_ending(&logs, ".part").is_empty(),
+        "unfinished logs left"
+    );
     let files = files_ending(&logs, ".mcap");
     let python = python_counts(&files);
     let (mut recorded, mut dropped, mut both) = (0, 0, 0);

@@ -47,7 +47,11 @@ async fn an_acknowledged_entry_whose_removal_was_lost_is_resent_and_forgotten() 
     let port = free_port();
     let (learner, _ev) = Learner::start(&learner_config(&fleet, port)).await.unwrap();
     let outbox = Outbox::open(&edge).unwrap();
-    assert_eq!(outbox.depth(), 3, "nothing forgotten before the learner answered");
+    assert_eq!(
+        outbox.depth(),
+        3,
+        "nothing forgotten before the learner answered"
+    );
     let session = edge_session(port).await;
     let (uplink, _events) = Uplink::spawn(session, outbox.clone(), fast_uplink());
     assert!(
@@ -57,7 +61,14 @@ async fn an_acknowledged_entry_whose_removal_was_lost_is_resent_and_forgotten() 
     );
     let st = uplink.status();
     assert_eq!((st.stored, st.duplicates, st.rejected), (1, 2, 0));
-    assert_eq!(learner.store().list(&SessionFilter::default()).unwrap().len(), 3);
+    assert_eq!(
+        learner
+            .store()
+            .list(&SessionFilter::default())
+            .unwrap()
+            .len(),
+        3
+    );
     uplink.stop().await;
     drop(outbox);
     // The removals were durable: a third start has nothing to send.
@@ -78,7 +89,10 @@ fn a_rejection_killed_between_reason_and_move_is_redone() {
     drop(ob);
     let ob = Outbox::open(dir.path()).unwrap();
     assert_eq!(ob.depth(), 1, "still queued");
-    assert!(ob.rejected().unwrap().is_empty(), "a reason alone is no rejection");
+    assert!(
+        ob.rejected().unwrap().is_empty(),
+        "a reason alone is no rejection"
+    );
     let p = ob.oldest().unwrap().unwrap();
     ob.reject(p.seq, "second reason").unwrap();
     let rej = ob.rejected().unwrap();

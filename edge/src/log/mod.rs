@@ -10,7 +10,9 @@ pub mod visit;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-pub use hri_shared::sensor::{ChunkPolicy, JsonMcapWriter, McapLogError, SensorLogWriter, SyncedFile};
+pub use hri_shared::sensor::{
+    ChunkPolicy, JsonMcapWriter, McapLogError, SensorLogWriter, SyncedFile,
+};
 pub use publish::{PublishReport, publish_log, publish_to};
 pub use recover::{Recovered, is_complete, rebuild, recovery_note};
 pub use summary::{LogSummary, SessionSpan};

@@ -99,29 +99,28 @@ impl Copier {
     /// Copies one record of the data section (from a chunk or not).
     fn copy(&mut self, r: &Record) -> Result<(), mcap::McapError> {
         match r {
-            Record::Schema { header, data } => {
-                if header.id != 0 && self.schemas.insert(header.id) {
-                    self.w
-                        .add_schema_with_id(header.id, &header.name, &header.encoding, data)?;
-                }
+            // Repeats (a writer may write them again) are copied once.
+            Record::Schema { header, data } if header.id != 0 && self.schemas.insert(header.id) => {
+                self.w
+                    .add_schema_with_id(header.id, &header.name, &header.encoding, data)?;
             }
-            Record::Channel(c) => {
-                if self.channels.insert(c.id) {
-                    self.w.add_channel_with_id(
-                        c.id,
-                        c.schema_id,
-                        &c.topic,
-                        &c.message_encoding,
-                        &c.metadata,
-                    )?;
-                }
+            Record::Channel(c) if self.channels.insert(c.id) => {
+                self.w.add_channel_with_id(
+                    c.id,
+                    c.schema_id,
+                    &c.topic,
+                    &c.message_encoding,
+                    &c.metadata,
+                )?;
             }
             Record::Message { header, data } => {
                 self.w.write_to_known_channel(header, data)?;
                 self.messages += 1;
             }
             Record::Metadata(m) => self.w.write_metadata(m)?,
-            Record::Attachment { .. } => *self.not_copied.entry("attachment".into()).or_default() += 1,
+            Record::Attachment { .. } => {
+                *self.not_copied.entry("attachment".into()).or_default() += 1
+            }
             Record::Unknown { opcode, .. } => {
                 *self
                     .not_copied

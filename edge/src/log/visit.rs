@@ -21,8 +21,8 @@ use serde_json::json;
 
 use super::foxglove::{self, Level, Marker};
 use super::{ChunkPolicy, JsonMcapWriter, LogError, SyncedFile};
-use hri_shared::durable;
 use crate::brain::DecisionLog;
+use hri_shared::durable;
 
 pub const DECISION_TOPIC: &str = "/hri/decision";
 pub const COMMAND_TOPIC: &str = "/hri/command";
@@ -316,10 +316,8 @@ impl VisitLog {
         };
         w.finish()?;
         let part = part_path(&self.path);
-        durable::rename_durable(&part, &self.path).map_err(|source| LogError::Io {
-            path: part,
-            source,
-        })
+        durable::rename_durable(&part, &self.path)
+            .map_err(|source| LogError::Io { path: part, source })
     }
 }
 

@@ -163,17 +163,21 @@ fn ids_that_cannot_name_a_file_fail_before_any_write() {
 fn a_kill_at_any_step_of_replacing_a_broken_index_is_repaired_on_open() {
     let index = |d: &Path| d.join("sessions.redb");
     let broken = |d: &Path| d.join("sessions.redb.broken");
-    let crafted: [(&str, fn(&Path)); 4] = [
+    type Craft = fn(&Path);
+    let crafted: [(&str, Craft); 4] = [
         ("before the rename", |d| {
             std::fs::write(d.join("sessions.redb"), b"garbage").unwrap();
         }),
         ("after the rename", |d| {
             std::fs::rename(d.join("sessions.redb"), d.join("sessions.redb.broken")).unwrap();
         }),
-        ("after creating the new file, before its first commit", |d| {
-            std::fs::rename(d.join("sessions.redb"), d.join("sessions.redb.broken")).unwrap();
-            std::fs::write(d.join("sessions.redb"), b"").unwrap();
-        }),
+        (
+            "after creating the new file, before its first commit",
+            |d| {
+                std::fs::rename(d.join("sessions.redb"), d.join("sessions.redb.broken")).unwrap();
+                std::fs::write(d.join("sessions.redb"), b"").unwrap();
+            },
+        ),
         ("a second breakage over an older .broken", |d| {
             std::fs::write(d.join("sessions.redb.broken"), b"older").unwrap();
             std::fs::write(d.join("sessions.redb"), b"garbage").unwrap();
@@ -190,7 +194,11 @@ fn a_kill_at_any_step_of_replacing_a_broken_index_is_repaired_on_open() {
         craft(dir.path());
         let store = SessionStore::open(dir.path()).unwrap_or_else(|e| panic!("{step}: {e}"));
         assert_eq!(store.len().unwrap(), 3, "{step}");
-        assert_eq!(store.put("r1", &rec(1)).unwrap(), PutOutcome::Duplicate, "{step}");
+        assert_eq!(
+            store.put("r1", &rec(1)).unwrap(),
+            PutOutcome::Duplicate,
+            "{step}"
+        );
         assert!(index(dir.path()).exists(), "{step}");
         if step != "after creating the new file, before its first commit" {
             assert!(broken(dir.path()).exists(), "{step}");
