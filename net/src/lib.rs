@@ -6,10 +6,14 @@
 
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 
+/// Zenoh refused the configuration: a base file that does not load, or a
+/// setting it does not accept.
 #[derive(Debug, thiserror::Error)]
 #[error("zenoh configuration{}: {message}", file.as_ref().map(|f| format!(" {}", f.display())).unwrap_or_default())]
 pub struct ZenohConfigError {
+    /// The operator's JSON5 base file, `None` when the config was rendered whole.
     pub file: Option<std::path::PathBuf>,
+    /// Zenoh's reason, prefixed with the setting's key where one failed.
     pub message: String,
 }
 
@@ -44,8 +48,10 @@ pub fn zenoh_config(
 /// A session could not be configured or opened.
 #[derive(Debug, thiserror::Error)]
 pub enum OpenError {
+    /// The configuration was refused.
     #[error(transparent)]
     Config(#[from] ZenohConfigError),
+    /// Zenoh could not open the session (e.g. a `listen` port in use).
     #[error("opening the zenoh session: {0}")]
     Open(zenoh::Error),
 }
