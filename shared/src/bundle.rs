@@ -15,7 +15,9 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+/// First 8 bytes of every bundle file.
 pub const MAGIC: &[u8; 8] = b"HRIBNDL\0";
+/// The only container format this build writes and reads (`docs/bundle.md`).
 pub const FORMAT: u16 = 1;
 
 /// What a bundle says about itself.
@@ -27,34 +29,59 @@ pub struct Manifest {
     pub predictor: String,
     /// Schema version of the body the policies crate reads.
     pub body_schema: u16,
+    /// Lowercase hex SHA-256 of the body; filled in by [`encode`].
     pub body_sha256: String,
+    /// Byte length of the body; filled in by [`encode`].
     pub body_len: u64,
+    /// Training sessions.
     pub sessions: usize,
+    /// The training sessions' stores, sorted and unique.
     pub stores: Vec<String>,
+    /// Training examples.
     pub decision_points: usize,
+    /// Classes of the action space, "no action" included.
     pub classes: usize,
+    /// Seed of the fit: same records and seed, same bytes.
     pub seed: u64,
     /// Training and validation figures, by name.
     #[serde(default)]
     pub metrics: BTreeMap<String, f64>,
 }
 
+/// Why bytes are not a bundle this build can use, in the order checked.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum BundleError {
+    /// The bytes do not start with [`MAGIC`].
     #[error("not a model bundle (expected the magic {MAGIC:?} at the start)")]
     NotABundle,
+    /// A container format other than [`FORMAT`].
     #[error("bundle format {found} cannot be read by this build, which reads format {FORMAT}")]
-    UnknownFormat { found: u16 },
+    UnknownFormat {
+        /// The format number in the file.
+        found: u16,
+    },
+    /// A length field points past the end of the bytes.
     #[error("truncated bundle: {what} needs {needed} bytes, {available} are left")]
     Truncated {
+        /// The part being read, e.g. `manifest`.
         what: &'static str,
+        /// Bytes it needs.
         needed: u64,
+        /// Bytes left.
         available: u64,
     },
+    /// The manifest is not valid JSON of a [`Manifest`] (serde's reason).
     #[error("bundle manifest is not valid: {0}")]
     Manifest(String),
+    /// The body's SHA-256 is not the manifest's `body_sha256`.
     #[error("bundle body hash mismatch: manifest says {expected}, body hashes to {found}")]
-    HashMismatch { expected: String, found: String },
+    HashMismatch {
+        /// The manifest's hash.
+        expected: String,
+        /// The body's hash.
+        found: String,
+    },
+    /// This many bytes follow the body.
     #[error("{0} trailing bytes after the bundle body")]
     Trailing(u64),
 }

@@ -27,26 +27,41 @@ use serde::{Deserialize, Serialize};
 
 use crate::deictic::Pointing;
 
+/// The only `format` value this build writes and reads.
 pub const COMMAND_FORMAT: &str = "hri.cmd/1";
 
 /// What the body is told to do; `verb` in the JSON and in the key.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "verb", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CommandBody {
+    /// Speak a sentence.
     Say {
+        /// The sentence (a typical utterance).
         text: String,
     },
+    /// Drive to a pose.
     GoTo {
+        /// Metres, store map frame.
         x: f64,
+        /// Metres, store map frame.
         y: f64,
+        /// Heading at the goal, radians in the map frame.
         theta: f64,
+        /// A corrected goal while already driving towards the customer: it
+        /// replaces the previous goal.
         replan: bool,
     },
+    /// Make a deictic gesture (ch. 4) while saying the reference term.
     Point {
+        /// Gaze only, casual or precise pointing.
         pointing: Pointing,
+        /// Whether the reference term is descriptive.
         descriptive: bool,
+        /// Metres, store map frame: where to point.
         x: f64,
+        /// Metres, store map frame: where to point.
         y: f64,
+        /// The sentence to say with the gesture.
         utterance: String,
     },
 }
@@ -62,17 +77,24 @@ impl CommandBody {
     }
 }
 
+/// One `hri.cmd/1` message (`docs/commands.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotCommand {
+    /// Always [`COMMAND_FORMAT`]; checked by [`RobotCommand::from_json`].
     pub format: String,
+    /// Grows by one per command of one agent run (restarts with the process).
     pub seq: u64,
+    /// Seconds, sensor clock, of the tick that issued the command.
     pub t: f64,
+    /// The visit it belongs to, `None` outside a session.
     pub session: Option<String>,
+    /// The verb and its fields.
     #[serde(flatten)]
     pub body: CommandBody,
 }
 
 impl RobotCommand {
+    /// A command of the current format.
     pub fn new(seq: u64, t: f64, session: Option<&str>, body: CommandBody) -> Self {
         Self {
             format: COMMAND_FORMAT.to_owned(),
@@ -83,6 +105,7 @@ impl RobotCommand {
         }
     }
 
+    /// The JSON message as published.
     pub fn to_json(&self) -> Vec<u8> {
         // Strings, numbers and a tagged enum: serializing cannot fail.
         serde_json::to_vec(self).unwrap_or_default()
@@ -98,10 +121,13 @@ impl RobotCommand {
     }
 }
 
+/// Why bytes are not a command this build reads.
 #[derive(Debug, thiserror::Error)]
 pub enum CommandFormatError {
+    /// Not JSON of a command: an unknown verb, a missing or unknown field.
     #[error("not a command: {0}")]
     Json(#[from] serde_json::Error),
+    /// Parsed, but `format` (given) is not [`COMMAND_FORMAT`].
     #[error("command format {0:?}, this build reads {COMMAND_FORMAT}")]
     Version(String),
 }

@@ -18,14 +18,19 @@ pub const SCENE_VERSION: &str = "hri.deictic/1";
 pub struct SceneFile {
     /// Always [`SCENE_VERSION`]; [`parse_scene`] rejects anything else.
     pub scene: String,
+    /// The robot's pose; the pointing cones have their apex here.
     pub robot: PoseJson,
+    /// The person the robot talks to.
     pub listener: PointJson,
+    /// Who or what the robot refers to.
     pub referent: ReferentJson,
     /// Everyone the tracker sees, the referent included, the listener and
     /// the robot excluded.
     #[serde(default)]
     pub people: Vec<PersonJson>,
+    /// Openness of the conversation, which sets the social cost.
     pub conversation: Conversation,
+    /// Table 4.3 overrides; absent: all defaults.
     #[serde(default)]
     pub params: ParamOverrides,
 }
@@ -34,8 +39,11 @@ pub struct SceneFile {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseJson {
+    /// Metres.
     pub x: f64,
+    /// Metres.
     pub y: f64,
+    /// Heading, radians.
     pub theta: f64,
 }
 
@@ -43,7 +51,9 @@ pub struct PoseJson {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointJson {
+    /// Metres.
     pub x: f64,
+    /// Metres.
     pub y: f64,
 }
 
@@ -51,8 +61,11 @@ pub struct PointJson {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PersonJson {
+    /// Tracker id; the referent's id marks the referent itself.
     pub id: String,
+    /// Metres, map frame.
     pub x: f64,
+    /// Metres, map frame.
     pub y: f64,
 }
 
@@ -60,6 +73,7 @@ pub struct PersonJson {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ReferentKind {
+    /// A person: the social cost of the conversation applies.
     Person,
     /// A product or landmark: no social cost, `known` and `name` ignored.
     Object,
@@ -69,13 +83,18 @@ pub enum ReferentKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferentJson {
+    /// Person or object.
     pub kind: ReferentKind,
+    /// Tracker id (person) or landmark id (object).
     pub id: String,
+    /// Metres, map frame.
     pub x: f64,
+    /// Metres, map frame.
     pub y: f64,
     /// Whether the listener knows the referent (then the name is used).
     #[serde(default)]
     pub known: bool,
+    /// The name to say; required (non-empty) when `known`.
     #[serde(default)]
     pub name: Option<String>,
     /// Describable attributes, e.g. `"badge": "blue"`, `"near": "coffee_shop"`.
@@ -87,7 +106,11 @@ pub struct ReferentJson {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Conversation {
+    /// The referent may hear it (e.g. "which friend took the bus?"): social
+    /// cost `beta_open`.
     Open,
+    /// The referent should not hear it (e.g. gossip): social cost
+    /// `beta_closed`, much larger.
     Closed,
 }
 
@@ -95,8 +118,11 @@ pub enum Conversation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Pointing {
+    /// Gaze only (cone half-angle `theta_gaze`, 90 degrees by default).
     Gaze,
+    /// Casual pointing (`theta_casual`, 60 degrees by default).
     Casual,
+    /// Precise pointing (`theta_precise`, 15 degrees by default).
     Precise,
 }
 
@@ -104,30 +130,43 @@ pub enum Pointing {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParamOverrides {
+    /// Search effort per second of visual search (default 0.013).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub w1: Option<f64>,
+    /// Reaction time per distraction for a named known referent, s (0.03).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t_k: Option<f64>,
+    /// Reaction time per distraction, unknown referent with a descriptive term, s (0.07).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t_ud: Option<f64>,
+    /// Reaction time per distraction, unknown referent without a term, s (0.3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t_u: Option<f64>,
+    /// Environmental distraction per radian of cone (8.5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tau: Option<f64>,
+    /// Social cost in an open conversation (0.273).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beta_open: Option<f64>,
+    /// Social cost in a closed conversation (30).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beta_closed: Option<f64>,
+    /// Referent width, metres (0.25).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub w_ref: Option<f64>,
+    /// Listening effort with a descriptive term (0.011).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_desc: Option<f64>,
+    /// Listening effort without one (0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_nodesc: Option<f64>,
+    /// Gaze cone half-angle, radians (pi/2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_gaze: Option<f64>,
+    /// Casual pointing cone half-angle, radians (pi/3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_casual: Option<f64>,
+    /// Precise pointing cone half-angle, radians (pi/12).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_precise: Option<f64>,
 }
@@ -136,7 +175,9 @@ pub struct ParamOverrides {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeicticOutput {
+    /// The behaviour with the highest utility (ties: the less conspicuous).
     pub choice: ChoiceJson,
+    /// All six, gaze without term first, then gaze with, casual without, ...
     pub behaviours: Vec<BehaviourJson>,
 }
 
@@ -144,8 +185,12 @@ pub struct DeicticOutput {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChoiceJson {
+    /// The gesture.
     pub pointing: Pointing,
+    /// Whether the reference term is descriptive.
     pub descriptive: bool,
+    /// The reference term: a known person's name, a descriptive term, or a
+    /// plain term such as "that person".
     pub utterance: String,
 }
 
@@ -153,24 +198,38 @@ pub struct ChoiceJson {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BehaviourJson {
+    /// The gesture.
     pub pointing: Pointing,
+    /// With a descriptive term.
     pub descriptive: bool,
+    /// D_h: people inside the cone, the referent included (>= 1).
     pub d_h: u32,
+    /// D_e = tau (2 theta - theta_referent), floored at 0.
     pub d_e: f64,
+    /// D_T = D_h + D_e.
     pub d_t: f64,
+    /// Reaction time per distraction, seconds (t_k, t_ud or t_u).
     pub t_reaction: f64,
+    /// 1 - (w1 t_reaction D_T + listening effort).
     pub understandability: f64,
+    /// -(1 / D_T) beta; 0 for objects.
     pub social_utility: f64,
+    /// Understandability + social utility.
     pub utility: f64,
 }
 
 /// Why a scene text is not a version-1 deictic scene.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneFormatError {
+    /// Not JSON of a scene (a missing, mistyped or unknown field).
     #[error("not a deictic scene: {0}")]
     Json(#[from] serde_json::Error),
+    /// A `scene` value other than [`SCENE_VERSION`].
     #[error("unsupported scene version {found:?}, expected {SCENE_VERSION:?}")]
-    Version { found: String },
+    Version {
+        /// The `scene` value in the file.
+        found: String,
+    },
 }
 
 /// Parses a scene, checking the version before the body so a file of

@@ -12,7 +12,9 @@ pub const MAGIC: &[u8; 4] = b"HRI\x00";
 /// postcard layout changes (postcard is not self-describing: adding a field
 /// changes the layout).
 pub trait Wire: Serialize + DeserializeOwned {
+    /// The schema name in the header, e.g. `hri.session`; unique per type.
     const SCHEMA: &'static str;
+    /// The only version of `SCHEMA` this build writes and reads.
     const VERSION: u16;
 }
 
@@ -25,26 +27,42 @@ struct Head<'a> {
 /// Why a payload could not be decoded.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum EnvelopeError {
+    /// The payload does not start with [`MAGIC`]: it is not ours.
     #[error("not an hri envelope ({len} bytes, expected the magic {MAGIC:?} first)")]
-    NotAnEnvelope { len: usize },
+    NotAnEnvelope {
+        /// Length of the whole payload, bytes.
+        len: usize,
+    },
+    /// The magic is there but the header does not decode (postcard's reason).
     #[error("broken envelope header: {0}")]
     BadHeader(String),
+    /// Ours, but another message type.
     #[error("expected a {expected:?} message, found {found:?}")]
     WrongSchema {
+        /// The schema of the type asked for.
         expected: &'static str,
+        /// The schema in the header.
         found: String,
     },
+    /// The right schema at a version this build does not read; there is no
+    /// reading of older or newer versions.
     #[error(
         "{schema:?} version {found} cannot be read by this build, which reads version {expected}"
     )]
     UnknownVersion {
+        /// The schema name.
         schema: &'static str,
+        /// The version this build reads.
         expected: u16,
+        /// The version in the header.
         found: u16,
     },
+    /// The body does not decode as the type, or bytes follow it.
     #[error("broken {schema:?} body: {reason}")]
     BadBody {
+        /// The schema name.
         schema: &'static str,
+        /// Postcard's error, or the count of trailing bytes.
         reason: String,
     },
 }

@@ -13,20 +13,34 @@ pub const MAX_ID_LEN: usize = 64;
 /// Why a string is not a valid id; the message says what was expected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum IdError {
+    /// The empty string.
     #[error("{what} id is empty")]
-    Empty { what: &'static str },
+    Empty {
+        /// What the id names, e.g. `store`.
+        what: &'static str,
+    },
+    /// Longer than allowed.
     #[error("{what} id {id:?} has {len} characters, at most {max} are allowed")]
     TooLong {
+        /// What the id names.
         what: &'static str,
+        /// The id as given.
         id: String,
+        /// Its length, bytes.
         len: usize,
+        /// The limit.
         max: usize,
     },
+    /// A character the rule does not allow.
     #[error("{what} id {id:?} contains {ch:?}; expected {expected}")]
     BadChar {
+        /// What the id names.
         what: &'static str,
+        /// The id as given.
         id: String,
+        /// The first offending character.
         ch: char,
+        /// The characters the rule allows.
         expected: &'static str,
     },
 }
@@ -121,11 +135,13 @@ fn bad(what: &'static str, id: &str, ch: char, expected: &'static str) -> IdErro
 pub struct Chunk(String);
 
 impl Chunk {
+    /// Checks `id` with [`check_chunk`]; `what` names it in the error.
     pub fn new(what: &'static str, id: &str) -> Result<Self, IdError> {
         check_chunk(what, id)?;
         Ok(Self(id.to_owned()))
     }
 
+    /// The id.
     pub fn as_str(&self) -> &str {
         &self.0
     }

@@ -47,6 +47,7 @@ impl Keys {
         })
     }
 
+    /// The prefix, without a trailing `/`.
     pub fn prefix(&self) -> &str {
         &self.prefix
     }
@@ -57,28 +58,35 @@ impl Keys {
         Ok(format!("{}/{store}/{robot}/{rest}", self.prefix))
     }
 
+    /// `<p>/<store>/<robot>/record/<session>`: the ingest query of one
+    /// record. Every id is checked; the store may not be `fleet`.
     pub fn record(&self, store: &str, robot: &str, session: &str) -> Result<String, IdError> {
         ids::check_session(session)?;
         self.robot_key(store, robot, &format!("record/{session}"))
     }
 
+    /// `<p>/<store>/<robot>/action`: reserved, unused in this version.
     pub fn action(&self, store: &str, robot: &str) -> Result<String, IdError> {
         self.robot_key(store, robot, "action")
     }
 
+    /// `<p>/<store>/<robot>/status`: the edge's status queryable.
     pub fn status(&self, store: &str, robot: &str) -> Result<String, IdError> {
         self.robot_key(store, robot, "status")
     }
 
+    /// `<p>/<store>/<robot>/alive`: the edge's liveliness token.
     pub fn alive(&self, store: &str, robot: &str) -> Result<String, IdError> {
         self.robot_key(store, robot, "alive")
     }
 
+    /// `<p>/<store>/<robot>/cmd/<verb>`: a robot command publisher.
     pub fn cmd(&self, store: &str, robot: &str, verb: &str) -> Result<String, IdError> {
         ids::check_chunk("command verb", verb)?;
         self.robot_key(store, robot, &format!("cmd/{verb}"))
     }
 
+    /// `<p>/<store>/sensors/<stream>` (`session`, `tracks` or `speech`).
     pub fn sensors(&self, store: &str, stream: &str) -> Result<String, IdError> {
         check_store(store)?;
         ids::check_chunk("sensor stream", stream)?;
@@ -91,11 +99,13 @@ impl Keys {
         Ok(format!("{}/{store}/sensors/*", self.prefix))
     }
 
+    /// `<p>/fleet/model/<version>`: one bundle in the learner's registry.
     pub fn model(&self, version: &str) -> Result<String, IdError> {
         ids::check_chunk("model version", version)?;
         Ok(format!("{}/fleet/model/{version}", self.prefix))
     }
 
+    /// `<p>/fleet/rollout`: the rollout announcement.
     pub fn rollout(&self) -> String {
         format!("{}/fleet/rollout", self.prefix)
     }
@@ -114,6 +124,7 @@ impl Keys {
         Some(v)
     }
 
+    /// `<p>/fleet/admin/<verb>`: one admin command of the learner.
     pub fn admin(&self, verb: &str) -> Result<String, IdError> {
         ids::check_chunk("admin verb", verb)?;
         Ok(format!("{}/fleet/admin/{verb}", self.prefix))
@@ -163,18 +174,33 @@ impl Keys {
 /// The parts of a record key, as parsed by [`Keys::parse_record`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RecordKey {
+    /// The store chunk.
     pub store: String,
+    /// The robot chunk.
     pub robot: String,
+    /// Everything after `record/`, possibly several chunks.
     pub session: String,
 }
 
 /// A key that is not a record key of this prefix.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum KeyError {
+    /// The key does not have the record key's shape under this prefix.
     #[error("key {key:?} is not a record key: expected {expected}")]
-    NotARecordKey { key: String, expected: String },
+    NotARecordKey {
+        /// The key as received.
+        key: String,
+        /// The expected shape, with this prefix.
+        expected: String,
+    },
+    /// The shape is right but an id in it is not valid.
     #[error("key {key:?}: {source}")]
-    BadId { key: String, source: IdError },
+    BadId {
+        /// The key as received.
+        key: String,
+        /// Which id and why.
+        source: IdError,
+    },
 }
 
 impl Keys {

@@ -4,9 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
+/// One status answer (`docs/wire.md`, "Status JSON"); unknown fields are
+/// accepted and there is no version field.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RobotStatus {
+    /// The edge's store id.
     pub store: String,
+    /// The edge's robot id.
     pub robot: String,
     /// What the agent does: `collect`, `serve`, or `serve (waiting for a
     /// model)`; `starting` before its loop runs.
@@ -20,5 +24,6 @@ pub struct RobotStatus {
     /// Records waiting in the outbox, when the edge reports it.
     #[serde(default)]
     pub outbox_depth: Option<usize>,
+    /// Seconds since the agent process started.
     pub uptime_secs: f64,
 }

@@ -25,7 +25,10 @@ pub enum IngestReply {
     Duplicate,
     /// The record is not valid and was not stored; sending it again gives
     /// the same answer, so the edge sets it aside with the reason.
-    Rejected { reason: String },
+    Rejected {
+        /// The first record problems, for the edge's `<seq>.reason.txt`.
+        reason: String,
+    },
 }
 
 impl Wire for IngestReply {
@@ -39,7 +42,9 @@ impl Wire for IngestReply {
 /// is never silently lost.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct OutboxEntry {
+    /// The Zenoh key to query, `<prefix>/<store>/<robot>/record/<session>`.
     pub key: String,
+    /// The query payload, byte for byte (normally an `hri.session` envelope).
     pub payload: Vec<u8>,
 }
 
@@ -66,6 +71,8 @@ pub struct Rollout {
 }
 
 impl Rollout {
+    /// The version robot `store/robot` should run: its target, else the
+    /// default; `None` when neither is set.
     pub fn desired(&self, store: &str, robot: &str) -> Option<&str> {
         self.targets
             .get(&format!("{store}/{robot}"))

@@ -18,7 +18,9 @@ pub const MIN_FEATURES: usize = 10;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Better {
+    /// Smaller values are better (price, weight).
     Lower,
+    /// Larger values are better (battery life).
     Higher,
 }
 
@@ -26,6 +28,7 @@ pub enum Better {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeatureDef {
+    /// snake_case id, unique in the catalog.
     pub id: String,
     /// How people call it ("optical zoom").
     pub name: String,
@@ -49,36 +52,46 @@ pub struct FeatureValue {
     pub value: Option<f64>,
 }
 
+/// A product every store sells (`[[product]]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Product {
+    /// snake_case id, unique; also the id of its display landmark.
     pub id: String,
+    /// The full name.
     pub name: String,
     /// The short name used in speech ("the canon").
     pub spoken: String,
+    /// Its value of every declared feature, by feature id, and no other.
     pub features: BTreeMap<String, FeatureValue>,
 }
 
+/// `configs/catalog.toml`: the products and features shared by all stores.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Catalog {
+    /// `[[feature]]`, at least [`MIN_FEATURES`].
     #[serde(rename = "feature")]
     pub features: Vec<FeatureDef>,
+    /// `[[product]]`, at least one.
     #[serde(rename = "product")]
     pub products: Vec<Product>,
 }
 
 impl Catalog {
+    /// Reads `path` and runs [`Catalog::check`].
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let c: Catalog = read_toml(path)?;
         c.check(path)?;
         Ok(c)
     }
 
+    /// The product with this id.
     pub fn product(&self, id: &str) -> Option<&Product> {
         self.products.iter().find(|p| p.id == id)
     }
 
+    /// The feature with this id.
     pub fn feature(&self, id: &str) -> Option<&FeatureDef> {
         self.features.iter().find(|f| f.id == id)
     }

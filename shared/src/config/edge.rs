@@ -20,6 +20,7 @@ pub enum EdgeMode {
 }
 
 impl EdgeMode {
+    /// The TOML spelling, `collect` or `serve`.
     pub fn as_str(self) -> &'static str {
         match self {
             EdgeMode::Collect => "collect",
@@ -28,14 +29,17 @@ impl EdgeMode {
     }
 }
 
+/// The `[edge]` table of a store file (`docs/config.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EdgeConfig {
     /// This agent's robot id (the `<robot>` of its keys).
     #[serde(default = "default_robot")]
     pub robot: String,
+    /// Collect (default) or serve.
     #[serde(default)]
     pub mode: EdgeMode,
+    /// Key-expression prefix, one or more chunks (default `hri`).
     #[serde(default = "default_prefix")]
     pub prefix: String,
     /// Outbox, last good models and session logs; relative to the store
@@ -55,6 +59,8 @@ pub struct EdgeConfig {
     /// Write an MCAP per session (sensor input, decisions, commands).
     #[serde(default = "yes")]
     pub session_logs: bool,
+    /// `[edge.zenoh]`; absent: connect to `tcp/127.0.0.1:7447`. A table that
+    /// is present starts from empty lists.
     #[serde(default = "default_zenoh")]
     pub zenoh: ZenohEndpoints,
 }
@@ -131,6 +137,8 @@ impl EdgeConfig {
         self.data_dir.join(store).join(&self.robot)
     }
 
+    /// Checks the robot id (one key chunk) and the prefix; `path` names the
+    /// file in errors.
     pub fn check(&self, path: &Path) -> Result<(), ConfigError> {
         crate::ids::check_chunk("robot", &self.robot)
             .map_err(|e| ConfigError::invalid(path, "edge.robot", e.to_string()))?;

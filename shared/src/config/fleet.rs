@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{ConfigError, ZenohMode, read_toml};
 
+/// `configs/fleet.toml`, the learner's whole configuration (`docs/config.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FleetConfig {
@@ -15,11 +16,16 @@ pub struct FleetConfig {
     /// Where sessions, bundles and run records are kept, relative to the
     /// config file's folder unless absolute.
     pub data_dir: PathBuf,
+    /// `[zenoh]`; empty by default: with neither `listen` nor `connect` the
+    /// learner reaches nobody.
     #[serde(default)]
     pub zenoh: ZenohEndpoints,
+    /// `[train]`: when and how to fit a candidate.
     pub train: TrainConfig,
+    /// `[gate]`: when a candidate may replace production.
     #[serde(default)]
     pub gate: GateConfig,
+    /// `[rollout]`: canaries and their trial window.
     #[serde(default)]
     pub rollout: RolloutConfig,
 }
@@ -33,8 +39,10 @@ fn default_prefix() -> String {
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ZenohEndpoints {
+    /// Endpoints to connect to, e.g. `tcp/10.0.0.5:7447`.
     #[serde(default)]
     pub connect: Vec<String>,
+    /// Endpoints to accept on; empty opens no port.
     #[serde(default)]
     pub listen: Vec<String>,
     /// A Zenoh JSON5 file to start from, for TLS and authentication.
@@ -71,6 +79,7 @@ impl ZenohEndpoints {
     }
 }
 
+/// `[train]` of `fleet.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainConfig {
@@ -89,7 +98,7 @@ pub struct TrainConfig {
     /// Train on the most recent this many sessions only (0: all of them).
     #[serde(default)]
     pub window_sessions: usize,
-    /// Share of sessions held out for the promotion gate.
+    /// Share of sessions held out for the promotion gate, in `[0, 1)`.
     #[serde(default = "default_holdout")]
     pub holdout: f64,
     /// LSA dimensions of customer and clerk speech (as `hri train
@@ -99,6 +108,7 @@ pub struct TrainConfig {
     /// Upper bound on training epochs (early stopping usually ends sooner).
     #[serde(default = "default_max_epochs")]
     pub max_epochs: usize,
+    /// Seed of the fit: same data and seed, same bundle.
     #[serde(default)]
     pub seed: u64,
 }
@@ -115,6 +125,7 @@ fn default_max_epochs() -> usize {
     200
 }
 
+/// `[gate]` of `fleet.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GateConfig {
@@ -130,6 +141,7 @@ impl Default for GateConfig {
     }
 }
 
+/// `[rollout]` of `fleet.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RolloutConfig {
@@ -158,6 +170,9 @@ impl Default for RolloutConfig {
 const PREDICTORS: &[&str] = &["nb-1", "nb-3", "dnn-1", "dnn-3", "dnn-3-am", "nn"];
 
 impl FleetConfig {
+    /// Reads and checks `path` (prefix, predictor name, `at` times, holdout,
+    /// `max_drop`, canary ids); a relative `data_dir` is resolved against
+    /// the file's folder.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let mut c: FleetConfig = read_toml(path)?;
         if c.data_dir.is_relative() {

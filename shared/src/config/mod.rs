@@ -21,24 +21,34 @@ use serde::de::DeserializeOwned;
 /// A configuration file could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// The file could not be read.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
     /// The TOML itself, or the type of a value, is wrong.
     #[error("{}{}: {}{message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default(), key_prefix(key))]
     Parse {
+        /// The file.
         path: PathBuf,
+        /// 1-based line, when TOML gives a position.
         line: Option<usize>,
+        /// Dotted key, e.g. `edge.mode`; empty for the whole file.
         key: String,
+        /// What was expected and found (the TOML parser's words).
         message: String,
     },
     /// The values parse but do not make a usable configuration.
     #[error("{}: {}{message}", path.display(), key_prefix(key))]
     Invalid {
+        /// The file.
         path: PathBuf,
+        /// Dotted key, e.g. `landmark[3].id`; empty for the whole file.
         key: String,
+        /// What was expected and found.
         message: String,
     },
 }

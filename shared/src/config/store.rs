@@ -12,12 +12,16 @@ use super::{Catalog, ConfigError, check_ids, read_toml};
 
 /// The landmark id the record spec reserves for the clerk's counter.
 pub const SERVICE_COUNTER: &str = "service_counter";
+/// The landmark id every layout must give its entrance.
 pub const DOOR: &str = "door";
 
+/// What a landmark is; formations and the simulator need the kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LandmarkKind {
+    /// The entrance (`door`).
     Door,
+    /// The service counter (`service_counter`).
     Counter,
     /// A product display; its id is the product's catalog id.
     Display,
@@ -25,13 +29,17 @@ pub enum LandmarkKind {
     Area,
 }
 
+/// A named place of a store (`[[landmark]]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Landmark {
+    /// snake_case, unique in the layout; a display's id is its product's.
     pub id: String,
+    /// Door, counter, display or area.
     pub kind: LandmarkKind,
     /// Metres, in the store's map frame.
     pub x: f64,
+    /// Metres, in the store's map frame.
     pub y: f64,
     /// Direction (radians) a person standing here faces, e.g. towards the
     /// display; `None` where it does not matter.
@@ -39,19 +47,28 @@ pub struct Landmark {
     pub facing: Option<f64>,
 }
 
+/// A store's floor: the map frame spans `0..width` x `0..depth`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Size {
+    /// Metres along x, positive.
     pub width: f64,
+    /// Metres along y, positive.
     pub depth: f64,
 }
 
+/// A store file (`configs/stores/<store>.toml`) with its catalog loaded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoreLayout {
+    /// The store id, one key chunk.
     pub store: String,
+    /// A human name.
     pub name: String,
+    /// The floor's extent.
     pub size: Size,
+    /// Every landmark, in file order.
     pub landmarks: Vec<Landmark>,
+    /// The catalog the file names.
     pub catalog: Catalog,
     /// The file the catalog came from, resolved against the layout's folder.
     pub catalog_path: PathBuf,
@@ -89,6 +106,7 @@ impl StoreLayout {
         Ok(layout)
     }
 
+    /// The landmark with this id.
     pub fn landmark(&self, id: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.id == id)
     }
@@ -98,6 +116,7 @@ impl StoreLayout {
         self.landmarks.iter().map(|l| l.id.clone()).collect()
     }
 
+    /// The product displays, in file order.
     pub fn displays(&self) -> impl Iterator<Item = &Landmark> {
         self.landmarks
             .iter()

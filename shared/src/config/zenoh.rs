@@ -32,6 +32,7 @@ pub enum ZenohMode {
 }
 
 impl ZenohMode {
+    /// Zenoh's spelling of the mode.
     pub fn as_str(self) -> &'static str {
         match self {
             ZenohMode::Peer => "peer",

@@ -30,6 +30,7 @@ pub const RECORD_V1: &str = "hri.session/1";
 /// `hri.session/1`".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum RecordVersion {
+    /// `hri.session/1`, the only version.
     #[default]
     #[serde(rename = "hri.session/1")]
     V1,
@@ -49,14 +50,23 @@ pub enum Source {
 /// Line 1 of a record file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SessionHeader {
+    /// The format version, always `hri.session/1`.
     pub record: RecordVersion,
+    /// The session id: `/`-separated key chunks, at most 256 characters.
     pub session: String,
+    /// The store id, one key chunk of at most 64 characters.
     pub store: String,
+    /// The robot that served; required when `source` is `human-robot`.
     pub robot: Option<String>,
+    /// Who served: decides whether the record is training data.
     pub source: Source,
+    /// Opaque id of the human clerk, `None` when unknown.
     pub demonstrator: Option<String>,
+    /// Seconds (any epoch) when the customer entered; finite, `<= ended`.
     pub started: f64,
+    /// Seconds (same epoch) when the customer left.
     pub ended: f64,
+    /// The landmarks spatial states may name: snake_case, unique, at least one.
     pub landmarks: Vec<String>,
 }
 
@@ -64,9 +74,11 @@ pub struct SessionHeader {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Actor {
+    /// The customer.
     Customer,
     /// A human clerk.
     Shopkeeper,
+    /// The robot clerk; not allowed in a `human-human` session.
     Robot,
 }
 
@@ -76,6 +88,7 @@ impl Actor {
         !matches!(self, Actor::Customer)
     }
 
+    /// The JSON spelling: `customer`, `shopkeeper` or `robot`.
     pub fn as_str(self) -> &'static str {
         match self {
             Actor::Customer => "customer",
@@ -99,12 +112,17 @@ pub struct Speech {
 /// `to` another (`to` unknown while the estimate is not yet confident).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct SpatialState {
+    /// The landmark where the participant stands; `None` while moving.
     pub at: Option<String>,
+    /// While moving: the last landmark left; `None` when stopped.
     pub from: Option<String>,
+    /// While moving: the target (the customer's online estimate, a clerk's
+    /// actual destination); `None` when stopped or not yet known.
     pub to: Option<String>,
 }
 
 impl SpatialState {
+    /// Stopped at landmark `at`.
     pub fn stopped(at: &str) -> Self {
         Self {
             at: Some(at.to_owned()),
@@ -113,6 +131,7 @@ impl SpatialState {
         }
     }
 
+    /// Moving from landmark `from` towards `to` (`None`: target unknown).
     pub fn moving(from: &str, to: Option<&str>) -> Self {
         Self {
             at: None,
@@ -121,6 +140,7 @@ impl SpatialState {
         }
     }
 
+    /// Moving means not stopped `at` a landmark.
     pub fn is_moving(&self) -> bool {
         self.at.is_none()
     }
@@ -143,10 +163,12 @@ pub enum FormationKind {
     FaceToFace,
     /// The clerk at the service counter, the customer not.
     Waiting,
+    /// None of the three.
     None,
 }
 
 impl FormationKind {
+    /// Every kind, in declaration order.
     pub const ALL: [FormationKind; 4] = [
         FormationKind::PresentObject,
         FormationKind::FaceToFace,
@@ -154,6 +176,7 @@ impl FormationKind {
         FormationKind::None,
     ];
 
+    /// The JSON spelling, e.g. `present_object`.
     pub fn as_str(self) -> &'static str {
         match self {
             FormationKind::PresentObject => "present_object",
@@ -167,11 +190,15 @@ impl FormationKind {
 /// A formation and its target (the product for `present_object`).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Formation {
+    /// Which formation.
     pub kind: FormationKind,
+    /// The product (a header landmark) for `present_object`; `None` for
+    /// every other kind.
     pub target: Option<String>,
 }
 
 impl Formation {
+    /// No formation, no target.
     pub fn none() -> Self {
         Self {
             kind: FormationKind::None,
@@ -179,6 +206,7 @@ impl Formation {
         }
     }
 
+    /// Presenting `product` (both at its display).
     pub fn present(product: &str) -> Self {
         Self {
             kind: FormationKind::PresentObject,
@@ -186,6 +214,7 @@ impl Formation {
         }
     }
 
+    /// A formation of `kind` without a target.
     pub fn of(kind: FormationKind) -> Self {
         Self { kind, target: None }
     }
@@ -195,9 +224,12 @@ impl Formation {
 /// simulators and evaluators, never by the learner.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Meaning {
+    /// The speech act, in the simulator's vocabulary.
     pub intent: String,
+    /// What it is about (a catalog feature), `None` for e.g. a greeting.
     #[serde(default)]
     pub topic: Option<String>,
+    /// The product it concerns, `None` when none.
     #[serde(default)]
     pub product: Option<String>,
 }
@@ -218,10 +250,13 @@ pub struct Verdict {
 /// nothing reads this except evaluation.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Truth {
+    /// What the speaker meant to do.
     #[serde(default)]
     pub intent: Option<String>,
+    /// What the speaker meant it to be about.
     #[serde(default)]
     pub topic: Option<String>,
+    /// The product the speaker meant.
     #[serde(default)]
     pub product: Option<String>,
     /// The utterance before speech-recognition noise.
@@ -231,6 +266,7 @@ pub struct Truth {
     /// response at that moment.
     #[serde(default)]
     pub acceptable: Vec<Meaning>,
+    /// Written by the closed-loop simulator only.
     #[serde(default)]
     pub verdict: Option<Verdict>,
 }
@@ -238,16 +274,25 @@ pub struct Truth {
 /// One action line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Action {
+    /// Seconds, the header's epoch; within `[started, ended]`, never decreasing.
     pub t: f64,
+    /// Who acted.
     pub actor: Actor,
+    /// The utterance that ended at `t`, `None` for a movement alone.
     pub speech: Option<Speech>,
+    /// This action starts a movement towards a new target (required when
+    /// `speech` is `None`).
     pub moved: bool,
+    /// The customer's spatial state at `t`.
     pub customer: SpatialState,
+    /// The clerk's spatial state at `t`, a robot's included.
     pub shopkeeper: SpatialState,
+    /// The formation of customer and clerk at `t`.
     pub formation: Formation,
     /// On clerk and robot actions: the formation reached when the movement
     /// this action starts ends. Always `None` on customer actions.
     pub target_formation: Option<Formation>,
+    /// Simulator ground truth; the learner strips it.
     #[serde(default)]
     pub truth: Option<Truth>,
 }
@@ -255,7 +300,9 @@ pub struct Action {
 /// A whole record: the header and its actions in time order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Session {
+    /// Line 1.
     pub header: SessionHeader,
+    /// Lines 2.., in time order.
     pub actions: Vec<Action>,
 }
 

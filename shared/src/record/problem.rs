@@ -9,6 +9,7 @@ use std::path::PathBuf;
 /// (a record decoded from the wire is numbered as if it had been written).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Problem {
+    /// 1-based line; 1 is the header.
     pub line: usize,
     /// Dotted path of the field, e.g. `customer.at`; empty for the whole line.
     pub field: String,
@@ -17,6 +18,7 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// A problem at `line` in `field` (empty: the whole line).
     pub fn new(line: usize, field: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             line,
@@ -46,14 +48,20 @@ impl fmt::Display for Problem {
 /// Reading a record failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// The file or folder could not be read.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// The file was read but breaks the record rules.
     #[error("{}: {} problem(s):\n{}", path.display(), problems.len(), list(path, problems))]
     Invalid {
+        /// The record file.
         path: PathBuf,
+        /// At most 50, in line order.
         problems: Vec<Problem>,
     },
 }

@@ -19,18 +19,26 @@ pub fn clerk_gaps(session: &Session) -> impl Iterator<Item = f64> + '_ {
 /// Figures over many sessions.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecordStats {
+    /// Sessions added.
     pub sessions: usize,
+    /// Summed session durations (`ended - started`), seconds.
     pub seconds: f64,
+    /// Actions per actor.
     pub actions: BTreeMap<Actor, usize>,
+    /// Actions with speech, per actor.
     pub utterances: BTreeMap<Actor, usize>,
+    /// Whitespace-separated words of those utterances, per actor.
     pub words: BTreeMap<Actor, usize>,
+    /// Every [`clerk_gaps`] value of every session, seconds.
     pub clerk_gaps: Vec<f64>,
+    /// Actions per formation kind at the action's time.
     pub formations: BTreeMap<FormationKind, usize>,
     /// Customer stops per landmark (a stop counted once, when it starts).
     pub customer_visits: BTreeMap<String, usize>,
 }
 
 impl RecordStats {
+    /// Counts one more session.
     pub fn add(&mut self, s: &Session) {
         self.sessions += 1;
         self.seconds += s.header.ended - s.header.started;
@@ -54,10 +62,12 @@ impl RecordStats {
         self.clerk_gaps.extend(clerk_gaps(s));
     }
 
+    /// Actions of every actor.
     pub fn total_actions(&self) -> usize {
         self.actions.values().sum()
     }
 
+    /// `n` divided by the number of sessions (0 without sessions).
     pub fn per_session(&self, n: usize) -> f64 {
         if self.sessions == 0 {
             0.0
@@ -66,6 +76,7 @@ impl RecordStats {
         }
     }
 
+    /// Mean words per utterance of `actor` (0 without utterances).
     pub fn words_per_utterance(&self, actor: Actor) -> f64 {
         let u = self.utterances.get(&actor).copied().unwrap_or(0);
         if u == 0 {

@@ -17,44 +17,99 @@ pub const MAX_TIME_S: f64 = 1e10;
 /// (dotted path, e.g. `people[2].role`) and what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SensorError {
+    /// A topic or live key that is not one of the sensor log's.
     #[error(
         "unknown sensor topic {topic:?}; expected /hri/session, /hri/tracks, /hri/speech or /hri/truth (live: a key ending in /sensors/session, /sensors/tracks or /sensors/speech)"
     )]
-    UnknownTopic { topic: String },
+    UnknownTopic {
+        /// The topic or key as received.
+        topic: String,
+    },
+    /// Not JSON, truncated, or followed by trailing data.
     #[error("{topic}: not valid JSON: {reason}")]
-    BadJson { topic: Topic, reason: String },
-    #[error("{topic}: {at}: {found} is not a finite number (JSON has no NaN or Infinity)")]
-    NonFinite {
+    BadJson {
+        /// The message's topic.
         topic: Topic,
-        at: String,
-        found: String,
-    },
-    #[error("{topic}: `{field}` is {role:?}; expected customer, shopkeeper, robot or unknown")]
-    UnknownRole {
-        topic: Topic,
-        field: String,
-        role: String,
-    },
-    #[error("{topic}: missing field `{field}`")]
-    MissingField { topic: Topic, field: String },
-    #[error("{topic}: `{field}`: {reason}")]
-    BadField {
-        topic: Topic,
-        field: String,
+        /// serde_json's reason.
         reason: String,
     },
+    /// `NaN`, `Infinity` or an overflowing number anywhere, or a non-finite
+    /// coordinate.
+    #[error("{topic}: {at}: {found} is not a finite number (JSON has no NaN or Infinity)")]
+    NonFinite {
+        /// The message's topic.
+        topic: Topic,
+        /// Where: a position in the text or a field.
+        at: String,
+        /// The offending token or value.
+        found: String,
+    },
+    /// A `role` outside customer, shopkeeper, robot, unknown.
+    #[error("{topic}: `{field}` is {role:?}; expected customer, shopkeeper, robot or unknown")]
+    UnknownRole {
+        /// The message's topic.
+        topic: Topic,
+        /// Dotted path of the role field.
+        field: String,
+        /// The role as written.
+        role: String,
+    },
+    /// A required field is absent.
+    #[error("{topic}: missing field `{field}`")]
+    MissingField {
+        /// The message's topic.
+        topic: Topic,
+        /// Dotted path of the field.
+        field: String,
+    },
+    /// A wrong type or an impossible value.
+    #[error("{topic}: `{field}`: {reason}")]
+    BadField {
+        /// The message's topic.
+        topic: Topic,
+        /// Dotted path of the field.
+        field: String,
+        /// What was expected and found.
+        reason: String,
+    },
+    /// A time below 0 or above [`MAX_TIME_S`].
     #[error("{topic}: `{field}` = {t} s is outside 0..{MAX_TIME_S:e} s; is the clock set?")]
     TimeOutOfRange {
+        /// The message's topic.
         topic: Topic,
+        /// The time field, e.g. `t_end`.
         field: &'static str,
+        /// The time, seconds.
         t: f64,
     },
+    /// Earlier than the previous accepted message of the same topic.
     #[error("{topic}: time went backwards: {t} s after {last} s")]
-    TimeBackwards { topic: Topic, t: f64, last: f64 },
+    TimeBackwards {
+        /// The message's topic.
+        topic: Topic,
+        /// This message's time, seconds.
+        t: f64,
+        /// The previous accepted time, seconds.
+        last: f64,
+    },
+    /// Two people with the same id in one tracker frame.
     #[error("/hri/tracks at {t} s: person id {id:?} appears more than once in the frame")]
-    DuplicateId { t: f64, id: String },
+    DuplicateId {
+        /// The frame's time, seconds.
+        t: f64,
+        /// The repeated id.
+        id: String,
+    },
+    /// A position far from the map origin or an impossible speed.
     #[error("/hri/tracks at {t} s: person {id:?} {what}")]
-    Jump { t: f64, id: String, what: String },
+    Jump {
+        /// The frame's time, seconds.
+        t: f64,
+        /// The person's tracker id.
+        id: String,
+        /// Where the person is and which limit it breaks.
+        what: String,
+    },
 }
 
 impl SensorError {

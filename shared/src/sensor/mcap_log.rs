@@ -15,17 +15,26 @@ use super::{MESSAGE_ENCODING, SCHEMA_ENCODING, SensorMessage, Topic, schema_json
 /// Writing an MCAP log failed.
 #[derive(Debug, thiserror::Error)]
 pub enum McapLogError {
+    /// Creating or flushing the file failed.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The log file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// The MCAP writer failed (its own I/O included).
     #[error("mcap: {0}")]
     Mcap(#[from] mcap::McapError),
+    /// A schema could not be serialized.
     #[error("json: {0}")]
     Json(#[from] serde_json::Error),
+    /// A message time that has no `u64` nanosecond log time.
     #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]
-    BadTime { t: f64 },
+    BadTime {
+        /// The time, seconds.
+        t: f64,
+    },
 }
 
 /// An MCAP writer for JSON channels. Messages must be written in log-time

@@ -41,13 +41,18 @@ pub const MESSAGE_ENCODING: &str = "json";
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Topic {
+    /// `/hri/session`.
     Session,
+    /// `/hri/tracks`.
     Tracks,
+    /// `/hri/speech`.
     Speech,
+    /// `/hri/truth` (simulator only).
     Truth,
 }
 
 impl Topic {
+    /// Every topic, in declaration order.
     pub const ALL: [Topic; 4] = [Topic::Session, Topic::Tracks, Topic::Speech, Topic::Truth];
     /// The topics an agent consumes (live keys exist only for these).
     pub const LIVE: [Topic; 3] = [Topic::Session, Topic::Tracks, Topic::Speech];
@@ -82,10 +87,12 @@ impl Topic {
         }
     }
 
+    /// The topic of an MCAP topic name; `None` for an unknown one.
     pub fn from_name(name: &str) -> Option<Topic> {
         Topic::ALL.into_iter().find(|t| t.name() == name)
     }
 
+    /// The topic of a live key's last chunk; `None` for an unknown one.
     pub fn from_stream(stream: &str) -> Option<Topic> {
         Topic::ALL.into_iter().find(|t| t.stream() == stream)
     }
@@ -105,17 +112,21 @@ impl std::fmt::Display for Topic {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
+    /// A customer.
     Customer,
     /// A human clerk.
     Shopkeeper,
+    /// The robot.
     Robot,
     /// The tracker could not tell.
     Unknown,
 }
 
 impl Role {
+    /// Every role, in declaration order.
     pub const ALL: [Role; 4] = [Role::Customer, Role::Shopkeeper, Role::Robot, Role::Unknown];
 
+    /// The JSON spelling, e.g. `customer`.
     pub fn as_str(self) -> &'static str {
         match self {
             Role::Customer => "customer",
@@ -130,7 +141,9 @@ impl Role {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SessionEventKind {
+    /// The customer entered.
     Begin,
+    /// The customer left.
     End,
 }
 
@@ -139,8 +152,11 @@ pub enum SessionEventKind {
 pub struct SessionEvent {
     /// Seconds.
     pub t: f64,
+    /// Entry or exit.
     pub event: SessionEventKind,
+    /// The visit's session id, non-empty.
     pub session: String,
+    /// The store id, non-empty.
     pub store: String,
 }
 
@@ -149,9 +165,11 @@ pub struct SessionEvent {
 pub struct TrackedPerson {
     /// The tracker's person id; it changes when the tracker swaps ids.
     pub id: String,
+    /// What the tracker takes this person for.
     pub role: Role,
     /// Metres in the store's map frame.
     pub x: f64,
+    /// Metres in the store's map frame.
     pub y: f64,
     /// Body orientation, radians.
     pub theta: f64,
@@ -160,17 +178,22 @@ pub struct TrackedPerson {
 /// `/hri/tracks`: every tracker frame (20 Hz in the thesis).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackFrame {
+    /// Seconds, sensor clock, of the frame.
     pub t: f64,
+    /// Everyone seen in the frame; ids unique within it.
     pub people: Vec<TrackedPerson>,
 }
 
 /// `/hri/speech`: one recognized utterance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeechEvent {
+    /// Seconds, sensor clock, of the utterance's start.
     pub t_start: f64,
+    /// Seconds, sensor clock, of the utterance's end (`>= t_start`).
     pub t_end: f64,
     /// The tracker's id of the speaker.
     pub speaker: String,
+    /// What the tracker takes the speaker for.
     pub role: Role,
     /// The recognizer's hypothesis, errors included.
     pub text: String,
@@ -179,8 +202,11 @@ pub struct SpeechEvent {
 /// `/hri/truth`: what a simulated speaker meant. Only evaluation reads it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TruthEvent {
+    /// Seconds, sensor clock.
     pub t: f64,
+    /// The tracker's id of the speaker.
     pub speaker: String,
+    /// The speech act, in the simulator's vocabulary.
     pub intent: String,
     /// Null when the utterance has no topic (a greeting).
     #[serde(default)]
@@ -195,13 +221,18 @@ pub struct TruthEvent {
 /// Any sensor-log message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SensorMessage {
+    /// On `/hri/session`.
     Session(SessionEvent),
+    /// On `/hri/tracks`.
     Tracks(TrackFrame),
+    /// On `/hri/speech`.
     Speech(SpeechEvent),
+    /// On `/hri/truth`.
     Truth(TruthEvent),
 }
 
 impl SensorMessage {
+    /// The topic this message travels on.
     pub fn topic(&self) -> Topic {
         match self {
             SensorMessage::Session(_) => Topic::Session,

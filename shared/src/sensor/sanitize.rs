@@ -64,6 +64,7 @@ pub struct Sanitizer {
 }
 
 impl Sanitizer {
+    /// A sanitizer that has seen nothing yet.
     pub fn new(limits: Limits) -> Self {
         Self {
             limits,
@@ -71,6 +72,7 @@ impl Sanitizer {
         }
     }
 
+    /// The counters so far.
     pub fn stats(&self) -> &SensorStats {
         &self.stats
     }

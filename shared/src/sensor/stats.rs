@@ -17,7 +17,9 @@ pub enum SkipReason {
     BadJson,
     /// `NaN`, `Infinity` or a number too large for a float.
     NonFinite,
+    /// A `role` outside the four of the format.
     UnknownRole,
+    /// A required field is absent.
     MissingField,
     /// A field of the wrong type or an impossible value (empty id, an
     /// utterance ending before it starts, an unknown session event).
@@ -34,6 +36,7 @@ pub enum SkipReason {
 }
 
 impl SkipReason {
+    /// Every reason, in declaration order.
     pub const ALL: [SkipReason; 10] = [
         SkipReason::UnknownTopic,
         SkipReason::BadJson,
@@ -47,6 +50,7 @@ impl SkipReason {
         SkipReason::Jump,
     ];
 
+    /// The counter's name, e.g. `bad_json`.
     pub fn as_str(self) -> &'static str {
         match self {
             SkipReason::UnknownTopic => "unknown_topic",
@@ -89,22 +93,27 @@ pub struct SensorStats {
 }
 
 impl SensorStats {
+    /// Messages of `topic` accepted.
     pub fn accepted(&self, topic: Topic) -> u64 {
         self.accepted[topic.index()]
     }
 
+    /// Messages skipped for `reason`.
     pub fn skipped(&self, reason: SkipReason) -> u64 {
         self.skipped[reason.index()]
     }
 
+    /// Messages of `topic` the consumer did not want.
     pub fn ignored(&self, topic: Topic) -> u64 {
         self.ignored[topic.index()]
     }
 
+    /// Accepted messages of every topic.
     pub fn total_accepted(&self) -> u64 {
         self.accepted.iter().sum()
     }
 
+    /// Skipped messages of every reason.
     pub fn total_skipped(&self) -> u64 {
         self.skipped.iter().sum()
     }
@@ -117,14 +126,17 @@ impl SensorStats {
             .filter(|(_, n)| *n > 0)
     }
 
+    /// One more accepted message of `topic`.
     pub fn count_accepted(&mut self, topic: Topic) {
         self.accepted[topic.index()] += 1;
     }
 
+    /// One more message skipped for `reason`.
     pub fn count_skipped(&mut self, reason: SkipReason) {
         self.skipped[reason.index()] += 1;
     }
 
+    /// One more unwanted message of `topic`.
     pub fn count_ignored(&mut self, topic: Topic) {
         self.ignored[topic.index()] += 1;
     }
