@@ -117,12 +117,15 @@ pub fn generate_scene<R: Rng>(rng: &mut R, scenario: Scenario, hall: &Hall) -> S
 /// What one objective chose on a batch of scenes of one scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shares {
+    /// The scenario of every scene of the batch.
     pub scenario: Scenario,
+    /// Scenes generated and chosen on.
     pub scenes: usize,
     /// Share of each of [`Behaviour::ALL`].
     pub behaviours: [f64; 6],
     /// The same folded into the columns of tables 4.1/4.2.
     pub ratios: Ratios,
+    /// Mean length of the scenes' `people` lists (a person referent included).
     pub mean_people: f64,
     /// Mean D_T of the gaze cone, the x axis of fig. 4.10.
     pub mean_d_t_gaze: f64,
@@ -177,10 +180,15 @@ pub const DENSITIES: [f64; 7] = [2.0, 5.0, 10.46, 20.0, 40.0, 80.0, 160.0];
 /// models, and the person-reference model over a sweep of densities.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CrowdReport {
+    /// The seed every batch's stream derives from.
     pub seed: u64,
+    /// Scenes per batch.
     pub scenes: usize,
+    /// The data-collection hall of the first two rows.
     pub hall: Hall,
+    /// Person-reference model, per scenario in [`Scenario::ALL`] order.
     pub model: Vec<Shares>,
+    /// Object-reference baseline (understandability only), same order.
     pub baseline: Vec<Shares>,
     /// (mean people, shares per scenario in [`Scenario::ALL`] order).
     pub sweep: Vec<(f64, Vec<Shares>)>,

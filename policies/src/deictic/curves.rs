@@ -10,6 +10,7 @@ use super::scenario::Scenario;
 /// One behaviour's terms along the x axis, D_T of the gaze cone.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
+    /// The behaviour this curve is of.
     pub behaviour: Behaviour,
     /// (D_T of the gaze cone, terms of this behaviour).
     pub points: Vec<(f64, UtilityTerms)>,

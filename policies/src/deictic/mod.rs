@@ -32,20 +32,40 @@ pub use speech::{ReferenceTerm, TermSource, compose, reference_term};
 /// Why a reference cannot be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DeicticError {
+    /// A position or heading is NaN or infinite.
     #[error("{what} has a non-finite coordinate")]
-    NonFinite { what: String },
+    NonFinite {
+        /// Which input, e.g. `robot pose`.
+        what: String,
+    },
+    /// The referent is closer than 1e-6 m to the robot.
     #[error(
         "the referent is {distance} m from the robot: there is no direction to point (refer to it as \"here\")"
     )]
-    ReferentAtRobot { distance: f64 },
+    ReferentAtRobot {
+        /// Robot -> referent distance, metres.
+        distance: f64,
+    },
+    /// A parameter out of its range.
     #[error("parameter {name} = {value} is invalid, expected {expected}")]
     BadParam {
+        /// The table 4.3 name, e.g. `tau`.
         name: &'static str,
+        /// The value given.
         value: f64,
+        /// The allowed range.
         expected: &'static str,
     },
+    /// A known person without a (non-empty) name to say.
     #[error("referent {id} is known to the listener but has no name")]
-    KnownWithoutName { id: String },
+    KnownWithoutName {
+        /// The referent's id.
+        id: String,
+    },
+    /// A scene file of another version.
     #[error("unsupported scene version {found:?}, expected \"hri.deictic/1\"")]
-    Version { found: String },
+    Version {
+        /// The `scene` value found.
+        found: String,
+    },
 }

@@ -16,8 +16,10 @@ use super::speech::{self, ReferenceTerm};
 pub enum Identity {
     /// The listener knows the referent: the name is used.
     KnownPerson {
+        /// The name the robot says.
         name: String,
     },
+    /// A person the listener does not know: described, or "that person".
     UnknownPerson,
     /// A product or landmark: no social cost.
     Object,
@@ -27,35 +29,47 @@ pub enum Identity {
 /// `"near": "coffee_shop"`, for objects also `"label": "Nikon"`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Referent {
+    /// Tracker id (person) or landmark id (object).
     pub id: String,
+    /// Metres, map frame.
     pub position: Point,
+    /// Known person, unknown person or object.
     pub identity: Identity,
+    /// Attribute name to value, for the descriptive term.
     pub attributes: BTreeMap<String, String>,
 }
 
 /// Someone the tracker sees.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackedPerson {
+    /// Tracker id.
     pub id: String,
+    /// Metres, map frame.
     pub position: Point,
 }
 
 /// One reference about to be made.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
+    /// The robot's pose, map frame; the cones' apex.
     pub robot: Pose,
+    /// The person the robot talks to, map frame.
     pub listener: Point,
+    /// Who or what is referred to.
     pub referent: Referent,
     /// Everyone the tracker sees; an entry with the referent's id is the
     /// referent itself and is not counted twice.
     pub people: Vec<TrackedPerson>,
+    /// Openness of the conversation, which sets the social cost.
     pub conversation: Conversation,
 }
 
 /// One of the six behaviours.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Behaviour {
+    /// Gaze only, casual or precise pointing.
     pub pointing: Pointing,
+    /// With a descriptive reference term.
     pub descriptive: bool,
 }
 
@@ -71,6 +85,7 @@ impl Behaviour {
         Behaviour::new(Pointing::Precise, true),
     ];
 
+    /// The behaviour `pointing` with or without a descriptive term.
     pub const fn new(pointing: Pointing, descriptive: bool) -> Self {
         Self {
             pointing,
@@ -83,11 +98,17 @@ impl Behaviour {
 /// and the utility curves (where D_h may be an expected, fractional count).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UtilityTerms {
+    /// D_T = D_h + D_e, total distraction.
     pub d_t: f64,
+    /// w1 t_reaction D_T.
     pub search_effort: f64,
+    /// 1 - (search effort + listening effort).
     pub understandability: f64,
+    /// R_awareness = 1 / D_T: the referent notices the reference.
     pub awareness_risk: f64,
+    /// -(R_awareness C_social).
     pub social_utility: f64,
+    /// Understandability + social utility.
     pub utility: f64,
 }
 
@@ -138,20 +159,32 @@ pub fn social_cost(identity: &Identity, conversation: Conversation, params: &Par
 /// Every term of the model for one behaviour in one scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BehaviourTerms {
+    /// The behaviour these terms are of.
     pub behaviour: Behaviour,
     /// False for a descriptive behaviour when the referent has nothing to
     /// describe it by; such a behaviour is reported but never chosen.
     pub available: bool,
+    /// D_h: people inside the cone, the referent included (>= 1).
     pub d_h: u32,
+    /// D_e = tau (2 theta - theta_referent), floored at 0.
     pub d_e: f64,
+    /// Reaction time per distraction, seconds.
     pub t_reaction: f64,
+    /// `c_desc` with a descriptive term, `c_nodesc` without.
     pub listening_effort: f64,
+    /// C_social: `beta_open` or `beta_closed` for people, 0 for objects.
     pub social_cost: f64,
+    /// D_T = D_h + D_e.
     pub d_t: f64,
+    /// w1 t_reaction D_T.
     pub search_effort: f64,
+    /// 1 - (search effort + listening effort).
     pub understandability: f64,
+    /// 1 / D_T.
     pub awareness_risk: f64,
+    /// -(awareness risk x social cost).
     pub social_utility: f64,
+    /// Understandability + social utility.
     pub utility: f64,
 }
 
@@ -160,11 +193,13 @@ pub struct BehaviourTerms {
 pub struct Evaluation {
     /// Robot -> referent distance (m).
     pub distance: f64,
+    /// Angle the referent subtends, 2 atan(w_ref / (2 distance)), radians.
     pub theta_referent: f64,
     /// Referent direction relative to the robot's heading (rad, > 0 left):
     /// how far the robot turns; by the spec the cone follows the referent,
     /// so a referent behind the robot is evaluated like one in front.
     pub bearing: f64,
+    /// One entry per behaviour, in [`Behaviour::ALL`] order.
     pub behaviours: Vec<BehaviourTerms>,
 }
 
@@ -195,6 +230,7 @@ impl Evaluation {
         best.map_or(Behaviour::ALL[0], |t| t.behaviour)
     }
 
+    /// The terms of one behaviour.
     pub fn terms(&self, behaviour: Behaviour) -> Option<&BehaviourTerms> {
         self.behaviours.iter().find(|t| t.behaviour == behaviour)
     }
@@ -203,8 +239,11 @@ impl Evaluation {
 /// A chosen behaviour, why, and the reference term to say with it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Selection {
+    /// The behaviour chosen.
     pub choice: Behaviour,
+    /// What to say with it (descriptive or not, as chosen).
     pub term: ReferenceTerm,
+    /// All six evaluations, so a reader sees why it won.
     pub evaluation: Evaluation,
 }
 

@@ -19,15 +19,21 @@ pub struct Params {
     pub t_u: f64,
     /// Environmental distraction per radian of cone.
     pub tau: f64,
+    /// Social cost C_social in an open conversation.
     pub beta_open: f64,
+    /// Social cost C_social in a closed conversation (much larger).
     pub beta_closed: f64,
     /// Width of a referent (m), for the angle it occupies.
     pub w_ref: f64,
+    /// Listening effort with a descriptive term.
     pub c_desc: f64,
+    /// Listening effort without a descriptive term.
     pub c_nodesc: f64,
     /// Cone half-angles (rad).
     pub theta_gaze: f64,
+    /// Casual pointing cone half-angle (rad).
     pub theta_casual: f64,
+    /// Precise pointing cone half-angle (rad).
     pub theta_precise: f64,
 }
 

@@ -14,12 +14,14 @@ use super::speech;
 /// The choice for a product reference and the sentence to say with it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProductReference {
+    /// The behaviour chosen (person-reference model; objects carry no social cost).
     pub behaviour: Behaviour,
     /// "the Nikon" or, with a descriptive term, "the black Nikon" /
     /// "the Nikon by the window".
     pub term: String,
     /// "Over there we have the Nikon by the window."
     pub sentence: String,
+    /// All six evaluations.
     pub evaluation: Evaluation,
 }
 

@@ -9,8 +9,11 @@ use super::scenario::{Ratios, Scenario};
 /// One trend of thesis 4.7.3 and whether the simulated crowds show it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trend {
+    /// The thesis's claim, e.g. "closed -> gaze only at every density".
     pub claim: &'static str,
+    /// Whether the report's shares show it.
     pub holds: bool,
+    /// The figures the verdict rests on.
     pub detail: String,
 }
 

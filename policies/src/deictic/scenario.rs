@@ -8,10 +8,15 @@ use super::model::Identity;
 /// Object, or a person in an open/closed conversation, known or not.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Scenario {
+    /// A mutual friend, in an open conversation.
     OpenKnown,
+    /// An unknown person, in an open conversation.
     OpenUnknown,
+    /// A mutual friend, in a closed conversation (e.g. gossip).
     ClosedKnown,
+    /// An unknown person, in a closed conversation.
     ClosedUnknown,
+    /// A product or landmark.
     Object,
 }
 
@@ -19,11 +24,14 @@ pub enum Scenario {
 /// (descriptive, name only, none), as in the columns of tables 4.1/4.2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ratios {
+    /// Gaze, casual, precise; sums to 1.
     pub pointing: [f64; 3],
+    /// Descriptive, name only, no term; sums to 1.
     pub term: [f64; 3],
 }
 
 impl Scenario {
+    /// The five, in the thesis tables' row order.
     pub const ALL: [Scenario; 5] = [
         Scenario::OpenKnown,
         Scenario::OpenUnknown,
@@ -54,6 +62,7 @@ impl Scenario {
         }
     }
 
+    /// The scenario of a [`Scenario::name`]; `None` for any other text.
     pub fn parse(name: &str) -> Option<Scenario> {
         Scenario::ALL.into_iter().find(|s| s.name() == name)
     }

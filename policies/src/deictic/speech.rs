@@ -7,16 +7,20 @@ use super::model::{Identity, Referent};
 /// Where the words of a reference term come from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum TermSource {
+    /// A known person's name.
     Name,
     /// A describable attribute, by its key (`badge`, `near`, ...).
     Attribute(String),
+    /// Nothing to describe by: "that person", "over there".
     Plain,
 }
 
 /// The words that single out the referent.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ReferenceTerm {
+    /// The words, e.g. "the person with the blue badge".
     pub text: String,
+    /// Where they come from.
     pub source: TermSource,
 }
 
