@@ -30,9 +30,12 @@ use super::types::{Landmark, Point, Role, SegmentKind, TrackSample, nearest_land
 /// which the thesis's estimate usually settled).
 const SPREAD_HORIZON: f64 = 3.0;
 
+/// How [`Calibration::fit`] fits a store; the defaults are the thesis's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionConfig {
+    /// Stopped/moving segmentation.
     pub segment: SegmentConfig,
+    /// Trajectory resampling and DTW band.
     pub dtw: DtwParams,
     /// k of the stopping-location k-means; `None`: one per landmark.
     pub stop_k: Option<usize>,
@@ -40,6 +43,7 @@ pub struct MotionConfig {
     pub trajectory_k: usize,
     /// Above this many moving segments, medoids are fitted on a seeded sample.
     pub max_fit_segments: usize,
+    /// Iteration cap of k-means and k-medoids.
     pub max_iter: usize,
 }
 
@@ -59,7 +63,9 @@ impl Default for MotionConfig {
 /// A k-means centroid of stopped segments, named by its nearest landmark.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoppingLocation {
+    /// The nearest landmark's id; clusters with the same name are merged.
     pub landmark: String,
+    /// The centroid, metres, map frame.
     pub pos: Point,
     /// Stopped segments in the cluster.
     pub count: usize,
@@ -68,17 +74,22 @@ pub struct StoppingLocation {
 /// The medoid of a trajectory cluster, resampled at `DtwParams::dt`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TypicalTrajectory {
+    /// The medoid's resampled positions, metres, map frame.
     pub points: Vec<Point>,
     /// Nearest stopping locations of the medoid's first and last point.
     pub from: String,
+    /// Landmark of the stopping location nearest the last point.
     pub to: String,
     /// Moving segments in the cluster (the online estimate's prior weight).
     pub count: usize,
 }
 
+/// One role's fitted motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RoleCalibration {
+    /// Where this role stops.
     pub stops: Vec<StoppingLocation>,
+    /// Its typical walks, up to `trajectory_k`.
     pub trajectories: Vec<TypicalTrajectory>,
     /// Median open-ended DTW distance (m) of the first 3 s of each fitted
     /// walk to its own medoid: how far, at decision time, a walk typically
@@ -98,11 +109,14 @@ impl RoleCalibration {
     }
 }
 
+/// A store's fitted motion model (`docs/calibration.md`, `calibration`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Calibration {
     /// The segmentation and resampling used at fit time; online use must match.
     pub segment: SegmentConfig,
+    /// The resampling and band used at fit time.
     pub dtw: DtwParams,
+    /// Each role fitted apart.
     pub roles: BTreeMap<Role, RoleCalibration>,
 }
 
@@ -134,6 +148,7 @@ impl Calibration {
         })
     }
 
+    /// One role's calibration, or [`MotionError::MissingRole`].
     pub fn role(&self, role: Role) -> Result<&RoleCalibration, MotionError> {
         self.roles.get(&role).ok_or(MotionError::MissingRole(role))
     }

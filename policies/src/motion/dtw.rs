@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::types::{Point, TrackSample};
 
+/// Resampling and band of the DTW distance (`calibration.dtw` in the file).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DtwParams {
     /// Resampling period, seconds.

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::track::AbstractTrack;
 use super::types::{Formation, Landmark, LandmarkKind, Point, SpatialState, landmark_kind};
 
+/// How formations are named from positions and states.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FormationParams {
     /// Largest distance for face_to_face, metres (thesis: 1.5).
@@ -50,7 +51,9 @@ impl Default for FormationParams {
 /// One participant at one moment.
 #[derive(Debug, Clone, Copy)]
 pub struct Person<'a> {
+    /// Stopped at a landmark or moving.
     pub state: &'a SpatialState,
+    /// Metres, map frame.
     pub pos: Point,
 }
 

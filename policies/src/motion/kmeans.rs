@@ -4,11 +4,14 @@ use rand::Rng;
 
 use super::types::Point;
 
+/// A k-means result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KMeans {
+    /// The cluster centres.
     pub centroids: Vec<Point>,
     /// Cluster of each input point.
     pub assignment: Vec<usize>,
+    /// Points per cluster, in `centroids` order.
     pub counts: Vec<usize>,
 }
 

@@ -30,12 +30,15 @@ impl DistMatrix {
         }
         Self { n, data }
     }
+    /// Number of items.
     pub fn len(&self) -> usize {
         self.n
     }
+    /// No items.
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }
+    /// Distance between items `i` and `j` (0 on the diagonal; symmetric).
     pub fn get(&self, i: usize, j: usize) -> f64 {
         if i == j {
             return 0.0;
@@ -46,6 +49,7 @@ impl DistMatrix {
     }
 }
 
+/// A k-medoids result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KMedoids {
     /// Item index of each medoid.

@@ -9,8 +9,11 @@ use super::types::{Formation, FormationKind};
 /// A true move of the customer (from the simulator, or a labelled log).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MoveTruth {
+    /// Seconds, when the walk starts.
     pub t_start: f64,
+    /// Seconds, when it ends.
     pub t_end: f64,
+    /// The true destination landmark.
     pub to: String,
 }
 
@@ -40,13 +43,16 @@ pub fn target_hit_rate(moves: &[MoveTruth], estimates: &[Estimate], deadline: f6
 /// Agreement of estimated and true formations (kind and target).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FormationScore {
+    /// Pairs added.
     pub total: usize,
+    /// Pairs equal in kind and target.
     pub correct: usize,
     /// `confusion[truth][estimate]` by [`FormationKind::index`].
     pub confusion: [[usize; 4]; 4],
 }
 
 impl FormationScore {
+    /// Scores one estimate against its truth.
     pub fn add(&mut self, estimate: &Formation, truth: &Formation) {
         self.total += 1;
         self.correct += usize::from(estimate == truth);

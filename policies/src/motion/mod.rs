@@ -44,12 +44,16 @@ pub use types::{
 /// What can go wrong when fitting or using a motion calibration.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MotionError {
+    /// Fitting needs at least one landmark.
     #[error("no landmarks given: stopping locations cannot be named")]
     NoLandmarks,
+    /// This role's tracks never stop.
     #[error("role {0:?}: the tracks contain no stopped segment, so there is no stopping location")]
     NoStops(Role),
+    /// The calibration has no entry for this role.
     #[error("role {0:?} is not in the calibration")]
     MissingRole(Role),
+    /// A [`MotionConfig`] value out of range (which one, in words).
     #[error("invalid motion config: {0}")]
     Config(String),
 }

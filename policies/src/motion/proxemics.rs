@@ -19,13 +19,16 @@ use serde::{Deserialize, Serialize};
 
 use super::types::{Formation, FormationKind, Landmark, LandmarkKind, Point, Pose};
 
+/// Distances and angles of [`robot_goal`] (module docs say how each is used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProxemicsParams {
+    /// Robot to product for present_object, metres (1.0).
     pub present_distance: f64,
-    /// Radians.
+    /// Off the product-customer line for present_object, radians (50 degrees).
     pub present_angle: f64,
+    /// In front of the customer for face_to_face, metres (1.2).
     pub face_distance: f64,
-    /// Seconds.
+    /// How far ahead the customer's position is projected, seconds (1.5).
     pub projection_horizon: f64,
     /// Below this speed the customer is treated as standing, m/s.
     pub standing_speed: f64,

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::types::{Point, Segment, SegmentKind, TrackSample};
 
+/// How tracks split into stopped and moving segments (`calibration.segment`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SegmentConfig {
     /// Speed separating stopped from moving, m/s (thesis: 0.55).

@@ -10,8 +10,10 @@ use rand::Rng;
 
 use super::types::{Landmark, LandmarkKind, Point, TrackSample};
 
+/// How walks are generated; the defaults imitate the thesis's tracker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthConfig {
+    /// Sampling rate, Hz (20).
     pub hz: f64,
     /// Standard deviation of the position noise per axis, metres.
     pub noise: f64,
@@ -47,15 +49,22 @@ impl Default for SynthConfig {
 /// One true move: departure, arrival, and the landmarks at both ends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthMove {
+    /// Seconds, departure.
     pub t_start: f64,
+    /// Seconds, arrival.
     pub t_end: f64,
+    /// Landmark left.
     pub from: String,
+    /// Landmark reached.
     pub to: String,
 }
 
+/// One person's generated track and its ground truth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthWalk {
+    /// The noisy samples, time-ordered, dropouts left out.
     pub samples: Vec<TrackSample>,
+    /// Every move made, in order.
     pub moves: Vec<SynthMove>,
 }
 

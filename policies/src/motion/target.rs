@@ -28,6 +28,7 @@ use super::dtw::{DtwParams, dtw_open_end, fill_bins};
 use super::segment::{SegmentConfig, ls_velocity};
 use super::types::{Point, Role, SpatialState, TrackSample};
 
+/// Settings of the online target estimate (thesis 2.4.3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TargetParams {
     /// Kernel width on the DTW distance, as a multiple of the role's
@@ -53,7 +54,9 @@ impl Default for TargetParams {
 /// An emitted motion target and its share of the cluster weight.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
+    /// The estimated destination's landmark id.
     pub landmark: String,
+    /// Its share of the summed cluster weight, above `emit_share`.
     pub share: f64,
     /// Time of the sample that produced it.
     pub t: f64,
@@ -78,6 +81,8 @@ pub struct TargetEstimator {
 }
 
 impl TargetEstimator {
+    /// An estimator for `role` of a calibration; errors when the role is
+    /// not in it.
     pub fn new(cal: &Calibration, role: Role, params: TargetParams) -> Result<Self, MotionError> {
         Ok(Self {
             cal: cal.role(role)?.clone(),

@@ -12,19 +12,25 @@ use super::calibration::RoleCalibration;
 use super::segment::{SegmentConfig, segment, valid_indices};
 use super::types::{Point, SegmentKind, SpatialState, TrackSample};
 
+/// One segment of a track with its spatial state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StateSpan {
+    /// Seconds, the segment's first sample.
     pub t0: f64,
+    /// Seconds, its last sample.
     pub t1: f64,
+    /// Stopped at a named stop, or moving between them (look-ahead target).
     pub state: SpatialState,
     /// Mean position over the span.
     pub mean: Point,
 }
 
+/// One person's track after offline abstraction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AbstractTrack {
     /// The valid samples, time-ordered.
     pub samples: Vec<TrackSample>,
+    /// Time-ordered; stops no stopping location names are left out.
     pub spans: Vec<StateSpan>,
 }
 
@@ -77,6 +83,8 @@ impl AbstractTrack {
         Some(self.spans.partition_point(|s| s.t0 <= t).saturating_sub(1))
     }
 
+    /// The state of the span in force at `t` (the first span before the
+    /// track starts); `None` without spans or for a non-finite `t`.
     pub fn state_at(&self, t: f64) -> Option<&SpatialState> {
         self.span_index(t).map(|i| &self.spans[i].state)
     }
