@@ -48,6 +48,7 @@ pub fn motion_state(s: &record::SpatialState) -> SpatialState {
     }
 }
 
+/// A motion formation as a record formation (same kind, same target).
 pub fn record_formation(f: &Formation) -> record::Formation {
     let kind = match f.kind {
         FormationKind::PresentObject => record::FormationKind::PresentObject,
@@ -61,6 +62,7 @@ pub fn record_formation(f: &Formation) -> record::Formation {
     }
 }
 
+/// A record formation as a motion formation (same kind, same target).
 pub fn motion_formation(f: &record::Formation) -> Formation {
     let kind = match f.kind {
         record::FormationKind::PresentObject => FormationKind::PresentObject,

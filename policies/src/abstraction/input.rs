@@ -16,22 +16,32 @@ use crate::motion::types::{Point, TrackSample};
 /// A recognized utterance, which becomes an action at its end.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Utterance {
+    /// Seconds, sensor clock, of the utterance's end.
     pub t_end: f64,
+    /// Who spoke, from the speech role or, for `unknown`, the tracked id.
     pub actor: Actor,
+    /// The recognizer's text, trimmed, not empty.
     pub text: String,
 }
 
 /// What the abstraction needs of one visit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SessionLog {
+    /// Session id of the first `begin` event; `None` without one.
     pub session: Option<String>,
+    /// Store id of the first `begin` event.
     pub store: Option<String>,
+    /// Seconds, time of the first `begin` event.
     pub begin: Option<f64>,
+    /// Seconds, time of the first `end` event.
     pub end: Option<f64>,
+    /// The customer's track, in arrival order.
     pub customer: Vec<TrackSample>,
+    /// The clerk's (shopkeeper's or robot's) track, in arrival order.
     pub clerk: Vec<TrackSample>,
     /// Shopkeeper, or robot when the tracker saw a robot serve.
     pub clerk_actor: Actor,
+    /// Every usable utterance, in arrival order.
     pub speech: Vec<Utterance>,
     /// Earliest and latest time of any message, for logs without session events.
     pub span: Option<(f64, f64)>,

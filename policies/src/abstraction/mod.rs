@@ -26,18 +26,30 @@ use crate::motion::{MotionError, Role};
 /// Why a log could not be abstracted or a calibration used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AbstractError {
+    /// No `begin` event, so the record would have no session id.
     #[error("the log has no /hri/session begin event naming the session")]
     NoSession,
+    /// No tracker frame of the log (or of any calibration log) shows this role.
     #[error("the log has no usable {0:?} track: no tracker frame shows that role")]
     NoTrack(Role),
+    /// The tracker saw a robot serve, and a human-robot record needs its id.
     #[error("a robot served but no robot id was given")]
     NoRobot,
+    /// A calibration fit was asked for with no logs.
     #[error("no calibration logs: nothing to fit on")]
     NoLogs,
+    /// The calibration file is another store's.
     #[error("calibration is for store {found:?}, not {expected:?}")]
-    WrongStore { expected: String, found: String },
+    WrongStore {
+        /// The store being abstracted.
+        expected: String,
+        /// The file's `store`.
+        found: String,
+    },
+    /// The calibration file does not parse or fails a check (the reason).
     #[error("not a calibration file: {0}")]
     BadFile(String),
+    /// Fitting or using the motion calibration failed.
     #[error(transparent)]
     Motion(#[from] MotionError),
 }

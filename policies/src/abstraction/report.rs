@@ -23,13 +23,17 @@ pub const FIELDS: [&str; 11] = [
     "target_formation",
 ];
 
+/// How often one record field agreed over matched actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct FieldAgreement {
+    /// Matched pairs where the field is equal.
     pub agree: usize,
+    /// Matched pairs where the field applies.
     pub total: usize,
 }
 
 impl FieldAgreement {
+    /// `agree / total`; `None` when the field never applied.
     pub fn share(&self) -> Option<f64> {
         (self.total > 0).then(|| self.agree as f64 / self.total as f64)
     }
@@ -90,11 +94,17 @@ pub fn true_moves(truth: &Session) -> Vec<MoveTruth> {
 /// Figures summed over sessions.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct AbstractionReport {
+    /// Sessions added.
     pub sessions: usize,
+    /// Actions in the produced records.
     pub produced: usize,
+    /// Actions in the true records.
     pub truth: usize,
+    /// One-to-one pairs of produced and true actions.
     pub matched: usize,
+    /// True customer moves.
     pub moves: usize,
+    /// Moves whose target was estimated right by the deadline.
     pub move_hits: usize,
     /// Formations of matched actions.
     pub formation: FormationScore,
@@ -132,14 +142,18 @@ impl AbstractionReport {
         }
     }
 
+    /// Matched share of produced actions; `None` without any.
     pub fn precision(&self) -> Option<f64> {
         (self.produced > 0).then(|| self.matched as f64 / self.produced as f64)
     }
 
+    /// Matched share of true actions; `None` without any.
     pub fn recall(&self) -> Option<f64> {
         (self.truth > 0).then(|| self.matched as f64 / self.truth as f64)
     }
 
+    /// Share of true moves whose target was right by the deadline; `None`
+    /// without moves.
     pub fn target_hit_rate(&self) -> Option<f64> {
         (self.moves > 0).then(|| self.move_hits as f64 / self.moves as f64)
     }

@@ -19,9 +19,13 @@ use crate::motion::{
     formation, target_formation_by_lookahead,
 };
 
+/// Settings of [`abstract_session`]; the formation rule defaults to the
+/// simulator's reading (`WaitingFirst`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AbstractParams {
+    /// The customer's online target estimate.
     pub target: TargetParams,
+    /// How formations are named.
     pub formation: FormationParams,
     /// An utterance end and a move start of the same actor this close
     /// (seconds) are one action: "say this and go there".
@@ -50,6 +54,7 @@ impl Default for AbstractParams {
 /// A record and what produced its customer targets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Abstracted {
+    /// The session record.
     pub session: Session,
     /// Every motion target the online estimator emitted (for scoring).
     pub estimates: Vec<Estimate>,

@@ -20,14 +20,18 @@ use crate::motion::{Calibration, MotionConfig};
 /// The `format` value this version reads and writes.
 pub const CALIBRATION_FORMAT: &str = "hri.motion-calibration/1";
 
+/// A store's calibration file (`docs/calibration.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoreCalibration {
+    /// Always [`CALIBRATION_FORMAT`]; checked by [`StoreCalibration::from_json`].
     pub format: String,
+    /// The store id; a reader refuses another store's file.
     pub store: String,
     /// The layout's landmarks at fit time (formations need their kinds).
     pub landmarks: Vec<Landmark>,
     /// How many logs it was fitted on.
     pub logs: usize,
+    /// The fitted segmentation, DTW settings and both roles.
     pub calibration: Calibration,
 }
 
@@ -66,6 +70,7 @@ impl StoreCalibration {
         })
     }
 
+    /// The file's bytes: pretty-printed JSON.
     pub fn to_json(&self) -> Vec<u8> {
         // Plain structs with string keys: serializing cannot fail.
         serde_json::to_vec_pretty(self).unwrap_or_default()
