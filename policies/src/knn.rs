@@ -60,10 +60,12 @@ impl KdTree {
         }
     }
 
+    /// Points in the tree.
     pub fn len(&self) -> usize {
         self.ids.len()
     }
 
+    /// The tree holds no point.
     pub fn is_empty(&self) -> bool {
         self.ids.is_empty()
     }

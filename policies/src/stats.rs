@@ -4,14 +4,20 @@
 /// A share with its 95 % Wilson score interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Proportion {
+    /// Successes counted.
     pub successes: usize,
+    /// Trials counted.
     pub trials: usize,
+    /// `successes / trials`; 0 without trials.
     pub share: f64,
+    /// Lower end of the 95 % Wilson interval; 0 without trials.
     pub low: f64,
+    /// Upper end of the 95 % Wilson interval; 0 without trials.
     pub high: f64,
 }
 
 impl Proportion {
+    /// The share and its interval (all three 0 when `trials` is 0).
     pub fn new(successes: usize, trials: usize) -> Self {
         if trials == 0 {
             return Self {
