@@ -4,6 +4,8 @@
 //! operator's own JSON5 file. One place, so the edge and the learner can
 //! never disagree on scouting or retries.
 
+#![warn(missing_docs)]
+
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 
 /// Zenoh refused the configuration: a base file that does not load, or a

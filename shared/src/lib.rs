@@ -7,6 +7,8 @@
 //! wire format. It knows nothing of Zenoh sessions, models or clocks and
 //! stays dependency-light so that every tool can read a record.
 
+#![warn(missing_docs)]
+
 pub mod bundle;
 pub mod command;
 pub mod config;
