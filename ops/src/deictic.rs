@@ -78,11 +78,7 @@ pub fn run(args: &DeicticArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&output)?);
         let (s, params) = scene::from_file(&file)?;
         let scenario = Scenario::of(&s.referent.identity, s.conversation);
-        plot_input = (
-            scenario,
-            s.robot.pos().dist(s.referent.position),
-            params,
-        );
+        plot_input = (scenario, s.robot.pos().dist(s.referent.position), params);
     }
     if let Some(out) = &args.plot {
         let (scenario, distance, params) = plot_input;
