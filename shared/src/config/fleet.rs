@@ -98,7 +98,7 @@ pub struct TrainConfig {
     /// Train on the most recent this many sessions only (0: all of them).
     #[serde(default)]
     pub window_sessions: usize,
-    /// Share of sessions held out for the promotion gate, in `[0, 1)`.
+    /// Share of sessions held out for the promotion gate.
     #[serde(default = "default_holdout")]
     pub holdout: f64,
     /// LSA dimensions of customer and clerk speech (as `hri train
