@@ -8,6 +8,7 @@
 
 pub mod admin;
 pub mod control;
+pub mod gate;
 pub mod ingest;
 pub mod learner;
 pub mod probe;

@@ -1,28 +1,25 @@
-//! One training run: gather the training sessions of every store, hold
-//! some out (seeded), fit a candidate, evaluate it and the production
-//! bundle on the same held-out sessions, and let the gate decide.
-//!
-//! The gate's metric is the agreement of `predict::evaluate` (same target
-//! formation and overlapping words, or both doing nothing): the learner
-//! never reads `truth` (a fleet has none), so it can only ask whether a
-//! model does what the human clerk did. Exact-action accuracy would not do:
-//! it scores each model against its own action space, so a model with
-//! fewer classes looks better.
+//! One training run: gather the training sessions of every store, split
+//! them by the stable held-out partition (`compare::held_out`, by session
+//! id), fit a candidate on the training side, and let the gate (`gate.rs`)
+//! compare it with production on held-out sessions neither trained on.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Instant, UNIX_EPOCH};
 
 use hri_policies::predict::{self, FitConfig, PredictorKind, Runtime, compare};
+use hri_policies::stats::McNemar;
 use hri_policies::text::Dim;
 use hri_shared::config::FleetConfig;
 use hri_shared::durable;
 use hri_shared::record::{Session, Source};
 use serde::{Deserialize, Serialize};
 
+pub use crate::gate::Score;
+use crate::gate::{self, GateReport, GateRule, ProductionTraining};
 use crate::registry::Registry;
 use crate::schedule::{Trigger, parse_time_of_day};
-use crate::store::{SessionFilter, SessionStore};
+use crate::store::{SessionEntry, SessionFilter, SessionStore};
 
 /// What the learner trains and how it judges; from `fleet.toml`, with the
 /// fit settings open so tests can shrink them.
@@ -35,9 +32,10 @@ pub struct LearnConfig {
     pub include_robot_sessions: bool,
     /// Train on the most recent this many sessions (0: all).
     pub window: usize,
+    /// Share of the stable held-out partition (`compare::held_out`).
     pub holdout: f64,
     pub seed: u64,
-    pub max_drop: f64,
+    pub gate: GateRule,
     /// `store/robot` of the canaries.
     pub canary: Vec<String>,
     pub window_secs: f64,
@@ -56,7 +54,7 @@ impl Default for LearnConfig {
             window: 0,
             holdout: 0.2,
             seed: 0,
-            max_drop: 0.0,
+            gate: GateRule::default(),
             canary: Vec::new(),
             window_secs: 300.0,
             check_every: std::time::Duration::from_secs(5),
@@ -86,7 +84,11 @@ impl From<&FleetConfig> for LearnConfig {
             window: c.train.window_sessions,
             holdout: c.train.holdout,
             seed: c.train.seed,
-            max_drop: c.gate.max_drop,
+            gate: GateRule {
+                max_drop: c.gate.max_drop,
+                min_points: c.gate.min_points,
+                alpha: c.gate.alpha,
+            },
             canary: c.rollout.canary.clone(),
             window_secs: c.rollout.window_secs as f64,
             check_every: std::time::Duration::from_secs(5),
@@ -94,24 +96,22 @@ impl From<&FleetConfig> for LearnConfig {
     }
 }
 
-/// Held-out accuracy of one model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Score {
-    pub version: Option<String>,
-    /// Decision points of the held-out sessions.
-    pub points: usize,
-    /// Points where the model agrees with what the clerk did.
-    pub exact: usize,
-    /// exact / points (0 with no points).
-    pub accuracy: f64,
-}
-
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunData {
+    /// Sessions the run considered (after the window).
     pub sessions: usize,
     pub train_sessions: usize,
     pub held_out: usize,
     pub stores: Vec<String>,
+    /// Training sessions in the store before the window: what the
+    /// schedule's "new sessions since the last run" counts from. Absent in
+    /// records before format 2.
+    #[serde(default)]
+    pub available: Option<usize>,
+    /// Session ids the candidate was trained on, so a later gate never
+    /// scores this model on them. Absent before format 2.
+    #[serde(default)]
+    pub trained_on: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -120,6 +120,11 @@ pub struct RunParams {
     pub holdout: f64,
     pub seed: u64,
     pub max_drop: f64,
+    /// The gate's other settings; absent before format 2.
+    #[serde(default)]
+    pub min_points: Option<usize>,
+    #[serde(default)]
+    pub alpha: Option<f64>,
     pub include_robot_sessions: bool,
     /// Most recent sessions trained on (0: all); absent in older records.
     #[serde(default)]
@@ -128,9 +133,12 @@ pub struct RunParams {
 }
 
 /// The file `<data_dir>/runs/<id>.json`: everything needed to see why a
-/// model was or was not promoted.
+/// model was or was not promoted (`docs/config.md`, run records).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// [`RUN_RECORD_FORMAT`]; records without it are format 1.
+    #[serde(default = "format_1")]
+    pub format: u32,
     pub id: String,
     pub trigger: Trigger,
     pub started_at: f64,
@@ -143,6 +151,18 @@ pub struct RunRecord {
     /// The registry version of the promoted candidate.
     pub version: Option<String>,
     pub reason: String,
+    /// What the gate compared and decided; absent before format 2.
+    #[serde(default)]
+    pub gate: Option<GateReport>,
+}
+
+/// Format 2 added `data.available`, `data.trained_on`, the gate's
+/// settings and `gate`, and renamed the scores' `exact`/`accuracy` to
+/// `agreeing`/`agreement` (read under either name).
+pub const RUN_RECORD_FORMAT: u32 = 2;
+
+fn format_1() -> u32 {
+    1
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -162,17 +182,17 @@ pub enum TrainError {
     },
 }
 
-/// The training sessions, ordered by session id so the seeded split does
-/// not depend on ingest order. `window` > 0 keeps only the most recent
-/// that many (by start time): the shops' behaviour drifts, and a run's
-/// memory grows with its data.
+/// The training sessions with their store entries, ordered by session id.
+/// `window` > 0 keeps only the most recent that many (by start time): the
+/// shops' behaviour drifts, and a run's memory grows with its data. Also
+/// returns how many there were before the window.
 pub fn training_sessions(
     store: &SessionStore,
     include_robot: bool,
     window: usize,
-) -> Result<Vec<Session>, TrainError> {
-    let mut entries = store.list(&SessionFilter::default())?;
-    entries.retain(|e| include_robot || e.source == Source::HumanHuman);
+) -> Result<(Vec<(SessionEntry, Session)>, usize), TrainError> {
+    let mut entries = eligible(store, include_robot)?;
+    let available = entries.len();
     if window > 0 && entries.len() > window {
         entries.sort_by(|a, b| {
             b.started
@@ -182,58 +202,62 @@ pub fn training_sessions(
         entries.truncate(window);
     }
     entries.sort_by(|a, b| a.session.cmp(&b.session));
-    entries
-        .iter()
+    let sessions = entries
+        .into_iter()
         .map(|e| {
-            store.read(e).map_err(|err| TrainError::Read {
+            let s = store.read(&e).map_err(|err| TrainError::Read {
                 path: e.path.clone(),
                 message: err.to_string(),
-            })
+            })?;
+            Ok((e, s))
         })
-        .collect()
+        .collect::<Result<_, TrainError>>()?;
+    Ok((sessions, available))
 }
 
-fn score(version: Option<String>, rt: &Runtime, held: &[Session]) -> Result<Score, TrainError> {
-    let ev = predict::evaluate(rt, held)?;
-    let exact = ev.iter().filter(|e| e.agrees).count();
-    let points = ev.len();
-    let accuracy = if points == 0 {
-        0.0
-    } else {
-        exact as f64 / points as f64
-    };
-    Ok(Score {
-        version,
-        points,
-        exact,
-        accuracy,
-    })
+/// The store's entries a run may train on.
+pub fn eligible(
+    store: &SessionStore,
+    include_robot: bool,
+) -> Result<Vec<SessionEntry>, TrainError> {
+    let mut entries = store.list(&SessionFilter::default())?;
+    entries.retain(|e| include_robot || e.source == Source::HumanHuman);
+    Ok(entries)
 }
 
-/// The gate: promote when there is no production model, or the candidate
-/// is at least production minus `max_drop`. A candidate judged on no
-/// decision points is never promoted.
-pub fn gate(candidate: &Score, production: Option<&Score>, max_drop: f64) -> (bool, String) {
-    if candidate.points == 0 {
-        return (false, "no held-out decision points to judge on".into());
-    }
-    match production {
-        None => (true, "no production model yet".into()),
-        Some(p) if candidate.accuracy >= p.accuracy - max_drop => (
-            true,
-            format!(
-                "candidate {:.4} >= production {:.4} - {max_drop}",
-                candidate.accuracy, p.accuracy
-            ),
-        ),
-        Some(p) => (
-            false,
-            format!(
-                "candidate {:.4} < production {:.4} - {max_drop}",
-                candidate.accuracy, p.accuracy
-            ),
-        ),
-    }
+/// Training sessions stored since the last run: the schedule's progress,
+/// derived from the store and the run records so a learner restart keeps
+/// it. Records before format 2 count from the sessions they considered.
+pub fn pending_sessions(
+    store: &SessionStore,
+    data_dir: &Path,
+    include_robot: bool,
+) -> Result<usize, TrainError> {
+    let now = eligible(store, include_robot)?.len();
+    let seen = read_records(data_dir)
+        .last()
+        .map_or(0, |r| r.data.available.unwrap_or(r.data.sessions));
+    Ok(now.saturating_sub(seen))
+}
+
+/// Production's training sessions from its run record, and when its bundle
+/// was stored (the fallback when the record does not list them).
+fn production_training(
+    registry: &Registry,
+    version: &str,
+) -> (Option<BTreeSet<String>>, Option<f64>) {
+    let listed = read_records(registry.data_dir())
+        .into_iter()
+        .rev()
+        .find(|r| r.promoted && r.version.as_deref() == Some(version))
+        .and_then(|r| r.data.trained_on)
+        .map(|v| v.into_iter().collect());
+    let stored_at = std::fs::metadata(registry.path(version))
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
+        .map(|d| d.as_secs_f64());
+    (listed, stored_at)
 }
 
 /// Runs one training run on a blocking thread's time; a promoted
@@ -249,34 +273,38 @@ pub fn run(
     now: f64,
 ) -> Result<RunRecord, TrainError> {
     let t0 = Instant::now();
-    let sessions = training_sessions(store, cfg.include_robot_sessions, cfg.window)?;
-    let stores: BTreeSet<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
-    let (train_idx, held_idx) = if sessions.len() < 2 {
-        ((0..sessions.len()).collect(), Vec::new())
-    } else {
-        compare::split(sessions.len(), cfg.holdout, cfg.seed)
-    };
-    let train: Vec<Session> = train_idx.iter().map(|&i| sessions[i].clone()).collect();
-    let held: Vec<Session> = held_idx.iter().map(|&i| sessions[i].clone()).collect();
+    let (sessions, available) = training_sessions(store, cfg.include_robot_sessions, cfg.window)?;
+    let stores: BTreeSet<String> = sessions
+        .iter()
+        .map(|(_, s)| s.header.store.clone())
+        .collect();
+    let (held, train): (Vec<_>, Vec<_>) = sessions
+        .into_iter()
+        .partition(|(e, _)| compare::held_out(&e.session, cfg.holdout));
     let version = registry.next_version()?;
     let mut fit_cfg = cfg.fit.clone();
     fit_cfg.version = version.clone();
     let mut rec = RunRecord {
+        format: RUN_RECORD_FORMAT,
         id: id.to_owned(),
         trigger,
         started_at: now,
         duration_secs: 0.0,
         data: RunData {
-            sessions: sessions.len(),
+            sessions: train.len() + held.len(),
             train_sessions: train.len(),
             held_out: held.len(),
             stores: stores.into_iter().collect(),
+            available: Some(available),
+            trained_on: Some(train.iter().map(|(e, _)| e.session.clone()).collect()),
         },
         parameters: RunParams {
             predictor: fit_cfg.predictor.as_str().to_owned(),
             holdout: cfg.holdout,
             seed: cfg.seed,
-            max_drop: cfg.max_drop,
+            max_drop: cfg.gate.max_drop,
+            min_points: Some(cfg.gate.min_points),
+            alpha: Some(cfg.gate.alpha),
             include_robot_sessions: cfg.include_robot_sessions,
             window: cfg.window,
             fit: fit_cfg.clone(),
@@ -286,48 +314,95 @@ pub fn run(
         promoted: false,
         version: None,
         reason: String::new(),
+        gate: None,
     };
-    let outcome = fit_and_judge(&train, &held, &fit_cfg, registry, production, cfg.max_drop);
-    match outcome {
-        Ok((cand, prod, promoted, reason, bytes)) => {
-            if promoted {
-                registry.put(&version, &bytes)?;
+    let train: Vec<Session> = train.into_iter().map(|(_, s)| s).collect();
+    let held_times: Vec<(String, f64)> = held
+        .iter()
+        .map(|(e, _)| (e.session.clone(), e.ingested_at))
+        .collect();
+    let (excluded, known) = match production {
+        Some(v) => {
+            let (listed, stored_at) = production_training(registry, v);
+            gate::excluded(&held_times, listed.as_ref(), stored_at)
+        }
+        None => (Vec::new(), ProductionTraining::None),
+    };
+    let compared: Vec<Session> = held
+        .into_iter()
+        .filter(|(e, _)| !excluded.contains(&e.session))
+        .map(|(_, s)| s)
+        .collect();
+    let mut report = GateReport {
+        metric: gate::METRIC.into(),
+        rule: cfg.gate,
+        sessions: compared.iter().map(|s| s.header.session.clone()).collect(),
+        excluded,
+        production_training: known,
+        test: None,
+        promoted: false,
+    };
+    match fit_and_judge(&train, &compared, &fit_cfg, registry, production, &cfg.gate) {
+        Ok(j) => {
+            if j.promoted {
+                registry.put(&version, &j.bytes)?;
                 rec.version = Some(version);
             }
-            rec.candidate = Some(cand);
-            rec.production = prod;
-            rec.promoted = promoted;
-            rec.reason = reason;
+            rec.candidate = Some(j.candidate);
+            rec.production = j.production;
+            rec.promoted = j.promoted;
+            rec.reason = j.reason;
+            report.test = j.test;
+            report.promoted = j.promoted;
         }
         Err(e) => rec.reason = format!("training failed: {e}"),
     }
+    rec.gate = Some(report);
     rec.duration_secs = t0.elapsed().as_secs_f64();
     write_record(registry.data_dir(), &rec)?;
     Ok(rec)
 }
 
-type Judged = (Score, Option<Score>, bool, String, Vec<u8>);
+struct Judged {
+    candidate: Score,
+    production: Option<Score>,
+    test: Option<McNemar>,
+    promoted: bool,
+    reason: String,
+    bytes: Vec<u8>,
+}
 
 fn fit_and_judge(
     train: &[Session],
-    held: &[Session],
+    compared: &[Session],
     fit_cfg: &FitConfig,
     registry: &Registry,
     production: Option<&str>,
-    max_drop: f64,
+    rule: &GateRule,
 ) -> Result<Judged, TrainError> {
     let (_, bytes) = predict::fit(train, fit_cfg, &mut |_| {})?;
     let (_, rt) = Runtime::load(&bytes)?;
-    let cand = score(Some(fit_cfg.version.clone()), &rt, held)?;
+    let cand = predict::evaluate(&rt, compared)?;
     let prod = match production {
         Some(v) => {
             let (_, prt) = Runtime::load(&registry.get(v)?)?;
-            Some(score(Some(v.to_owned()), &prt, held)?)
+            Some((v, predict::evaluate(&prt, compared)?))
         }
         None => None,
     };
-    let (promoted, reason) = gate(&cand, prod.as_ref(), max_drop);
-    Ok((cand, prod, promoted, reason, bytes))
+    let (candidate, production, test) = gate::paired(
+        (&fit_cfg.version, &cand),
+        prod.as_ref().map(|(v, e)| (*v, e.as_slice())),
+    );
+    let (promoted, reason) = gate::decide(&candidate, production.as_ref().zip(test.as_ref()), rule);
+    Ok(Judged {
+        candidate,
+        production,
+        test,
+        promoted,
+        reason,
+        bytes,
+    })
 }
 
 /// Writes `<data_dir>/runs/<id>.json` atomically.
@@ -355,15 +430,6 @@ pub fn read_records(data_dir: &Path) -> Vec<RunRecord> {
 mod tests {
     use super::*;
 
-    fn s(points: usize, exact: usize) -> Score {
-        Score {
-            version: None,
-            points,
-            exact,
-            accuracy: exact as f64 / points.max(1) as f64,
-        }
-    }
-
     #[test]
     fn a_window_keeps_the_most_recent_human_sessions() {
         let dir = tempfile::tempdir().unwrap();
@@ -374,25 +440,33 @@ mod tests {
                 hri_shared::record::sample_session("store-a", &format!("store-a/{i}"), started, 3);
             store.put("robot-1", &s).unwrap();
         }
-        let all = training_sessions(&store, false, 0).unwrap();
-        assert_eq!(all.len(), 6);
-        let recent = training_sessions(&store, false, 2).unwrap();
-        let ids: Vec<&str> = recent.iter().map(|s| s.header.session.as_str()).collect();
+        let (all, n) = training_sessions(&store, false, 0).unwrap();
+        assert_eq!((all.len(), n), (6, 6));
+        let (recent, n) = training_sessions(&store, false, 2).unwrap();
+        let ids: Vec<&str> = recent
+            .iter()
+            .map(|(_, s)| s.header.session.as_str())
+            .collect();
         assert_eq!(
             ids,
             ["store-a/0", "store-a/1"],
             "the two latest, in id order"
         );
+        assert_eq!(n, 6, "counted before the window");
     }
 
     #[test]
-    fn the_gate_allows_at_most_max_drop() {
-        assert!(gate(&s(10, 5), None, 0.0).0);
-        assert!(!gate(&s(0, 0), None, 0.0).0);
-        assert!(gate(&s(10, 5), Some(&s(10, 5)), 0.0).0, "ties promote");
-        assert!(!gate(&s(10, 4), Some(&s(10, 5)), 0.0).0);
-        assert!(gate(&s(10, 4), Some(&s(10, 5)), 0.1 + 1e-9).0);
-        let (ok, why) = gate(&s(10, 3), Some(&s(10, 5)), 0.1);
-        assert!(!ok && why.contains("0.3000 < production 0.5000"), "{why}");
+    fn a_format_1_record_still_reads() {
+        let old = r#"{"id":"run-00001","trigger":"command","started_at":0.0,"duration_secs":1.0,
+            "data":{"sessions":10,"train_sessions":8,"held_out":2,"stores":["store-a"]},
+            "parameters":{"predictor":"nb-1","holdout":0.2,"seed":1,"max_drop":0.0,
+              "include_robot_sessions":false,"fit":FIT},
+            "candidate":{"version":"v1","points":7,"exact":3,"accuracy":0.42857},
+            "production":null,"promoted":true,"version":"v1","reason":"no production model yet"}"#;
+        let fit = serde_json::to_string(&FitConfig::new(PredictorKind::Nb1)).unwrap();
+        let rec: RunRecord = serde_json::from_str(&old.replace("FIT", &fit)).unwrap();
+        assert_eq!(rec.format, 1);
+        assert_eq!(rec.candidate.unwrap().agreeing, 3);
+        assert!(rec.gate.is_none() && rec.data.trained_on.is_none());
     }
 }

@@ -1,5 +1,7 @@
-//! Small statistics for reports: proportions with a Wilson interval and
-//! the chi-squared test of two proportions, as in table 3.1.
+//! Small statistics for reports: proportions with a Wilson interval, the
+//! chi-squared test of two proportions, as in table 3.1, and McNemar's
+//! paired test, which the learner's gate uses because its two models are
+//! judged on the same decision points.
 
 /// A share with its 95 % Wilson score interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,6 +66,57 @@ pub fn chi_squared(a: Proportion, b: Proportion) -> (f64, f64) {
     (x2, erfc((x2 / 2.0).sqrt()))
 }
 
+/// McNemar's test of two models judged on the same points: only the
+/// discordant points carry evidence, `b` where the first is right and the
+/// second wrong, `c` the other way round.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct McNemar {
+    pub b: usize,
+    pub c: usize,
+    /// Exact two-sided binomial test (`b + c` below [`MCNEMAR_EXACT_BELOW`]),
+    /// else the chi-squared statistic with continuity correction.
+    pub exact: bool,
+    /// The chi-squared statistic (0 for the exact test).
+    pub statistic: f64,
+    pub p_value: f64,
+}
+
+/// Below this many discordant points the chi-squared approximation is
+/// poor, and the exact binomial test is cheap.
+pub const MCNEMAR_EXACT_BELOW: usize = 25;
+
+/// McNemar's test for `b` and `c` discordant points (see [`McNemar`]). No
+/// discordant points at all is no evidence either way: p = 1.
+pub fn mcnemar(b: usize, c: usize) -> McNemar {
+    let n = b + c;
+    if n < MCNEMAR_EXACT_BELOW {
+        // P(X <= min(b, c)) for X ~ Bin(n, 1/2), doubled; terms built by
+        // the ratio C(n, k+1) / C(n, k) = (n - k) / (k + 1) so nothing overflows.
+        let mut term = 0.5f64.powi(n as i32);
+        let mut tail = 0.0;
+        for k in 0..=b.min(c) {
+            tail += term;
+            term *= (n - k) as f64 / (k + 1) as f64;
+        }
+        return McNemar {
+            b,
+            c,
+            exact: true,
+            statistic: 0.0,
+            p_value: (2.0 * tail).min(1.0),
+        };
+    }
+    let d = (b as f64 - c as f64).abs() - 1.0;
+    let x2 = d.max(0.0).powi(2) / n as f64;
+    McNemar {
+        b,
+        c,
+        exact: false,
+        statistic: x2,
+        p_value: erfc((x2 / 2.0).sqrt()),
+    }
+}
+
 /// Complementary error function (Numerical Recipes' erfcc, relative error
 /// below 1.2e-7 everywhere), enough for p-values.
 pub fn erfc(x: f64) -> f64 {
@@ -102,5 +155,21 @@ mod tests {
         assert!((x2 - 4.0).abs() < 1e-9);
         assert!((p - 0.0455).abs() < 1e-3, "{p}");
         assert!((erfc(0.0) - 1.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn mcnemar_exact_and_approximate() {
+        // No discordant points: no evidence.
+        assert_eq!(mcnemar(0, 0).p_value, 1.0);
+        // 0 vs 6: 2 * 0.5^6 = 0.03125.
+        let t = mcnemar(0, 6);
+        assert!(t.exact && (t.p_value - 0.03125).abs() < 1e-12, "{t:?}");
+        // 2 vs 8: 2 * (1 + 10 + 45) / 1024 = 0.109375.
+        assert!((mcnemar(8, 2).p_value - 0.109_375).abs() < 1e-12);
+        assert_eq!(mcnemar(5, 5).p_value, 1.0);
+        // 10 vs 30: chi2 = (20 - 1)^2 / 40 = 9.025, p = 0.00266.
+        let t = mcnemar(10, 30);
+        assert!(!t.exact && (t.statistic - 9.025).abs() < 1e-9);
+        assert!((t.p_value - 0.002_663).abs() < 1e-4, "{t:?}");
     }
 }

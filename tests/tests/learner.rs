@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use hri_edge::models::{Installed, ModelReceiver, ReceiverConfig, load_last_good};
 use hri_edge::status::{StatusBoard, StatusServer};
+use hri_fleet::gate::{GateRule, ProductionTraining};
 use hri_fleet::learner::Learner;
 use hri_fleet::registry::Registry;
 use hri_fleet::rollout::Stage;
@@ -116,7 +117,11 @@ async fn retrain_register_canary_everyone_and_rollback() {
         window_secs: 30.0,
         check_every: Duration::from_millis(100),
         // Any candidate passes, so a second version appears for the rollback.
-        max_drop: 1.0,
+        gate: GateRule {
+            max_drop: 1.0,
+            min_points: 0,
+            alpha: 0.05,
+        },
         seed: 3,
         ..LearnConfig::default()
     };
@@ -152,7 +157,14 @@ async fn retrain_register_canary_everyone_and_rollback() {
         (run.trigger, run.promoted, run.data.sessions),
         (Trigger::Sessions, true, 8)
     );
-    assert!(run.data.held_out >= 1 && run.candidate.unwrap().points > 0);
+    // The stable partition decides what is held out (here perhaps none of
+    // 8); the first model is promoted either way.
+    let held = recs
+        .iter()
+        .filter(|s| hri_policies::predict::compare::held_out(&s.header.session, 0.2))
+        .count();
+    assert_eq!(run.data.held_out, held);
+    assert_eq!(run.data.trained_on.as_ref().map(Vec::len), Some(8 - held));
 
     // A late joiner asks for the announcement and the bundle; the kept
     // bundle verifies.
@@ -227,21 +239,35 @@ async fn retrain_register_canary_everyone_and_rollback() {
     learner.stop().await.unwrap();
 }
 
+/// A store of `n` simulated sessions and its registry.
+fn filled(dir: &std::path::Path, n: u64, seed: u64) -> (SessionStore, Registry) {
+    let store = SessionStore::open(dir).unwrap();
+    for s in &sessions(n, seed) {
+        store.put("robot-1", s).unwrap();
+    }
+    (store, Registry::open(dir).unwrap())
+}
+
+fn gate_config(min_points: usize) -> LearnConfig {
+    LearnConfig {
+        fit: tiny_fit(),
+        seed: 1,
+        gate: GateRule {
+            max_drop: 0.0,
+            min_points,
+            alpha: 0.05,
+        },
+        ..LearnConfig::default()
+    }
+}
+
 #[test]
 fn the_gate_keeps_a_worse_candidate_out() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = LearnConfig {
-        fit: tiny_fit(),
-        seed: 1,
-        ..LearnConfig::default()
-    };
-    // Production: trained on 30 sessions.
+    let cfg = gate_config(20);
+    // Production: trained on the training side of 60 sessions.
     let big = dir.path().join("big");
-    let store = SessionStore::open(&big).unwrap();
-    for s in &sessions(30, 21) {
-        store.put("robot-1", s).unwrap();
-    }
-    let reg = Registry::open(&big).unwrap();
+    let (store, reg) = filled(&big, 60, 21);
     let first = train::run(&store, &reg, &cfg, None, "run-1", Trigger::Command, 0.0).unwrap();
     assert!(first.promoted, "{}", first.reason);
     let prod = reg.get("v1").unwrap();
@@ -266,10 +292,146 @@ fn the_gate_keeps_a_worse_candidate_out() {
         rec.candidate.clone().unwrap(),
         rec.production.clone().unwrap(),
     );
-    assert_eq!(c.points, p.points, "the same held-out set for both");
-    assert!(c.accuracy < p.accuracy, "{} vs {}", c.accuracy, p.accuracy);
+    assert_eq!(c.points, p.points, "the same held-out points for both");
+    assert!(c.points >= 20, "{} points", c.points);
+    assert!(
+        c.agreement < p.agreement,
+        "{} vs {}",
+        c.agreement,
+        p.agreement
+    );
+    let gate = rec.gate.clone().unwrap();
+    let t = gate.test.unwrap();
+    assert!(
+        t.c > t.b && t.p_value < 0.05,
+        "{t:?} on {} points",
+        c.points
+    );
     assert!(!rec.promoted && rec.version.is_none(), "{}", rec.reason);
+    assert!(rec.reason.contains("worse"), "{}", rec.reason);
     assert_eq!(reg.versions().unwrap(), vec![1]);
     assert_eq!(reg.get("v1").unwrap(), prod);
     assert_eq!(train::read_records(&big), vec![first, rec]);
+}
+
+#[test]
+fn a_candidate_identical_to_production_is_promoted_not_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let (store, reg) = filled(dir.path(), 30, 21);
+    let cfg = gate_config(1);
+    let first = train::run(&store, &reg, &cfg, None, "run-1", Trigger::Command, 0.0).unwrap();
+    assert!(first.promoted, "{}", first.reason);
+    // Same sessions, same seed: the same bundle, judged against itself.
+    let rec = train::run(
+        &store,
+        &reg,
+        &cfg,
+        Some("v1"),
+        "run-2",
+        Trigger::Command,
+        0.0,
+    )
+    .unwrap();
+    let body = |v: &str| {
+        hri_shared::bundle::manifest(&reg.get(v).unwrap())
+            .unwrap()
+            .body_sha256
+    };
+    assert_eq!(body("v1"), body("v2"), "the same model under two names");
+    let (c, p) = (rec.candidate.unwrap(), rec.production.unwrap());
+    assert!(c.points > 0);
+    assert_eq!((c.agreeing, c.points), (p.agreeing, p.points));
+    let t = rec.gate.unwrap().test.unwrap();
+    assert_eq!((t.b, t.c, t.p_value), (0, 0, 1.0));
+    assert!(rec.promoted, "{}", rec.reason);
+}
+
+#[test]
+fn production_is_never_scored_on_its_own_training_sessions() {
+    let dir = tempfile::tempdir().unwrap();
+    let (store, reg) = filled(dir.path(), 30, 21);
+    let cfg = gate_config(1);
+    let first = train::run(&store, &reg, &cfg, None, "run-1", Trigger::Command, 0.0).unwrap();
+    let trained: Vec<String> = first.data.trained_on.clone().unwrap();
+    // A larger held-out share: some of production's training sessions are
+    // now held out; the gate must leave them out of the comparison.
+    let wider = LearnConfig {
+        holdout: 0.6,
+        ..cfg.clone()
+    };
+    let rec = train::run(
+        &store,
+        &reg,
+        &wider,
+        Some("v1"),
+        "run-2",
+        Trigger::Command,
+        0.0,
+    )
+    .unwrap();
+    let gate = rec.gate.clone().unwrap();
+    assert_eq!(gate.production_training, ProductionTraining::RunRecord);
+    assert!(
+        !gate.excluded.is_empty(),
+        "the wider share reaches v1's training sessions"
+    );
+    assert!(gate.excluded.iter().all(|id| trained.contains(id)));
+    assert!(
+        gate.sessions.iter().all(|id| !trained.contains(id)),
+        "{:?}",
+        gate.sessions
+    );
+    assert_eq!(gate.sessions.len() + gate.excluded.len(), rec.data.held_out);
+
+    // A production model whose record does not list its sessions (an
+    // older record): everything ingested before its bundle is left out.
+    let mut old = first.clone();
+    old.data.trained_on = None;
+    train::write_record(dir.path(), &old).unwrap();
+    let rec = train::run(
+        &store,
+        &reg,
+        &wider,
+        Some("v1"),
+        "run-3",
+        Trigger::Command,
+        0.0,
+    )
+    .unwrap();
+    let gate = rec.gate.unwrap();
+    assert_eq!(gate.production_training, ProductionTraining::IngestedBefore);
+    assert!(gate.sessions.is_empty(), "every session predates v1");
+    assert!(!rec.promoted, "{}", rec.reason);
+}
+
+#[test]
+fn the_held_out_partition_does_not_move_when_the_store_grows() {
+    let dir = tempfile::tempdir().unwrap();
+    let (store, reg) = filled(dir.path(), 20, 21);
+    let cfg = gate_config(1);
+    let first = train::run(&store, &reg, &cfg, None, "run-1", Trigger::Command, 0.0).unwrap();
+    for s in &sessions(20, 99) {
+        store.put("robot-1", s).unwrap();
+    }
+    let rec = train::run(
+        &store,
+        &reg,
+        &cfg,
+        Some("v1"),
+        "run-2",
+        Trigger::Command,
+        0.0,
+    )
+    .unwrap();
+    let before: Vec<String> = first.data.trained_on.unwrap();
+    let after: Vec<String> = rec.data.trained_on.unwrap();
+    assert!(after.len() > before.len());
+    assert!(
+        before.iter().all(|id| after.contains(id)),
+        "training sessions stay training sessions"
+    );
+    assert!(
+        rec.gate.unwrap().excluded.is_empty(),
+        "so nothing had to be excluded"
+    );
 }

@@ -60,7 +60,23 @@ pub struct Comparison {
     pub test_sessions: usize,
 }
 
-/// Splits session indices into (train, test) with a seeded shuffle.
+/// Whether the session `id` belongs to the held-out share `share` of the
+/// stable partition: the first 8 bytes of SHA-256(id), read as a fraction
+/// of 2^64, fall below `share`. It depends on the id alone, so a session is
+/// held out in every run or in none however the store grows, and a model
+/// trained on one run's training sessions never meets them again as test
+/// data in a later run with the same share. (A seeded shuffle of however
+/// many sessions exist now, [`split`], moves with every new session.)
+pub fn held_out(id: &str, share: f64) -> bool {
+    use sha2::{Digest, Sha256};
+    let h = Sha256::digest(id.as_bytes());
+    let x = u64::from_be_bytes(h[..8].try_into().expect("8 bytes of 32"));
+    (x as f64 / 18_446_744_073_709_551_616.0) < share
+}
+
+/// Splits session indices into (train, test) with a seeded shuffle: for a
+/// one-off comparison (table 3.1). Not for a learner whose store grows:
+/// see [`held_out`].
 pub fn split(n: usize, test_share: f64, seed: u64) -> (Vec<usize>, Vec<usize>) {
     let mut idx: Vec<usize> = (0..n).collect();
     idx.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
@@ -294,5 +310,25 @@ impl Comparison {
             }
         }
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::held_out;
+
+    #[test]
+    fn the_held_out_partition_depends_on_the_id_alone() {
+        let ids: Vec<String> = (0..2000).map(|i| format!("store-a/{i:05}")).collect();
+        let held: Vec<bool> = ids.iter().map(|id| held_out(id, 0.2)).collect();
+        let share = held.iter().filter(|h| **h).count() as f64 / ids.len() as f64;
+        assert!((share - 0.2).abs() < 0.03, "share {share}");
+        // The same ids in another order, among others: the same verdicts.
+        for (id, h) in ids.iter().zip(&held).rev().step_by(7) {
+            assert_eq!(held_out(id, 0.2), *h, "{id}");
+        }
+        // A larger share holds out a superset.
+        assert!(ids.iter().all(|id| !held_out(id, 0.2) || held_out(id, 0.5)));
+        assert!(ids.iter().all(|id| !held_out(id, 0.0)));
     }
 }

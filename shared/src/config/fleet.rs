@@ -115,18 +115,41 @@ fn default_max_epochs() -> usize {
     200
 }
 
+/// How the learner judges a candidate against production
+/// (`docs/config.md`). Both models are scored by their agreement with the
+/// human clerk on the same held-out decision points.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GateConfig {
-    /// Promote a candidate whose held-out accuracy is at least production's
-    /// minus this margin (0: never worse).
+    /// Keep production only if the candidate's held-out agreement is below
+    /// production's minus this margin and McNemar's test says so.
     #[serde(default)]
     pub max_drop: f64,
+    /// Decision points judged by both models, at least, before a candidate
+    /// may replace production: fewer cannot tell two models apart. Absent
+    /// in older files: the default.
+    #[serde(default = "default_min_points")]
+    pub min_points: usize,
+    /// Significance level of McNemar's test.
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+}
+
+fn default_min_points() -> usize {
+    200
+}
+
+fn default_alpha() -> f64 {
+    0.05
 }
 
 impl Default for GateConfig {
     fn default() -> Self {
-        Self { max_drop: 0.0 }
+        Self {
+            max_drop: 0.0,
+            min_points: default_min_points(),
+            alpha: default_alpha(),
+        }
     }
 }
 
@@ -208,6 +231,13 @@ impl FleetConfig {
                 path,
                 "gate.max_drop",
                 "expected a non-negative share",
+            ));
+        }
+        if !(self.gate.alpha > 0.0 && self.gate.alpha < 1.0) {
+            return Err(ConfigError::invalid(
+                path,
+                "gate.alpha",
+                format!("expected a level in (0, 1), found {}", self.gate.alpha),
             ));
         }
         for (i, c) in self.rollout.canary.iter().enumerate() {
