@@ -196,6 +196,20 @@ impl Control {
         );
         let mut running: Option<tokio::task::JoinHandle<RunResult>> = None;
         let mut queued: Option<Trigger> = None;
+        // The schedule's progress survives a restart: it is what the store
+        // holds beyond what the last run saw, not a counter in memory.
+        match train::pending_sessions(
+            &self.shared.store,
+            self.shared.registry.data_dir(),
+            self.cfg.include_robot_sessions,
+        ) {
+            Ok(n) if n > 0 && schedule.on_sessions(n) => {
+                queued = Some(Trigger::Sessions);
+            }
+            Ok(_) => {}
+            Err(e) => tracing::warn!("counting the sessions since the last run: {e}"),
+        }
+        self.shared.snap().pending = schedule.pending();
         let mut waiters: Vec<Reply<RunRecord>> = Vec::new();
         let mut next_waiters: Vec<Reply<RunRecord>> = Vec::new();
         let mut tick = tokio::time::interval(TICK);

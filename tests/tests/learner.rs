@@ -435,3 +435,36 @@ fn the_held_out_partition_does_not_move_when_the_store_grows() {
         "so nothing had to be excluded"
     );
 }
+
+/// After a restart the schedule's progress is what the store holds beyond
+/// what the last run saw, so "new sessions since the last run" goes on.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn schedule_progress_survives_a_learner_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("fleet");
+    let (store, reg) = filled(&data, 6, 31);
+    let cfg = gate_config(1);
+    train::run(&store, &reg, &cfg, None, "run-00001", Trigger::Command, 0.0).unwrap();
+    assert_eq!(train::pending_sessions(&store, &data, false).unwrap(), 0);
+    for s in &sessions(5, 32) {
+        store.put("robot-1", s).unwrap();
+    }
+    assert_eq!(train::pending_sessions(&store, &data, false).unwrap(), 5);
+    drop(store);
+
+    let mut lc = learner_config(&data, free_port());
+    lc.learn = LearnConfig {
+        every_sessions: 50,
+        ..gate_config(1)
+    };
+    let (learner, _ev) = Learner::start(&lc).await.unwrap();
+    // The control task sets it as it starts: poll, with a deadline.
+    let t0 = std::time::Instant::now();
+    let mut pending = learner.status().await.pending_sessions;
+    while pending != 5 && t0.elapsed() < LIMIT {
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        pending = learner.status().await.pending_sessions;
+    }
+    assert_eq!(pending, 5, "counted from the store, not from 0");
+    learner.stop().await.unwrap();
+}
