@@ -2,8 +2,8 @@
 //! embedded Zenoh router; the learner; three simulated shops with
 //! different layouts, each with its edge agent. Phase 1: human clerks
 //! serve simulated customers, the agents abstract the visits and upload
-//! the records; the learner retrains when it has them all, gates, and
-//! rolls the model out (canary first). Phase 2: each shop's robot serves
+//! the records; after each half of the visits the learner retrains, gates
+//! the candidate against production and rolls it out (canary first). Phase 2: each shop's robot serves
 //! simulated customers with the bundle its agent installed from the
 //! rollout, and its human-robot records go up for monitoring. Everything
 //! is written under one folder.
@@ -39,7 +39,7 @@ use shop::{serve_shop, start_shop};
 #[derive(Args)]
 pub struct DemoArgs {
     /// The folder for everything the demo writes (default: a new
-    /// hri-demo-<time> folder here).
+    /// data/demo-<time> folder here; `data/` is git-ignored).
     #[arg(long)]
     out: Option<PathBuf>,
     /// The project's configs folder (store files, calibrations).
@@ -92,7 +92,7 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
         let t = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
-        PathBuf::from(format!("hri-demo-{t}"))
+        PathBuf::from("data").join(format!("demo-{t}"))
     });
     if out.exists() && std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_some()) {
         bail!(
@@ -110,11 +110,17 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
     let rows = rt.block_on(demo(&a, kind, &out))?;
     let table = table(&rows);
     print!("\n{table}");
-    std::fs::write(out.join("summary.md"), &table)?;
+    let history = history(&out);
+    print!("{history}");
+    std::fs::write(
+        out.join("summary.md"),
+        format!("# hri demo (seed {})\n\n{table}{history}", a.seed),
+    )?;
     println!(
-        "\ndone in {:.0} s; the table is in {}, records in fleet/, visit logs in edge/*/robot-1/logs/",
+        "\ndone in {:.0} s; {:.1} MB under {}; the tables are in summary.md, records in fleet/, visit logs in edge/*/robot-1/logs/",
         t0.elapsed().as_secs_f64(),
-        out.join("summary.md").display()
+        size_of(&out) as f64 / 1e6,
+        out.display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -135,7 +141,9 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let total = a.sessions as usize * STORES.len();
     let learn = LearnConfig {
         fit,
-        every_sessions: total.div_ceil(2),
+        // The demo asks for a run after each half (below), so the runs see
+        // the same sessions however fast the machine uploads.
+        every_sessions: 0,
         canary: vec![format!("{}/{ROBOT}", STORES[0])],
         window_secs: a.canary_window as f64,
         check_every: Duration::from_secs(1),
@@ -160,75 +168,32 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         a.sessions,
         STORES.join(", ")
     );
+    // Each half of the visits is collected, stored and trained on before
+    // the next starts: a run then sees the same sessions in every demo
+    // with the same seed, however fast the machine uploads.
+    let half = a.sessions.div_ceil(2);
     let mut shops = Vec::new();
-    for (k, name) in STORES.iter().enumerate() {
-        let path = a.configs.join("stores").join(format!("{name}.toml"));
-        shops.push(start_shop(a, &path, out, &connect, &keys, k as u64).await?);
-    }
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed:>4} records stored at the learner {pos}/{len} {bar:30}",
-        )
-        .expect("template"),
-    );
     let mut stored = 0;
-    while stored < total {
-        match tokio::time::timeout(Duration::from_secs(120), events.recv()).await {
-            Ok(Ok(IngestEvent::Stored(e))) if e.source == RecordSource::HumanHuman => {
-                stored += 1;
-                bar.set_position(stored as u64);
-            }
-            Ok(Ok(_)) => {}
-            Ok(Err(tokio::sync::broadcast::error::RecvError::Lagged(n))) => stored += n as usize,
-            Ok(Err(_)) => bail!("the learner stopped"),
-            Err(_) => bail!("no record for 2 minutes ({stored} of {total} stored)"),
+    let mut version = String::new();
+    for (round, visits) in [0..half, half..a.sessions].into_iter().enumerate() {
+        for s in shops.drain(..) {
+            let s: shop::Shop = s;
+            let _ = s.stop.send(true);
+            s.task.await.context("a shop's agent task")?;
         }
-    }
-    bar.finish();
-
-    // The learner trains on schedule (after each half), gates and rolls out.
-    let sp = spinner(&format!(
-        "training {} on the shops' sessions",
-        kind.as_str()
-    ));
-    let runs_wanted = total / total.div_ceil(2).max(1);
-    let version = loop {
-        let st = learner.status().await;
-        let runs = hri_fleet::train::read_records(&out.join("fleet")).len();
-        match (&st.production, &st.stage) {
-            (Some(v), Stage::Stable) if runs >= runs_wanted && !st.training => break v.clone(),
-            (None, Stage::Stable) if runs >= runs_wanted && !st.training => bail!(
-                "the learner promoted no model: {}",
-                st.last_run.map_or("no run".into(), |r| r.reason)
-            ),
-            (_, Stage::Canary { version, .. }) => sp.set_message(format!(
-                "run {runs}: {version} on trial on {}/{ROBOT}",
-                STORES[0]
-            )),
-            _ => sp.set_message(format!(
-                "run {runs} of {runs_wanted}, production {}",
-                st.production.as_deref().unwrap_or("none")
-            )),
+        for (k, name) in STORES.iter().enumerate() {
+            let path = a.configs.join("stores").join(format!("{name}.toml"));
+            shops.push(start_shop(a, &path, out, &connect, &keys, k as u64, visits.clone()).await?);
         }
-        tokio::time::sleep(Duration::from_millis(500)).await;
-    };
-    for r in hri_fleet::train::read_records(&out.join("fleet")) {
-        sp.suspend(|| {
-            println!(
-                "  {} on {} sessions: {} ({})",
-                r.id,
-                r.data.train_sessions,
-                if r.promoted {
-                    "promoted"
-                } else {
-                    "kept production"
-                },
-                r.reason
-            )
-        });
+        let wanted = visits.end as usize * STORES.len();
+        stored = collect(&mut events, stored, wanted, total).await?;
+        let run = learner.train_now().await?;
+        println!(
+            "  {} on {} sessions: {}",
+            run.id, run.data.train_sessions, run.reason
+        );
+        version = trained(&learner, kind, out, round + 1).await?;
     }
-    sp.finish_with_message(format!("{version} is production"));
     let sp = spinner("waiting for every shop to install it");
     for s in &shops {
         let models = s.dir.join("models");
@@ -289,6 +254,131 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     learner.stop().await?;
     let _ = router.close().await;
     Ok(rows)
+}
+
+/// Waits until `wanted` human-human records are stored at the learner
+/// (of `total` in the demo); returns the count.
+async fn collect(
+    events: &mut tokio::sync::broadcast::Receiver<IngestEvent>,
+    mut stored: usize,
+    wanted: usize,
+    total: usize,
+) -> Result<usize> {
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed:>4} records stored at the learner {pos}/{len} {bar:30}",
+        )
+        .expect("template"),
+    );
+    bar.set_position(stored as u64);
+    while stored < wanted {
+        match tokio::time::timeout(Duration::from_secs(120), events.recv()).await {
+            Ok(Ok(IngestEvent::Stored(e))) if e.source == RecordSource::HumanHuman => {
+                stored += 1;
+                bar.set_position(stored as u64);
+            }
+            Ok(Ok(_)) => {}
+            Ok(Err(tokio::sync::broadcast::error::RecvError::Lagged(n))) => stored += n as usize,
+            Ok(Err(_)) => bail!("the learner stopped"),
+            Err(_) => bail!("no record for 2 minutes ({stored} of {wanted} stored)"),
+        }
+    }
+    bar.finish();
+    Ok(stored)
+}
+
+/// Waits until the learner has finished `runs` runs and its rollout is
+/// stable; returns the production version.
+async fn trained(
+    learner: &Learner,
+    kind: PredictorKind,
+    out: &Path,
+    runs: usize,
+) -> Result<String> {
+    let sp = spinner(&format!(
+        "training {} on the shops' sessions",
+        kind.as_str()
+    ));
+    loop {
+        let st = learner.status().await;
+        let done = hri_fleet::train::read_records(&out.join("fleet")).len();
+        match (&st.production, &st.stage) {
+            (Some(v), Stage::Stable) if done >= runs && !st.training => {
+                sp.finish_with_message(format!("run {done}: {v} is production"));
+                return Ok(v.clone());
+            }
+            (None, Stage::Stable) if done >= runs && !st.training => bail!(
+                "the learner promoted no model: {}",
+                st.last_run.map_or("no run".into(), |r| r.reason)
+            ),
+            (_, Stage::Canary { version, .. }) => sp.set_message(format!(
+                "run {done}: {version} on trial on {}/{ROBOT}",
+                STORES[0]
+            )),
+            _ => sp.set_message(format!(
+                "run {} of 2, production {}",
+                done + 1,
+                st.production.as_deref().unwrap_or("none")
+            )),
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
+    }
+}
+
+/// One line of run history: what was trained, compared and decided.
+fn run_line(r: &hri_fleet::train::RunRecord) -> String {
+    let score = |s: &Option<hri_fleet::train::Score>| {
+        s.as_ref().map_or("-".to_owned(), |s| {
+            format!("{:.1} % ({}/{})", 100.0 * s.agreement, s.agreeing, s.points)
+        })
+    };
+    let test = r
+        .gate
+        .as_ref()
+        .and_then(|g| g.test)
+        .map_or("-".to_owned(), |t| {
+            format!("b={} c={} p={:.3}", t.b, t.c, t.p_value)
+        });
+    let decision = if r.promoted {
+        format!("promoted {}", r.version.as_deref().unwrap_or("?"))
+    } else {
+        "kept production".to_owned()
+    };
+    format!(
+        "| {} | {} | {} | {} | {} | {test} | {decision} | {} |",
+        r.id,
+        r.data.train_sessions,
+        r.data.held_out,
+        score(&r.candidate),
+        score(&r.production),
+        r.reason.replace('|', "/"),
+    )
+}
+
+/// The run history under the table in `summary.md`.
+fn history(out: &Path) -> String {
+    let mut t = String::from(
+        "\n## Training runs and gate decisions\n\nAgreement with the human clerk on held-out sessions neither model trained on (a proxy for behaviour correctness; `docs/config.md`); McNemar over the paired points: b = only the candidate agrees, c = only production.\n\n| run | trained on | held out | candidate | production | McNemar | decision | reason |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in hri_fleet::train::read_records(&out.join("fleet")) {
+        t.push_str(&run_line(&r));
+        t.push('\n');
+    }
+    t
+}
+
+/// Bytes under `dir`, recursively.
+fn size_of(dir: &Path) -> u64 {
+    std::fs::read_dir(dir).map_or(0, |rd| {
+        rd.flatten()
+            .map(|e| match e.metadata() {
+                Ok(m) if m.is_dir() => size_of(&e.path()),
+                Ok(m) => m.len(),
+                Err(_) => 0,
+            })
+            .sum()
+    })
 }
 
 fn table(rows: &[Row]) -> String {

@@ -36,6 +36,7 @@ pub(super) async fn start_shop(
     connect: &ZenohEndpoints,
     keys: &Keys,
     k: u64,
+    visits: std::ops::Range<u64>,
 ) -> Result<Shop> {
     let store = StoreLayout::load(path)?;
     let cfg = EdgeConfig::load(path)?;
@@ -50,7 +51,7 @@ pub(super) async fn start_shop(
         &store,
         &SimParams::default(),
         a.seed * 100 + k,
-        0..a.sessions,
+        visits,
         Pacing::Fast,
         SourceOptions::default(),
     )?;
