@@ -61,7 +61,8 @@ enum FleetCommand {
 
 #[derive(Args)]
 struct Remote {
-    /// The learner's endpoint; default: the config's listen endpoints.
+    /// The learner's endpoint; default: the config's connect endpoints
+    /// (a router), else its listen endpoints.
     #[arg(long)]
     connect: Vec<String>,
     /// Seconds to wait for the learner.
@@ -119,22 +120,32 @@ fn remote(
     verb: &str,
     body: Option<serde_json::Value>,
 ) -> Result<ExitCode> {
-    let connect = if r.connect.is_empty() {
-        cfg.zenoh.listen.clone()
-    } else {
-        r.connect.clone()
-    };
+    let (connect, from) = endpoints(cfg, r);
+    if connect.is_empty() {
+        anyhow::bail!(
+            "no endpoint to reach the learner: pass --connect tcp/HOST:PORT, or set [zenoh] connect or listen in the fleet config"
+        );
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("starting the async runtime")?;
-    let reply = rt.block_on(admin::call(
-        &cfg.prefix,
-        &connect,
-        verb,
-        body,
-        Duration::from_secs(r.timeout),
-    ))?;
+    let reply = rt
+        .block_on(admin::call(
+            &cfg.prefix,
+            &connect,
+            verb,
+            body,
+            Duration::from_secs(r.timeout),
+        ))
+        .with_context(|| {
+            format!(
+                "asking the learner for {verb} through {} ({from}, prefix {:?}, {} s)",
+                connect.join(", "),
+                cfg.prefix,
+                r.timeout
+            )
+        })?;
     if let Some(st) = &reply.status {
         print_status(st);
     }
@@ -145,6 +156,19 @@ fn remote(
         println!("{}", reply.message);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Where to reach the learner, as an edge would: `--connect`, else the
+/// config's `connect` endpoints (a site router, when the learner is its
+/// client), else the ones it listens on; and which of these it was.
+fn endpoints(cfg: &FleetConfig, r: &Remote) -> (Vec<String>, &'static str) {
+    if !r.connect.is_empty() {
+        (r.connect.clone(), "--connect")
+    } else if !cfg.zenoh.connect.is_empty() {
+        (cfg.zenoh.connect.clone(), "the config's [zenoh] connect")
+    } else {
+        (cfg.zenoh.listen.clone(), "the config's [zenoh] listen")
+    }
 }
 
 fn print_status(st: &FleetStatus) {

@@ -36,7 +36,10 @@ fn demo(dir: &std::path::Path) -> String {
         "{stdout}\n{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    assert!(stdout.contains(" MB under "), "the size is printed: {stdout}");
+    assert!(
+        stdout.contains(" MB under "),
+        "the size is printed: {stdout}"
+    );
     std::fs::read_to_string(out.join("summary.md")).unwrap()
 }
 
@@ -68,7 +71,10 @@ fn the_demo_runs_the_whole_fleet_into_one_folder_and_repeats_itself() {
     // Nothing outside the folder: the temp dir holds only `demo`.
     let entries: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
     assert_eq!(entries.len(), 1);
-    assert_eq!(std::fs::read_dir(out.join("fleet/runs")).unwrap().count(), 2);
+    assert_eq!(
+        std::fs::read_dir(out.join("fleet/runs")).unwrap().count(),
+        2
+    );
     for sub in ["fleet/runs", "edge/store-a/robot-1/logs", "robot/store-c"] {
         assert!(out.join(sub).is_dir(), "{sub} missing");
     }

@@ -144,9 +144,8 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
                 "fleet",
                 "--config",
                 fleet_cfg,
+                // No --connect: found through the router, as the edges find it.
                 "status",
-                "--connect",
-                &router_ep,
                 "--timeout",
                 "10",
             ])
@@ -212,5 +211,36 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
         runs.iter()
             .any(|r| r.promoted && r.version.as_deref() == Some("v1")),
         "{runs:?}"
+    );
+}
+
+#[test]
+fn status_with_nobody_there_names_what_it_tried() {
+    let dir = tempfile::tempdir().unwrap();
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let cfg = dir.path().join("fleet.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "data_dir = \"fleet\"\n[zenoh]\nconnect = [\"{ep}\"]\nmode = \"client\"\n[train]\npredictor = \"nb-1\"\n"
+        ),
+    )
+    .unwrap();
+    let out = hri()
+        .args([
+            "fleet",
+            "--config",
+            cfg.to_str().unwrap(),
+            "status",
+            "--timeout",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains(&ep) && err.contains("[zenoh] connect"),
+        "{err}"
     );
 }
