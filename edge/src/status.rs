@@ -12,6 +12,39 @@ use hri_shared::status::RobotStatus;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 
+/// Whether an agent with this store and robot is already up: its
+/// liveliness token answers. A second agent with the same identity would
+/// share the first's robot and, on the same data folder, its outbox; the
+/// status table would show one row for both.
+pub async fn already_alive(
+    session: &zenoh::Session,
+    keys: &Keys,
+    store: &str,
+    robot: &str,
+    timeout: std::time::Duration,
+) -> Result<Option<String>, StatusError> {
+    let key = keys.alive(store, robot).map_err(|e| StatusError {
+        key: "alive".into(),
+        message: e.to_string(),
+    })?;
+    let err = |e: &dyn std::fmt::Display| StatusError {
+        key: key.clone(),
+        message: e.to_string(),
+    };
+    let replies = session
+        .liveliness()
+        .get(&key)
+        .timeout(timeout)
+        .await
+        .map_err(|e| err(&e))?;
+    while let Ok(r) = replies.recv_async().await {
+        if r.result().is_ok() {
+            return Ok(Some(key));
+        }
+    }
+    Ok(None)
+}
+
 /// Counters and labels an edge reports; cheap to update from any thread.
 #[derive(Debug)]
 pub struct StatusBoard {

@@ -17,7 +17,7 @@ use hri_edge::source::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, 
 use hri_edge::uplink::UplinkConfig;
 use hri_policies::abstraction::StoreCalibration;
 use hri_policies::predict::Runtime;
-use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout};
+use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;
 use hri_sim::SimParams;
 
@@ -195,6 +195,15 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         } else {
             Some(hri_net::open(&cfg.zenoh).await?)
         };
+        if session.is_some()
+            && let Some(key) = twin(&cfg, &keys, &store.store).await?
+        {
+            bail!(
+                "another agent is already running as {}/{} (its liveliness token {key} is up): stop it, or give this one another robot id",
+                store.store,
+                cfg.robot
+            );
+        }
         let opts = SourceOptions::default();
         let sources = match a.source {
             SourceKind::Live => {
@@ -231,7 +240,7 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         }
         let (stop_tx, stop) = tokio::sync::watch::channel(false);
         tokio::spawn(async move {
-            if tokio::signal::ctrl_c().await.is_ok() {
+            if stop_signal().await {
                 eprintln!("stopping (the open visit is closed and kept)");
                 let _ = stop_tx.send(true);
             }
@@ -249,6 +258,50 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
     })?;
     print_report(&report, log_dir.as_deref());
     Ok(ExitCode::SUCCESS)
+}
+
+/// The liveliness key of an agent already up as this store and robot.
+/// Asked through a short-lived client session: two peers behind a router
+/// do not see each other's tokens, a client does. An endpoint that cannot
+/// be reached yet is no evidence of a twin (the agent retries later).
+async fn twin(cfg: &EdgeConfig, keys: &Keys, store: &str) -> Result<Option<String>> {
+    if cfg.zenoh.connect.is_empty() {
+        return Ok(None);
+    }
+    let probe = ZenohEndpoints {
+        listen: Vec::new(),
+        mode: Some(ZenohMode::Client),
+        ..cfg.zenoh.clone()
+    };
+    let Ok(Ok(session)) = tokio::time::timeout(Duration::from_secs(3), hri_net::open(&probe)).await
+    else {
+        return Ok(None);
+    };
+    let found =
+        hri_edge::status::already_alive(&session, keys, store, &cfg.robot, Duration::from_secs(3))
+            .await;
+    let _ = session.close().await;
+    Ok(found?)
+}
+
+/// Ctrl-C, or SIGTERM (what `kill` and service managers send): either
+/// ends the agent cleanly, with its report.
+async fn stop_signal() -> bool {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        let Ok(mut term) = signal(SignalKind::terminate()) else {
+            return tokio::signal::ctrl_c().await.is_ok();
+        };
+        tokio::select! {
+            r = tokio::signal::ctrl_c() => r.is_ok(),
+            _ = term.recv() => true,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        tokio::signal::ctrl_c().await.is_ok()
+    }
 }
 
 fn us(v: &[u32], q: f64) -> String {

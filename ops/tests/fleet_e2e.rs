@@ -244,3 +244,87 @@ fn status_with_nobody_there_names_what_it_tried() {
         "{err}"
     );
 }
+
+/// SIGTERM, as a service manager stops a process.
+fn terminate(c: &Child) {
+    let ok = Command::new("kill")
+        .args(["-TERM", &c.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+}
+
+#[test]
+fn a_second_agent_with_the_same_identity_is_refused_and_sigterm_prints_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let router_ep = format!("tcp/127.0.0.1:{}", free_port());
+    let (mut router, _) = spawn(
+        &["router", "--listen", &router_ep],
+        &d.join("router.log"),
+        "hri router",
+    );
+    let cfg = store_file(d, "store-a", &router_ep);
+    let edge = |data: &str, sessions: &str, keep: bool| {
+        let data = d.join(data);
+        let mut args = vec![
+            "edge".to_owned(),
+            "--config".into(),
+            cfg.to_str().unwrap().into(),
+            "--source".into(),
+            "sim".into(),
+            "--sessions".into(),
+            sessions.into(),
+            "--speed".into(),
+            "0".into(),
+            "--data-dir".into(),
+            data.to_str().unwrap().into(),
+        ];
+        if keep {
+            args.push("--keep-running".into());
+        }
+        args
+    };
+    let first_args = edge("one", "1", true);
+    let first_args: Vec<&str> = first_args.iter().map(String::as_str).collect();
+    let (mut first, lines) = spawn(&first_args, &d.join("one.log"), "");
+
+    // A twin (same store and robot, another data folder) is refused once
+    // the first agent's liveliness token is visible.
+    let twin_args = edge("two", "0", false);
+    let twin = || {
+        hri()
+            .args(&twin_args)
+            .output()
+            .map(|o| {
+                (
+                    o.status.success(),
+                    String::from_utf8_lossy(&o.stderr).into_owned(),
+                )
+            })
+            .unwrap()
+    };
+    let t0 = Instant::now();
+    let refusal = loop {
+        let (ok, err) = twin();
+        if !ok {
+            break err;
+        }
+        assert!(t0.elapsed() < LIMIT, "the twin was never refused");
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert!(
+        refusal.contains("already running as store-a/robot-1"),
+        "{refusal}"
+    );
+
+    // SIGTERM: the first agent stops cleanly and prints its report.
+    terminate(&first);
+    wait_exit(&mut first);
+    let report: Vec<String> = lines.try_iter().collect();
+    let report = report.join("\n");
+    assert!(report.contains("visits 1, records 1"), "{report}");
+    interrupt(&router);
+    wait_exit(&mut router);
+}
