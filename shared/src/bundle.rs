@@ -6,9 +6,14 @@
 //! ```text
 //! magic "HRIBNDL\0" | u16 LE format | u32 LE manifest length | manifest JSON
 //!                   | u64 LE body length | body
+//!                   [format 2: | signer public key (32) | ed25519 signature (64)]
 //! ```
 //! The manifest carries the SHA-256 of the body; a loader checks the
 //! format, the lengths and the hash before anyone decodes the body.
+//! Format 2 is format 1 signed by the learner ([`sign`]): the signature
+//! covers the SHA-256 of every byte before it (manifest and body), so an
+//! edge that pins the learner's key ([`verify`]) installs only what the
+//! learner itself wrote.
 
 use std::collections::BTreeMap;
 
@@ -16,7 +21,14 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 pub const MAGIC: &[u8; 8] = b"HRIBNDL\0";
+/// Unsigned: what `hri train` writes; an edge refuses it from the fleet.
 pub const FORMAT: u16 = 1;
+/// Signed by the learner.
+pub const FORMAT_SIGNED: u16 = 2;
+/// The domain of a bundle signature (`signing`): what the key signs is
+/// this, a zero byte, and the SHA-256 of the bundle up to the signature.
+pub const SIGN_DOMAIN: &str = "hri.bundle/2";
+const SIG_TRAILER: u64 = (crate::signing::PUBLIC_LEN + crate::signing::SIGNATURE_LEN) as u64;
 
 /// What a bundle says about itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,7 +55,9 @@ pub struct Manifest {
 pub enum BundleError {
     #[error("not a model bundle (expected the magic {MAGIC:?} at the start)")]
     NotABundle,
-    #[error("bundle format {found} cannot be read by this build, which reads format {FORMAT}")]
+    #[error(
+        "bundle format {found} cannot be read by this build, which reads formats {FORMAT} and {FORMAT_SIGNED}"
+    )]
     UnknownFormat { found: u16 },
     #[error("truncated bundle: {what} needs {needed} bytes, {available} are left")]
     Truncated {
@@ -57,6 +71,11 @@ pub enum BundleError {
     HashMismatch { expected: String, found: String },
     #[error("{0} trailing bytes after the bundle body")]
     Trailing(u64),
+    #[error("bundle {version}: {source}")]
+    Signature {
+        version: String,
+        source: crate::signing::SignError,
+    },
 }
 
 /// Hex SHA-256, the content hash used in manifests.
@@ -85,14 +104,20 @@ pub fn encode(manifest: &Manifest, body: &[u8]) -> Vec<u8> {
     out
 }
 
-/// Reads only the manifest (no hash check): for listings.
+/// Reads only the manifest (no hash or signature check): for listings.
 pub fn manifest(bytes: &[u8]) -> Result<Manifest, BundleError> {
-    split(bytes).map(|(m, _)| m)
+    split(bytes).map(|p| p.manifest)
 }
 
-/// Checks a bundle and returns its manifest and verified body.
+/// Checks a bundle (format 1 or 2) and returns its manifest and verified
+/// body. It does not check a signature: that is [`verify`]'s job, for
+/// bundles that come from the network.
 pub fn decode(bytes: &[u8]) -> Result<(Manifest, &[u8]), BundleError> {
-    let (m, body) = split(bytes)?;
+    let p = split(bytes)?;
+    check_hash(p.manifest, p.body)
+}
+
+fn check_hash(m: Manifest, body: &[u8]) -> Result<(Manifest, &[u8]), BundleError> {
     let found = sha256_hex(body);
     if found != m.body_sha256 {
         return Err(BundleError::HashMismatch {
@@ -103,28 +128,87 @@ pub fn decode(bytes: &[u8]) -> Result<(Manifest, &[u8]), BundleError> {
     Ok((m, body))
 }
 
-fn split(bytes: &[u8]) -> Result<(Manifest, &[u8]), BundleError> {
+/// The bundle signed by `signer`, as format 2 (a format 2 bundle is
+/// signed anew). The input is checked first, so nothing broken is signed.
+pub fn sign(bytes: &[u8], signer: &crate::signing::Signer) -> Result<Vec<u8>, BundleError> {
+    let p = split(bytes)?;
+    check_hash(p.manifest, p.body)?;
+    let mut out = bytes[..p.signed_len].to_vec();
+    out[MAGIC.len()..MAGIC.len() + 2].copy_from_slice(&FORMAT_SIGNED.to_le_bytes());
+    let sig = signer.sign(SIGN_DOMAIN, &Sha256::digest(&out));
+    out.extend_from_slice(&signer.public().to_bytes());
+    out.extend_from_slice(&sig);
+    Ok(out)
+}
+
+/// Checks a bundle from the network: signed (format 2) by a key in
+/// `trust`, and then as [`decode`] does. A re-hashed or edited bundle
+/// fails the signature; an unsigned one is refused.
+pub fn verify<'a>(
+    bytes: &'a [u8],
+    trust: &crate::signing::Trust,
+) -> Result<(Manifest, &'a [u8]), BundleError> {
+    let p = split(bytes)?;
+    let sig_err = |source| BundleError::Signature {
+        version: p.manifest.version.clone(),
+        source,
+    };
+    let Some((signer, signature)) = p.signature else {
+        return Err(sig_err(crate::signing::SignError::Unsigned(format!(
+            "format {FORMAT} carries no signature; the learner signs what it rolls out (format {FORMAT_SIGNED})"
+        ))));
+    };
+    let digest = Sha256::digest(&bytes[..p.signed_len]);
+    trust
+        .verify("the bundle", SIGN_DOMAIN, &digest, signer, signature)
+        .map_err(sig_err)?;
+    check_hash(p.manifest, p.body)
+}
+
+struct Parts<'a> {
+    manifest: Manifest,
+    body: &'a [u8],
+    /// Bytes from the magic through the body: what the signature covers.
+    signed_len: usize,
+    /// Format 2: the signer's public key and the signature.
+    signature: Option<(&'a [u8], &'a [u8])>,
+}
+
+fn split(bytes: &[u8]) -> Result<Parts<'_>, BundleError> {
     let rest = bytes
         .strip_prefix(MAGIC.as_slice())
         .ok_or(BundleError::NotABundle)?;
     let (format, rest) = take(rest, 2, "format")?;
     let format = u16::from_le_bytes([format[0], format[1]]);
-    if format != FORMAT {
+    if format != FORMAT && format != FORMAT_SIGNED {
         return Err(BundleError::UnknownFormat { found: format });
     }
     let (len, rest) = take(rest, 4, "manifest length")?;
     let len = u32::from_le_bytes([len[0], len[1], len[2], len[3]]) as u64;
     let (json, rest) = take(rest, len, "manifest")?;
-    let m: Manifest =
+    let manifest: Manifest =
         serde_json::from_slice(json).map_err(|e| BundleError::Manifest(e.to_string()))?;
     let (blen, rest) = take(rest, 8, "body length")?;
     let mut b = [0u8; 8];
     b.copy_from_slice(blen);
     let (body, rest) = take(rest, u64::from_le_bytes(b), "body")?;
+    let signed_len = bytes.len() - rest.len();
+    let (signature, rest) = if format == FORMAT_SIGNED {
+        let (trailer, rest) = take(rest, SIG_TRAILER, "signature")?;
+        let (signer, sig) = trailer.split_at(crate::signing::PUBLIC_LEN);
+        (Some((signer, sig)), rest)
+    } else {
+        (None, rest)
+    };
     if !rest.is_empty() {
         return Err(BundleError::Trailing(rest.len() as u64));
     }
-    Ok((m, body))
+    Ok(Parts {
+        manifest,
+        body,
+        signed_len,
+        signature,
+    })
 }
 
 fn take<'a>(
@@ -191,5 +275,51 @@ mod tests {
         let mut longer = bytes.clone();
         longer.push(0);
         assert_eq!(decode(&longer), Err(BundleError::Trailing(1)));
+    }
+
+    #[test]
+    fn only_a_pinned_signature_over_these_exact_bytes_verifies() {
+        use crate::signing::{SignError, Signer, Trust};
+        let learner = Signer::from_seed([7; 32]);
+        let trust = Trust::new(vec![learner.public()]);
+        let plain = encode(&manifest(), b"model body");
+        let signed = sign(&plain, &learner).unwrap();
+        let (m, body) = verify(&signed, &trust).unwrap();
+        assert_eq!((m.version.as_str(), body), ("v1", b"model body".as_slice()));
+        assert_eq!(
+            decode(&signed).unwrap().1,
+            b"model body",
+            "loaders read format 2"
+        );
+        assert_eq!(
+            sign(&signed, &learner).unwrap(),
+            signed,
+            "re-signing is stable"
+        );
+        let why = |b: &[u8]| match verify(b, &trust) {
+            Err(BundleError::Signature { source, .. }) => source,
+            other => panic!("expected a signature error, got {other:?}"),
+        };
+        assert!(matches!(why(&plain), SignError::Unsigned(_)));
+        // Another body with its hash recomputed, under the old signature.
+        let forged = encode(&manifest(), b"attacker body");
+        let mut rehashed = forged[..forged.len()].to_vec();
+        rehashed[8..10].copy_from_slice(&FORMAT_SIGNED.to_le_bytes());
+        rehashed.extend_from_slice(&signed[signed.len() - SIG_TRAILER as usize..]);
+        assert!(matches!(why(&rehashed), SignError::BadSignature { .. }));
+        // The same, signed by a key nobody pinned.
+        let attacker = Signer::from_seed([9; 32]);
+        let theirs = sign(&forged, &attacker).unwrap();
+        assert!(matches!(why(&theirs), SignError::UnknownSigner { .. }));
+        // Any flipped bit of a signed bundle is caught.
+        for i in [0, 9, 20, signed.len() - 97, signed.len() - 1] {
+            let mut b = signed.clone();
+            b[i] ^= 1;
+            assert!(verify(&b, &trust).is_err(), "byte {i}");
+        }
+        assert!(matches!(
+            verify(&signed[..signed.len() - 1], &trust),
+            Err(BundleError::Truncated { .. })
+        ));
     }
 }

@@ -18,5 +18,6 @@ pub mod ids;
 pub mod keys;
 pub mod record;
 pub mod sensor;
+pub mod signing;
 pub mod status;
 pub mod wire;

@@ -50,11 +50,14 @@ impl Wire for OutboxEntry {
 
 /// The learner's announcement of which model version each robot should
 /// run, published on `<prefix>/fleet/rollout` whenever it changes and
-/// served there too, so an edge that starts late asks for it.
+/// served there too, so an edge that starts late asks for it. It travels
+/// signed ([`SignedRollout`]).
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Rollout {
     /// Grows with every change, so an edge can ignore an older copy that
-    /// arrives after a newer one.
+    /// arrives after a newer one (a replay). The learner never issues one
+    /// below the clock's microseconds, so restoring its state from a
+    /// backup cannot rewind it.
     pub seq: u64,
     /// The version this announcement is about (the one being rolled out,
     /// or rolled back to).
@@ -63,6 +66,10 @@ pub struct Rollout {
     pub targets: BTreeMap<String, String>,
     /// Desired version of everyone not in `targets` (`None`: no model yet).
     pub default: Option<String>,
+    /// Some robot is sent back to an older version than the newest the
+    /// learner ever announced (a rollback, a failed trial). Without it an
+    /// edge refuses to install a version older than the one it runs.
+    pub rollback: bool,
 }
 
 impl Rollout {
@@ -74,9 +81,61 @@ impl Rollout {
     }
 }
 
-impl Wire for Rollout {
+/// A [`Rollout`] with the learner's signature over the fleet's prefix and
+/// the announcement, so neither a forged one nor one of another fleet
+/// that shares the key is followed.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SignedRollout {
+    pub rollout: Rollout,
+    /// The signer's ed25519 public key (32 bytes).
+    pub signer: Vec<u8>,
+    /// Ed25519 over [`ROLLOUT_DOMAIN`], a zero byte, the prefix, a zero
+    /// byte and the postcard of `rollout` (64 bytes).
+    pub signature: Vec<u8>,
+}
+
+pub const ROLLOUT_DOMAIN: &str = "hri.rollout/2";
+
+fn rollout_message(prefix: &str, r: &Rollout) -> Vec<u8> {
+    let mut m = prefix.as_bytes().to_vec();
+    m.push(0);
+    // A struct of strings, numbers and maps always serializes.
+    m.extend(postcard::to_allocvec(r).unwrap_or_default());
+    m
+}
+
+impl SignedRollout {
+    pub fn sign(prefix: &str, rollout: Rollout, signer: &crate::signing::Signer) -> Self {
+        let signature = signer
+            .sign(ROLLOUT_DOMAIN, &rollout_message(prefix, &rollout))
+            .to_vec();
+        Self {
+            rollout,
+            signer: signer.public().to_bytes().to_vec(),
+            signature,
+        }
+    }
+
+    /// The announcement, if a key in `trust` signed it for `prefix`.
+    pub fn verify(
+        &self,
+        prefix: &str,
+        trust: &crate::signing::Trust,
+    ) -> Result<&Rollout, crate::signing::SignError> {
+        trust.verify(
+            "the rollout announcement",
+            ROLLOUT_DOMAIN,
+            &rollout_message(prefix, &self.rollout),
+            &self.signer,
+            &self.signature,
+        )?;
+        Ok(&self.rollout)
+    }
+}
+
+impl Wire for SignedRollout {
     const SCHEMA: &'static str = "hri.rollout";
-    const VERSION: u16 = 1;
+    const VERSION: u16 = 2;
 }
 
 #[cfg(test)]
@@ -114,10 +173,48 @@ mod tests {
             version: Some("v2".into()),
             targets: BTreeMap::from([("s/r1".into(), "v2".into())]),
             default: Some("v1".into()),
+            rollback: false,
         };
         assert_eq!(r.desired("s", "r1"), Some("v2"));
         assert_eq!(r.desired("s", "r2"), Some("v1"));
         assert_eq!(Rollout::default().desired("s", "r1"), None);
-        assert_eq!(decode::<Rollout>(&encode(&r)).unwrap(), r);
+    }
+
+    #[test]
+    fn a_rollout_verifies_only_as_signed_and_for_its_prefix() {
+        use crate::signing::{SignError, Signer, Trust};
+        let learner = Signer::from_seed([1; 32]);
+        let trust = Trust::new(vec![learner.public()]);
+        let r = Rollout {
+            seq: 5,
+            version: Some("v2".into()),
+            default: Some("v2".into()),
+            ..Rollout::default()
+        };
+        let signed = SignedRollout::sign("hri", r.clone(), &learner);
+        let back: SignedRollout = decode(&encode(&signed)).unwrap();
+        assert_eq!(back.verify("hri", &trust), Ok(&r));
+        assert!(
+            back.verify("other", &trust).is_err(),
+            "another fleet's prefix"
+        );
+        // A huge seq or an older version under the learner's signature.
+        for edit in [
+            |r: &mut Rollout| r.seq = u64::MAX,
+            |r: &mut Rollout| r.default = Some("v1".into()),
+            |r: &mut Rollout| r.rollback = true,
+        ] {
+            let mut f = back.clone();
+            edit(&mut f.rollout);
+            assert!(matches!(
+                f.verify("hri", &trust),
+                Err(SignError::BadSignature { .. })
+            ));
+        }
+        let forged = SignedRollout::sign("hri", r, &Signer::from_seed([2; 32]));
+        assert!(matches!(
+            forged.verify("hri", &trust),
+            Err(SignError::UnknownSigner { .. })
+        ));
     }
 }
