@@ -216,6 +216,8 @@ fn main() {
                 uplink: Default::default(),
                 model_poll: Duration::from_secs(10),
                 drain: Duration::ZERO,
+                trust: Default::default(),
+                bundle_bytes: hri_edge::models::DEFAULT_MAX_BUNDLE_BYTES,
             },
             stop,
         )

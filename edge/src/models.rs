@@ -1,11 +1,20 @@
 //! The edge's model receiver: follows the fleet's rollout announcement,
-//! fetches the bundle meant for this robot, verifies it (hash and golden
+//! fetches the bundle meant for this robot, verifies it (the learner's
+//! signature with a key pinned in this edge's config, then hash and golden
 //! inputs, `Runtime::load`), keeps it on disk as the last good bundle (and
 //! the one before, for a rollback without the network), and hands it to
 //! the decision loop, which swaps it in between two decisions.
 //!
+//! Why signatures: anyone who reaches a Zenoh endpoint can publish an
+//! announcement or answer a model fetch. Announcements and bundles are
+//! followed only when signed by a pinned key; an announcement is followed
+//! only if its `seq` is at least the highest seen (kept on disk, so a
+//! restart does not reopen a replay), and a version older than the one
+//! running is installed only when the announcement says it is a rollback.
+//!
 //! On disk: `<dir>/current.hri` and `<dir>/previous.hri`, written
-//! atomically, so a crash leaves a verified bundle or none.
+//! atomically after verification, so a crash leaves a verified bundle or
+//! none; `<dir>/rollout.seq`, the highest announcement seq followed.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -15,13 +24,18 @@ use hri_shared::bundle::{self, Manifest};
 use hri_shared::durable;
 use hri_shared::envelope;
 use hri_shared::keys::Keys;
-use hri_shared::wire::Rollout;
+use hri_shared::signing::Trust;
+use hri_shared::wire::{Rollout, SignedRollout};
 use tokio::sync::{mpsc, watch};
 use tokio::task::JoinHandle;
 use zenoh::qos::CongestionControl;
+use zenoh::query::{ConsolidationMode, QueryTarget};
 
 const CURRENT: &str = "current.hri";
 const PREVIOUS: &str = "previous.hri";
+const SEQ: &str = "rollout.seq";
+/// Largest bundle an edge accepts unless configured otherwise.
+pub const DEFAULT_MAX_BUNDLE_BYTES: u64 = 256 << 20;
 
 #[derive(Debug, Clone)]
 pub struct ReceiverConfig {
@@ -33,16 +47,23 @@ pub struct ReceiverConfig {
     /// How often the announcement is asked for again (a missed
     /// publication, a failed fetch).
     pub poll: Duration,
+    /// The learner keys pinned in the edge's config; with none, nothing
+    /// from the fleet is followed.
+    pub trust: Trust,
+    /// A reply larger than this is refused before it is parsed.
+    pub max_bundle_bytes: u64,
 }
 
 impl ReceiverConfig {
-    pub fn new(store: &str, robot: &str, dir: &Path) -> Self {
+    pub fn new(store: &str, robot: &str, dir: &Path, trust: Trust) -> Self {
         Self {
             store: store.to_owned(),
             robot: robot.to_owned(),
             dir: dir.to_owned(),
             fetch_timeout: Duration::from_secs(30),
             poll: Duration::from_secs(10),
+            trust,
+            max_bundle_bytes: DEFAULT_MAX_BUNDLE_BYTES,
         }
     }
 }
@@ -68,6 +89,9 @@ pub struct ReceiverStatus {
     pub desired: Option<String>,
     pub installs: u64,
     pub last_error: Option<String>,
+    /// Announcements not followed: undecodable, unsigned, mis-signed, or
+    /// older than the highest seq followed (a replay).
+    pub ignored: u64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -83,6 +107,14 @@ pub enum ModelError {
     WrongVersion { wanted: String, found: String },
     #[error("fetching {key}: {message}")]
     Fetch { key: String, message: String },
+    #[error(transparent)]
+    Bundle(#[from] bundle::BundleError),
+    #[error(
+        "the bundle is {found} bytes, more than the {max} this edge accepts (edge.limits.bundle_bytes)"
+    )]
+    TooLarge { found: u64, max: u64 },
+    #[error("refusing to go from {running} back to {wanted}: the announcement is not a rollback")]
+    Downgrade { running: String, wanted: String },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ModelError + '_ {
@@ -114,9 +146,16 @@ fn kept_version(path: &Path) -> Option<String> {
         .map(|m| m.version)
 }
 
-/// Verifies `bytes` as `version` and makes it the current bundle; the
+/// Verifies `bytes` as `version` (signed by a key in `trust`, then loaded
+/// and checked on its golden inputs) and makes it the current bundle; the
 /// current one becomes the previous.
-pub fn install(dir: &Path, version: &str, bytes: &[u8]) -> Result<Installed, ModelError> {
+pub fn install(
+    dir: &Path,
+    version: &str,
+    bytes: &[u8],
+    trust: &Trust,
+) -> Result<Installed, ModelError> {
+    bundle::verify(bytes, trust)?;
     let (manifest, runtime) = Runtime::load(bytes)?;
     if manifest.version != version {
         return Err(ModelError::WrongVersion {
@@ -133,13 +172,18 @@ pub fn install(dir: &Path, version: &str, bytes: &[u8]) -> Result<Installed, Mod
     Ok(Installed { manifest, runtime })
 }
 
-/// Asks the fleet for a bundle; replies to a `Block` query are never
-/// dropped under load, which matters for megabytes.
+/// Asks the fleet for a bundle and returns the first reply that is
+/// signed by a pinned key and names `version`. Every queryable is asked
+/// and every reply looked at, so an impostor answering first only costs
+/// a refusal. Replies to a `Block` query are never dropped under load,
+/// which matters for megabytes.
 pub async fn fetch(
     session: &zenoh::Session,
     keys: &Keys,
     version: &str,
     timeout: Duration,
+    trust: &Trust,
+    max_bytes: u64,
 ) -> Result<Vec<u8>, ModelError> {
     let key = keys.model(version).map_err(|e| ModelError::Fetch {
         key: version.to_owned(),
@@ -152,16 +196,54 @@ pub async fn fetch(
     let replies = session
         .get(&key)
         .congestion_control(CongestionControl::Block)
+        .target(QueryTarget::All)
+        .consolidation(ConsolidationMode::None)
         .timeout(timeout)
         .await
         .map_err(|e| err(e.to_string()))?;
-    match replies.recv_async().await {
-        Ok(r) => match r.result() {
-            Ok(s) => Ok(s.payload().to_bytes().into_owned()),
-            Err(e) => Err(err(String::from_utf8_lossy(&e.payload().to_bytes()).into())),
-        },
-        Err(_) => Err(err("no answer".into())),
+    let mut refused = Vec::new();
+    while let Ok(r) = replies.recv_async().await {
+        let bytes = match r.result() {
+            Ok(s) => s.payload(),
+            Err(e) => {
+                refused.push(String::from_utf8_lossy(&e.payload().to_bytes()).into_owned());
+                continue;
+            }
+        };
+        if bytes.len() as u64 > max_bytes {
+            refused.push(
+                ModelError::TooLarge {
+                    found: bytes.len() as u64,
+                    max: max_bytes,
+                }
+                .to_string(),
+            );
+            continue;
+        }
+        let bytes = bytes.to_bytes().into_owned();
+        match bundle::verify(&bytes, trust) {
+            Ok((m, _)) if m.version == version => return Ok(bytes),
+            Ok((m, _)) => refused.push(format!("a reply holds {}", m.version)),
+            Err(e) => {
+                tracing::warn!("refused a reply to {key}: {e}");
+                refused.push(e.to_string());
+            }
+        }
     }
+    Err(err(if refused.is_empty() {
+        "no answer".into()
+    } else {
+        format!("no acceptable answer: {}", refused.join("; "))
+    }))
+}
+
+/// The highest announcement seq this edge followed, from `<dir>/rollout.seq`.
+fn read_seq(dir: &Path) -> Option<u64> {
+    std::fs::read_to_string(dir.join(SEQ))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()
 }
 
 pub struct ModelReceiver {
@@ -216,26 +298,51 @@ async fn follow(
             return;
         }
     };
-    let mut last_seq = None::<u64>;
+    if cfg.trust.is_empty() {
+        let e = "no learner key is pinned (edge.learner_keys): fleet models are refused";
+        tracing::warn!("{e}");
+        status.send_modify(|s| s.last_error = Some(e.into()));
+    }
+    let mut last_seq = read_seq(&cfg.dir);
     let mut poll = tokio::time::interval(cfg.poll);
     loop {
         let ann: Option<Rollout> = tokio::select! {
             _ = async { let _ = stop.wait_for(|s| *s).await; } => break,
             s = sub.recv_async() => match s {
-                Ok(s) => envelope::decode(&s.payload().to_bytes()).ok(),
+                Ok(s) => accept(&s.payload().to_bytes(), keys.prefix(), &cfg.trust, &status),
                 Err(_) => break,
             },
-            _ = poll.tick() => query_rollout(&session, &key, cfg.fetch_timeout).await,
+            _ = poll.tick() => query_rollout(&session, &keys, &cfg, &status).await,
         };
         let Some(ann) = ann else { continue };
         if last_seq.is_some_and(|l| ann.seq < l) {
+            tracing::warn!("ignored a replayed rollout announcement (seq {})", ann.seq);
+            status.send_modify(|s| s.ignored += 1);
             continue;
         }
-        last_seq = Some(ann.seq);
+        if last_seq != Some(ann.seq) {
+            let path = cfg.dir.join(SEQ);
+            let written = std::fs::create_dir_all(&cfg.dir)
+                .and_then(|_| durable::write_atomic(&path, ann.seq.to_string().as_bytes()));
+            if let Err(e) = written {
+                tracing::warn!("{}: {e}", path.display());
+            }
+            last_seq = Some(ann.seq);
+        }
         let desired = ann.desired(&cfg.store, &cfg.robot).map(str::to_owned);
         status.send_modify(|s| s.desired = desired.clone());
         let Some(want) = desired else { continue };
-        if status.borrow().version.as_deref() == Some(want.as_str()) {
+        let running = status.borrow().version.clone();
+        if running.as_deref() == Some(want.as_str()) {
+            continue;
+        }
+        if let Some(running) = running.filter(|r| is_older(&want, r) && !ann.rollback) {
+            let e = ModelError::Downgrade {
+                running,
+                wanted: want.clone(),
+            };
+            tracing::warn!("{e}");
+            status.send_modify(|s| s.last_error = Some(e.to_string()));
             continue;
         }
         match obtain(&session, &keys, &cfg, &want).await {
@@ -258,10 +365,63 @@ async fn follow(
     }
 }
 
-async fn query_rollout(session: &zenoh::Session, key: &str, timeout: Duration) -> Option<Rollout> {
-    let replies = session.get(key).timeout(timeout).await.ok()?;
-    let r = replies.recv_async().await.ok()?;
-    envelope::decode(&r.result().ok()?.payload().to_bytes()).ok()
+/// `a` is an older fleet version than `b` (`v3` < `v7`); names that are
+/// not `v<N>` have no order.
+fn is_older(a: &str, b: &str) -> bool {
+    let n = |v: &str| v.strip_prefix('v')?.parse::<u64>().ok();
+    matches!((n(a), n(b)), (Some(a), Some(b)) if a < b)
+}
+
+/// The announcement in `bytes` if a pinned key signed it for `prefix`;
+/// anything else is logged and noted in the status, never followed.
+fn accept(
+    bytes: &[u8],
+    prefix: &str,
+    trust: &Trust,
+    status: &watch::Sender<ReceiverStatus>,
+) -> Option<Rollout> {
+    let res = envelope::decode::<SignedRollout>(bytes)
+        .map_err(|e| e.to_string())
+        .and_then(|s| s.verify(prefix, trust).cloned().map_err(|e| e.to_string()));
+    match res {
+        Ok(r) => Some(r),
+        Err(e) => {
+            tracing::warn!("ignored a rollout announcement: {e}");
+            status.send_modify(|s| {
+                s.last_error = Some(format!("rollout announcement: {e}"));
+                s.ignored += 1;
+            });
+            None
+        }
+    }
+}
+
+/// Asks every queryable for the announcement; the valid one with the
+/// highest seq wins.
+async fn query_rollout(
+    session: &zenoh::Session,
+    keys: &Keys,
+    cfg: &ReceiverConfig,
+    status: &watch::Sender<ReceiverStatus>,
+) -> Option<Rollout> {
+    let replies = session
+        .get(keys.rollout())
+        .target(QueryTarget::All)
+        .consolidation(ConsolidationMode::None)
+        .timeout(cfg.fetch_timeout)
+        .await
+        .ok()?;
+    let mut best: Option<Rollout> = None;
+    while let Ok(r) = replies.recv_async().await {
+        let Ok(sample) = r.result() else { continue };
+        let bytes = sample.payload().to_bytes();
+        if let Some(a) = accept(&bytes, keys.prefix(), &cfg.trust, status)
+            && best.as_ref().is_none_or(|b| a.seq > b.seq)
+        {
+            best = Some(a);
+        }
+    }
+    best
 }
 
 /// The previous bundle from disk when it is the one wanted (a rollback),
@@ -275,10 +435,20 @@ async fn obtain(
     let prev = cfg.dir.join(PREVIOUS);
     let bytes = match kept_version(&prev) {
         Some(v) if v == want => std::fs::read(&prev).map_err(io(&prev))?,
-        _ => fetch(session, keys, want, cfg.fetch_timeout).await?,
+        _ => {
+            fetch(
+                session,
+                keys,
+                want,
+                cfg.fetch_timeout,
+                &cfg.trust,
+                cfg.max_bundle_bytes,
+            )
+            .await?
+        }
     };
-    let (dir, want) = (cfg.dir.clone(), want.to_owned());
-    tokio::task::spawn_blocking(move || install(&dir, &want, &bytes))
+    let (dir, want, trust) = (cfg.dir.clone(), want.to_owned(), cfg.trust.clone());
+    tokio::task::spawn_blocking(move || install(&dir, &want, &bytes, &trust))
         .await
         .map_err(|e| ModelError::Fetch {
             key: "install task".into(),

@@ -10,7 +10,8 @@ use std::time::Duration;
 use hri_shared::envelope;
 use hri_shared::keys::Keys;
 use hri_shared::record::Source;
-use hri_shared::wire::Rollout;
+use hri_shared::signing::Signer;
+use hri_shared::wire::{Rollout, SignedRollout};
 use tokio::sync::{broadcast, mpsc, oneshot, watch};
 
 use crate::admin::{FleetStatus, robot_rows};
@@ -54,9 +55,25 @@ pub struct Shared {
     pub store: Arc<SessionStore>,
     pub rollout: watch::Sender<Rollout>,
     pub snapshot: Mutex<Snapshot>,
+    /// Signs announcements (bundles are signed by the registry). Without
+    /// it announcements go out with an empty signature, which no edge
+    /// follows.
+    pub signer: Option<Arc<Signer>>,
 }
 
 impl Shared {
+    /// The announcement as it goes on the wire.
+    pub fn signed(&self, ann: Rollout) -> SignedRollout {
+        match &self.signer {
+            Some(s) => SignedRollout::sign(self.keys.prefix(), ann, s),
+            None => SignedRollout {
+                rollout: ann,
+                signer: Vec::new(),
+                signature: Vec::new(),
+            },
+        }
+    }
+
     fn snap(&self) -> std::sync::MutexGuard<'_, Snapshot> {
         self.snapshot.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -109,7 +126,9 @@ impl Control {
     }
 
     /// Saves, snapshots and announces the rollout state.
-    async fn publish(&self) {
+    async fn publish(&mut self) {
+        self.state
+            .raise_seq((self.clock.now().max(0.0) * 1e6) as u64);
         if let Err(e) = self.state.save(&self.state_path()) {
             tracing::error!("{e}");
         }
@@ -117,7 +136,8 @@ impl Control {
         self.shared.snap().state = self.state.clone();
         self.shared.rollout.send_replace(ann.clone());
         let key = self.shared.keys.rollout();
-        if let Err(e) = self.session.put(&key, envelope::encode(&ann)).await {
+        let signed = self.shared.signed(ann);
+        if let Err(e) = self.session.put(&key, envelope::encode(&signed)).await {
             tracing::warn!("announcing the rollout on {key}: {e}");
         }
     }

@@ -35,6 +35,9 @@ pub struct LearnerConfig {
     pub mode: ZenohMode,
     pub learn: LearnConfig,
     pub clock: Arc<dyn Clock>,
+    /// The learner's key: signs every bundle it registers and every
+    /// rollout announcement. Without one, edges follow nothing it sends.
+    pub signer: Option<Arc<hri_shared::signing::Signer>>,
 }
 
 impl From<&FleetConfig> for LearnerConfig {
@@ -46,6 +49,7 @@ impl From<&FleetConfig> for LearnerConfig {
             mode: ZenohMode::Peer,
             learn: LearnConfig::from(c),
             clock: Arc::new(SystemClock),
+            signer: None,
         }
     }
 }
@@ -100,7 +104,10 @@ impl Learner {
         let session = zenoh::open(zcfg)
             .await
             .map_err(|e| LearnerError::Zenoh(e.to_string()))?;
-        let registry = Registry::open(&cfg.data_dir)?;
+        let registry = Registry::open(&cfg.data_dir)?.with_signer(cfg.signer.clone());
+        if cfg.signer.is_none() {
+            tracing::warn!("the learner has no signing key: edges will refuse its models");
+        }
         let state = RolloutState::load(&cfg.data_dir.join("rollout.json"))?;
         let (events, rx) = broadcast::channel(EVENT_BUFFER);
         let control_events = events.subscribe();
@@ -115,6 +122,7 @@ impl Learner {
                 last_run: crate::train::read_records(&cfg.data_dir).pop(),
                 ..Snapshot::default()
             }),
+            signer: cfg.signer.clone(),
         });
         let (commands, commands_rx) = tokio::sync::mpsc::channel(16);
         let control = Control {

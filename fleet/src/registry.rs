@@ -1,8 +1,13 @@
 //! The model registry: promoted bundles on disk as
 //! `<data_dir>/models/v<N>.hri`, numbered from 1, each written atomically
-//! so a crash never leaves a half bundle under a version name.
+//! so a crash never leaves a half bundle under a version name. With the
+//! learner's key every bundle is signed as it is stored (format 2), so
+//! what the registry serves is what edges that pin the key install.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use hri_shared::signing::Signer;
 
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::durable;
@@ -16,12 +21,18 @@ pub enum RegistryError {
     },
     #[error("no model version {0:?} in the registry")]
     Unknown(String),
+    #[error("model {version}: {source}")]
+    Bundle {
+        version: String,
+        source: bundle::BundleError,
+    },
 }
 
 #[derive(Debug, Clone)]
 pub struct Registry {
     data_dir: PathBuf,
     dir: PathBuf,
+    signer: Option<Arc<Signer>>,
 }
 
 /// `v7` -> 7.
@@ -42,7 +53,14 @@ impl Registry {
         Ok(Self {
             data_dir: data_dir.to_owned(),
             dir,
+            signer: None,
         })
+    }
+
+    /// Signs every bundle it stores from now on with `signer`.
+    pub fn with_signer(mut self, signer: Option<Arc<Signer>>) -> Self {
+        self.signer = signer;
+        self
     }
 
     /// The learner's data folder this registry lives in.
@@ -81,9 +99,21 @@ impl Registry {
         version_number(version).is_some() && self.path(version).is_file()
     }
 
-    /// Stores a bundle under the version its manifest names.
+    /// Stores a bundle under the version its manifest names, signed with
+    /// the learner's key when the registry has one.
     pub fn put(&self, version: &str, bytes: &[u8]) -> Result<(), RegistryError> {
         let path = self.path(version);
+        let signed;
+        let bytes = match &self.signer {
+            Some(s) => {
+                signed = bundle::sign(bytes, s).map_err(|source| RegistryError::Bundle {
+                    version: version.to_owned(),
+                    source,
+                })?;
+                &signed
+            }
+            None => bytes,
+        };
         durable::write_atomic(&path, bytes).map_err(|source| RegistryError::Io { path, source })
     }
 

@@ -36,6 +36,10 @@ pub enum Stage {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RolloutState {
     pub seq: u64,
+    /// The highest version number ever put on trial or in production:
+    /// an announcement that sends anyone below it is a rollback.
+    #[serde(default)]
+    pub newest: u64,
     pub production: Option<String>,
     /// Earlier production versions, the most recent last: what a rollback
     /// returns to.
@@ -107,17 +111,38 @@ impl RolloutState {
                     .collect(),
             ),
         };
+        let number = |v: &String| crate::registry::version_number(v).unwrap_or(u64::MAX);
+        let rollback = targets
+            .values()
+            .chain(self.production.iter())
+            .any(|v| number(v) < self.newest);
         Rollout {
             seq: self.seq,
             version,
             targets,
             default: self.production.clone(),
+            rollback,
         }
+    }
+
+    /// Notes `version` as announced.
+    fn saw(&mut self, version: &str) {
+        if let Some(n) = crate::registry::version_number(version) {
+            self.newest = self.newest.max(n);
+        }
+    }
+
+    /// Raises `seq` to at least `floor` (the clock's microseconds when
+    /// announcing), so a state restored from a backup never announces a
+    /// seq that edges have already seen.
+    pub fn raise_seq(&mut self, floor: u64) {
+        self.seq = self.seq.max(floor);
     }
 
     /// Puts `version` on trial on `canaries`, or straight to everyone when
     /// there are none. A trial in progress is replaced.
     pub fn start(&mut self, version: &str, canaries: &[String], now: f64) {
+        self.saw(version);
         if canaries.is_empty() {
             self.make_production(version);
             return;
@@ -256,8 +281,15 @@ mod tests {
         );
         assert_eq!(st.announcement().desired("s", "r2"), Some("v2"));
         assert!(st.announcement().targets.is_empty());
+        assert!(!st.announcement().rollback);
         assert_eq!(st.rollback(), Ok(Some("v1".into())));
+        assert!(st.announcement().rollback, "v1 < v2: edges may go back");
         assert_eq!(st.rollback(), Err(RolloutError::NothingToRollBack));
+        let seq = st.seq;
+        st.raise_seq(5);
+        assert_eq!(st.seq, seq, "never lowered");
+        st.raise_seq(1 << 50);
+        assert_eq!(st.seq, 1 << 50);
     }
 
     #[test]
@@ -276,6 +308,7 @@ mod tests {
         };
         assert!(reason.contains("1 new error"), "{reason}");
         assert!(st.seq > seq);
+        assert!(st.announcement().rollback, "the canary returns to v1");
         assert_eq!(st.announcement().desired("s", "r1"), Some("v1"));
         st.start("v3", &c, 10.0);
         assert!(st.check(&BTreeMap::new(), 15.0, 5.0).is_some());

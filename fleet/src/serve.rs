@@ -63,7 +63,7 @@ pub async fn registry(
                     tracing::debug!("model reply on {key} not sent: {e}");
                 }
             } else {
-                let ann = shared.rollout.borrow().clone();
+                let ann = shared.signed(shared.rollout.borrow().clone());
                 if let Err(e) = q.reply(shared.keys.rollout(), envelope::encode(&ann)).await {
                     tracing::debug!("rollout reply not sent: {e}");
                 }

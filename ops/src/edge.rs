@@ -19,6 +19,7 @@ use hri_policies::abstraction::StoreCalibration;
 use hri_policies::predict::Runtime;
 use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout};
 use hri_shared::keys::Keys;
+use hri_shared::signing::Trust;
 use hri_sim::SimParams;
 
 use crate::abstract_cmd::mcap_files;
@@ -174,6 +175,13 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         log_dir: log_dir.clone(),
     };
     let keys = Keys::new(&cfg.prefix)?;
+    let trust = Trust::load(&cfg.learner_keys).context("edge.learner_keys")?;
+    if trust.is_empty() {
+        eprintln!(
+            "warning: no edge.learner_keys in {}: models from the fleet will be refused",
+            a.config.display()
+        );
+    }
     eprintln!(
         "edge {}/{} in {} mode, model {}, data in {}",
         store.store,
@@ -244,6 +252,8 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
             uplink: UplinkConfig::default(),
             model_poll: Duration::from_secs(10),
             drain: Duration::from_secs(a.drain),
+            trust,
+            bundle_bytes: cfg.limits.bundle_bytes,
         };
         Ok::<AgentReport, anyhow::Error>(run(agent, sources, wiring, stop).await)
     })?;

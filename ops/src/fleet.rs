@@ -215,7 +215,19 @@ fn serve(cfg: &FleetConfig) -> Result<ExitCode> {
         .build()
         .context("starting the async runtime")?;
     rt.block_on(async {
-        let (learner, mut events) = Learner::start(&LearnerConfig::from(cfg)).await?;
+        let mut lc = LearnerConfig::from(cfg);
+        match &cfg.signing_key {
+            Some(p) => {
+                let s = hri_shared::signing::Signer::load(p).context("signing_key")?;
+                println!("hri fleet: signing with key {}", s.public());
+                lc.signer = Some(std::sync::Arc::new(s));
+            }
+            None => eprintln!(
+                "warning: no signing_key in the fleet config: edges will refuse every model \
+                 (make one with `hri keys new-learner --out DIR`)"
+            ),
+        }
+        let (learner, mut events) = Learner::start(&lc).await?;
         let stored = learner.store().len()?;
         println!(
             "hri fleet: ingesting on {} (listen {}), {stored} session(s) in {}",

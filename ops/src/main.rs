@@ -7,6 +7,7 @@ mod demo;
 mod edge;
 mod eval;
 mod fleet;
+mod keys;
 mod learn;
 mod records;
 mod replay;
@@ -63,6 +64,9 @@ enum Command {
     Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
+    /// Signing keys: `hri keys new-learner --out DIR`.
+    #[command(subcommand)]
+    Keys(keys::KeysCommand),
     /// Sensor logs: publish one to a live agent.
     #[command(subcommand)]
     Log(sensor_log::LogCommand),
@@ -86,6 +90,7 @@ fn main() -> ExitCode {
         Command::Fleet(args) => fleet::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Log(c) => sensor_log::run(c),
+        Command::Keys(c) => keys::run(c),
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
         Command::Demo(a) => demo::run_demo(a),

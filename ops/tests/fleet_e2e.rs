@@ -68,7 +68,15 @@ fn store_file(dir: &Path, name: &str, router: &str) -> std::path::PathBuf {
             &format!("../calibration/{name}.json"),
             &format!("{configs}/calibration/{name}.json"),
         )
-        .replace("tcp/127.0.0.1:7447", router);
+        .replace("tcp/127.0.0.1:7447", router)
+        .replace(
+            "# learner_keys = [\"../../var/keys/learner.pub\"]",
+            &format!("learner_keys = [{:?}]", dir.join("keys/learner.pub")),
+        );
+    assert!(
+        text.contains("learner_keys = ["),
+        "the store file pins the key"
+    );
     let p = dir.join(format!("{name}.toml"));
     std::fs::write(&p, text).unwrap();
     p
@@ -84,11 +92,17 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
         &d.join("router.log"),
         "hri router",
     );
+    let keys = hri()
+        .args(["keys", "new-learner", "--out"])
+        .arg(d.join("keys"))
+        .output()
+        .unwrap();
+    assert!(keys.status.success(), "{keys:?}");
     let fleet_toml = d.join("fleet.toml");
     std::fs::write(
         &fleet_toml,
         format!(
-            "data_dir = \"fleet\"\n[zenoh]\nconnect = [\"{router_ep}\"]\nmode = \"client\"\n\
+            "data_dir = \"fleet\"\nsigning_key = \"keys/learner.key\"\n[zenoh]\nconnect = [\"{router_ep}\"]\nmode = \"client\"\n\
              [train]\npredictor = \"nb-1\"\nevery_sessions = {}\n",
             2 * VISITS
         ),

@@ -44,8 +44,7 @@ async fn main() {
     let dir = tempfile::tempdir().expect("temp dir");
     let port = free_port();
     let lc = learner_config(&dir.path().join("fleet"), port);
-    hri_fleet::registry::Registry::open(&lc.data_dir)
-        .expect("registry")
+    hri_tests::registry_of(&lc)
         .put("v1", &bytes)
         .expect("register v1");
     let (learner, _ev) = Learner::start(&lc).await.expect("learner");
@@ -58,6 +57,7 @@ async fn main() {
             &format!("store-{}", e % 5),
             &format!("robot-{e}"),
             &dir.path().join(format!("edge-{e}")),
+            hri_tests::trust_of(&lc),
         );
         rc.poll = Duration::from_secs(60);
         receivers.push(ModelReceiver::spawn(

@@ -22,7 +22,8 @@ pub fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
-/// A learner listening on `port`, keeping its data in `data_dir`.
+/// A learner listening on `port`, keeping its data in `data_dir`, with a
+/// fresh signing key ([`trust_of`] is what its edges pin).
 pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
     LearnerConfig {
         prefix: "hri".to_owned(),
@@ -31,7 +32,23 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
         mode: ZenohMode::Peer,
         learn: hri_fleet::train::LearnConfig::default(),
         clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
+        signer: Some(std::sync::Arc::new(
+            hri_shared::signing::Signer::generate().expect("a signing key"),
+        )),
     }
+}
+
+/// The trust an edge of this learner pins: its public key.
+pub fn trust_of(cfg: &LearnerConfig) -> hri_shared::signing::Trust {
+    hri_shared::signing::Trust::new(cfg.signer.iter().map(|s| s.public()).collect())
+}
+
+/// The learner's registry, signing as the learner does, for tests that
+/// register a bundle before it starts.
+pub fn registry_of(cfg: &LearnerConfig) -> hri_fleet::registry::Registry {
+    hri_fleet::registry::Registry::open(&cfg.data_dir)
+        .expect("open the registry")
+        .with_signer(cfg.signer.clone())
 }
 
 /// Short timeouts so a test that waits for a learner finishes in seconds.

@@ -132,6 +132,8 @@ fn wiring(session: Option<zenoh::Session>, outbox: Option<Outbox>, drain: Durati
         uplink: fast_uplink(),
         model_poll: Duration::from_secs(1),
         drain,
+        trust: Default::default(),
+        bundle_bytes: hri_edge::models::DEFAULT_MAX_BUNDLE_BYTES,
     }
 }
 
@@ -414,14 +416,12 @@ async fn a_rollout_during_service_swaps_the_model_without_losing_a_decision() {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
     let lc = learner_config(&dir.path().join("fleet"), port);
-    hri_fleet::registry::Registry::open(&lc.data_dir)
-        .unwrap()
-        .put("v2", &v2)
-        .unwrap();
+    registry_of(&lc).put("v2", &v2).unwrap();
     let (learner, _ev) = hri_fleet::learner::Learner::start(&lc).await.unwrap();
     let session = edge_session(port).await;
     let mut w = wiring(Some(session), None, Duration::ZERO);
     w.models_dir = Some(dir.path().join("models"));
+    w.trust = trust_of(&lc);
     // Real time at 30x: the three visits take about 11 s, and the
     // rollout lands in the middle of them.
     let srcs = sim_sources(

@@ -20,6 +20,7 @@ use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;
 use hri_shared::record::Session;
+use hri_shared::signing::Trust;
 use hri_sim::SimParams;
 use hri_tests::*;
 use tokio::sync::mpsc;
@@ -52,7 +53,7 @@ struct Robot {
     session: zenoh::Session,
 }
 
-async fn robot(port: u16, name: &str, dir: &std::path::Path) -> Robot {
+async fn robot(port: u16, name: &str, dir: &std::path::Path, trust: Trust) -> Robot {
     let session = edge_session(port).await;
     let keys = Keys::default();
     let board = StatusBoard::new("store-a", name);
@@ -63,7 +64,7 @@ async fn robot(port: u16, name: &str, dir: &std::path::Path) -> Robot {
         .await
         .unwrap();
     let (tx, mut rx) = mpsc::channel::<Installed>(2);
-    let mut cfg = ReceiverConfig::new("store-a", name, dir);
+    let mut cfg = ReceiverConfig::new("store-a", name, dir, trust);
     cfg.poll = Duration::from_millis(300);
     cfg.fetch_timeout = Duration::from_secs(5);
     let receiver = ModelReceiver::spawn(
@@ -122,8 +123,8 @@ async fn retrain_register_canary_everyone_and_rollback() {
     };
     cfg.clock = Arc::new(clock.clone());
     let (learner, _ev) = Learner::start(&cfg).await.unwrap();
-    let r1 = robot(port, "robot-1", &dir.path().join("r1")).await;
-    let r2 = robot(port, "robot-2", &dir.path().join("r2")).await;
+    let r1 = robot(port, "robot-1", &dir.path().join("r1"), trust_of(&cfg)).await;
+    let r2 = robot(port, "robot-2", &dir.path().join("r2"), trust_of(&cfg)).await;
 
     let keys = Keys::default();
     let (outbox, uplink, _e) = start_edge(&dir.path().join("edge"), port, fast_uplink()).await;

@@ -36,6 +36,10 @@ pub struct Wiring {
     pub model_poll: Duration,
     /// After the source ends, wait this long for the outbox to drain.
     pub drain: Duration,
+    /// The learner keys the receiver accepts signatures from.
+    pub trust: hri_shared::signing::Trust,
+    /// The largest bundle the receiver accepts.
+    pub bundle_bytes: u64,
 }
 
 /// Wall-clock processing times, microseconds, for the benchmark and the
@@ -187,8 +191,9 @@ pub async fn run(
             uplink = Some(Uplink::spawn(session.clone(), ob.clone(), w.uplink.clone()).0);
         }
         if let Some(dir) = &w.models_dir {
-            let mut cfg = ReceiverConfig::new(&store, &robot, dir);
+            let mut cfg = ReceiverConfig::new(&store, &robot, dir, w.trust.clone());
             cfg.poll = w.model_poll;
+            cfg.max_bundle_bytes = w.bundle_bytes;
             let current = agent.model_version().map(str::to_owned);
             receiver = Some(ModelReceiver::spawn(
                 session.clone(),

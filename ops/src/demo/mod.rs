@@ -142,6 +142,16 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         seed: a.seed,
         ..LearnConfig::default()
     };
+    // A key pair of the demo's own, as `hri keys new-learner` makes it: the
+    // learner signs, every shop pins the public half.
+    let signer = hri_shared::signing::Signer::generate()?;
+    let (_, public) = signer.write_pair(&out.join("keys"), "learner")?;
+    let trust = hri_shared::signing::Trust::load(&[public])?;
+    println!(
+        "learner key {} (in {})",
+        signer.public(),
+        out.join("keys").display()
+    );
     let (learner, mut events) = Learner::start(&LearnerConfig {
         prefix: "hri".into(),
         data_dir: out.join("fleet"),
@@ -150,6 +160,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         mode: hri_shared::config::ZenohMode::Client,
         learn,
         clock: std::sync::Arc::new(SystemClock),
+        signer: Some(std::sync::Arc::new(signer)),
     })
     .await?;
     let keys = Keys::default();
@@ -163,7 +174,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let mut shops = Vec::new();
     for (k, name) in STORES.iter().enumerate() {
         let path = a.configs.join("stores").join(format!("{name}.toml"));
-        shops.push(start_shop(a, &path, out, &connect, &keys, k as u64).await?);
+        shops.push(start_shop(a, &path, out, &connect, &keys, &trust, k as u64).await?);
     }
     let bar = ProgressBar::new(total as u64);
     bar.set_style(

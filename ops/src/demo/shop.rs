@@ -35,6 +35,7 @@ pub(super) async fn start_shop(
     out: &Path,
     connect: &ZenohEndpoints,
     keys: &Keys,
+    trust: &hri_shared::signing::Trust,
     k: u64,
 ) -> Result<Shop> {
     let store = StoreLayout::load(path)?;
@@ -78,6 +79,8 @@ pub(super) async fn start_shop(
         uplink: UplinkConfig::default(),
         model_poll: Duration::from_secs(2),
         drain: Duration::from_secs(30),
+        trust: trust.clone(),
+        bundle_bytes: cfg.limits.bundle_bytes,
     };
     let task = tokio::spawn(run(agent, sources, wiring, stop_rx));
     Ok(Shop {

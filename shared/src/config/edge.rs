@@ -57,6 +57,35 @@ pub struct EdgeConfig {
     pub session_logs: bool,
     #[serde(default = "default_zenoh")]
     pub zenoh: ZenohEndpoints,
+    /// Public key files of the learner (`hri keys new-learner`): only
+    /// bundles and rollout announcements signed by one of them are
+    /// followed. Two during a key rotation; none: nothing from the fleet
+    /// is installed.
+    #[serde(default)]
+    pub learner_keys: Vec<PathBuf>,
+    #[serde(default)]
+    pub limits: EdgeLimits,
+}
+
+/// Sizes an edge accepts from the network.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeLimits {
+    /// A model reply larger than this is refused unread.
+    #[serde(default = "default_bundle_bytes")]
+    pub bundle_bytes: u64,
+}
+
+fn default_bundle_bytes() -> u64 {
+    256 << 20
+}
+
+impl Default for EdgeLimits {
+    fn default() -> Self {
+        Self {
+            bundle_bytes: default_bundle_bytes(),
+        }
+    }
 }
 
 fn default_robot() -> String {
@@ -91,6 +120,8 @@ impl Default for EdgeConfig {
             yields: true,
             session_logs: true,
             zenoh: default_zenoh(),
+            learner_keys: Vec::new(),
+            limits: EdgeLimits::default(),
         }
     }
 }
@@ -114,6 +145,7 @@ impl EdgeConfig {
         for p in [&mut c.calibration, &mut c.model, &mut c.zenoh.config]
             .into_iter()
             .flatten()
+            .chain(c.learner_keys.iter_mut())
         {
             if p.is_relative() {
                 *p = dir.join(&*p);
@@ -177,5 +209,11 @@ mod tests {
         assert!(e.contains("edge.robot"), "{e}");
         let e = load("[edge]\nrobbot = \"x\"\n").unwrap_err().to_string();
         assert!(e.contains("robbot"), "{e}");
+        let c =
+            load("[edge]\nlearner_keys = [\"k/learner.pub\"]\n[edge.limits]\nbundle_bytes = 9\n")
+                .unwrap();
+        assert!(c.learner_keys[0].ends_with("k/learner.pub") && c.learner_keys[0].is_absolute());
+        assert_eq!(c.limits.bundle_bytes, 9);
+        assert_eq!(EdgeConfig::default().limits.bundle_bytes, 256 << 20);
     }
 }

@@ -22,6 +22,11 @@ pub struct FleetConfig {
     pub gate: GateConfig,
     #[serde(default)]
     pub rollout: RolloutConfig,
+    /// The learner's secret key file (`hri keys new-learner`), relative to
+    /// this file's folder: it signs bundles and rollout announcements.
+    /// Without it, edges follow nothing this learner sends.
+    #[serde(default)]
+    pub signing_key: Option<PathBuf>,
 }
 
 fn default_prefix() -> String {
@@ -160,8 +165,12 @@ const PREDICTORS: &[&str] = &["nb-1", "nb-3", "dnn-1", "dnn-3", "dnn-3-am", "nn"
 impl FleetConfig {
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let mut c: FleetConfig = read_toml(path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
         if c.data_dir.is_relative() {
-            c.data_dir = path.parent().unwrap_or(Path::new(".")).join(&c.data_dir);
+            c.data_dir = dir.join(&c.data_dir);
+        }
+        if let Some(k) = c.signing_key.as_mut().filter(|k| k.is_relative()) {
+            *k = dir.join(&*k);
         }
         c.check(path)?;
         Ok(c)
