@@ -257,18 +257,22 @@ async fn drain(
             _ = stop.wait_for(|s| *s) => break,
         };
         let done = match sent {
-            Ok(IngestReply::Rejected { reason }) => outbox.reject(p.seq, &reason).map(|()| {
-                tracing::warn!("learner rejected {}: {reason}", p.key);
-                update(&|s| {
-                    s.rejected += 1;
-                    s.reachable = true;
-                });
-                UplinkEvent::Rejected {
-                    seq: p.seq,
-                    key: p.key.clone(),
-                    reason,
-                }
-            }),
+            // A conflict is set aside like a rejection (kept, never
+            // deleted, not resent), its reason saying so.
+            Ok(IngestReply::Rejected { reason } | IngestReply::Conflict { reason }) => {
+                outbox.reject(p.seq, &reason).map(|()| {
+                    tracing::warn!("learner rejected {}: {reason}", p.key);
+                    update(&|s| {
+                        s.rejected += 1;
+                        s.reachable = true;
+                    });
+                    UplinkEvent::Rejected {
+                        seq: p.seq,
+                        key: p.key.clone(),
+                        reason,
+                    }
+                })
+            }
             Ok(reply) => outbox.remove(p.seq).map(|()| {
                 let dup = reply == IngestReply::Duplicate;
                 update(&|s| {

@@ -19,9 +19,46 @@ pub const VERBS: &[&str] = &["status", "train-now", "rollout", "rollback"];
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RolloutRequest {
     pub version: String,
-    /// Canaries for this rollout; `None`: the configured ones.
+    /// Canaries for this rollout; `None`: the configured ones. An empty
+    /// list skips the trial, so it is refused unless `force` is set.
     #[serde(default)]
     pub canary: Option<Vec<String>>,
+    /// Allow `canary: []`: the version goes to everyone at once.
+    #[serde(default)]
+    pub force: bool,
+}
+
+impl RolloutRequest {
+    /// Checks the canaries (each `store/robot`, both valid ids) and refuses
+    /// an empty list without `force`.
+    pub fn check(&self) -> Result<(), String> {
+        hri_shared::ids::check_chunk("version", &self.version).map_err(|e| e.to_string())?;
+        match self.canary.as_deref() {
+            Some([]) if !self.force => Err(
+                "rollout: an empty canary list skips the trial on canaries; send \"force\": true \
+                 (hri fleet rollout --force) to give the version to everyone at once"
+                    .into(),
+            ),
+            Some(list) => check_canaries(list),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Every entry is `store/robot` with both parts valid ids.
+pub fn check_canaries(list: &[String]) -> Result<(), String> {
+    for (i, c) in list.iter().enumerate() {
+        let ok = c.split_once('/').is_some_and(|(s, r)| {
+            hri_shared::ids::check_chunk("store", s).is_ok()
+                && hri_shared::ids::check_chunk("robot", r).is_ok()
+        });
+        if !ok {
+            return Err(format!(
+                "rollout: canary[{i}] {c:?}: expected \"store/robot\", each an id of ASCII letters, digits, '-', '_' or '.'"
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

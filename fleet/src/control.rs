@@ -194,6 +194,7 @@ impl Control {
             return Err(format!("no model version {version:?} in the registry"));
         }
         let canary = canary.unwrap_or_else(|| self.cfg.canary.clone());
+        crate::admin::check_canaries(&canary)?;
         self.state.start(version, &canary, self.clock.now());
         Ok(if canary.is_empty() {
             format!("{version} is production for everyone")

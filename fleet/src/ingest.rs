@@ -8,6 +8,7 @@
 
 use std::sync::Arc;
 
+use hri_shared::config::LimitsConfig;
 use hri_shared::envelope;
 use hri_shared::keys::Keys;
 use hri_shared::record::{self, Session};
@@ -15,6 +16,7 @@ use hri_shared::wire::IngestReply;
 use tokio::sync::{broadcast, watch};
 use zenoh::query::Query;
 
+use crate::budget::{Budget, Permit};
 use crate::store::{Incoming, PutOutcome, SessionEntry, SessionStore, relative_path};
 
 /// Most records written in one batch (one index transaction).
@@ -28,6 +30,11 @@ pub enum IngestEvent {
     Stored(SessionEntry),
     Duplicate {
         key: String,
+    },
+    /// A different record under a stored session id, kept aside.
+    Conflict {
+        key: String,
+        reason: String,
     },
     Rejected {
         key: String,
@@ -50,10 +57,29 @@ pub enum IngestError {
 /// Checks one query: the key is a record key, the payload a valid
 /// record, and the key's store, robot and session agree with its header.
 /// `Err` is the rejection reason sent back.
-pub fn judge(keys: &Keys, key: &str, payload: Option<&[u8]>) -> Result<Incoming, String> {
+pub fn judge(
+    keys: &Keys,
+    key: &str,
+    payload: Option<&[u8]>,
+    limits: &LimitsConfig,
+) -> Result<Incoming, String> {
     let k = keys.parse_record(key).map_err(|e| e.to_string())?;
     let bytes = payload.ok_or("the query carries no record (empty payload)")?;
+    if bytes.len() as u64 > limits.record_bytes {
+        return Err(format!(
+            "the record is {} bytes, more than the {} this learner accepts (limits.record_bytes)",
+            bytes.len(),
+            limits.record_bytes
+        ));
+    }
     let session: Session = envelope::decode(bytes).map_err(|e| e.to_string())?;
+    if session.actions.len() > limits.actions {
+        return Err(format!(
+            "the record has {} actions, more than the {} this learner accepts (limits.actions)",
+            session.actions.len(),
+            limits.actions
+        ));
+    }
     let problems = record::validate(&session);
     if !problems.is_empty() {
         let mut parts: Vec<String> = problems
@@ -97,10 +123,21 @@ pub async fn serve(
     store: Arc<SessionStore>,
     events: broadcast::Sender<IngestEvent>,
     mut stop: watch::Receiver<bool>,
+    limits: LimitsConfig,
 ) -> Result<(), IngestError> {
     let key = keys.all_records();
-    let queryable = session
+    let budget = Budget::new(limits.in_flight_bytes);
+    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(Query, Permit)>();
+    let b = Arc::clone(&budget);
+    // Zenoh calls this on its own threads; waiting for the budget there
+    // is the backpressure (module doc of `budget`).
+    let _queryable = session
         .declare_queryable(&key)
+        .callback(move |q: Query| {
+            let bytes = q.payload().map_or(0, |p| p.len() as u64);
+            let permit = b.acquire(bytes);
+            let _ = tx.send((q, permit));
+        })
         .await
         .map_err(|e| IngestError::Declare {
             key: key.clone(),
@@ -109,20 +146,20 @@ pub async fn serve(
     tracing::info!("ingesting records on {key}");
     loop {
         let first = tokio::select! {
-            q = queryable.recv_async() => match q {
-                Ok(q) => q,
-                Err(_) => break,
+            q = rx.recv() => match q {
+                Some(q) => q,
+                None => break,
             },
             _ = stop.wait_for(|s| *s) => break,
         };
         let mut batch = vec![first];
         while batch.len() < MAX_BATCH {
-            match queryable.try_recv() {
-                Ok(Some(q)) => batch.push(q),
+            match rx.try_recv() {
+                Ok(q) => batch.push(q),
                 _ => break,
             }
         }
-        handle_batch(&keys, &store, &events, batch).await;
+        handle_batch(&keys, &store, &events, batch, limits).await;
     }
     Ok(())
 }
@@ -131,14 +168,48 @@ async fn handle_batch(
     keys: &Keys,
     store: &Arc<SessionStore>,
     events: &broadcast::Sender<IngestEvent>,
-    batch: Vec<Query>,
+    batch: Vec<(Query, Permit)>,
+    limits: LimitsConfig,
 ) {
+    // Decoding and validating megabytes is CPU work: off the executor.
+    let inputs: Vec<(String, Option<Vec<u8>>)> = batch
+        .iter()
+        .map(|(q, _)| {
+            let payload = q.payload().map(|p| p.to_bytes().into_owned());
+            (q.key_expr().as_str().to_owned(), payload)
+        })
+        .collect();
+    let k = keys.clone();
+    let verdicts = tokio::task::spawn_blocking(move || {
+        inputs
+            .into_iter()
+            .map(|(key, p)| {
+                let v = judge(&k, &key, p.as_deref(), &limits);
+                (key, v)
+            })
+            .collect::<Vec<_>>()
+    })
+    .await;
+    let verdicts = match verdicts {
+        Ok(v) => v,
+        Err(e) => {
+            let qs = batch
+                .into_iter()
+                .map(|(q, _)| {
+                    let key = q.key_expr().as_str().to_owned();
+                    (q, key)
+                })
+                .collect();
+            return fail_all(qs, events, format!("judging task: {e}")).await;
+        }
+    };
     let mut accepted = Vec::new();
     let mut items = Vec::new();
-    for q in batch {
-        let key = q.key_expr().as_str().to_owned();
-        let payload = q.payload().map(|p| p.to_bytes().into_owned());
-        match judge(keys, &key, payload.as_deref()) {
+    // The permits are held until every reply of the batch is sent.
+    let mut _permits = Vec::with_capacity(batch.len());
+    for ((q, permit), (key, verdict)) in batch.into_iter().zip(verdicts) {
+        _permits.push(permit);
+        match verdict {
             Ok(item) => {
                 items.push(item);
                 accepted.push((q, key));
@@ -174,6 +245,14 @@ async fn handle_batch(
                 tracing::debug!("duplicate {key}");
                 send(&q, &key, &IngestReply::Duplicate).await;
                 let _ = events.send(IngestEvent::Duplicate { key });
+            }
+            PutOutcome::Conflict { reason, .. } => {
+                tracing::warn!("conflict on {key}: {reason}");
+                let reply = IngestReply::Conflict {
+                    reason: reason.clone(),
+                };
+                send(&q, &key, &reply).await;
+                let _ = events.send(IngestEvent::Conflict { key, reason });
             }
         }
     }
@@ -217,6 +296,8 @@ mod tests {
         let keys = Keys::default();
         let s = sample_session("store-a", "store-a/1", 10.0, 3);
         let key = keys.record("store-a", "r1", "store-a/1").unwrap();
+        let lim = LimitsConfig::default();
+        let judge = |keys: &Keys, key: &str, p: Option<&[u8]>| judge(keys, key, p, &lim);
         let ok = judge(&keys, &key, Some(&envelope::encode(&s))).unwrap();
         assert_eq!((ok.robot.as_str(), &ok.session), ("r1", &s));
 
@@ -243,5 +324,24 @@ mod tests {
             reason.contains("line 4: `t`: time goes backwards"),
             "{reason}"
         );
+
+        let small = LimitsConfig {
+            record_bytes: 64,
+            actions: 2,
+            ..LimitsConfig::default()
+        };
+        let payload = envelope::encode(&s);
+        let reason = super::judge(&keys, &key, Some(&payload), &small).unwrap_err();
+        assert!(
+            reason.contains(&format!("{} bytes", payload.len()))
+                && reason.contains("limits.record_bytes"),
+            "{reason}"
+        );
+        let few = LimitsConfig {
+            actions: 2,
+            ..LimitsConfig::default()
+        };
+        let reason = super::judge(&keys, &key, Some(&payload), &few).unwrap_err();
+        assert!(reason.contains("limits.actions"), "{reason}");
     }
 }

@@ -38,6 +38,8 @@ pub struct LearnerConfig {
     /// The learner's key: signs every bundle it registers and every
     /// rollout announcement. Without one, edges follow nothing it sends.
     pub signer: Option<Arc<hri_shared::signing::Signer>>,
+    /// Sizes accepted at ingest.
+    pub limits: hri_shared::config::LimitsConfig,
 }
 
 impl From<&FleetConfig> for LearnerConfig {
@@ -50,6 +52,7 @@ impl From<&FleetConfig> for LearnerConfig {
             learn: LearnConfig::from(c),
             clock: Arc::new(SystemClock),
             signer: None,
+            limits: c.limits,
         }
     }
 }
@@ -138,6 +141,7 @@ impl Learner {
             Arc::clone(&store),
             events.clone(),
             stop_rx.clone(),
+            cfg.limits,
         ));
         let c_stop = stop_rx.clone();
         let tasks = vec![

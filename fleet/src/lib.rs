@@ -7,6 +7,7 @@
 //! from `hri-shared`.
 
 pub mod admin;
+pub mod budget;
 pub mod control;
 pub mod ingest;
 pub mod learner;

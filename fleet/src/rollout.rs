@@ -286,7 +286,7 @@ mod tests {
         assert!(st.announcement().rollback, "v1 < v2: edges may go back");
         assert_eq!(st.rollback(), Err(RolloutError::NothingToRollBack));
         let seq = st.seq;
-        st.raise_seq(5);
+        st.raise_seq(seq - 1);
         assert_eq!(st.seq, seq, "never lowered");
         st.raise_seq(1 << 50);
         assert_eq!(st.seq, 1 << 50);

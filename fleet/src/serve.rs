@@ -150,6 +150,7 @@ async fn handle(
         "rollout" => {
             let req: RolloutRequest = serde_json::from_slice(body.unwrap_or_default())
                 .map_err(|e| format!("rollout body: {e}"))?;
+            req.check()?;
             let msg = ask(commands, |r| Command::Rollout {
                 version: req.version,
                 canary: req.canary,

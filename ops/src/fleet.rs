@@ -52,6 +52,9 @@ enum FleetCommand {
         /// `store/robot`; repeatable. Default: the configured canaries.
         #[arg(long)]
         canary: Vec<String>,
+        /// No canaries: the version goes to everyone at once.
+        #[arg(long, conflicts_with = "canary")]
+        force: bool,
         #[command(flatten)]
         remote: Remote,
     },
@@ -101,11 +104,17 @@ pub fn run(args: &FleetArgs) -> Result<ExitCode> {
         Some(FleetCommand::Rollout {
             version,
             canary,
+            force,
             remote: r,
         }) => {
             let req = RolloutRequest {
                 version: version.clone(),
-                canary: (!canary.is_empty()).then(|| canary.clone()),
+                canary: if *force {
+                    Some(Vec::new())
+                } else {
+                    (!canary.is_empty()).then(|| canary.clone())
+                },
+                force: *force,
             };
             remote(&cfg, r, "rollout", Some(serde_json::to_value(req)?))
         }
@@ -265,6 +274,7 @@ fn print_event(ev: &IngestEvent) {
         ),
         IngestEvent::Duplicate { key } => println!("duplicate {key} (already stored)"),
         IngestEvent::Rejected { key, reason } => println!("rejected {key}: {reason}"),
+        IngestEvent::Conflict { key, reason } => println!("CONFLICT {key}: {reason}"),
         IngestEvent::Failed { key, error } => println!("failed {key}: {error} (will be resent)"),
     }
 }

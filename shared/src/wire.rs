@@ -20,9 +20,15 @@ use crate::envelope::Wire;
 pub enum IngestReply {
     /// Written and fsynced (file, folder and index) before this reply.
     Stored,
-    /// A record with this session id is already stored; the new copy was
-    /// ignored, not rewritten. The edge may forget it like a stored one.
+    /// The same record (byte for byte, from the same robot) is already
+    /// stored; the copy was ignored. The edge may forget it like a stored
+    /// one.
     Duplicate,
+    /// A different record under a session id already stored (a forgery
+    /// sent first, or a clash of ids): the stored one was not touched, the
+    /// new one is kept aside at the learner for the operator. The edge
+    /// keeps its copy (set aside with the reason) and does not resend it.
+    Conflict { reason: String },
     /// The record is not valid and was not stored; sending it again gives
     /// the same answer, so the edge sets it aside with the reason.
     Rejected { reason: String },
@@ -30,7 +36,7 @@ pub enum IngestReply {
 
 impl Wire for IngestReply {
     const SCHEMA: &'static str = "hri.ingest-reply";
-    const VERSION: u16 = 1;
+    const VERSION: u16 = 2;
 }
 
 /// One file of an edge's outbox: the key to send to and the exact payload,
@@ -150,6 +156,9 @@ mod tests {
             IngestReply::Duplicate,
             IngestReply::Rejected {
                 reason: "line 3: `t`: time goes backwards".into(),
+            },
+            IngestReply::Conflict {
+                reason: "another record is stored as s/1".into(),
             },
         ] {
             let bytes = encode(&r);

@@ -35,6 +35,7 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
         signer: Some(std::sync::Arc::new(
             hri_shared::signing::Signer::generate().expect("a signing key"),
         )),
+        limits: Default::default(),
     }
 }
 

@@ -7,6 +7,22 @@ use hri_shared::record::Session;
 
 use super::{Agent, Produced, Visit};
 
+/// `<id>/<16 hex digits from the OS>`: the bridge's visit ids are
+/// predictable (a date and a counter), and the learner keeps the first
+/// record under an id, so a forger could claim a visit's id before the
+/// edge sends it. 64 random bits cannot be guessed ahead. The visit log
+/// keeps the bridge's id, a prefix of the record's.
+pub(crate) fn unguessable(id: &str) -> String {
+    let mut r = [0u8; 8];
+    match getrandom::fill(&mut r) {
+        Ok(()) => format!("{id}/{}", hri_shared::signing::hex(&r)),
+        Err(e) => {
+            tracing::warn!("no random bytes for the record id of {id}: {e}");
+            id.to_owned()
+        }
+    }
+}
+
 impl Agent {
     pub(super) fn finish(&mut self, out: &mut Produced) {
         let Some(mut v) = self.visit.take() else {
@@ -47,7 +63,9 @@ impl Agent {
         match abstract_session(&v.input, cal, &params) {
             Ok(a) => {
                 self.stats.records += 1;
-                Some(a.session)
+                let mut s = a.session;
+                s.header.session = unguessable(&s.header.session);
+                Some(s)
             }
             Err(e) => {
                 self.stats.record_failures += 1;

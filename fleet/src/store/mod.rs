@@ -64,9 +64,16 @@ pub struct Incoming {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PutOutcome {
     Stored(SessionEntry),
-    /// A session with this id was already stored (or came earlier in the
-    /// same batch); nothing was written.
+    /// The same record from the same robot was already stored (or came
+    /// earlier in the same batch); nothing was written.
     Duplicate,
+    /// A different record (or the same from another robot) under a stored
+    /// session id: the stored one is untouched, this one is kept at
+    /// `kept` (below `<data_dir>/conflicts/`) for the operator.
+    Conflict {
+        kept: PathBuf,
+        reason: String,
+    },
 }
 
 /// What opening the store found and repaired.
@@ -104,6 +111,8 @@ fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
 
 pub struct SessionStore {
     root: PathBuf,
+    /// Second, different records under a stored id; never indexed.
+    conflicts: PathBuf,
     index: index::Index,
     /// Serializes writers: the duplicate check and the write must not
     /// interleave with another batch's.
@@ -119,6 +128,7 @@ impl SessionStore {
         durable::create_dir_all_durable(&root).map_err(io_at(&root))?;
         let index = index::Index::open(&data_dir.join("sessions.redb"))?;
         let mut store = Self {
+            conflicts: data_dir.join("conflicts"),
             root,
             index,
             write: Mutex::new(()),
@@ -205,7 +215,9 @@ impl SessionStore {
         let _guard = self.write.lock().unwrap_or_else(|p| p.into_inner());
         let now = unix_secs(SystemTime::now());
         let mut outcomes = Vec::with_capacity(items.len());
-        let mut seen = HashSet::new();
+        // Session id -> (robot, text) of what this batch stores.
+        let mut seen: std::collections::HashMap<&str, (&str, String)> =
+            std::collections::HashMap::new();
         let mut put = Vec::new();
         let mut dirs = BTreeSet::new();
         // Every path first, so that bad ids fail the batch before any write.
@@ -223,16 +235,31 @@ impl SessionStore {
             .collect::<Result<Vec<_>, _>>()?;
         for (it, rel) in items.iter().zip(rels) {
             let h = &it.session.header;
-            if !seen.insert(h.session.as_str()) || self.index.get(&h.session)?.is_some() {
-                outcomes.push(PutOutcome::Duplicate);
+            let text = record::write_session(&it.session);
+            let earlier = match seen.get(h.session.as_str()) {
+                Some((robot, t)) => Some((robot.to_string(), t.clone())),
+                None => match self.index.get(&h.session)? {
+                    Some(e) => {
+                        let p = self.root.join(&e.path);
+                        Some((e.robot, std::fs::read_to_string(&p).map_err(io_at(&p))?))
+                    }
+                    None => None,
+                },
+            };
+            if let Some((robot, stored)) = earlier {
+                outcomes.push(if robot == it.robot && stored == text {
+                    PutOutcome::Duplicate
+                } else {
+                    self.keep_conflict(&rel, &text, &robot, &it.robot)?
+                });
                 continue;
             }
             let path = self.root.join(&rel);
-            let text = record::write_session(&it.session);
             durable::write_synced(&path, text.as_bytes()).map_err(io_at(&path))?;
             if let Some(d) = path.parent() {
                 dirs.insert(d.to_owned());
             }
+            seen.insert(h.session.as_str(), (it.robot.as_str(), text));
             let e = entry(&it.session, it.robot.clone(), rel, now);
             put.push(e.clone());
             outcomes.push(PutOutcome::Stored(e));
@@ -242,6 +269,34 @@ impl SessionStore {
         }
         self.index.apply(&put, &[])?;
         Ok(outcomes)
+    }
+
+    /// Writes a conflicting record beside the others of its kind, named by
+    /// its content hash (so a resent copy is kept once).
+    fn keep_conflict(
+        &self,
+        rel: &Path,
+        text: &str,
+        stored_robot: &str,
+        robot: &str,
+    ) -> Result<PutOutcome, StoreError> {
+        let hash = hri_shared::bundle::sha256_hex(text.as_bytes());
+        let stem = rel.with_extension("");
+        let name = format!(
+            "{}.{}.jsonl",
+            stem.file_name().unwrap_or_default().to_string_lossy(),
+            &hash[..16]
+        );
+        let kept = self.conflicts.join(stem.with_file_name(name));
+        if let Some(d) = kept.parent() {
+            durable::create_dir_all_durable(d).map_err(io_at(d))?;
+        }
+        durable::write_atomic(&kept, text.as_bytes()).map_err(io_at(&kept))?;
+        let reason = format!(
+            "a different record is already stored under this session id (sent by robot {stored_robot:?}, this one by {robot:?}); it was not replaced, this copy is kept at the learner as {}",
+            kept.display()
+        );
+        Ok(PutOutcome::Conflict { kept, reason })
     }
 
     pub fn put(&self, robot: &str, session: &Session) -> Result<PutOutcome, StoreError> {

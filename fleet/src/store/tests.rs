@@ -1,6 +1,20 @@
 use super::*;
 use hri_shared::record::sample_session;
 
+fn count_files(dir: &std::path::Path) -> usize {
+    std::fs::read_dir(dir).map_or(0, |rd| {
+        rd.flatten()
+            .map(|e| {
+                if e.path().is_dir() {
+                    count_files(&e.path())
+                } else {
+                    1
+                }
+            })
+            .sum()
+    })
+}
+
 fn rec(n: usize) -> Session {
     sample_session("store-a", &format!("store-a/2026/{n:04}"), 100.0, 3 + n % 4)
 }
@@ -21,11 +35,27 @@ fn stores_lists_and_refuses_duplicates() {
     let before = std::fs::read(&path).unwrap();
     assert_eq!(store.read(&e).unwrap(), rec(1));
 
-    // Same id again, even with other content: ignored, not rewritten.
+    // The same record again: a duplicate. Other content, or the same
+    // from another robot, under that id: a conflict, kept aside; the
+    // stored file is not rewritten either way.
+    assert_eq!(store.put("r1", &rec(1)).unwrap(), PutOutcome::Duplicate);
     let mut changed = rec(1);
     changed.header.demonstrator = Some("sk-9".into());
-    assert_eq!(store.put("r1", &changed).unwrap(), PutOutcome::Duplicate);
+    for (robot, s) in [("r1", &changed), ("r1", &changed), ("r9", &rec(1))] {
+        let PutOutcome::Conflict { kept, reason } = store.put(robot, s).unwrap() else {
+            panic!("expected a conflict for {robot}");
+        };
+        assert!(reason.contains("already stored"), "{reason}");
+        assert!(kept.starts_with(dir.path().join("conflicts")), "{kept:?}");
+        assert_eq!(
+            std::fs::read_to_string(&kept).unwrap(),
+            hri_shared::record::write_session(s)
+        );
+    }
     assert_eq!(std::fs::read(&path).unwrap(), before);
+    let kept = count_files(&dir.path().join("conflicts"));
+    assert_eq!(kept, 2, "one file per distinct conflicting copy");
+    assert_eq!(store.len().unwrap(), 1, "conflicts are never indexed");
 
     let batch: Vec<Incoming> = [2, 3, 2]
         .iter()

@@ -161,6 +161,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         learn,
         clock: std::sync::Arc::new(SystemClock),
         signer: Some(std::sync::Arc::new(signer)),
+        limits: Default::default(),
     })
     .await?;
     let keys = Keys::default();

@@ -27,6 +27,47 @@ pub struct FleetConfig {
     /// Without it, edges follow nothing this learner sends.
     #[serde(default)]
     pub signing_key: Option<PathBuf>,
+    #[serde(default)]
+    pub limits: LimitsConfig,
+}
+
+/// What the learner accepts from edges, with defaults that leave real
+/// records far inside (a visit is kilobytes, a few hundred actions).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Largest record payload (envelope bytes); larger is rejected unread.
+    #[serde(default = "default_record_bytes")]
+    pub record_bytes: u64,
+    /// Most actions in one record.
+    #[serde(default = "default_actions")]
+    pub actions: usize,
+    /// Bytes of ingest queries held at once; past it Zenoh stops reading
+    /// (backpressure) instead of the learner's memory growing.
+    #[serde(default = "default_in_flight")]
+    pub in_flight_bytes: u64,
+}
+
+fn default_record_bytes() -> u64 {
+    4 << 20
+}
+
+fn default_actions() -> usize {
+    10_000
+}
+
+fn default_in_flight() -> u64 {
+    64 << 20
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        Self {
+            record_bytes: default_record_bytes(),
+            actions: default_actions(),
+            in_flight_bytes: default_in_flight(),
+        }
+    }
 }
 
 fn default_prefix() -> String {

@@ -10,7 +10,9 @@ mod zenoh;
 
 pub use catalog::{Better, Catalog, FeatureDef, FeatureValue, Product};
 pub use edge::{EdgeConfig, EdgeLimits, EdgeMode};
-pub use fleet::{FleetConfig, GateConfig, RolloutConfig, TrainConfig, ZenohEndpoints};
+pub use fleet::{
+    FleetConfig, GateConfig, LimitsConfig, RolloutConfig, TrainConfig, ZenohEndpoints,
+};
 pub use store::{DOOR, Landmark, LandmarkKind, SERVICE_COUNTER, StoreLayout};
 pub use zenoh::{RETRY_INIT_MS, RETRY_MAX_MS, ZenohMode, render_zenoh_json5, zenoh_settings};
 
