@@ -266,7 +266,7 @@ mod tests {
         }
         let s2 = Signer::load(&sec).unwrap();
         assert_eq!(s2.public(), s.public());
-        let trust = Trust::load(&[publ.clone()]).unwrap();
+        let trust = Trust::load(std::slice::from_ref(&publ)).unwrap();
         let pk = s.public().to_bytes();
         let sig = s.sign("d", b"msg");
         assert_eq!(trust.verify("m", "d", b"msg", &pk, &sig), Ok(()));

@@ -57,10 +57,13 @@ fn forgeries(genuine: &[u8], attacker: &Signer) -> Vec<Vec<u8>> {
     vec![unsigned, rehashed, theirs]
 }
 
+/// Bundles an impostor answers with, by the version asked for.
+type Answers = Arc<Mutex<Vec<(String, Vec<u8>)>>>;
+
 struct Impostor {
     session: zenoh::Session,
     /// What it answers for `hri/fleet/model/<v>`: by version.
-    models: Arc<Mutex<Vec<(String, Vec<u8>)>>>,
+    models: Answers,
     /// What it answers for `hri/fleet/rollout`.
     announcements: Arc<Mutex<Vec<Vec<u8>>>>,
 }
@@ -70,7 +73,7 @@ struct Impostor {
 async fn impostor(port: u16, learner: u16) -> Impostor {
     let cfg = hri_net::peer_config(&[endpoint(learner)], &[endpoint(port)]).unwrap();
     let session = zenoh::open(cfg).await.unwrap();
-    let models: Arc<Mutex<Vec<(String, Vec<u8>)>>> = Arc::default();
+    let models: Answers = Arc::default();
     let announcements: Arc<Mutex<Vec<Vec<u8>>>> = Arc::default();
     let m = Arc::clone(&models);
     let q = session
