@@ -35,6 +35,11 @@ pub struct LearnerConfig {
     pub mode: ZenohMode,
     pub learn: LearnConfig,
     pub clock: Arc<dyn Clock>,
+    /// The learner's key: signs every bundle it registers and every
+    /// rollout announcement. Without one, edges follow nothing it sends.
+    pub signer: Option<Arc<hri_shared::signing::Signer>>,
+    /// Sizes accepted at ingest.
+    pub limits: hri_shared::config::LimitsConfig,
 }
 
 impl From<&FleetConfig> for LearnerConfig {
@@ -46,6 +51,8 @@ impl From<&FleetConfig> for LearnerConfig {
             mode: ZenohMode::Peer,
             learn: LearnConfig::from(c),
             clock: Arc::new(SystemClock),
+            signer: None,
+            limits: c.limits,
         }
     }
 }
@@ -100,7 +107,10 @@ impl Learner {
         let session = zenoh::open(zcfg)
             .await
             .map_err(|e| LearnerError::Zenoh(e.to_string()))?;
-        let registry = Registry::open(&cfg.data_dir)?;
+        let registry = Registry::open(&cfg.data_dir)?.with_signer(cfg.signer.clone());
+        if cfg.signer.is_none() {
+            tracing::warn!("the learner has no signing key: edges will refuse its models");
+        }
         let state = RolloutState::load(&cfg.data_dir.join("rollout.json"))?;
         let (events, rx) = broadcast::channel(EVENT_BUFFER);
         let control_events = events.subscribe();
@@ -115,6 +125,7 @@ impl Learner {
                 last_run: crate::train::read_records(&cfg.data_dir).pop(),
                 ..Snapshot::default()
             }),
+            signer: cfg.signer.clone(),
         });
         let (commands, commands_rx) = tokio::sync::mpsc::channel(16);
         let control = Control {
@@ -130,6 +141,7 @@ impl Learner {
             Arc::clone(&store),
             events.clone(),
             stop_rx.clone(),
+            cfg.limits,
         ));
         let c_stop = stop_rx.clone();
         let tasks = vec![

@@ -63,7 +63,7 @@ pub async fn registry(
                     tracing::debug!("model reply on {key} not sent: {e}");
                 }
             } else {
-                let ann = shared.rollout.borrow().clone();
+                let ann = shared.signed(shared.rollout.borrow().clone());
                 if let Err(e) = q.reply(shared.keys.rollout(), envelope::encode(&ann)).await {
                     tracing::debug!("rollout reply not sent: {e}");
                 }
@@ -150,6 +150,7 @@ async fn handle(
         "rollout" => {
             let req: RolloutRequest = serde_json::from_slice(body.unwrap_or_default())
                 .map_err(|e| format!("rollout body: {e}"))?;
+            req.check()?;
             let msg = ask(commands, |r| Command::Rollout {
                 version: req.version,
                 canary: req.canary,

@@ -52,6 +52,9 @@ enum FleetCommand {
         /// `store/robot`; repeatable. Default: the configured canaries.
         #[arg(long)]
         canary: Vec<String>,
+        /// No canaries: the version goes to everyone at once.
+        #[arg(long, conflicts_with = "canary")]
+        force: bool,
         #[command(flatten)]
         remote: Remote,
     },
@@ -102,11 +105,17 @@ pub fn run(args: &FleetArgs) -> Result<ExitCode> {
         Some(FleetCommand::Rollout {
             version,
             canary,
+            force,
             remote: r,
         }) => {
             let req = RolloutRequest {
                 version: version.clone(),
-                canary: (!canary.is_empty()).then(|| canary.clone()),
+                canary: if *force {
+                    Some(Vec::new())
+                } else {
+                    (!canary.is_empty()).then(|| canary.clone())
+                },
+                force: *force,
             };
             remote(&cfg, r, "rollout", Some(serde_json::to_value(req)?))
         }
@@ -239,7 +248,19 @@ fn serve(cfg: &FleetConfig) -> Result<ExitCode> {
         .build()
         .context("starting the async runtime")?;
     rt.block_on(async {
-        let (learner, mut events) = Learner::start(&LearnerConfig::from(cfg)).await?;
+        let mut lc = LearnerConfig::from(cfg);
+        match &cfg.signing_key {
+            Some(p) => {
+                let s = hri_shared::signing::Signer::load(p).context("signing_key")?;
+                println!("hri fleet: signing with key {}", s.public());
+                lc.signer = Some(std::sync::Arc::new(s));
+            }
+            None => eprintln!(
+                "warning: no signing_key in the fleet config: edges will refuse every model \
+                 (make one with `hri keys new-learner --out DIR`)"
+            ),
+        }
+        let (learner, mut events) = Learner::start(&lc).await?;
         let stored = learner.store().len()?;
         println!(
             "hri fleet: ingesting on {} (listen {}), {stored} session(s) in {}",
@@ -277,6 +298,7 @@ fn print_event(ev: &IngestEvent) {
         ),
         IngestEvent::Duplicate { key } => println!("duplicate {key} (already stored)"),
         IngestEvent::Rejected { key, reason } => println!("rejected {key}: {reason}"),
+        IngestEvent::Conflict { key, reason } => println!("CONFLICT {key}: {reason}"),
         IngestEvent::Failed { key, error } => println!("failed {key}: {error} (will be resent)"),
     }
 }

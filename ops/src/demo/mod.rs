@@ -150,6 +150,16 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         seed: a.seed,
         ..LearnConfig::default()
     };
+    // A key pair of the demo's own, as `hri keys new-learner` makes it: the
+    // learner signs, every shop pins the public half.
+    let signer = hri_shared::signing::Signer::generate()?;
+    let (_, public) = signer.write_pair(&out.join("keys"), "learner")?;
+    let trust = hri_shared::signing::Trust::load(&[public])?;
+    println!(
+        "learner key {} (in {})",
+        signer.public(),
+        out.join("keys").display()
+    );
     let (learner, mut events) = Learner::start(&LearnerConfig {
         prefix: "hri".into(),
         data_dir: out.join("fleet"),
@@ -158,6 +168,8 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         mode: hri_shared::config::ZenohMode::Client,
         learn,
         clock: std::sync::Arc::new(SystemClock),
+        signer: Some(std::sync::Arc::new(signer)),
+        limits: Default::default(),
     })
     .await?;
     let keys = Keys::default();
@@ -183,7 +195,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         }
         for (k, name) in STORES.iter().enumerate() {
             let path = a.configs.join("stores").join(format!("{name}.toml"));
-            shops.push(start_shop(a, &path, out, &connect, &keys, k as u64, visits.clone()).await?);
+            shops.push(start_shop(a, &path, out, &connect, &keys, &trust, k as u64, visits.clone()).await?);
         }
         let wanted = visits.end as usize * STORES.len();
         stored = collect(&mut events, stored, wanted, total).await?;

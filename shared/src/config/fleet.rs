@@ -28,6 +28,52 @@ pub struct FleetConfig {
     /// `[rollout]`: canaries and their trial window.
     #[serde(default)]
     pub rollout: RolloutConfig,
+    /// The learner's secret key file (`hri keys new-learner`), relative to
+    /// this file's folder: it signs bundles and rollout announcements.
+    /// Without it, edges follow nothing this learner sends.
+    #[serde(default)]
+    pub signing_key: Option<PathBuf>,
+    #[serde(default)]
+    pub limits: LimitsConfig,
+}
+
+/// What the learner accepts from edges, with defaults that leave real
+/// records far inside (a visit is kilobytes, a few hundred actions).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Largest record payload (envelope bytes); larger is rejected unread.
+    #[serde(default = "default_record_bytes")]
+    pub record_bytes: u64,
+    /// Most actions in one record.
+    #[serde(default = "default_actions")]
+    pub actions: usize,
+    /// Bytes of ingest queries held at once; past it Zenoh stops reading
+    /// (backpressure) instead of the learner's memory growing.
+    #[serde(default = "default_in_flight")]
+    pub in_flight_bytes: u64,
+}
+
+fn default_record_bytes() -> u64 {
+    4 << 20
+}
+
+fn default_actions() -> usize {
+    10_000
+}
+
+fn default_in_flight() -> u64 {
+    64 << 20
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        Self {
+            record_bytes: default_record_bytes(),
+            actions: default_actions(),
+            in_flight_bytes: default_in_flight(),
+        }
+    }
 }
 
 fn default_prefix() -> String {
@@ -197,8 +243,12 @@ impl FleetConfig {
     /// the file's folder.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let mut c: FleetConfig = read_toml(path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
         if c.data_dir.is_relative() {
-            c.data_dir = path.parent().unwrap_or(Path::new(".")).join(&c.data_dir);
+            c.data_dir = dir.join(&c.data_dir);
+        }
+        if let Some(k) = c.signing_key.as_mut().filter(|k| k.is_relative()) {
+            *k = dir.join(&*k);
         }
         c.check(path)?;
         Ok(c)
