@@ -97,9 +97,13 @@ pub enum BundleError {
     /// This many bytes follow the body.
     #[error("{0} trailing bytes after the bundle body")]
     Trailing(u64),
+    /// A signed bundle whose signature is missing, forged or by a key
+    /// this edge does not pin.
     #[error("bundle {version}: {source}")]
     Signature {
+        /// The version the manifest claims.
         version: String,
+        /// Why the signature was refused.
         source: crate::signing::SignError,
     },
 }

@@ -17,24 +17,49 @@ use std::path::{Path, PathBuf};
 
 use ed25519_dalek::{Signature, Signer as _, SigningKey, VerifyingKey};
 
+/// First word of a secret key file: kind and version of the file.
 pub const SECRET_TAG: &str = "hri-ed25519-secret/1";
+/// First word of a public key file.
 pub const PUBLIC_TAG: &str = "hri-ed25519-public/1";
-/// Bytes of a public key and of a signature.
+/// Bytes of a public key.
 pub const PUBLIC_LEN: usize = 32;
+/// Bytes of a signature.
 pub const SIGNATURE_LEN: usize = 64;
 
+/// Why a key could not be used or a signature was not accepted.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum SignError {
+    /// A key file is missing, unreadable or not in the one-line format.
     #[error("key file {path}: {message}")]
-    KeyFile { path: String, message: String },
+    KeyFile {
+        /// The file, as given.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The operating system gave no randomness for a new key.
     #[error("no random bytes from the operating system: {0}")]
     Random(String),
+    /// The message carries no signature where one is required.
     #[error("not signed: {0}")]
     Unsigned(String),
+    /// A valid-looking signature by a key this edge does not pin.
     #[error("signed by key {found}, which is not pinned here (pinned: {pinned})")]
-    UnknownSigner { found: String, pinned: String },
+    UnknownSigner {
+        /// The signer's public key, hex.
+        found: String,
+        /// The pinned keys, hex, comma-separated.
+        pinned: String,
+    },
+    /// The signature does not match the message: forged or altered.
     #[error("the signature of {what} does not verify with the signer's key {key}")]
-    BadSignature { what: &'static str, key: String },
+    BadSignature {
+        /// What was signed, e.g. `bundle v7`.
+        what: &'static str,
+        /// The claimed signer's public key, hex.
+        key: String,
+    },
+    /// The configuration pins no key, so nothing can be verified.
     #[error("no learner key is pinned, so nothing signed can be trusted")]
     NothingPinned,
 }
@@ -56,15 +81,18 @@ impl Signer {
         Ok(Self(SigningKey::from_bytes(&seed)))
     }
 
+    /// The key of a 32-byte seed (deterministic: for tests and key files).
     pub fn from_seed(seed: [u8; 32]) -> Self {
         Self(SigningKey::from_bytes(&seed))
     }
 
+    /// Reads a secret key file.
     pub fn load(path: &Path) -> Result<Self, SignError> {
         let seed = read_key_file(path, SECRET_TAG)?;
         Ok(Self::from_seed(seed))
     }
 
+    /// The public half, which edges pin.
     pub fn public(&self) -> PublicKey {
         PublicKey(self.0.verifying_key())
     }
@@ -126,6 +154,7 @@ impl fmt::Debug for PublicKey {
 }
 
 impl PublicKey {
+    /// Reads a public key file.
     pub fn load(path: &Path) -> Result<Self, SignError> {
         let bytes = read_key_file(path, PUBLIC_TAG)?;
         VerifyingKey::from_bytes(&bytes)
@@ -136,6 +165,7 @@ impl PublicKey {
             })
     }
 
+    /// The raw 32 bytes, as carried in signed messages.
     pub fn to_bytes(&self) -> [u8; PUBLIC_LEN] {
         self.0.to_bytes()
     }
@@ -152,6 +182,7 @@ impl PublicKey {
 pub struct Trust(Vec<PublicKey>);
 
 impl Trust {
+    /// Trust exactly these keys.
     pub fn new(keys: Vec<PublicKey>) -> Self {
         Self(keys)
     }
@@ -165,6 +196,7 @@ impl Trust {
             .map(Self)
     }
 
+    /// No key pinned: every signed message is refused.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
@@ -220,6 +252,7 @@ fn framed(domain: &str, message: &[u8]) -> Vec<u8> {
     m
 }
 
+/// Lowercase hex of `bytes`, the spelling of keys in files and errors.
 pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

@@ -28,7 +28,10 @@ pub enum IngestReply {
     /// sent first, or a clash of ids): the stored one was not touched, the
     /// new one is kept aside at the learner for the operator. The edge
     /// keeps its copy (set aside with the reason) and does not resend it.
-    Conflict { reason: String },
+    Conflict {
+        /// What differs, and where the new record was kept.
+        reason: String,
+    },
     /// The record is not valid and was not stored; sending it again gives
     /// the same answer, so the edge sets it aside with the reason.
     Rejected {
@@ -99,6 +102,7 @@ impl Rollout {
 /// that shares the key is followed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SignedRollout {
+    /// The announcement itself.
     pub rollout: Rollout,
     /// The signer's ed25519 public key (32 bytes).
     pub signer: Vec<u8>,
@@ -107,6 +111,8 @@ pub struct SignedRollout {
     pub signature: Vec<u8>,
 }
 
+/// The domain string of rollout signatures: a signature over anything
+/// else never verifies as an announcement.
 pub const ROLLOUT_DOMAIN: &str = "hri.rollout/2";
 
 fn rollout_message(prefix: &str, r: &Rollout) -> Vec<u8> {
@@ -118,6 +124,7 @@ fn rollout_message(prefix: &str, r: &Rollout) -> Vec<u8> {
 }
 
 impl SignedRollout {
+    /// Signs `rollout` for the fleet under `prefix`.
     pub fn sign(prefix: &str, rollout: Rollout, signer: &crate::signing::Signer) -> Self {
         let signature = signer
             .sign(ROLLOUT_DOMAIN, &rollout_message(prefix, &rollout))

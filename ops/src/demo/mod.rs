@@ -184,6 +184,11 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     // the next starts: a run then sees the same sessions in every demo
     // with the same seed, however fast the machine uploads.
     let half = a.sessions.div_ceil(2);
+    let link = shop::FleetLink {
+        connect: &connect,
+        keys: &keys,
+        trust: &trust,
+    };
     let mut shops = Vec::new();
     let mut stored = 0;
     let mut version = String::new();
@@ -195,7 +200,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         }
         for (k, name) in STORES.iter().enumerate() {
             let path = a.configs.join("stores").join(format!("{name}.toml"));
-            shops.push(start_shop(a, &path, out, &connect, &keys, &trust, k as u64, visits.clone()).await?);
+            shops.push(start_shop(a, &path, out, &link, k as u64, visits.clone()).await?);
         }
         let wanted = visits.end as usize * STORES.len();
         stored = collect(&mut events, stored, wanted, total).await?;

@@ -29,16 +29,27 @@ pub(super) struct Shop {
     pub task: tokio::task::JoinHandle<AgentReport>,
 }
 
+/// How every shop reaches the fleet: where to connect, the key layout,
+/// and the learner keys it pins.
+pub(super) struct FleetLink<'a> {
+    pub connect: &'a ZenohEndpoints,
+    pub keys: &'a Keys,
+    pub trust: &'a hri_shared::signing::Trust,
+}
+
 pub(super) async fn start_shop(
     a: &DemoArgs,
     path: &Path,
     out: &Path,
-    connect: &ZenohEndpoints,
-    keys: &Keys,
-    trust: &hri_shared::signing::Trust,
+    link: &FleetLink<'_>,
     k: u64,
     visits: std::ops::Range<u64>,
 ) -> Result<Shop> {
+    let FleetLink {
+        connect,
+        keys,
+        trust,
+    } = *link;
     let store = StoreLayout::load(path)?;
     let cfg = EdgeConfig::load(path)?;
     let calibration = crate::edge::load_calibration(&cfg, &store)?

@@ -69,6 +69,7 @@ pub struct EdgeConfig {
     /// is installed.
     #[serde(default)]
     pub learner_keys: Vec<PathBuf>,
+    /// Sizes the agent refuses unread (`[edge.limits]`).
     #[serde(default)]
     pub limits: EdgeLimits,
 }

@@ -33,6 +33,7 @@ pub struct FleetConfig {
     /// Without it, edges follow nothing this learner sends.
     #[serde(default)]
     pub signing_key: Option<PathBuf>,
+    /// What the learner refuses unread, and how much it holds at once.
     #[serde(default)]
     pub limits: LimitsConfig,
 }

@@ -99,6 +99,7 @@ pub struct SyncedFile {
 }
 
 impl SyncedFile {
+    /// Wraps an open file; nothing is written yet.
     pub fn new(file: File) -> Self {
         Self {
             inner: BufWriter::new(file),
@@ -141,6 +142,7 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
         Self::with_policy(out, ChunkPolicy::SHORT)
     }
 
+    /// As [`Self::new`], with chunks closed by `policy`.
     pub fn with_policy(out: W, policy: ChunkPolicy) -> Result<Self, McapLogError> {
         // The crate's own size limit stays off: it would close a chunk
         // without flushing it. `flush_chunk` does both.
