@@ -81,6 +81,10 @@ pub struct EdgeArgs {
     /// until Ctrl-C, listening to the live sensor keys.
     #[arg(long)]
     keep_running: bool,
+    /// With --keep-running, print a progress line this often (s; 0: never):
+    /// visit logs written, records waiting in the outbox, installed model.
+    #[arg(long, default_value_t = 30)]
+    progress_every: u64,
     /// When a replay or simulation ends, wait this long (s) for the
     /// outbox to drain.
     #[arg(long, default_value_t = 10)]
@@ -245,6 +249,14 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
                 let _ = stop_tx.send(true);
             }
         });
+        if a.keep_running && a.progress_every > 0 {
+            tokio::spawn(progress(
+                Duration::from_secs(a.progress_every),
+                outbox.clone(),
+                log_dir.clone(),
+                models_dir.clone(),
+            ));
+        }
         let wiring = Wiring {
             session,
             keys: keys.clone(),
@@ -282,6 +294,24 @@ async fn twin(cfg: &EdgeConfig, keys: &Keys, store: &str) -> Result<Option<Strin
             .await;
     let _ = session.close().await;
     Ok(found?)
+}
+
+/// A long-running agent says what it has done so far, from what is on
+/// disk: visit logs, the outbox, the installed model.
+async fn progress(every: Duration, outbox: Outbox, logs: Option<PathBuf>, models: PathBuf) {
+    let mut tick = tokio::time::interval(every);
+    tick.tick().await;
+    loop {
+        tick.tick().await;
+        let visits = logs.as_deref().map_or("-".to_owned(), |d| {
+            mcap_files(&[d.to_owned()]).map_or("-".to_owned(), |f| f.len().to_string())
+        });
+        let model = load_last_good(&models).map_or("none".to_owned(), |i| i.manifest.version);
+        println!(
+            "progress: visit logs {visits}, records waiting in the outbox {}, model {model}",
+            outbox.depth()
+        );
+    }
 }
 
 /// Ctrl-C, or SIGTERM (what `kill` and service managers send): either

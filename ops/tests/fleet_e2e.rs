@@ -256,7 +256,7 @@ fn terminate(c: &Child) {
 }
 
 #[test]
-fn a_second_agent_with_the_same_identity_is_refused_and_sigterm_prints_the_report() {
+fn a_second_agent_with_the_same_identity_is_refused_progress_shows_and_sigterm_prints_the_report() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let router_ep = format!("tcp/127.0.0.1:{}", free_port());
@@ -282,7 +282,11 @@ fn a_second_agent_with_the_same_identity_is_refused_and_sigterm_prints_the_repor
             data.to_str().unwrap().into(),
         ];
         if keep {
-            args.push("--keep-running".into());
+            args.extend([
+                "--keep-running".into(),
+                "--progress-every".into(),
+                "1".into(),
+            ]);
         }
         args
     };
@@ -318,6 +322,19 @@ fn a_second_agent_with_the_same_identity_is_refused_and_sigterm_prints_the_repor
         refusal.contains("already running as store-a/robot-1"),
         "{refusal}"
     );
+
+    // While it keeps running it reports progress.
+    let t0 = Instant::now();
+    loop {
+        let line = lines
+            .recv_timeout(LIMIT)
+            .expect("a progress line while running");
+        assert!(line.starts_with("progress: visit logs "), "{line}");
+        if line.starts_with("progress: visit logs 1, records waiting in the outbox") {
+            break;
+        }
+        assert!(t0.elapsed() < LIMIT, "the visit never showed: {line}");
+    }
 
     // SIGTERM: the first agent stops cleanly and prints its report.
     terminate(&first);
