@@ -119,9 +119,10 @@ fn broken_bundles_are_refused_with_a_reason() {
         Err(PredictError::Bundle(BundleError::HashMismatch { .. }))
     ));
     let mut other = bytes.clone();
-    other[8] = 2;
+    // Format 2 is the signed container; 9 is one no build reads.
+    other[8] = 9;
     assert!(
-        err(&other).contains("bundle format 2 cannot be read"),
+        err(&other).contains("bundle format 9 cannot be read"),
         "{}",
         err(&other)
     );
