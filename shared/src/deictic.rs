@@ -106,10 +106,10 @@ pub struct ReferentJson {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Conversation {
-    /// The referent may hear it (e.g. "which friend took the bus?"): social
-    /// cost `beta_open`.
+    /// Harmless if the referent notices (e.g. "which friend took the bus?"):
+    /// social cost `beta_open`.
     Open,
-    /// The referent should not hear it (e.g. gossip): social cost
+    /// Hurtful if the referent notices (e.g. gossip): social cost
     /// `beta_closed`, much larger.
     Closed,
 }
