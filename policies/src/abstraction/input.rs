@@ -35,9 +35,9 @@ pub struct SessionLog {
     pub begin: Option<f64>,
     /// Seconds, time of the first `end` event.
     pub end: Option<f64>,
-    /// The customer's track, in arrival order.
+    /// The customer's track; a sample not later than the previous is dropped.
     pub customer: Vec<TrackSample>,
-    /// The clerk's (shopkeeper's or robot's) track, in arrival order.
+    /// The clerk's (shopkeeper's or robot's) track, likewise strictly in time.
     pub clerk: Vec<TrackSample>,
     /// Shopkeeper, or robot when the tracker saw a robot serve.
     pub clerk_actor: Actor,

@@ -47,9 +47,9 @@ pub enum Role {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SegmentKind {
-    /// Slower than the threshold (0.55 m/s in the thesis).
+    /// Smoothed speed at or below the threshold (0.55 m/s in the thesis).
     Stopped,
-    /// At or above the threshold.
+    /// Smoothed speed above the threshold.
     Moving,
 }
 
