@@ -184,7 +184,7 @@ pub struct CrowdReport {
     pub seed: u64,
     /// Scenes per batch.
     pub scenes: usize,
-    /// The data-collection hall of the first two rows.
+    /// The data-collection hall that `model` and `baseline` are drawn in.
     pub hall: Hall,
     /// Person-reference model, per scenario in [`Scenario::ALL`] order.
     pub model: Vec<Shares>,

@@ -104,7 +104,7 @@ pub struct UtilityTerms {
     pub search_effort: f64,
     /// 1 - (search effort + listening effort).
     pub understandability: f64,
-    /// R_awareness = 1 / D_T: the referent notices the reference.
+    /// R_awareness = 1 / D_T: the risk that the referent notices.
     pub awareness_risk: f64,
     /// -(R_awareness C_social).
     pub social_utility: f64,

@@ -30,7 +30,7 @@ use super::types::{Landmark, Point, Role, SegmentKind, TrackSample, nearest_land
 /// which the thesis's estimate usually settled).
 const SPREAD_HORIZON: f64 = 3.0;
 
-/// How [`Calibration::fit`] fits a store; the defaults are the thesis's.
+/// How [`Calibration::fit`] fits a store.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionConfig {
     /// Stopped/moving segmentation.
