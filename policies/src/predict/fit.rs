@@ -122,7 +122,10 @@ pub fn training_set(
         .collect()
 }
 
-/// Fits a bundle; returns its manifest and bytes.
+/// Fits a bundle; returns its manifest and bytes. The stages, in order:
+/// [`abstraction`] (text models and clerk speech clusters), [`examples`]
+/// (decision points with their responses as classes), [`encode`] (the
+/// joint state vectors), [`train`] (the predictor) and [`bundle`].
 pub fn fit(
     sessions: &[Session],
     cfg: &FitConfig,
@@ -134,7 +137,42 @@ pub fn fit(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let threshold = actions::yield_threshold(&sessions).unwrap_or(DEFAULT_YIELD_THRESHOLD);
+    let abs = abstraction(&sessions, cfg, &mut rng, progress)?;
+    progress(Progress::Stage("building decision points"));
+    let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
+    let steps = cfg.predictor.steps();
+    let x = encode(&sessions, &ex, &abs.encoder, steps);
+    progress(Progress::Stage("training the predictor"));
+    let (core, metrics) = train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
+    let model = Model {
+        predictor: cfg.predictor,
+        yields: cfg.yields,
+        yield_threshold: threshold,
+        encoder: abs.encoder,
+        space: ex.space,
+        delays: ex.delays,
+        core,
+        golden: Vec::new(),
+    };
+    bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
+}
 
+/// What the abstraction stage makes of the records.
+struct Abstraction {
+    encoder: Encoder,
+    clusters: Vec<SpeechCluster>,
+    /// Speech cluster of each clerk utterance, by (session, action).
+    cluster_of: BTreeMap<(usize, usize), u32>,
+}
+
+/// Stage 1: the customer, clerk and keyword text models, and the clusters
+/// of clerk utterances with their typical utterances.
+fn abstraction(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Abstraction, PredictError> {
     progress(Progress::Stage("fitting text models"));
     let (mut customer, mut clerk, mut clerk_refs) = (Vec::new(), Vec::new(), Vec::new());
     for (si, s) in sessions.iter().enumerate() {
@@ -156,10 +194,10 @@ pub fn fit(
             clerk.len()
         )));
     }
-    let customer_text = TextModel::fit(&customer, &cfg.customer_text, &mut rng)?;
-    let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, &mut rng)?;
+    let customer_text = TextModel::fit(&customer, &cfg.customer_text, rng)?;
+    let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, rng)?;
     let all: Vec<&str> = customer.iter().chain(&clerk).copied().collect();
-    let keywords = KeywordModel::fit(&all, &cfg.keywords, &mut rng)?;
+    let keywords = KeywordModel::fit(&all, &cfg.keywords, rng)?;
 
     progress(Progress::Stage("clustering clerk utterances"));
     let vectors: Vec<Vec<f32>> = clerk
@@ -170,7 +208,7 @@ pub fn fit(
             v
         })
         .collect();
-    let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, &mut rng)?;
+    let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, rng)?;
     let clusters: Vec<SpeechCluster> = clustering
         .clusters
         .iter()
@@ -188,21 +226,44 @@ pub fn fit(
             }
         })
         .collect();
-    let cluster_of: BTreeMap<(usize, usize), u32> = clerk_refs
+    let cluster_of = clerk_refs
         .iter()
         .zip(&clustering.labels)
         .map(|(&r, &l)| (r, l as u32))
         .collect();
-
     let encoder = Encoder::new(
-        Encoder::landmarks_of(&sessions),
+        Encoder::landmarks_of(sessions),
         customer_text,
         clerk_text,
         keywords,
     );
+    Ok(Abstraction {
+        encoder,
+        clusters,
+        cluster_of,
+    })
+}
 
-    progress(Progress::Stage("building decision points"));
-    let sets = training_set(&sessions, cfg.yields, threshold);
+/// What the examples stage makes: the decision points and their classes.
+struct Examples {
+    sets: Vec<(Vec<Step>, Vec<DecisionPoint>)>,
+    examples: Vec<Example>,
+    space: ActionSpace,
+    labels: Vec<u32>,
+    delays: DelayTable,
+}
+
+/// Stage 2: every decision point with the clerk's response as a robot
+/// action (speech cluster, target formation), the action space those
+/// responses span, and the delay table.
+fn examples(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    threshold: f64,
+    clusters: Vec<SpeechCluster>,
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+) -> Result<Examples, PredictError> {
+    let sets = training_set(sessions, cfg.yields, threshold);
     let mut examples = Vec::new();
     for (si, (_, dps)) in sets.iter().enumerate() {
         for dp in dps {
@@ -247,33 +308,51 @@ pub fn fit(
             .filter(|(l, _)| **l > 0)
             .map(|(l, e)| (*l, e.delay)),
     );
+    Ok(Examples {
+        sets,
+        examples,
+        space,
+        labels,
+        delays,
+    })
+}
 
+/// Stage 3: the last `steps` history steps of every example as joint state
+/// vectors, row-major `[example][step][dim]`.
+fn encode(sessions: &[Session], ex: &Examples, encoder: &Encoder, steps: usize) -> Vec<f32> {
     let dim = encoder.dim();
-    let steps = cfg.predictor.steps();
-    let mut x = vec![0f32; examples.len() * steps * dim];
+    let mut x = vec![0f32; ex.examples.len() * steps * dim];
     let mut buf = vec![0f32; dim];
-    for (n, e) in examples.iter().enumerate() {
-        let (st, _) = &sets[e.session];
+    for (n, e) in ex.examples.iter().enumerate() {
+        let (st, _) = &ex.sets[e.session];
         let inputs = history_inputs(&sessions[e.session], st, &e.dp);
         for (k, inp) in inputs[HISTORY - steps..].iter().enumerate() {
             encoder.encode(*inp, &mut buf);
             x[(n * steps + k) * dim..(n * steps + k + 1) * dim].copy_from_slice(&buf);
         }
     }
+    x
+}
 
-    progress(Progress::Stage("training the predictor"));
+/// Stage 4: the predictor proper, and what training measured.
+fn train(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    ex: &Examples,
+    encoder: &Encoder,
+    x: &[f32],
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Core, BTreeMap<String, f64>), PredictError> {
+    let dim = encoder.dim();
+    let steps = cfg.predictor.steps();
+    let classes = ex.space.classes();
     let mut metrics = BTreeMap::new();
     let core = match cfg.predictor {
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
-            nb.groups = groups(&encoder, steps);
-            Core::Bayes(NaiveBayes::fit(
-                &x,
-                steps * dim,
-                &labels,
-                space.classes(),
-                &nb,
-            )?)
+            nb.groups = groups(encoder, steps);
+            Core::Bayes(NaiveBayes::fit(x, steps * dim, &ex.labels, classes, &nb)?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
             let arch = match cfg.predictor {
@@ -281,10 +360,10 @@ pub fn fit(
                 PredictorKind::Dnn3 => Arch::Dnn3,
                 _ => Arch::Dnn3Am,
             };
-            let mut net = Net::new(arch, dim, steps, space.classes(), &cfg.net, &mut rng)?;
+            let mut net = Net::new(arch, dim, steps, classes, &cfg.net, rng)?;
             let data = nn::Dataset {
-                x: x.clone(),
-                y: labels.clone(),
+                x: x.to_vec(),
+                y: ex.labels.clone(),
                 steps,
                 dim,
             };
@@ -300,32 +379,35 @@ pub fn fit(
             Core::Onnx(nn::onnx::export(&net))
         }
         PredictorKind::Nn => {
-            let responses = examples
+            let responses = ex
+                .examples
                 .iter()
                 .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
                 .collect();
             Core::Knn {
-                tree: KdTree::build(&x, dim),
+                tree: KdTree::build(x, dim),
                 responses,
             }
         }
     };
+    Ok((core, metrics))
+}
 
-    let mut model = Model {
-        predictor: cfg.predictor,
-        yields: cfg.yields,
-        yield_threshold: threshold,
-        encoder,
-        space,
-        delays,
-        core,
-        golden: Vec::new(),
-    };
-    model.golden = golden(&model, &x, steps * dim)?;
+/// Stage 5: golden inputs, the manifest, and the content-hashed bytes.
+fn bundle(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    mut model: Model,
+    x: &[f32],
+    decision_points: usize,
+    mut metrics: BTreeMap<String, f64>,
+) -> Result<(Manifest, Vec<u8>), PredictError> {
+    let width = model.steps() * model.encoder.dim();
+    model.golden = golden(&model, x, width)?;
     let mut stores: Vec<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
     stores.sort();
     stores.dedup();
-    metrics.insert("yield_threshold".into(), threshold);
+    metrics.insert("yield_threshold".into(), model.yield_threshold);
     let manifest = Manifest {
         version: cfg.version.clone(),
         predictor: cfg.predictor.as_str().to_owned(),
@@ -334,7 +416,7 @@ pub fn fit(
         body_len: 0,
         sessions: sessions.len(),
         stores,
-        decision_points: examples.len(),
+        decision_points,
         classes: model.space.classes(),
         seed: cfg.seed,
         metrics,
