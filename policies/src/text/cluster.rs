@@ -14,7 +14,10 @@
 //! 3. exact weighted average linkage over the leaves (`linkage`), with the
 //!    mean cosine distance between leaves A and B computed exactly from the
 //!    sums of their unit vectors: 1 − s_A·s_B / (w_A w_B);
-//! 4. a dynamic cut (`cut`) and the typical utterance (`typical`).
+//! 4. a dynamic cut (`cut`) and the typical utterance (`typical`);
+//! 5. speakable clusters judged by meaning (the coherence of the members'
+//!    vectors), and every utterance of an unspeakable cluster attached to
+//!    the nearest speakable one where any is near enough.
 //!
 //! Memory is O(n d) for the vectors plus `max_leaves`² f64 for the matrix
 //! (128 MB at 4000), whatever n is.
@@ -43,9 +46,17 @@ pub struct ClusterConfig {
     pub cut: CutConfig,
     /// A cluster is speakable only with at least this many utterances...
     pub min_speakable_size: usize,
-    /// ...and at least this coherence (mean TF cosine of the typical
-    /// utterance to the other members).
+    /// ...and at least this coherence: the mean pairwise cosine of its
+    /// members' meaning vectors (LSA ⊕ keywords). Meaning, not word
+    /// overlap: long paraphrases of one reply share few words but one
+    /// direction in the LSA space.
     pub min_coherence: f32,
+    /// An utterance of a cluster that is not speakable joins the speakable
+    /// cluster whose mean direction is nearest, if its cosine to it is at
+    /// least this; only utterances with no such cluster stay silent. A
+    /// clerk who spoke is then learned as speaking (ch. 2's move-only
+    /// labels are kept for what is truly unintelligible).
+    pub attach_min_cosine: f32,
 }
 
 impl Default for ClusterConfig {
@@ -57,6 +68,7 @@ impl Default for ClusterConfig {
             cut: CutConfig::default(),
             min_speakable_size: 2,
             min_coherence: 0.3,
+            attach_min_cosine: 0.2,
         }
     }
 }
@@ -67,6 +79,8 @@ pub struct Cluster {
     pub members: Vec<usize>,
     /// Index into the input texts of the typical utterance.
     pub typical: usize,
+    /// Mean pairwise cosine of the members' meaning vectors, measured on
+    /// the cluster as the cut formed it (before attachment).
     pub coherence: f32,
     /// False for clusters too small or too incoherent to be robot speech
     /// (ch. 2's "yeah mazzy s ball night hours 515"), and for the cluster of
@@ -83,6 +97,29 @@ pub struct Clustering {
     pub leaves: usize,
     /// True when micro-clusters were used (step 2 above).
     pub approximate: bool,
+    /// Utterances moved from an unspeakable cluster into a speakable one.
+    pub attached: usize,
+    /// Each cluster's mean meaning direction (unit length; zeros for the
+    /// cluster of unusable vectors): what a new utterance is assigned by.
+    pub centroids: Vec<Vec<f32>>,
+}
+
+impl Clustering {
+    /// Share of the utterances left in clusters that are not speakable:
+    /// the clerk's speech a learner would turn into silence.
+    pub fn silent_share(&self) -> f64 {
+        let silent: usize = self
+            .clusters
+            .iter()
+            .filter(|c| !c.speakable)
+            .map(|c| c.members.len())
+            .sum();
+        if self.labels.is_empty() {
+            0.0
+        } else {
+            silent as f64 / self.labels.len() as f64
+        }
+    }
 }
 
 /// Clusters `texts`, using `vectors[i]` (e.g. LSA ⊕ keyword vector) as the
@@ -170,7 +207,6 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             leaf_sum[(l, j)] += sums[u * d + j] as f64;
         }
     }
-    drop(sums);
     // Step 3: exact mean cosine distances between leaves, then linkage.
     let mut gram = Mat::<f64>::zeros(n_leaves, n_leaves);
     matmul(
@@ -207,23 +243,103 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
     }
     let first_texts: Vec<&str> = first.iter().map(|&i| texts[i]).collect();
     let tf = tf_vectors(&first_texts);
+    let unit = |u: usize| -> Vec<f64> {
+        sums[u * d..(u + 1) * d]
+            .iter()
+            .map(|&x| x as f64 / weight[u])
+            .collect()
+    };
+    // Coherence by meaning, exactly from the sum S of the W unit vectors:
+    // the mean cosine over ordered pairs of distinct members is
+    // (|S|² − W) / (W (W − 1)).
+    let group_sum = |um: &[usize]| -> (Vec<f64>, f64) {
+        let mut s = vec![0.0f64; d];
+        let mut w = 0.0;
+        for &u in um {
+            for (a, &x) in s.iter_mut().zip(&sums[u * d..(u + 1) * d]) {
+                *a += x as f64;
+            }
+            w += weight[u];
+        }
+        (s, w)
+    };
     let mut scratch = Vec::new();
     let mut clusters: Vec<Cluster> = Vec::with_capacity(groups.len() + 1);
-    let mut labels = vec![usize::MAX; texts.len()];
+    let mut cores: Vec<Vec<f64>> = Vec::with_capacity(groups.len());
     for um in &uniq_members {
-        let (k, coherence) = typical(um, &weight, &tf, &mut scratch);
-        let size: f64 = um.iter().map(|&u| weight[u]).sum();
-        let coherence = coherence as f32;
+        let (k, _) = typical(um, &weight, &tf, &mut scratch);
+        let (s, w) = group_sum(um);
+        let s2: f64 = s.iter().map(|x| x * x).sum();
+        let coherence = if w > 1.0 {
+            ((s2 - w) / (w * (w - 1.0))).clamp(0.0, 1.0) as f32
+        } else {
+            0.0
+        };
         clusters.push(Cluster {
             members: Vec::new(),
             typical: first[um[k]],
             coherence,
-            speakable: size >= cfg.min_speakable_size as f64 && coherence >= cfg.min_coherence,
+            speakable: w >= cfg.min_speakable_size as f64 && coherence >= cfg.min_coherence,
         });
+        let n = s2.sqrt().max(f64::MIN_POSITIVE);
+        cores.push(s.into_iter().map(|x| x / n).collect());
     }
+    // Attachment: each distinct text of an unspeakable cluster to the
+    // nearest speakable core, measured against the cores as the cut made
+    // them (so the order of attachment changes nothing).
+    let speakable: Vec<usize> = (0..clusters.len())
+        .filter(|&c| clusters[c].speakable)
+        .collect();
+    let mut cluster_of_uniq: Vec<usize> =
+        leaf_of_uniq.iter().map(|&l| cluster_of_leaf[l]).collect();
+    let mut attached = 0usize;
+    for (u, c) in cluster_of_uniq.iter_mut().enumerate() {
+        if clusters[*c].speakable {
+            continue;
+        }
+        let v = unit(u);
+        let best = speakable
+            .iter()
+            .map(|&k| (k, v.iter().zip(&cores[k]).map(|(a, b)| a * b).sum::<f64>()))
+            .fold(None, |best: Option<(usize, f64)>, (k, cos)| match best {
+                Some((_, b)) if b >= cos => best,
+                _ => Some((k, cos)),
+            });
+        if let Some((k, cos)) = best
+            && cos >= cfg.attach_min_cosine as f64
+        {
+            *c = k;
+            attached += weight[u] as usize;
+        }
+    }
+    // Clusters left empty by attachment go; the rest keep their order.
+    let mut uniq_in: Vec<Vec<usize>> = vec![Vec::new(); clusters.len()];
+    for (u, &c) in cluster_of_uniq.iter().enumerate() {
+        uniq_in[c].push(u);
+    }
+    let mut renumber = vec![usize::MAX; clusters.len()];
+    let mut kept: Vec<Cluster> = Vec::with_capacity(clusters.len() + 1);
+    let mut centroids: Vec<Vec<f32>> = Vec::with_capacity(clusters.len() + 1);
+    for (c, cl) in clusters.into_iter().enumerate() {
+        if uniq_in[c].is_empty() {
+            continue;
+        }
+        renumber[c] = kept.len();
+        let (s, _) = group_sum(&uniq_in[c]);
+        let n = s
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        centroids.push(s.iter().map(|x| (x / n) as f32).collect());
+        kept.push(cl);
+    }
+    let mut clusters = kept;
+    let mut labels = vec![usize::MAX; texts.len()];
     for (i, &u) in uniq_of.iter().enumerate() {
         if u != usize::MAX {
-            let c = cluster_of_leaf[leaf_of_uniq[u]];
+            let c = renumber[cluster_of_uniq[u]];
             labels[i] = c;
             clusters[c].members.push(i);
         }
@@ -238,11 +354,14 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             coherence: 0.0,
             speakable: false,
         });
+        centroids.push(vec![0.0; d]);
     }
     Ok(Clustering {
         labels,
         clusters,
         leaves: n_leaves,
         approximate,
+        attached,
+        centroids,
     })
 }

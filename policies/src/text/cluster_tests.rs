@@ -71,10 +71,10 @@ fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
 }
 
 #[test]
-fn typical_of_a_hand_made_cluster_and_an_incoherent_one_flagged() {
-    // One direction for the help-offers, another for three nonsense
-    // utterances that the vectors (wrongly) call similar: the cluster forms,
-    // but its TF coherence is near zero, so it is not speakable.
+fn typical_of_a_hand_made_cluster_and_meaningless_utterances_left_silent() {
+    // One direction for the help-offers; three nonsense utterances whose
+    // vectors point nowhere near it nor near each other: each is its own
+    // incoherent singleton, too far from any speakable cluster to join one.
     let texts = [
         "how may i help you",
         "how may i help you today",
@@ -84,25 +84,67 @@ fn typical_of_a_hand_made_cluster_and_an_incoherent_one_flagged() {
         "is the lens include north florida",
         "kara soda nickel",
     ];
-    let vectors: Vec<Vec<f32>> = (0..7)
-        .map(|i| {
-            if i < 4 {
-                vec![1.0, 0.05 * i as f32, 0.0]
-            } else {
-                vec![0.0, 0.05 * i as f32, 1.0]
-            }
-        })
-        .collect();
+    let vectors: Vec<Vec<f32>> = vec![
+        vec![1.0, 0.0, 0.0, 0.0, 0.0],
+        vec![1.0, 0.05, 0.0, 0.0, 0.0],
+        vec![1.0, 0.1, 0.0, 0.0, 0.0],
+        vec![1.0, 0.15, 0.0, 0.0, 0.0],
+        vec![0.0, 0.0, 1.0, 0.0, 0.0],
+        vec![0.0, 0.0, 0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 0.0, 0.0, 1.0],
+    ];
     let c = cluster_utterances(&texts, &vectors, &ClusterConfig::default(), &mut rng(0)).unwrap();
-    assert_eq!(c.clusters.len(), 2);
     let help = &c.clusters[c.labels[0]];
     assert_eq!(help.members, [0, 1, 2, 3]);
     assert_eq!(texts[help.typical], "how may i help you");
-    assert!(help.speakable);
-    let junk = &c.clusters[c.labels[4]];
-    assert_eq!(junk.members, [4, 5, 6]);
-    assert!(junk.coherence < 0.1);
-    assert!(!junk.speakable);
+    assert!(help.speakable && help.coherence > 0.9, "{help:?}");
+    for i in 4..7 {
+        let junk = &c.clusters[c.labels[i]];
+        assert_eq!(junk.members, [i]);
+        assert!(!junk.speakable);
+    }
+    assert_eq!(c.attached, 0);
+    assert!((c.silent_share() - 3.0 / 7.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_paraphrase_of_a_long_reply_lands_in_a_speakable_cluster() {
+    // Long replies that say one thing in different words: almost no word
+    // overlap (their TF coherence is near zero), one meaning direction.
+    // A lone paraphrase farther out than the cut joins them instead of
+    // becoming a silent singleton.
+    let texts = [
+        "this one is the lightest only two hundred grams so it is good for travel",
+        "it weighs just two hundred grams which makes it great to carry on trips",
+        "if you travel a lot this model is really light about 200 g",
+        "for hiking i would take this camera since it hardly weighs anything",
+        "the battery lasts about four hundred shots on one charge",
+        "you get roughly 400 pictures before you need to recharge",
+        "on a single charge it takes around four hundred photos",
+    ];
+    let vectors: Vec<Vec<f32>> = vec![
+        vec![1.0, 0.1, 0.0],
+        vec![1.0, 0.0, 0.1],
+        vec![1.0, 0.1, 0.1],
+        // The paraphrase: the same reply, said differently enough to fall
+        // outside the cut, still nearest to the travel reply.
+        vec![0.3, 0.0, 0.95],
+        vec![0.0, 1.0, 0.1],
+        vec![0.1, 1.0, 0.0],
+        vec![0.0, 1.0, 0.0],
+    ];
+    let c = cluster_utterances(&texts, &vectors, &ClusterConfig::default(), &mut rng(0)).unwrap();
+    let travel = &c.clusters[c.labels[0]];
+    assert!(travel.speakable);
+    assert_eq!(c.labels[3], c.labels[0], "{c:?}");
+    assert!(c.clusters[c.labels[4]].speakable);
+    assert_ne!(c.labels[4], c.labels[0]);
+    assert_eq!(c.silent_share(), 0.0);
+    // Word overlap would have called the travel replies incoherent.
+    let tf = super::typical::tf_vectors(&texts[..3]);
+    let (_, tf_coherence) = super::typical::typical(&[0, 1, 2], &[1.0; 3], &tf, &mut Vec::new());
+    assert!(tf_coherence < 0.3, "{tf_coherence}");
+    assert!(travel.coherence > 0.9);
 }
 
 #[test]

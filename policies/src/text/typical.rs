@@ -9,7 +9,7 @@
 //! S = Σ w_j t_j, the similarity sum of i to all other members is
 //! t_i·S − 1, so a cluster of any size costs one pass over its members.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use super::tokenize::tokens;
 
@@ -94,6 +94,66 @@ pub fn typical(
     (best.0, coherence)
 }
 
+/// The wording to speak among `texts` (one cluster's members in one
+/// context): the most central by TF cosine, leaving out any that carries a
+/// likely recognition error of a vocabulary word (see [`misheard`]);
+/// `None` for no texts. When every text is suspect, the most central.
+pub fn wording(texts: &[&str], vocabulary: &HashSet<String>) -> Option<usize> {
+    if texts.is_empty() {
+        return None;
+    }
+    let tf = tf_vectors(texts);
+    let members: Vec<usize> = (0..texts.len()).collect();
+    let weights = vec![1.0; texts.len()];
+    let mut scratch = Vec::new();
+    let suspect = misheard(texts, vocabulary);
+    let allowed: Vec<usize> = members.iter().copied().filter(|&i| !suspect[i]).collect();
+    let pool = if allowed.is_empty() {
+        &members
+    } else {
+        &allowed
+    };
+    let (k, _) = typical(pool, &weights, &tf, &mut scratch);
+    Some(pool[k])
+}
+
+/// Which texts carry a word that is likely a recognizer's error for a
+/// vocabulary word (a product or feature name of the catalog): a word
+/// outside the vocabulary that stands, in another of the texts, exactly
+/// where a vocabulary word stands (same neighbours on both sides). A
+/// recurring confusion ("color" heard as "kara") is frequent, so
+/// frequency cannot tell it from the real word; its context can.
+pub fn misheard(texts: &[&str], vocabulary: &HashSet<String>) -> Vec<bool> {
+    if vocabulary.is_empty() {
+        return vec![false; texts.len()];
+    }
+    let toks: Vec<Vec<String>> = texts.iter().map(|t| tokens(t)).collect();
+    let slot = |w: &[String], i: usize| -> (String, String) {
+        let prev = if i == 0 { "<s>" } else { w[i - 1].as_str() };
+        let next = w.get(i + 1).map_or("</s>", String::as_str);
+        (prev.to_owned(), next.to_owned())
+    };
+    let mut vocab_slots: HashSet<(String, String)> = HashSet::new();
+    for w in &toks {
+        for (i, t) in w.iter().enumerate() {
+            if vocabulary.contains(t) {
+                vocab_slots.insert(slot(w, i));
+            }
+        }
+    }
+    toks.iter()
+        .map(|w| {
+            w.iter().enumerate().any(|(i, t)| {
+                !vocabulary.contains(t) && !is_stop(t) && vocab_slots.contains(&slot(w, i))
+            })
+        })
+        .collect()
+}
+
+fn is_stop(t: &str) -> bool {
+    super::stopwords::is_stop_word(t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +191,26 @@ mod tests {
         assert!(coh < 0.05, "{coh}");
         let (_, lone) = typical(&[0], &[1.0], &tf, &mut Vec::new());
         assert_eq!(lone, 0.0);
+    }
+
+    #[test]
+    fn a_recurring_misrecognition_of_a_catalog_word_is_never_the_wording() {
+        // "kara" is how the recognizer often hears "color"; as a duplicate
+        // it would be the most central wording.
+        let texts = [
+            "the kara is red",
+            "the kara is red",
+            "the kara is red",
+            "the color is red",
+            "this one the color is red",
+        ];
+        let vocab: HashSet<String> = ["color", "red"].iter().map(|s| s.to_string()).collect();
+        let bad = misheard(&texts, &vocab);
+        assert_eq!(bad, [true, true, true, false, false]);
+        let k = wording(&texts, &vocab).unwrap();
+        assert_eq!(texts[k], "the color is red");
+        // Without a vocabulary nothing is suspect: the duplicates win.
+        let k = wording(&texts, &HashSet::new()).unwrap();
+        assert_eq!(texts[k], "the kara is red");
     }
 }
