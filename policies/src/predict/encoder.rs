@@ -3,6 +3,9 @@
 //! participants' spatial states, the formation and its target, and which
 //! kind of step it is.
 //!
+//! The last slot is the session memory (see `memory`), written apart by
+//! [`Encoder::encode_memory`] into the decision step only.
+//!
 //! Landmarks are one-hot over the sorted union of every training store's
 //! landmarks, so the same vector means the same thing in every store; a
 //! landmark the model never saw encodes as zeros rather than failing.
@@ -44,6 +47,9 @@ pub struct Encoder {
     customer_text: TextModel,
     clerk_text: TextModel,
     keywords: KeywordModel,
+    /// Width of the session-memory slot (one per speech cluster), after
+    /// the flags; 0 for none.
+    memory: usize,
 }
 
 impl Encoder {
@@ -58,6 +64,33 @@ impl Encoder {
             customer_text,
             clerk_text,
             keywords,
+            memory: 0,
+        }
+    }
+
+    /// The encoder with a session-memory slot of `width` (the number of
+    /// speech clusters).
+    pub fn with_memory(mut self, width: usize) -> Self {
+        self.memory = width;
+        self
+    }
+
+    /// Width of the session-memory slot.
+    pub fn memory_width(&self) -> usize {
+        self.memory
+    }
+
+    /// Writes the memory into one step's vector (`dim()` values): a 1 for
+    /// every cluster said; clusters beyond the slot are ignored.
+    pub fn encode_memory(&self, said: impl IntoIterator<Item = u32>, out: &mut [f32]) {
+        let m0 = self.dim() - self.memory;
+        for c in said {
+            if let Some(v) = out
+                .get_mut(m0 + c as usize)
+                .filter(|_| (c as usize) < self.memory)
+            {
+                *v = 1.0;
+            }
         }
     }
 
@@ -97,6 +130,7 @@ impl Encoder {
             + 2 * 3 * l // customer and clerk: at, from, to
             + 2 * (FormationKind::ALL.len() + l) // formation and target formation
             + FLAGS
+            + self.memory
     }
 
     /// Writes the step's vector into `out` (`dim()` values; cleared first).

@@ -8,7 +8,8 @@
 use hri_shared::eval::{Actual, EvalLine, EvalVersion, Predicted, Source, Trigger};
 use hri_shared::record::Session;
 
-use super::fit::{history_inputs, training_set};
+use super::fit::{history_inputs, memory_horizon, training_set};
+use super::memory::Memory;
 use super::space::{FormationKey, RobotAction, target_formation};
 use super::{PredictError, Runtime};
 use crate::actions::{Response, StepKind};
@@ -42,21 +43,17 @@ pub const AGREE_COSINE: f64 = 0.5;
 /// Evaluates every decision point, in session order.
 pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, PredictError> {
     let model = rt.model();
-    let typical: Vec<Vec<f32>> = model
-        .space
-        .clusters
-        .iter()
-        .map(|c| clerk_vector(rt, &c.typical))
-        .collect();
     let mut out = Vec::new();
     for (si, (steps, dps)) in training_set(sessions, model.yields, model.yield_threshold)
         .iter()
         .enumerate()
     {
         let s = &sessions[si];
+        let said = Memory::clerk_clusters(model, s);
         for dp in dps {
             let history = history_inputs(s, steps, dp);
-            let decision = rt.decide(&history)?;
+            let memory = Memory::before(&said, memory_horizon(steps, dp));
+            let (_, decision) = rt.decide_in(&history, &memory)?;
             let trig = steps[dp.trigger];
             let (trigger, trigger_action) = match trig.kind {
                 StepKind::Action(i) => (Trigger::Customer, Some(i)),
@@ -76,11 +73,7 @@ pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, Pr
                 }),
             };
             let actual_class = actual.as_ref().map(|a| {
-                let cluster = a
-                    .text
-                    .as_deref()
-                    .and_then(|t| nearest(&clerk_vector(rt, t), &typical))
-                    .map(|c| c as u32);
+                let cluster = a.text.as_deref().and_then(|t| model.cluster_of_text(t));
                 let cluster = cluster.filter(|&c| model.space.clusters[c as usize].speakable);
                 model.space.class_of(&RobotAction {
                     cluster,
@@ -159,36 +152,4 @@ fn stem_cosine(a: &str, b: &str) -> f64 {
     let norm = |m: &BTreeMap<String, f64>| m.values().map(|v| v * v).sum::<f64>().sqrt();
     let d = norm(&x) * norm(&y);
     if d > 0.0 { dot / d } else { 0.0 }
-}
-
-fn clerk_vector(rt: &Runtime, text: &str) -> Vec<f32> {
-    let enc = &rt.model().encoder;
-    let mut v = enc.clerk_text().embed(text);
-    v.extend(enc.keywords().vector(text));
-    v
-}
-
-/// The index of the most cosine-similar vector; `None` for a zero query.
-fn nearest(q: &[f32], refs: &[Vec<f32>]) -> Option<usize> {
-    let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
-    let nq = norm(q);
-    if nq == 0.0 || !nq.is_finite() {
-        return None;
-    }
-    refs.iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let nr = norm(r);
-            let dot: f32 = q.iter().zip(r).map(|(a, b)| a * b).sum();
-            (
-                i,
-                if nr > 0.0 {
-                    dot / (nq * nr)
-                } else {
-                    f32::NEG_INFINITY
-                },
-            )
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(i, _)| i)
 }

@@ -6,7 +6,7 @@
 //! stripped on entry, so the same records with or without truth give the
 //! same bundle bytes.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::{FormationKind, Session};
@@ -15,8 +15,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::StepInput;
+use super::memory::Memory;
 use super::model::{Core, Golden, KnnResponse, Model};
-use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
+use super::space::{FormationKey, SourceRef, SpeechCluster, Wording, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -24,6 +25,7 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
+use crate::text::typical::wording;
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
@@ -46,6 +48,19 @@ pub struct FitConfig {
     pub train: nn::TrainConfig,
     pub seed: u64,
     pub version: String,
+    /// Words of the shop's catalog (product and feature names, lower
+    /// case): a wording that has a likely recognition error of one of them
+    /// is never chosen as what the robot says. Empty: no check.
+    #[serde(default)]
+    pub vocabulary: Vec<String>,
+    /// A speech cluster is a fact, never said twice in a visit, when at
+    /// most this share of the training visits that have it have it twice.
+    #[serde(default = "default_fact_repeat_share")]
+    pub fact_repeat_share: f64,
+}
+
+fn default_fact_repeat_share() -> f64 {
+    0.2
 }
 
 impl FitConfig {
@@ -62,6 +77,8 @@ impl FitConfig {
             train: nn::TrainConfig::default(),
             seed: 0,
             version: "dev".into(),
+            vocabulary: Vec::new(),
+            fact_repeat_share: default_fact_repeat_share(),
         }
     }
 }
@@ -96,6 +113,15 @@ pub fn history_inputs<'a>(
     })
 }
 
+/// The first action index after the history a decision point may
+/// remember: clerk actions before it are the session's memory there.
+pub fn memory_horizon(steps: &[Step], dp: &DecisionPoint) -> usize {
+    match steps[dp.trigger].kind {
+        StepKind::Action(i) => i,
+        StepKind::Yield { after } => after.map_or(0, |j| j + 1),
+    }
+}
+
 /// A decision point with everything the trainer needs about its response.
 struct Example {
     session: usize,
@@ -124,8 +150,9 @@ pub fn training_set(
 
 /// Fits a bundle; returns its manifest and bytes. The stages, in order:
 /// [`abstraction`] (text models and clerk speech clusters), [`examples`]
-/// (decision points with their responses as classes), [`encode`] (the
-/// joint state vectors), [`train`] (the predictor) and [`bundle`].
+/// (decision points with their responses as classes, and each cluster's
+/// wordings per context), [`encode`] (the joint state vectors with the
+/// session memory), [`train`] (the predictor) and [`bundle`].
 pub fn fit(
     sessions: &[Session],
     cfg: &FitConfig,
@@ -141,7 +168,7 @@ pub fn fit(
     progress(Progress::Stage("building decision points"));
     let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
     let steps = cfg.predictor.steps();
-    let x = encode(&sessions, &ex, &abs.encoder, steps);
+    let x = encode(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
     progress(Progress::Stage("training the predictor"));
     let (core, metrics) = train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
     let model = Model {
@@ -154,6 +181,8 @@ pub fn fit(
         core,
         golden: Vec::new(),
     };
+    let mut metrics = metrics;
+    metrics.extend(abs.report);
     bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
 }
 
@@ -163,6 +192,8 @@ struct Abstraction {
     clusters: Vec<SpeechCluster>,
     /// Speech cluster of each clerk utterance, by (session, action).
     cluster_of: BTreeMap<(usize, usize), u32>,
+    /// What the clustering made of the clerk's speech, for the manifest.
+    report: BTreeMap<String, f64>,
 }
 
 /// Stage 1: the customer, clerk and keyword text models, and the clusters
@@ -223,9 +254,17 @@ fn abstraction(
                 size: c.members.len(),
                 coherence: c.coherence,
                 speakable: c.speakable,
+                centroid: Vec::new(),
+                on_customer: None,
+                on_yield: None,
+                fact: false,
             }
         })
         .collect();
+    let mut clusters = clusters;
+    for (k, c) in clusters.iter_mut().zip(&clustering.centroids) {
+        k.centroid = c.clone();
+    }
     let cluster_of = clerk_refs
         .iter()
         .zip(&clustering.labels)
@@ -236,11 +275,24 @@ fn abstraction(
         customer_text,
         clerk_text,
         keywords,
-    );
+    )
+    .with_memory(clusters.len());
+    let n = clerk.len() as f64;
+    let report = BTreeMap::from([
+        ("clusters".to_owned(), clusters.len() as f64),
+        (
+            "speakable_clusters".to_owned(),
+            clusters.iter().filter(|c| c.speakable).count() as f64,
+        ),
+        ("clerk_utterances".to_owned(), n),
+        ("attached_share".to_owned(), clustering.attached as f64 / n),
+        ("silent_share".to_owned(), clustering.silent_share()),
+    ]);
     Ok(Abstraction {
         encoder,
         clusters,
         cluster_of,
+        report,
     })
 }
 
@@ -290,6 +342,8 @@ fn examples(
     if examples.is_empty() {
         return Err(PredictError::NoData("no decision points".into()));
     }
+    let mut clusters = clusters;
+    contexts(sessions, &sets, cluster_of, &mut clusters, cfg);
     let space =
         ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
     let labels: Vec<u32> = examples
@@ -318,20 +372,117 @@ fn examples(
 }
 
 /// Stage 3: the last `steps` history steps of every example as joint state
-/// vectors, row-major `[example][step][dim]`.
-fn encode(sessions: &[Session], ex: &Examples, encoder: &Encoder, steps: usize) -> Vec<f32> {
+/// vectors, row-major `[example][step][dim]`, with the session memory (the
+/// clusters the clerk said before the decision point) in the last step.
+fn encode(
+    sessions: &[Session],
+    ex: &Examples,
+    encoder: &Encoder,
+    steps: usize,
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+) -> Vec<f32> {
     let dim = encoder.dim();
     let mut x = vec![0f32; ex.examples.len() * steps * dim];
     let mut buf = vec![0f32; dim];
+    let said: Vec<Vec<Option<u32>>> = sessions
+        .iter()
+        .enumerate()
+        .map(|(si, s)| {
+            (0..s.actions.len())
+                .map(|ai| cluster_of.get(&(si, ai)).copied())
+                .collect()
+        })
+        .collect();
     for (n, e) in ex.examples.iter().enumerate() {
         let (st, _) = &ex.sets[e.session];
         let inputs = history_inputs(&sessions[e.session], st, &e.dp);
+        let memory = Memory::before(&said[e.session], memory_horizon(st, &e.dp));
         for (k, inp) in inputs[HISTORY - steps..].iter().enumerate() {
             encoder.encode(*inp, &mut buf);
+            if k + 1 == steps {
+                encoder.encode_memory(memory.clusters(), &mut buf);
+            }
             x[(n * steps + k) * dim..(n * steps + k + 1) * dim].copy_from_slice(&buf);
         }
     }
     x
+}
+
+/// Part of stage 2: each cluster's wording as an answer and after a
+/// yield (the typical of the members said in that context), its typical
+/// checked against the catalog's vocabulary, and whether it is a fact
+/// (clerks seldom say it twice in a visit).
+fn contexts(
+    sessions: &[Session],
+    sets: &[(Vec<Step>, Vec<DecisionPoint>)],
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+    clusters: &mut [SpeechCluster],
+    cfg: &FitConfig,
+) {
+    let vocab: HashSet<String> = cfg.vocabulary.iter().map(|w| w.to_lowercase()).collect();
+    // (cluster, after a yield) -> the members said in that context.
+    let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
+    for (si, (steps, dps)) in sets.iter().enumerate() {
+        for dp in dps {
+            let Response::Clerk { first, last, .. } = dp.response else {
+                continue;
+            };
+            let after_yield = matches!(steps[dp.trigger].kind, StepKind::Yield { .. });
+            if let Some((ai, &c)) =
+                (first..=last).find_map(|i| cluster_of.get(&(si, i)).map(|c| (i, c)))
+            {
+                by_context
+                    .entry((c, after_yield))
+                    .or_default()
+                    .push((si, ai));
+            }
+        }
+    }
+    let text = |(si, ai): (usize, usize)| -> &str {
+        sessions[si].actions[ai]
+            .speech
+            .as_ref()
+            .map_or("", |s| s.text.as_str())
+    };
+    let pick = |refs: &[(usize, usize)]| -> Option<Wording> {
+        let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
+        wording(&texts, &vocab).map(|k| Wording {
+            text: texts[k].to_owned(),
+            source: SourceRef {
+                session: sessions[refs[k].0].header.session.clone(),
+                index: refs[k].1,
+            },
+        })
+    };
+    for ((c, after_yield), refs) in &by_context {
+        let w = pick(refs);
+        let k = &mut clusters[*c as usize];
+        if *after_yield {
+            k.on_yield = w;
+        } else {
+            k.on_customer = w;
+        }
+    }
+    // Members per cluster and per session, for the typical and the facts.
+    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
+    for (&r, &c) in cluster_of {
+        members[c as usize].push(r);
+    }
+    for (k, refs) in clusters.iter_mut().zip(&members) {
+        if !vocab.is_empty()
+            && let Some(w) = pick(refs)
+        {
+            k.typical = w.text;
+            k.source = w.source;
+        }
+        let mut per_session: BTreeMap<usize, usize> = BTreeMap::new();
+        for &(si, _) in refs {
+            *per_session.entry(si).or_default() += 1;
+        }
+        let once = per_session.len() as f64;
+        let twice = per_session.values().filter(|&&n| n > 1).count() as f64;
+        k.fact = k.speakable && once > 0.0 && twice <= cfg.fact_repeat_share * once;
+    }
 }
 
 /// Stage 4: the predictor proper, and what training measured.
@@ -352,6 +503,7 @@ fn train(
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
             nb.groups = groups(encoder, steps);
+            nb.families = families(&ex.space);
             Core::Bayes(NaiveBayes::fit(x, steps * dim, &ex.labels, classes, &nb)?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
@@ -449,10 +601,30 @@ fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
             out.push(o..o + w);
             o += w;
         }
-        // The flags that say what the step is.
-        out.push(o..(s + 1) * dim);
+        // The flags that say what the step is, then the session memory.
+        let memory = encoder.memory_width();
+        out.push(o..(s + 1) * dim - memory);
+        if memory > 0 {
+            out.push((s + 1) * dim - memory..(s + 1) * dim);
+        }
     }
     out
+}
+
+/// Each class's family for naive Bayes' evidence scale: what it says
+/// (its speech cluster) whatever the target formation; a move-only class
+/// is its own family, "no action" is family 0.
+fn families(space: &ActionSpace) -> Vec<u32> {
+    let n = space.clusters.len() as u32;
+    (0..space.classes() as u32)
+        .map(|c| match space.action(c) {
+            None => 0,
+            Some(a) => match a.cluster {
+                Some(k) => 1 + k,
+                None => 1 + n + c,
+            },
+        })
+        .collect()
 }
 
 fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnResponse {

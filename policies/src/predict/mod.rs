@@ -7,17 +7,20 @@ pub mod compare;
 mod encoder;
 mod eval;
 mod fit;
+mod memory;
 mod model;
 mod runtime;
 mod space;
 
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
-pub use fit::{FitConfig, Progress, fit, history_inputs, training_set};
-pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model};
-pub use runtime::{Chosen, Decision, Runtime};
+pub use fit::{FitConfig, Progress, fit, history_inputs, memory_horizon, training_set};
+pub use memory::Memory;
+pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
+pub use runtime::{Chosen, Decision, Runtime, factored_choice};
 pub use space::{
-    ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, target_formation,
+    ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, Wording,
+    target_formation,
 };
 
 use serde::{Deserialize, Serialize};

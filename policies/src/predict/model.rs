@@ -10,8 +10,10 @@ use crate::actions::DelayTable;
 use crate::bayes::NaiveBayes;
 use crate::knn::KdTree;
 
-/// Bump when the postcard layout of [`Model`] changes.
-pub const BODY_SCHEMA: u16 = 1;
+/// Bump when the postcard layout of [`Model`] changes (2: clusters carry
+/// a centroid, context wordings and the fact flag; the encoder a memory
+/// slot).
+pub const BODY_SCHEMA: u16 = 2;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,8 +75,37 @@ impl Model {
         postcard::from_bytes(body).map_err(|e| PredictError::Body(e.to_string()))
     }
 
+    /// The speech cluster a clerk utterance belongs to: the nearest
+    /// centroid by cosine in the clustering's space (clerk LSA ⊕
+    /// keywords); `None` for an utterance with no known word.
+    pub fn cluster_of_text(&self, text: &str) -> Option<u32> {
+        let mut v = self.encoder.clerk_text().embed(text);
+        v.extend(self.encoder.keywords().vector(text));
+        nearest_centroid(&v, &self.space.clusters)
+    }
+
     /// Steps of history the core reads.
     pub fn steps(&self) -> usize {
         self.predictor.steps()
     }
+}
+
+/// Index of the cluster whose centroid is most cosine-similar to `v`
+/// (ties: the lower index); `None` for a zero or non-finite `v`.
+pub fn nearest_centroid(v: &[f32], clusters: &[super::SpeechCluster]) -> Option<u32> {
+    let n = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    if !(n.is_finite() && n > 0.0) {
+        return None;
+    }
+    let mut best: Option<(u32, f32)> = None;
+    for (i, c) in clusters.iter().enumerate() {
+        if c.centroid.len() != v.len() || c.centroid.iter().all(|x| *x == 0.0) {
+            continue;
+        }
+        let cos: f32 = v.iter().zip(&c.centroid).map(|(a, b)| a * b).sum::<f32>() / n;
+        if best.is_none_or(|(_, b)| cos > b) {
+            best = Some((i as u32, cos));
+        }
+    }
+    best.map(|(i, _)| i)
 }

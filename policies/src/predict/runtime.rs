@@ -5,6 +5,7 @@ use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
 use super::encoder::StepInput;
+use super::memory::Memory;
 use super::model::{Core, Model};
 use super::space::SourceRef;
 use super::{NO_ACTION, PredictError};
@@ -85,6 +86,18 @@ impl Runtime {
         x
     }
 
+    /// Encodes a history with the session memory in its decision step.
+    pub fn encode_with(&self, history: &[StepInput<'_>; HISTORY], memory: &Memory) -> Vec<f32> {
+        let mut x = self.encode(history);
+        let dim = self.model.encoder.dim();
+        if let Some(last) = x.len().checked_sub(dim) {
+            self.model
+                .encoder
+                .encode_memory(memory.clusters(), &mut x[last..]);
+        }
+        x
+    }
+
     /// Class probabilities and attention for one encoded input. The
     /// nearest-neighbour baseline has no probabilities: its vector is
     /// one-hot on nothing (empty).
@@ -96,20 +109,42 @@ impl Runtime {
         }
     }
 
+    /// The decision for a history with nothing said yet.
     pub fn decide(&self, history: &[StepInput<'_>; HISTORY]) -> Result<Decision, PredictError> {
-        let x = self.encode(history);
-        self.decide_encoded(&x)
+        Ok(self.decide_in(history, &Memory::new())?.1)
+    }
+
+    /// The decision for a history in a session that has `memory`, and the
+    /// probabilities it came from (the edge logs both). The memory is an
+    /// input of the model and masks the facts already said; a decision
+    /// after a customer yield speaks the cluster's proactive wording.
+    pub fn decide_in(
+        &self,
+        history: &[StepInput<'_>; HISTORY],
+        memory: &Memory,
+    ) -> Result<(Vec<f32>, Decision), PredictError> {
+        let x = self.encode_with(history, memory);
+        let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
+        self.decide_full(&x, memory, after_yield)
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
         Ok(self.decide_with_probabilities(x)?.1)
     }
 
-    /// The decision and the probabilities it came from, from one run of
-    /// the model (the edge logs both).
+    /// The decision for an encoded input, with no memory, as an answer.
     pub fn decide_with_probabilities(
         &self,
         x: &[f32],
+    ) -> Result<(Vec<f32>, Decision), PredictError> {
+        self.decide_full(x, &Memory::new(), false)
+    }
+
+    fn decide_full(
+        &self,
+        x: &[f32],
+        memory: &Memory,
+        after_yield: bool,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
@@ -134,22 +169,16 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
-        let (class, probability) =
-            probs
-                .iter()
-                .enumerate()
-                .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
-                    if p > best.1 { (i, p) } else { best }
-                });
-        let class = class as u32;
+        let (class, probability) = factored_choice(&self.model.space, &probs, memory);
         let chosen = self.model.space.action(class).map(|a| {
             let cluster = a
                 .cluster
                 .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
+            let wording = cluster.map(|(_, k)| k.wording(after_yield));
             Chosen {
                 cluster: cluster.map(|(c, _)| c),
-                text: cluster.map(|(_, k)| k.typical.clone()),
-                source: cluster.map(|(_, k)| k.source.clone()),
+                text: wording.map(|(t, _)| t.to_owned()),
+                source: wording.map(|(_, s)| s.clone()),
                 target: a.target.to_formation(),
                 delay: self.model.delays.delay(class),
             }
@@ -186,5 +215,74 @@ impl Runtime {
             }
         }
         Ok(())
+    }
+}
+
+/// The factored decision: first act or not, and how (wait, move only, or
+/// speak) by the total probability of each kind, then the best speech
+/// cluster by its total over target formations, then the best formation
+/// for it. Speech spreads its probability over many (cluster x formation)
+/// classes while "no action" is one, so the plain argmax stays silent
+/// where speaking is the likelier kind of act. Facts the session already
+/// has are taken out first. Returns the class and its probability.
+pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) -> (u32, f32) {
+    let p: Vec<f32> = probs
+        .iter()
+        .enumerate()
+        .map(|(c, &p)| {
+            let repeat = space
+                .action(c as u32)
+                .and_then(|a| a.cluster)
+                .is_some_and(|k| {
+                    memory.said(k) && space.clusters.get(k as usize).is_some_and(|x| x.fact)
+                });
+            if repeat || !p.is_finite() {
+                0.0
+            } else {
+                p.max(0.0)
+            }
+        })
+        .collect();
+    let Some(&wait) = p.first() else {
+        return (NO_ACTION, 0.0);
+    };
+    let (mut moving, mut speaking) = (0f32, 0f32);
+    let mut per_cluster: std::collections::BTreeMap<u32, f32> = Default::default();
+    for (c, &pc) in p.iter().enumerate().skip(1) {
+        match space.action(c as u32).and_then(|a| a.cluster) {
+            None => moving += pc,
+            Some(k) => {
+                speaking += pc;
+                *per_cluster.entry(k).or_default() += pc;
+            }
+        }
+    }
+    let best_of = |keep: &dyn Fn(Option<u32>) -> bool| {
+        p.iter()
+            .enumerate()
+            .skip(1)
+            .filter(|(c, _)| keep(space.action(*c as u32).and_then(|a| a.cluster)))
+            .fold(None, |best: Option<(usize, f32)>, (c, &pc)| match best {
+                Some((_, b)) if b >= pc => best,
+                _ => Some((c, pc)),
+            })
+    };
+    let pick = if wait >= moving && wait >= speaking {
+        None
+    } else if speaking >= moving {
+        let cluster = per_cluster
+            .iter()
+            .fold(None, |best: Option<(u32, f32)>, (&k, &t)| match best {
+                Some((_, b)) if b >= t => best,
+                _ => Some((k, t)),
+            })
+            .map(|(k, _)| k);
+        best_of(&|c| c.is_some() && c == cluster)
+    } else {
+        best_of(&|c| c.is_none())
+    };
+    match pick {
+        Some((c, pc)) => (c as u32, pc),
+        None => (NO_ACTION, wait),
     }
 }

@@ -12,16 +12,54 @@ pub struct SourceRef {
     pub index: usize,
 }
 
+/// A wording the robot can say, with the clerk action it came from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Wording {
+    pub text: String,
+    pub source: SourceRef,
+}
+
 /// One speech cluster of clerk utterances.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeechCluster {
+    /// The cluster's typical utterance over all its members.
     pub typical: String,
     pub source: SourceRef,
     pub size: usize,
+    /// Mean pairwise cosine of the members' meaning vectors.
     pub coherence: f32,
     /// False for clusters too incoherent to speak; an action in such a
     /// cluster becomes a move-only action.
     pub speakable: bool,
+    /// The members' mean meaning direction (clerk LSA ⊕ keywords, unit
+    /// length): how a clerk utterance heard later is assigned to the
+    /// cluster, for the session memory.
+    pub centroid: Vec<f32>,
+    /// The typical of the members that answered a customer's action, and
+    /// of those said after a customer yield: the same fact is said as an
+    /// answer ("14 kilograms") and proactively ("it is also only 14
+    /// kilograms"); `None` where the cluster was never said so.
+    pub on_customer: Option<Wording>,
+    pub on_yield: Option<Wording>,
+    /// Clerks of the training data rarely say it twice in one visit: a
+    /// fact, never repeated once the session has it.
+    pub fact: bool,
+}
+
+impl SpeechCluster {
+    /// What to say in a context: the wording of that trigger, else the
+    /// cluster's typical.
+    pub fn wording(&self, after_yield: bool) -> (&str, &SourceRef) {
+        let w = if after_yield {
+            self.on_yield.as_ref()
+        } else {
+            self.on_customer.as_ref()
+        };
+        match w {
+            Some(w) => (&w.text, &w.source),
+            None => (&self.typical, &self.source),
+        }
+    }
 }
 
 /// What the robot does for one class.

@@ -1,0 +1,235 @@
+//! The session memory, the factored decision and the context wordings, on
+//! hand-made action spaces and on a small model fitted on simulated
+//! sessions.
+
+use hri_policies::actions::HISTORY;
+use hri_policies::predict::{
+    ActionSpace, FitConfig, FormationKey, Memory, PredictorKind, RobotAction, Runtime, SourceRef,
+    SpeechCluster, Wording, factored_choice, fit, history_inputs, memory_horizon, training_set,
+};
+use hri_policies::text::Dim;
+use hri_shared::config::StoreLayout;
+use hri_shared::record::Session;
+use hri_sim::SimParams;
+
+fn sessions(n: u64, seed: u64) -> Vec<Session> {
+    let store = StoreLayout::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/stores/store-a.toml"
+        )
+        .as_ref(),
+    )
+    .unwrap();
+    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
+}
+
+fn config(kind: PredictorKind) -> FitConfig {
+    let mut c = FitConfig::new(kind);
+    c.customer_text.dim = Dim::Fixed(24);
+    c.clerk_text.dim = Dim::Fixed(24);
+    c.keywords.lsa.dim = Dim::Fixed(16);
+    c
+}
+
+fn source() -> SourceRef {
+    SourceRef {
+        session: "s".into(),
+        index: 0,
+    }
+}
+
+fn cluster(typical: &str, fact: bool) -> SpeechCluster {
+    SpeechCluster {
+        typical: typical.into(),
+        source: source(),
+        size: 5,
+        coherence: 0.8,
+        speakable: true,
+        centroid: vec![1.0],
+        on_customer: None,
+        on_yield: None,
+        fact,
+    }
+}
+
+fn target(kind: &str) -> FormationKey {
+    FormationKey {
+        kind: kind.into(),
+        target: None,
+    }
+}
+
+/// Clusters: 0 "it weighs 14 kilograms" (a fact), 1 "yes" (said again and
+/// again). Classes: 0 none, then (0, face), (0, wait), (1, face), (move).
+fn space() -> ActionSpace {
+    ActionSpace::from_actions(
+        vec![
+            cluster("it weighs 14 kilograms", true),
+            cluster("yes", false),
+        ],
+        [
+            RobotAction {
+                cluster: Some(0),
+                target: target("face_to_face"),
+            },
+            RobotAction {
+                cluster: Some(0),
+                target: target("waiting"),
+            },
+            RobotAction {
+                cluster: Some(1),
+                target: target("face_to_face"),
+            },
+            RobotAction {
+                cluster: None,
+                target: target("face_to_face"),
+            },
+        ],
+    )
+}
+
+fn class(space: &ActionSpace, cluster: Option<u32>, kind: &str) -> usize {
+    space
+        .class_of(&RobotAction {
+            cluster,
+            target: target(kind),
+        })
+        .unwrap() as usize
+}
+
+#[test]
+fn speaking_wins_on_its_total_probability_then_the_best_class_inside() {
+    let s = space();
+    let mut p = vec![0.0f32; s.classes()];
+    p[0] = 0.34;
+    p[class(&s, Some(0), "face_to_face")] = 0.2;
+    p[class(&s, Some(0), "waiting")] = 0.25;
+    p[class(&s, Some(1), "face_to_face")] = 0.01;
+    p[class(&s, None, "face_to_face")] = 0.2;
+    // Plain argmax says nothing; speech as a whole is likelier (0.46).
+    let (c, prob) = factored_choice(&s, &p, &Memory::new());
+    assert_eq!(c as usize, class(&s, Some(0), "waiting"));
+    assert_eq!(prob, 0.25);
+}
+
+#[test]
+fn the_decode_never_repeats_a_fact_the_session_already_has() {
+    let s = space();
+    let mut p = vec![0.0f32; s.classes()];
+    p[0] = 0.1;
+    p[class(&s, Some(0), "face_to_face")] = 0.5;
+    p[class(&s, Some(0), "waiting")] = 0.2;
+    p[class(&s, Some(1), "face_to_face")] = 0.15;
+    p[class(&s, None, "face_to_face")] = 0.05;
+    let mut m = Memory::new();
+    assert_eq!(
+        factored_choice(&s, &p, &m).0 as usize,
+        class(&s, Some(0), "face_to_face")
+    );
+    m.insert(0);
+    let (c, _) = factored_choice(&s, &p, &m);
+    assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
+    // What is not a fact may be said again.
+    m.insert(1);
+    let (c, _) = factored_choice(&s, &p, &m);
+    assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
+}
+
+#[test]
+fn a_fitted_model_never_repeats_a_fact_on_any_decision_point() {
+    let train = sessions(24, 1);
+    let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
+    let (_, rt) = Runtime::load(&bytes).unwrap();
+    let model = rt.model();
+    assert!(model.space.clusters.iter().any(|c| c.fact));
+    let test = sessions(6, 2);
+    let mut checked = 0;
+    for (s, (steps, dps)) in
+        test.iter()
+            .zip(training_set(&test, model.yields, model.yield_threshold))
+    {
+        let said = Memory::clerk_clusters(model, s);
+        for dp in &dps {
+            let history = history_inputs(s, &steps, dp);
+            let memory = Memory::before(&said, memory_horizon(&steps, dp));
+            let (_, d) = rt.decide_in(&history, &memory).unwrap();
+            if let Some(c) = d.chosen.as_ref().and_then(|c| c.cluster) {
+                let fact = model.space.clusters[c as usize].fact;
+                assert!(!(fact && memory.said(c)), "repeated fact {c}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0);
+}
+
+#[test]
+fn a_yield_picks_the_proactive_form() {
+    let mut k = cluster("14 kilograms", true);
+    k.on_customer = Some(Wording {
+        text: "14 kilograms".into(),
+        source: source(),
+    });
+    k.on_yield = Some(Wording {
+        text: "it is also only 14 kilograms".into(),
+        source: source(),
+    });
+    assert_eq!(k.wording(true).0, "it is also only 14 kilograms");
+    assert_eq!(k.wording(false).0, "14 kilograms");
+    // A fitted model: every yield decision that speaks says the
+    // proactive wording of its cluster where it has one.
+    let train = sessions(24, 1);
+    let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
+    let (_, rt) = Runtime::load(&bytes).unwrap();
+    let model = rt.model();
+    let contexts = model
+        .space
+        .clusters
+        .iter()
+        .filter(|c| c.on_yield.is_some() && c.on_customer.is_some())
+        .count();
+    assert!(contexts > 0, "no cluster said in both contexts");
+    let test = sessions(6, 2);
+    let mut spoke = 0;
+    for (s, (steps, dps)) in
+        test.iter()
+            .zip(training_set(&test, model.yields, model.yield_threshold))
+    {
+        for dp in &dps {
+            let history = history_inputs(s, &steps, dp);
+            let after_yield = matches!(
+                history[HISTORY - 1],
+                hri_policies::predict::StepInput::Yield { .. }
+            );
+            let (_, d) = rt.decide_in(&history, &Memory::new()).unwrap();
+            let Some((c, text)) = d
+                .chosen
+                .as_ref()
+                .and_then(|c| Some((c.cluster?, c.text.clone()?)))
+            else {
+                continue;
+            };
+            let k = &model.space.clusters[c as usize];
+            let expected = if after_yield {
+                &k.on_yield
+            } else {
+                &k.on_customer
+            };
+            if let Some(w) = expected {
+                assert_eq!(text, w.text);
+                spoke += usize::from(after_yield);
+            }
+        }
+    }
+    assert!(spoke > 0, "no yield decision spoke");
+}
+
+#[test]
+fn the_clerk_speech_is_not_turned_silent() {
+    let train = sessions(24, 1);
+    let (manifest, _) = fit(&train, &config(PredictorKind::Nb1), &mut |_| {}).unwrap();
+    let silent = manifest.metrics["silent_share"];
+    assert!(silent < 0.05, "{silent}");
+    assert!(manifest.metrics["speakable_clusters"] > 5.0);
+}
