@@ -166,3 +166,76 @@ pub fn run_robot(
     }
     Ok(total)
 }
+
+/// What the judge's verdicts do not count directly: how often the robot
+/// repeated a fact the visit already had, and how many customer actions it
+/// left without any answer. Read from a closed-loop record's truth (the
+/// evaluator's view), never by the learner.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoopStats {
+    pub robot_utterances: usize,
+    /// Robot utterances stating a fact (a feature, a comparison, an
+    /// introduction) whose meaning the clerk side already said in the visit.
+    pub repeated_facts: usize,
+    pub customer_actions: usize,
+    /// Customer actions judged unanswered with no robot action before the
+    /// customer's next one.
+    pub unanswered: usize,
+}
+
+/// Intents that state a fact, the ones a repetition is wrong for.
+const FACT_INTENTS: &[&str] = &["feature", "compare", "introduce"];
+
+impl LoopStats {
+    pub fn of(session: &Session) -> Self {
+        let mut s = LoopStats::default();
+        let mut told: Vec<(&str, Option<&str>, Option<&str>)> = Vec::new();
+        let acts = &session.actions;
+        for (i, a) in acts.iter().enumerate() {
+            let Some(t) = &a.truth else { continue };
+            if a.actor.is_clerk() {
+                let Some(intent) = t.intent.as_deref() else {
+                    continue;
+                };
+                if a.speech.is_none() {
+                    continue;
+                }
+                let m = (intent, t.topic.as_deref(), t.product.as_deref());
+                if a.actor == Actor::Robot {
+                    s.robot_utterances += 1;
+                    if FACT_INTENTS.contains(&intent) && told.contains(&m) {
+                        s.repeated_facts += 1;
+                    }
+                }
+                told.push(m);
+            } else {
+                s.customer_actions += 1;
+                let wrong = t.verdict.as_ref().is_some_and(|v| !v.acceptable);
+                let answered = acts.get(i + 1).is_some_and(|n| n.actor.is_clerk());
+                s.unanswered += usize::from(wrong && !answered);
+            }
+        }
+        s
+    }
+
+    pub fn add(&mut self, o: &LoopStats) {
+        self.robot_utterances += o.robot_utterances;
+        self.repeated_facts += o.repeated_facts;
+        self.customer_actions += o.customer_actions;
+        self.unanswered += o.unanswered;
+    }
+
+    /// Repeated facts over robot utterances.
+    pub fn repeated_share(&self) -> f64 {
+        ratio(self.repeated_facts, self.robot_utterances)
+    }
+
+    /// Unanswered customer actions over all customer actions.
+    pub fn unanswered_share(&self) -> f64 {
+        ratio(self.unanswered, self.customer_actions)
+    }
+}
+
+fn ratio(a: usize, b: usize) -> f64 {
+    if b == 0 { 0.0 } else { a as f64 / b as f64 }
+}

@@ -92,6 +92,11 @@ impl Brain {
         {
             out.commands.push(point);
         }
+        if text.is_some()
+            && let Some(c) = p.chosen.cluster
+        {
+            self.memory.insert(c);
+        }
         let mut a = self.action(o, Actor::Robot, text);
         a.moved = moves;
         a.target_formation = Some(p.chosen.target.clone());

@@ -19,7 +19,7 @@ use hri_policies::deictic;
 use hri_policies::motion::{
     self, FormationParams, Person, Point, ProxemicsParams, TargetEstimator, TrackSample,
 };
-use hri_policies::predict::{Chosen, NO_ACTION, PredictError, Runtime};
+use hri_policies::predict::{Chosen, Memory, NO_ACTION, PredictError, Runtime};
 use hri_shared::record::{Action, Actor, Formation, SpatialState, Speech};
 
 pub use command::{Command, DecisionLog, LoggedStep, Trigger};
@@ -150,6 +150,8 @@ pub struct Brain {
     speech: Option<(f64, bool)>,
     last_utterance: Option<(f64, usize)>,
     drive: Option<Drive>,
+    /// What the robot has said in this visit (speech clusters).
+    memory: Memory,
 }
 
 impl Brain {
@@ -178,6 +180,7 @@ impl Brain {
             speech: None,
             last_utterance: None,
             drive: None,
+            memory: Memory::new(),
         }
     }
 
@@ -195,6 +198,11 @@ impl Brain {
 
     pub fn pending(&self) -> Option<&Pending> {
         self.pending.as_ref()
+    }
+
+    /// The speech clusters said in this visit.
+    pub fn memory(&self) -> &Memory {
+        &self.memory
     }
 
     pub fn generation(&self) -> u32 {
@@ -217,6 +225,7 @@ impl Brain {
         self.speech = None;
         self.last_utterance = None;
         self.drive = None;
+        self.memory = Memory::new();
     }
 
     /// Installs a new model between two ticks; the pending decision and
@@ -387,7 +396,11 @@ impl Brain {
         self.decide_with(o.t, Trigger::Yield, Some(&y), out);
     }
 
-    /// Seconds from the decision to the start of the action.
+    /// Seconds from the decision to the start of the action: the learned
+    /// delay less the time to say the utterance, and never more than the
+    /// yield threshold (a clerk who waits longer has let the turn go, and
+    /// a long mean delay, inflated by a few slow answers, would leave the
+    /// customer's question unanswered until they speak again).
     fn lead_time(&self, c: &Chosen) -> f64 {
         let words = c
             .text
@@ -398,7 +411,8 @@ impl Brain {
         } else {
             0.0
         };
-        let d = c.delay - speaking;
+        let cap = self.runtime.model().yield_threshold;
+        let d = c.delay.min(cap) - speaking;
         if d.is_finite() { d.max(0.0) } else { 0.0 }
     }
 
@@ -410,8 +424,7 @@ impl Brain {
 
     fn decide_with(&mut self, t: f64, trigger: Trigger, extra: Option<&Step>, out: &mut Output) {
         let w = self.history.window(extra);
-        let x = self.runtime.encode(&inputs(&w));
-        let result = self.runtime.decide_with_probabilities(&x);
+        let result = self.runtime.decide_in(&inputs(&w), &self.memory);
         let (probs, d) = match result {
             Ok(r) => r,
             Err(e) => {
@@ -441,12 +454,20 @@ impl Brain {
             due,
             model_generation: self.generation,
         });
-        // A newer decision replaces the one waiting (ch. 2.4.4.2).
-        self.pending = chosen.zip(due).map(|(chosen, due)| Pending {
-            due,
-            chosen,
-            trigger,
-            actions: self.history.actions(),
-        });
+        // A newer decision to act replaces the one waiting (ch. 2.4.4.2);
+        // a decision to do nothing (a backchannel, a pause) does not drop
+        // an answer still owed to the customer.
+        match chosen.zip(due) {
+            Some((chosen, due)) => {
+                self.pending = Some(Pending {
+                    due,
+                    chosen,
+                    trigger,
+                    actions: self.history.actions(),
+                })
+            }
+            None if trigger == Trigger::Customer => {}
+            None => self.pending = None,
+        }
     }
 }

@@ -166,7 +166,12 @@ fn a_question_gets_the_answer_after_the_learned_delay() {
     let (q, d) = found.first().expect("the model answers some question");
     let due = d.due.expect("due");
     let rt = runtime(am);
-    let class_delay = rt.model().delays.delay(d.class);
+    // The learned delay, capped at the yield threshold.
+    let class_delay = rt
+        .model()
+        .delays
+        .delay(d.class)
+        .min(rt.model().yield_threshold);
     let text = d.text.clone().unwrap_or_default();
     let expect = (class_delay - text.split_whitespace().count() as f64 / 3.4).max(0.0);
     assert!((due - d.t - expect).abs() < 1e-9, "{due} {} {expect}", d.t);
@@ -224,13 +229,16 @@ fn a_second_question_during_the_delay_replaces_the_first() {
         assert_eq!(s.said.len(), 1, "the replaced decision ran: {:?}", s.said);
         return;
     }
+    if log.due.is_none() {
+        // The second decision was to do nothing: the answer owed stays.
+        assert_eq!(second.as_ref(), Some(&first));
+        return;
+    }
     assert_eq!(second.as_ref().map(|p| p.due), log.due);
     assert_eq!(log.history[2].text.as_deref(), Some(q2.as_str()));
     assert_eq!(log.history[0].text.as_deref(), Some(q1.as_str()));
     let Some(p) = second else {
-        s.run(first.due - s.t + 0.5);
-        assert!(s.said.is_empty(), "the replaced decision ran");
-        return;
+        panic!("a decision to act is pending until it runs: {log:?}");
     };
     assert_ne!((p.due, &p.chosen.text), (first.due, &first.chosen.text));
     s.run(first.due.max(p.due) - s.t + 0.5);
@@ -304,4 +312,65 @@ fn a_model_swap_between_decisions_keeps_the_pending_one() {
     assert!(s.brain.rollback());
     assert!(s.brain.yields_on());
     assert!(!s.brain.rollback(), "only one model is kept for rollback");
+}
+
+#[test]
+fn a_pending_answer_survives_a_backchannel() {
+    let (am, _) = bundles();
+    let found = answered(am, 40);
+    let (q, d) = found
+        .iter()
+        .find(|(_, d)| d.due.is_some_and(|due| due - d.t > 0.4))
+        .expect("a question answered after a delay");
+    let owed = d.text.clone();
+    // Short customer utterances of the training data, backchannels first.
+    let mut fillers: Vec<String> = sessions(30, 11)
+        .iter()
+        .flat_map(|s| s.actions.iter())
+        .filter(|a| a.actor == Actor::Customer)
+        .filter_map(|a| a.speech.as_ref().map(|s| s.text.clone()))
+        .filter(|t| t.split_whitespace().count() <= 2)
+        .collect();
+    fillers.sort();
+    fillers.dedup();
+    let mut tried = 0;
+    for filler in &fillers {
+        let mut s = Script::new(am, true);
+        s.hear(q);
+        let first = s.brain.pending().cloned().expect("answer pending");
+        s.run((first.due - s.t) / 2.0);
+        assert!(s.said.is_empty());
+        s.hear(filler);
+        let log = s
+            .decisions
+            .last()
+            .cloned()
+            .expect("the filler was decided on");
+        if log.due.is_some() {
+            // The model answers this one: a newer answer, not a backchannel.
+            continue;
+        }
+        tried += 1;
+        assert_eq!(s.brain.pending(), Some(&first), "after {filler:?}");
+        s.run(first.due - s.t + 0.5);
+        assert_eq!(s.said.len(), 1, "{:?}", s.said);
+        if let Some(t) = &owed {
+            assert_eq!(&s.said[0].1, t);
+        }
+    }
+    assert!(
+        tried > 0,
+        "the model answered every short utterance: {fillers:?}"
+    );
+}
+
+#[test]
+fn the_delay_is_capped_near_the_yield_threshold() {
+    let (am, _) = bundles();
+    let rt = runtime(am);
+    let cap = rt.model().yield_threshold;
+    for (_, d) in answered(am, 20) {
+        let due = d.due.expect("due");
+        assert!(due - d.t <= cap + 1e-9, "waits {} > {cap}", due - d.t);
+    }
 }
