@@ -143,7 +143,8 @@ fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
     let train: Vec<Session> = tr.iter().map(|&i| all[i].clone()).collect();
     let test: Vec<Session> = te.iter().map(|&i| all[i].clone()).collect();
     let judge = Judge::new(catalog, &train);
-    let base = a.fit.config()?;
+    let mut base = a.fit.config()?;
+    base.vocabulary = crate::learn::catalog_vocabulary(&a.catalog)?;
     let mut bars: Vec<(PredictorKind, FitProgress)> = Vec::new();
     let cmp = compare::compare(
         &train,

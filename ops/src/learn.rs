@@ -50,6 +50,37 @@ impl FitArgs {
     }
 }
 
+/// The words of a catalog's product names, spoken names and feature names
+/// and values (lower case, unique): the vocabulary a wording is checked
+/// against. A missing file gives no vocabulary (and a note), so `hri
+/// train` also runs outside a checkout.
+pub fn catalog_vocabulary(path: &std::path::Path) -> Result<Vec<String>> {
+    if !path.exists() {
+        eprintln!(
+            "no catalog at {}: wordings are not checked against one",
+            path.display()
+        );
+        return Ok(Vec::new());
+    }
+    let c = hri_shared::config::Catalog::load(path)?;
+    let mut texts: Vec<&str> = Vec::new();
+    for f in &c.features {
+        texts.push(&f.name);
+        texts.extend(f.need.as_deref());
+    }
+    for p in &c.products {
+        texts.extend([p.name.as_str(), p.spoken.as_str()]);
+        texts.extend(p.features.values().map(|v| v.text.as_str()));
+    }
+    let mut words: Vec<String> = texts
+        .iter()
+        .flat_map(|t| hri_policies::text::tokenize::tokens(t))
+        .collect();
+    words.sort();
+    words.dedup();
+    Ok(words)
+}
+
 /// Reads every valid record below `paths`. Invalid files are reported and
 /// skipped; with `human_only`, human-robot sessions are left out (a robot
 /// must not silently learn from itself).

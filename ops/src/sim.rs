@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::closed_loop::{RobotClerk, run_robot};
+use hri_edge::closed_loop::{LoopStats, RobotClerk, run_robot};
 use hri_policies::predict::Runtime;
 use hri_shared::config::StoreLayout;
 use hri_sim::{SimParams, generate};
@@ -94,6 +94,7 @@ fn robot(
     let yields = brain.yields_on();
     let id = format!("robot-{}", manifest.predictor);
     let mut clerk = RobotClerk::new(brain, &id);
+    let mut ls = LoopStats::default();
     let m = run_robot(
         store,
         params,
@@ -101,7 +102,10 @@ fn robot(
         a.sessions,
         a.seed,
         Some(&a.out),
-        |n, _| bar.set_position(n),
+        |n, s| {
+            ls.add(&LoopStats::of(s));
+            bar.set_position(n)
+        },
     )?;
     let s = clerk.stats;
     println!(
@@ -123,6 +127,15 @@ fn robot(
     println!(
         "  robot actions {} ({} acceptable), decisions {} ({} on yields), points {}, re-plans {}, errors {}",
         m.clerk_actions, m.clerk_ok, s.decisions, s.yield_decisions, s.points, s.replans, s.errors
+    );
+    println!(
+        "  repeated facts {:.1} % ({}/{} robot utterances), unanswered customer actions {:.1} % ({}/{})",
+        100.0 * ls.repeated_share(),
+        ls.repeated_facts,
+        ls.robot_utterances,
+        100.0 * ls.unanswered_share(),
+        ls.unanswered,
+        ls.customer_actions
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hri_policies::predict::fit;
+use hri_policies::predict::{Model, Runtime, fit};
 
-use crate::learn::{FitArgs, FitProgress, load_sessions};
+use crate::learn::{FitArgs, FitProgress, catalog_vocabulary, load_sessions};
 
 #[derive(Args)]
 pub struct TrainArgs {
@@ -20,12 +20,20 @@ pub struct TrainArgs {
     /// Also train on human-robot sessions.
     #[arg(long)]
     include_robot: bool,
+    /// The catalog whose product and feature names a spoken wording is
+    /// checked against (a likely misrecognition of one is never said).
+    #[arg(long, default_value = "configs/catalog.toml")]
+    catalog: PathBuf,
+    /// How many of the largest speech clusters to list with their wordings.
+    #[arg(long, default_value_t = 12)]
+    show_clusters: usize,
     #[command(flatten)]
     fit: FitArgs,
 }
 
 pub fn run(a: TrainArgs) -> Result<ExitCode> {
-    let cfg = a.fit.config()?;
+    let mut cfg = a.fit.config()?;
+    cfg.vocabulary = catalog_vocabulary(&a.catalog)?;
     let sessions = load_sessions(&a.sessions, !a.include_robot)?;
     let progress = FitProgress::new(cfg.predictor.as_str());
     let (manifest, bytes) = fit(&sessions, &cfg, &mut |p| progress.update(p))?;
@@ -46,7 +54,57 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
         &manifest.body_sha256[..16]
     );
     for (k, v) in &manifest.metrics {
-        println!("  {k:<16} {v:.4}");
+        println!("  {k:<18} {v:.4}");
     }
+    let (_, rt) = Runtime::load(&bytes).context("reloading the bundle just written")?;
+    report_clusters(rt.model(), a.show_clusters);
     Ok(ExitCode::SUCCESS)
+}
+
+/// What the clerk's speech turned into: clusters, how much of it is
+/// speakable, and the wordings of the largest clusters per context.
+fn report_clusters(model: &Model, show: usize) {
+    let clusters = &model.space.clusters;
+    let speakable = clusters.iter().filter(|c| c.speakable).count();
+    let facts = clusters.iter().filter(|c| c.fact).count();
+    let total: usize = clusters.iter().map(|c| c.size).sum();
+    let silent: usize = clusters
+        .iter()
+        .filter(|c| !c.speakable)
+        .map(|c| c.size)
+        .sum();
+    let share = |a: usize, b: usize| {
+        if b == 0 {
+            0.0
+        } else {
+            100.0 * a as f64 / b as f64
+        }
+    };
+    println!(
+        "  speech: {} clusters, {} speakable ({:.1} %), {} facts; clerk speech turned silent {:.1} % ({silent} of {total} utterances)",
+        clusters.len(),
+        speakable,
+        share(speakable, clusters.len()),
+        facts,
+        share(silent, total),
+    );
+    let mut order: Vec<usize> = (0..clusters.len()).collect();
+    order.sort_by(|&a, &b| clusters[b].size.cmp(&clusters[a].size).then(a.cmp(&b)));
+    for &i in order.iter().take(show) {
+        let c = &clusters[i];
+        println!(
+            "  #{i:<4} {:>5} utt  coherence {:.2}{}{}  typical: {}",
+            c.size,
+            c.coherence,
+            if c.speakable { "" } else { "  (silent)" },
+            if c.fact { "  fact" } else { "" },
+            c.typical
+        );
+        if let Some(w) = &c.on_customer {
+            println!("         answer:      {}", w.text);
+        }
+        if let Some(w) = &c.on_yield {
+            println!("         after yield: {}", w.text);
+        }
+    }
 }
