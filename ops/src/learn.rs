@@ -50,9 +50,10 @@ impl FitArgs {
     }
 }
 
-/// The words of a catalog's product names, spoken names and feature names
-/// and values (lower case, unique): the vocabulary a wording is checked
-/// against. A missing file gives no vocabulary (and a note), so `hri
+/// The words of a catalog's product names, spoken names, feature names
+/// and need adjectives (lower case, unique, stop words left out): the names
+/// a recognizer confuses, the vocabulary a wording is checked against
+/// (values such as "about 235 shots" would make common words names). A missing file gives no vocabulary (and a note), so `hri
 /// train` also runs outside a checkout.
 pub fn catalog_vocabulary(path: &std::path::Path) -> Result<Vec<String>> {
     if !path.exists() {
@@ -70,11 +71,11 @@ pub fn catalog_vocabulary(path: &std::path::Path) -> Result<Vec<String>> {
     }
     for p in &c.products {
         texts.extend([p.name.as_str(), p.spoken.as_str()]);
-        texts.extend(p.features.values().map(|v| v.text.as_str()));
     }
     let mut words: Vec<String> = texts
         .iter()
         .flat_map(|t| hri_policies::text::tokenize::tokens(t))
+        .filter(|w| !hri_policies::text::stopwords::is_stop_word(w))
         .collect();
     words.sort();
     words.dedup();

@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
 use hri_edge::closed_loop::{LoopStats, RobotClerk, run_robot};
-use hri_policies::predict::Runtime;
+use hri_policies::predict::{Decode, Runtime};
 use hri_shared::config::StoreLayout;
 use hri_sim::{SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -39,6 +39,20 @@ pub struct SimArgs {
     /// Never act on customer yields (the ch. 3.6 baseline).
     #[arg(long)]
     no_yield: bool,
+    /// Ablations of the decision (with `--clerk robot`): the plain argmax
+    /// over classes, repeats allowed, the typical in every context, a
+    /// pending answer dropped by any newer decision, the delay uncapped.
+    #[arg(long, value_delimiter = ',')]
+    ablate: Vec<Ablation>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Ablation {
+    Factored,
+    NoRepeat,
+    ContextWording,
+    KeepPending,
+    CapDelay,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -84,10 +98,18 @@ fn robot(
 ) -> Result<ExitCode> {
     let path = a.model.as_ref().context("--clerk robot needs --model")?;
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let (manifest, rt) =
+    let (manifest, mut rt) =
         Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
+    let off = |x: Ablation| !a.ablate.contains(&x);
+    rt.set_decode(Decode {
+        factored: off(Ablation::Factored),
+        no_repeat: off(Ablation::NoRepeat),
+        context_wording: off(Ablation::ContextWording),
+    });
     let cfg = BrainConfig {
         yields: !a.no_yield,
+        keep_pending: off(Ablation::KeepPending),
+        cap_delay: off(Ablation::CapDelay),
         ..BrainConfig::default()
     };
     let brain = Brain::new(rt, World::from_store(store), cfg, None);

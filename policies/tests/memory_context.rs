@@ -107,7 +107,8 @@ fn speaking_wins_on_its_total_probability_then_the_best_class_inside() {
     p[class(&s, Some(0), "waiting")] = 0.25;
     p[class(&s, Some(1), "face_to_face")] = 0.01;
     p[class(&s, None, "face_to_face")] = 0.2;
-    // Plain argmax says nothing; speech as a whole is likelier (0.46).
+    // Plain argmax says nothing; saying cluster 0 (anywhere) is likelier
+    // (0.45).
     let (c, prob) = factored_choice(&s, &p, &Memory::new());
     assert_eq!(c as usize, class(&s, Some(0), "waiting"));
     assert_eq!(prob, 0.25);
@@ -127,11 +128,11 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
         factored_choice(&s, &p, &m).0 as usize,
         class(&s, Some(0), "face_to_face")
     );
-    m.insert(0);
+    m.insert(0, Some("sony"));
     let (c, _) = factored_choice(&s, &p, &m);
     assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
     // What is not a fact may be said again.
-    m.insert(1);
+    m.insert(1, None);
     let (c, _) = factored_choice(&s, &p, &m);
     assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
 }
@@ -149,14 +150,18 @@ fn a_fitted_model_never_repeats_a_fact_on_any_decision_point() {
         test.iter()
             .zip(training_set(&test, model.yields, model.yield_threshold))
     {
-        let said = Memory::clerk_clusters(model, s);
+        let said = Memory::clerk_said(model, s);
         for dp in &dps {
             let history = history_inputs(s, &steps, dp);
             let memory = Memory::before(&said, memory_horizon(&steps, dp));
             let (_, d) = rt.decide_in(&history, &memory).unwrap();
-            if let Some(c) = d.chosen.as_ref().and_then(|c| c.cluster) {
+            if let Some((c, product)) = d
+                .chosen
+                .as_ref()
+                .and_then(|c| Some((c.cluster?, c.target.target.as_deref())))
+            {
                 let fact = model.space.clusters[c as usize].fact;
-                assert!(!(fact && memory.said(c)), "repeated fact {c}");
+                assert!(!(fact && memory.said(c)), "repeated fact {c} ({product:?})");
                 checked += 1;
             }
         }

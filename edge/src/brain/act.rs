@@ -95,7 +95,7 @@ impl Brain {
         if text.is_some()
             && let Some(c) = p.chosen.cluster
         {
-            self.memory.insert(c);
+            self.memory.insert(c, p.chosen.target.target.as_deref());
         }
         let mut a = self.action(o, Actor::Robot, text);
         a.moved = moves;

@@ -53,6 +53,11 @@ pub struct BrainConfig {
     /// utterance at its end, so the learned delay runs to the end of the
     /// answer: the robot starts speaking that much earlier.
     pub speech_rate: f64,
+    /// A decision to do nothing keeps the answer pending (off: any newer
+    /// decision replaces it, the ablation).
+    pub keep_pending: bool,
+    /// Cap the delay at the yield threshold.
+    pub cap_delay: bool,
 }
 
 impl Default for BrainConfig {
@@ -69,6 +74,8 @@ impl Default for BrainConfig {
             merge_window: 1.0,
             top_k: 5,
             speech_rate: 3.4,
+            keep_pending: true,
+            cap_delay: true,
         }
     }
 }
@@ -411,7 +418,11 @@ impl Brain {
         } else {
             0.0
         };
-        let cap = self.runtime.model().yield_threshold;
+        let cap = if self.cfg.cap_delay {
+            self.runtime.model().yield_threshold
+        } else {
+            f64::INFINITY
+        };
         let d = c.delay.min(cap) - speaking;
         if d.is_finite() { d.max(0.0) } else { 0.0 }
     }
@@ -466,7 +477,7 @@ impl Brain {
                     actions: self.history.actions(),
                 })
             }
-            None if trigger == Trigger::Customer => {}
+            None if trigger == Trigger::Customer && self.cfg.keep_pending => {}
             None => self.pending = None,
         }
     }

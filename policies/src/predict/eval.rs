@@ -49,7 +49,7 @@ pub fn evaluate(rt: &Runtime, sessions: &[Session]) -> Result<Vec<Evaluated>, Pr
         .enumerate()
     {
         let s = &sessions[si];
-        let said = Memory::clerk_clusters(model, s);
+        let said = Memory::clerk_said(model, s);
         for dp in dps {
             let history = history_inputs(s, steps, dp);
             let memory = Memory::before(&said, memory_horizon(steps, dp));

@@ -6,7 +6,7 @@
 //! stripped on entry, so the same records with or without truth give the
 //! same bundle bytes.
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::{FormationKind, Session};
@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::StepInput;
-use super::memory::Memory;
+use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
 use super::space::{FormationKey, SourceRef, SpeechCluster, Wording, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
@@ -25,7 +25,7 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
-use crate::text::typical::wording;
+use crate::text::typical::{Vocabulary, wording};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
@@ -384,12 +384,15 @@ fn encode(
     let dim = encoder.dim();
     let mut x = vec![0f32; ex.examples.len() * steps * dim];
     let mut buf = vec![0f32; dim];
-    let said: Vec<Vec<Option<u32>>> = sessions
+    let said: Vec<Vec<Option<Said>>> = sessions
         .iter()
         .enumerate()
         .map(|(si, s)| {
             (0..s.actions.len())
-                .map(|ai| cluster_of.get(&(si, ai)).copied())
+                .map(|ai| {
+                    let c = cluster_of.get(&(si, ai))?;
+                    Some((*c, target_formation(s, ai).target))
+                })
                 .collect()
         })
         .collect();
@@ -419,7 +422,12 @@ fn contexts(
     clusters: &mut [SpeechCluster],
     cfg: &FitConfig,
 ) {
-    let vocab: HashSet<String> = cfg.vocabulary.iter().map(|w| w.to_lowercase()).collect();
+    let corpus: Vec<&str> = cluster_of
+        .keys()
+        .filter_map(|&(si, ai)| sessions[si].actions[ai].speech.as_ref())
+        .map(|s| s.text.as_str())
+        .collect();
+    let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
     // (cluster, after a yield) -> the members said in that context.
     let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
     for (si, (steps, dps)) in sets.iter().enumerate() {

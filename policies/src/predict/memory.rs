@@ -13,10 +13,15 @@ use std::collections::BTreeSet;
 use hri_shared::record::Session;
 
 use super::model::Model;
+use super::space::target_formation;
+
+/// One thing said: the speech cluster, and the product it was said about
+/// (the target of the action's formation, `None` when it had none).
+pub type Said = (u32, Option<String>);
 
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Memory {
-    said: BTreeSet<u32>,
+    said: BTreeSet<Said>,
 }
 
 impl Memory {
@@ -24,53 +29,61 @@ impl Memory {
         Self::default()
     }
 
-    /// Records that the clerk side said something of cluster `c`.
-    pub fn insert(&mut self, c: u32) {
-        self.said.insert(c);
+    /// Records that the clerk side said something of cluster `c` about
+    /// `product`.
+    pub fn insert(&mut self, c: u32, product: Option<&str>) {
+        self.said.insert((c, product.map(str::to_owned)));
     }
 
+    /// Whether cluster `c` was said, about anything.
     pub fn said(&self, c: u32) -> bool {
-        self.said.contains(&c)
+        self.said
+            .range((c, None)..)
+            .next()
+            .is_some_and(|(k, _)| *k == c)
+    }
+
+    /// Whether cluster `c` was said about `product`.
+    pub fn said_about(&self, c: u32, product: Option<&str>) -> bool {
+        self.said.contains(&(c, product.map(str::to_owned)))
     }
 
     pub fn is_empty(&self) -> bool {
         self.said.is_empty()
     }
 
-    /// The clusters said, ascending.
+    /// The clusters said (about anything), ascending.
     pub fn clusters(&self) -> impl Iterator<Item = u32> + '_ {
-        self.said.iter().copied()
+        let mut last = None;
+        self.said.iter().filter_map(move |(c, _)| {
+            let new = last != Some(*c);
+            last = Some(*c);
+            new.then_some(*c)
+        })
     }
 
-    /// Records a clerk utterance heard as text (a human clerk's, in
-    /// evaluation): it joins the cluster with the nearest centroid.
-    pub fn observe(&mut self, model: &Model, text: &str) {
-        if let Some(c) = model.cluster_of_text(text) {
-            self.insert(c);
-        }
-    }
-
-    /// The cluster of every clerk utterance of a session, by action index
-    /// (`None` for customer actions and silent ones): computed once per
-    /// session, then [`Memory::before`] is a prefix.
-    pub fn clerk_clusters(model: &Model, session: &Session) -> Vec<Option<u32>> {
+    /// What every action of a session said (`None` for customer actions
+    /// and silent ones), a clerk utterance joining the cluster of the
+    /// nearest centroid: computed once per session, then
+    /// [`Memory::before`] is a prefix.
+    pub fn clerk_said(model: &Model, session: &Session) -> Vec<Option<Said>> {
         session
             .actions
             .iter()
-            .map(|a| {
-                a.speech
-                    .as_ref()
-                    .filter(|_| a.actor.is_clerk())
-                    .and_then(|sp| model.cluster_of_text(&sp.text))
+            .enumerate()
+            .map(|(i, a)| {
+                let sp = a.speech.as_ref().filter(|_| a.actor.is_clerk())?;
+                let c = model.cluster_of_text(&sp.text)?;
+                Some((c, target_formation(session, i).target))
             })
             .collect()
     }
 
     /// The memory of the actions before `upto`.
-    pub fn before(clusters: &[Option<u32>], upto: usize) -> Self {
+    pub fn before(said: &[Option<Said>], upto: usize) -> Self {
         let mut m = Self::new();
-        for c in clusters[..upto.min(clusters.len())].iter().flatten() {
-            m.insert(*c);
+        for s in said[..upto.min(said.len())].iter().flatten() {
+            m.said.insert(s.clone());
         }
         m
     }

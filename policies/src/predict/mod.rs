@@ -15,9 +15,9 @@ mod space;
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
 pub use fit::{FitConfig, Progress, fit, history_inputs, memory_horizon, training_set};
-pub use memory::Memory;
+pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
-pub use runtime::{Chosen, Decision, Runtime, factored_choice};
+pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
     ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, Wording,
     target_formation,

@@ -43,6 +43,30 @@ pub struct Chosen {
 pub struct Runtime {
     model: Model,
     onnx: Option<OnnxPredictor>,
+    decode: Decode,
+}
+
+/// How probabilities become a decision; the defaults are the method, the
+/// switches are its ablations (each measured in the closed loop).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Decode {
+    /// Choose wait / move / which cluster first (see [`factored_choice`]);
+    /// off: the plain argmax over classes.
+    pub factored: bool,
+    /// Never say again a fact the session has.
+    pub no_repeat: bool,
+    /// Say the wording of the trigger's context; off: the typical.
+    pub context_wording: bool,
+}
+
+impl Default for Decode {
+    fn default() -> Self {
+        Self {
+            factored: true,
+            no_repeat: true,
+            context_wording: true,
+        }
+    }
 }
 
 impl Runtime {
@@ -61,7 +85,20 @@ impl Runtime {
             Core::Onnx(bytes) => Some(OnnxPredictor::load(bytes)?),
             _ => None,
         };
-        Ok(Runtime { model, onnx })
+        Ok(Runtime {
+            model,
+            onnx,
+            decode: Decode::default(),
+        })
+    }
+
+    /// Sets how decisions are decoded.
+    pub fn set_decode(&mut self, decode: Decode) {
+        self.decode = decode;
+    }
+
+    pub fn decode(&self) -> Decode {
+        self.decode
     }
 
     pub fn model(&self) -> &Model {
@@ -169,7 +206,14 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
-        let (class, probability) = factored_choice(&self.model.space, &probs, memory);
+        let none = Memory::new();
+        let memory = if self.decode.no_repeat { memory } else { &none };
+        let after_yield = after_yield && self.decode.context_wording;
+        let (class, probability) = if self.decode.factored {
+            factored_choice(&self.model.space, &probs, memory)
+        } else {
+            plain_choice(&self.model.space, &probs, memory)
+        };
         let chosen = self.model.space.action(class).map(|a| {
             let cluster = a
                 .cluster
@@ -218,10 +262,36 @@ impl Runtime {
     }
 }
 
-/// The factored decision: first act or not, and how (wait, move only, or
-/// speak) by the total probability of each kind, then the best speech
-/// cluster by its total over target formations, then the best formation
-/// for it. Speech spreads its probability over many (cluster x formation)
+/// The argmax over classes, facts the session has taken out.
+pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) -> (u32, f32) {
+    let mut best = (NO_ACTION, f32::NEG_INFINITY);
+    for (c, &p) in probs.iter().enumerate() {
+        if !repeats(space, c as u32, memory) && p > best.1 {
+            best = (c as u32, p);
+        }
+    }
+    if best.1.is_finite() {
+        best
+    } else {
+        (NO_ACTION, 0.0)
+    }
+}
+
+/// Whether class `c` would say a fact the session has.
+fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
+    space
+        .action(c)
+        .and_then(|a| a.cluster)
+        .is_some_and(|k| space.clusters.get(k as usize).is_some_and(|x| x.fact) && memory.said(k))
+}
+
+/// The factored decision: what to do is chosen before where to stand.
+/// The candidates are waiting, moving without a word (the total of the
+/// move-only classes) and each speech cluster (its total over target
+/// formations); the likeliest wins, then the best formation inside it. A
+/// cluster's one wording is what the robot says for it, so a fact the
+/// session has, about any product, is never said again.
+/// Speech spreads its probability over many (cluster x formation)
 /// classes while "no action" is one, so the plain argmax stays silent
 /// where speaking is the likelier kind of act. Facts the session already
 /// has are taken out first. Returns the class and its probability.
@@ -230,12 +300,7 @@ pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memor
         .iter()
         .enumerate()
         .map(|(c, &p)| {
-            let repeat = space
-                .action(c as u32)
-                .and_then(|a| a.cluster)
-                .is_some_and(|k| {
-                    memory.said(k) && space.clusters.get(k as usize).is_some_and(|x| x.fact)
-                });
+            let repeat = repeats(space, c as u32, memory);
             if repeat || !p.is_finite() {
                 0.0
             } else {
@@ -246,15 +311,12 @@ pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memor
     let Some(&wait) = p.first() else {
         return (NO_ACTION, 0.0);
     };
-    let (mut moving, mut speaking) = (0f32, 0f32);
+    let mut moving = 0f32;
     let mut per_cluster: std::collections::BTreeMap<u32, f32> = Default::default();
     for (c, &pc) in p.iter().enumerate().skip(1) {
         match space.action(c as u32).and_then(|a| a.cluster) {
             None => moving += pc,
-            Some(k) => {
-                speaking += pc;
-                *per_cluster.entry(k).or_default() += pc;
-            }
+            Some(k) => *per_cluster.entry(k).or_default() += pc,
         }
     }
     let best_of = |keep: &dyn Fn(Option<u32>) -> bool| {
@@ -267,16 +329,17 @@ pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memor
                 _ => Some((c, pc)),
             })
     };
-    let pick = if wait >= moving && wait >= speaking {
+    let cluster = per_cluster
+        .iter()
+        .fold(None, |best: Option<(u32, f32)>, (&k, &t)| match best {
+            Some((_, b)) if b >= t => best,
+            _ => Some((k, t)),
+        });
+    let best_speech = cluster.map_or(0.0, |(_, t)| t);
+    let pick = if wait >= moving && wait >= best_speech {
         None
-    } else if speaking >= moving {
-        let cluster = per_cluster
-            .iter()
-            .fold(None, |best: Option<(u32, f32)>, (&k, &t)| match best {
-                Some((_, b)) if b >= t => best,
-                _ => Some((k, t)),
-            })
-            .map(|(k, _)| k);
+    } else if best_speech >= moving {
+        let cluster = cluster.map(|(k, _)| k);
         best_of(&|c| c.is_some() && c == cluster)
     } else {
         best_of(&|c| c.is_none())

@@ -95,10 +95,10 @@ pub fn typical(
 }
 
 /// The wording to speak among `texts` (one cluster's members in one
-/// context): the most central by TF cosine, leaving out any that carries a
-/// likely recognition error of a vocabulary word (see [`misheard`]);
-/// `None` for no texts. When every text is suspect, the most central.
-pub fn wording(texts: &[&str], vocabulary: &HashSet<String>) -> Option<usize> {
+/// context): the most central by TF cosine, leaving out any that
+/// [`Vocabulary::suspect`] flags; `None` for no texts. When every text is
+/// suspect, the most central.
+pub fn wording(texts: &[&str], vocabulary: &Vocabulary) -> Option<usize> {
     if texts.is_empty() {
         return None;
     }
@@ -106,8 +106,11 @@ pub fn wording(texts: &[&str], vocabulary: &HashSet<String>) -> Option<usize> {
     let members: Vec<usize> = (0..texts.len()).collect();
     let weights = vec![1.0; texts.len()];
     let mut scratch = Vec::new();
-    let suspect = misheard(texts, vocabulary);
-    let allowed: Vec<usize> = members.iter().copied().filter(|&i| !suspect[i]).collect();
+    let allowed: Vec<usize> = members
+        .iter()
+        .copied()
+        .filter(|&i| !vocabulary.suspect(texts[i]))
+        .collect();
     let pool = if allowed.is_empty() {
         &members
     } else {
@@ -117,37 +120,58 @@ pub fn wording(texts: &[&str], vocabulary: &HashSet<String>) -> Option<usize> {
     Some(pool[k])
 }
 
-/// Which texts carry a word that is likely a recognizer's error for a
-/// vocabulary word (a product or feature name of the catalog): a word
-/// outside the vocabulary that stands, in another of the texts, exactly
-/// where a vocabulary word stands (same neighbours on both sides). A
-/// recurring confusion ("color" heard as "kara") is frequent, so
-/// frequency cannot tell it from the real word; its context can.
-pub fn misheard(texts: &[&str], vocabulary: &HashSet<String>) -> Vec<bool> {
-    if vocabulary.is_empty() {
-        return vec![false; texts.len()];
-    }
-    let toks: Vec<Vec<String>> = texts.iter().map(|t| tokens(t)).collect();
-    let slot = |w: &[String], i: usize| -> (String, String) {
-        let prev = if i == 0 { "<s>" } else { w[i - 1].as_str() };
-        let next = w.get(i + 1).map_or("</s>", String::as_str);
-        (prev.to_owned(), next.to_owned())
-    };
-    let mut vocab_slots: HashSet<(String, String)> = HashSet::new();
-    for w in &toks {
-        for (i, t) in w.iter().enumerate() {
-            if vocabulary.contains(t) {
-                vocab_slots.insert(slot(w, i));
+/// The catalog's words (product and feature names) and the places they
+/// are said in, learned from a corpus of utterances: a word outside the
+/// vocabulary said, somewhere in the corpus, exactly where a vocabulary
+/// word is said (same neighbours on both sides) is likely the
+/// recognizer's error for it. A recurring confusion ("canon" heard as
+/// "cannon", "color" as "kara") is frequent, so frequency cannot tell it
+/// from the real word; its context can.
+#[derive(Debug, Clone, Default)]
+pub struct Vocabulary {
+    words: HashSet<String>,
+    slots: HashSet<(String, String)>,
+}
+
+impl Vocabulary {
+    /// `words` lower case; `corpus`: the utterances whose contexts count.
+    pub fn new(words: impl IntoIterator<Item = String>, corpus: &[&str]) -> Self {
+        let words: HashSet<String> = words.into_iter().map(|w| w.to_lowercase()).collect();
+        let mut slots = HashSet::new();
+        if !words.is_empty() {
+            for t in corpus {
+                let w = tokens(t);
+                for (i, x) in w.iter().enumerate() {
+                    if words.contains(x) {
+                        slots.insert(slot(&w, i));
+                    }
+                }
             }
         }
+        Self { words, slots }
     }
-    toks.iter()
-        .map(|w| {
-            w.iter().enumerate().any(|(i, t)| {
-                !vocabulary.contains(t) && !is_stop(t) && vocab_slots.contains(&slot(w, i))
-            })
+
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty()
+    }
+
+    /// Whether `text` has a content word outside the vocabulary in a place
+    /// where the corpus says a vocabulary word.
+    pub fn suspect(&self, text: &str) -> bool {
+        if self.words.is_empty() {
+            return false;
+        }
+        let w = tokens(text);
+        w.iter().enumerate().any(|(i, t)| {
+            !self.words.contains(t) && !is_stop(t) && self.slots.contains(&slot(&w, i))
         })
-        .collect()
+    }
+}
+
+fn slot(w: &[String], i: usize) -> (String, String) {
+    let prev = if i == 0 { "<s>" } else { w[i - 1].as_str() };
+    let next = w.get(i + 1).map_or("</s>", String::as_str);
+    (prev.to_owned(), next.to_owned())
 }
 
 fn is_stop(t: &str) -> bool {
@@ -196,21 +220,24 @@ mod tests {
     #[test]
     fn a_recurring_misrecognition_of_a_catalog_word_is_never_the_wording() {
         // "kara" is how the recognizer often hears "color"; as a duplicate
-        // it would be the most central wording.
+        // it would be the most central wording. "the color is" is said
+        // elsewhere in the corpus, not among these texts.
         let texts = [
-            "the kara is red",
-            "the kara is red",
-            "the kara is red",
-            "the color is red",
-            "this one the color is red",
+            "this kara is red",
+            "this kara is red",
+            "this kara is red",
+            "this color is red",
+            "yes this color is red",
         ];
-        let vocab: HashSet<String> = ["color", "red"].iter().map(|s| s.to_string()).collect();
-        let bad = misheard(&texts, &vocab);
+        let corpus = ["i like this color is it red", "kara soda"];
+        let vocab = Vocabulary::new(["color".to_string(), "red".to_string()], &corpus);
+        let bad: Vec<bool> = texts.iter().map(|t| vocab.suspect(t)).collect();
         assert_eq!(bad, [true, true, true, false, false]);
+        assert!(!vocab.suspect("kara soda"), "a word of its own context");
         let k = wording(&texts, &vocab).unwrap();
-        assert_eq!(texts[k], "the color is red");
+        assert_eq!(texts[k], "this color is red");
         // Without a vocabulary nothing is suspect: the duplicates win.
-        let k = wording(&texts, &HashSet::new()).unwrap();
-        assert_eq!(texts[k], "the kara is red");
+        let k = wording(&texts, &Vocabulary::default()).unwrap();
+        assert_eq!(texts[k], "this kara is red");
     }
 }
