@@ -138,7 +138,7 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
 }
 
 #[test]
-fn a_fitted_model_never_repeats_a_fact_on_any_decision_point() {
+fn a_fitted_model_never_repeats_a_fact_on_its_own_initiative() {
     let train = sessions(24, 1);
     let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
     let (_, rt) = Runtime::load(&bytes).unwrap();
@@ -155,6 +155,13 @@ fn a_fitted_model_never_repeats_a_fact_on_any_decision_point() {
             let history = history_inputs(s, &steps, dp);
             let memory = Memory::before(&said, memory_horizon(&steps, dp));
             let (_, d) = rt.decide_in(&history, &memory).unwrap();
+            let after_yield = matches!(
+                history[HISTORY - 1],
+                hri_policies::predict::StepInput::Yield { .. }
+            );
+            if !after_yield {
+                continue;
+            }
             if let Some((c, product)) = d
                 .chosen
                 .as_ref()

@@ -1,8 +1,10 @@
 //! Session memory (after Doering et al. 2019, "Neural-network-based memory
 //! for a social robot"): which speech clusters the clerk side has already
 //! said in this visit. It is an input of every predictor (a multi-hot slot
-//! of the decision step's vector) and a rule at decode time: a cluster
-//! that is a fact ([`super::SpeechCluster::fact`]) is never said twice.
+//! of the decision step's vector) and a rule at decode time: after a
+//! customer yield, a cluster that is a fact
+//! ([`super::SpeechCluster::fact`]) is never said twice (a customer's
+//! question is answered even if asked before).
 //!
 //! Clusters stand for what was told, offered or asked about which product
 //! and feature: the clustering groups clerk utterances by meaning, so "it

@@ -53,7 +53,7 @@ pub struct Decode {
     /// Choose wait / move / which cluster first (see [`factored_choice`]);
     /// off: the plain argmax over classes.
     pub factored: bool,
-    /// Never say again a fact the session has.
+    /// Never say again, after a customer yield, a fact the session has.
     pub no_repeat: bool,
     /// Say the wording of the trigger's context; off: the typical.
     pub context_wording: bool,
@@ -153,8 +153,8 @@ impl Runtime {
 
     /// The decision for a history in a session that has `memory`, and the
     /// probabilities it came from (the edge logs both). The memory is an
-    /// input of the model and masks the facts already said; a decision
-    /// after a customer yield speaks the cluster's proactive wording.
+    /// input of the model; after a customer yield it also masks the facts
+    /// already said, and the robot speaks the cluster's proactive wording.
     pub fn decide_in(
         &self,
         history: &[StepInput<'_>; HISTORY],
@@ -206,8 +206,15 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
+        // Facts are not repeated where the robot takes the initiative; a
+        // customer who asks again is answered again (in a shop the same
+        // feature is asked of the next product, or once more).
         let none = Memory::new();
-        let memory = if self.decode.no_repeat { memory } else { &none };
+        let memory = if self.decode.no_repeat && after_yield {
+            memory
+        } else {
+            &none
+        };
         let after_yield = after_yield && self.decode.context_wording;
         let (class, probability) = if self.decode.factored {
             factored_choice(&self.model.space, &probs, memory)
