@@ -89,6 +89,8 @@ mod tests {
             ],
             leaves: 6,
             approximate: false,
+            attached: 0,
+            centroids: vec![vec![1.0]; 3],
         };
         let meaning = ["a", "a", "b", "c", "d", "e"];
         let r = typical_agreement(&c, &meaning).unwrap();
