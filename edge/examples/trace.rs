@@ -5,7 +5,7 @@ use hri_edge::brain::{Brain, BrainConfig, World};
 use hri_edge::closed_loop::RobotClerk;
 use hri_policies::predict::Runtime;
 use hri_shared::config::StoreLayout;
-use hri_sim::{Interpreter, SimParams, run_session};
+use hri_sim::{Interpreter, SimParams, Visit, run_session};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -21,7 +21,10 @@ fn main() -> anyhow::Result<()> {
     clerk.log = Some(Vec::new());
     let interp = Interpreter::new(&store.catalog);
     let params = SimParams::default();
-    let _ = run_session(&store, &params, &interp, &mut clerk, seed, index, false);
+    let _ = run_session(
+        &Visit::new(&store, &params, &interp, seed, index),
+        &mut clerk,
+    );
     for d in clerk.log.iter().flatten() {
         println!("{}", serde_json::to_string(d)?);
     }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use hri_policies::motion;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{Actor, Session};
-use hri_sim::{Clerk, Decision, Goal, Interpreter, Measures, Perception, Say, SimParams};
+use hri_sim::{Clerk, Decision, Goal, Interpreter, Measures, Perception, Say, SimParams, Visit};
 
 use crate::brain::{Brain, Command, DecisionLog, Observation, Utterance};
 
@@ -156,7 +156,7 @@ pub fn run_robot(
     let interp = Interpreter::new(&store.catalog);
     let mut total = Measures::default();
     for index in 0..sessions {
-        let o = hri_sim::run_session(store, params, &interp, clerk, seed, index, false);
+        let o = hri_sim::run_session(&Visit::new(store, params, &interp, seed, index), clerk);
         total.add(&o.measures);
         if let Some(dir) = out {
             let path = dir.join(format!("{index:05}.jsonl"));

@@ -8,7 +8,7 @@ use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
 use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{Actor, Session, Source, read_session};
-use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, run::human_clerk, run_session};
+use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, Visit, run::human_clerk, run_session};
 
 fn store() -> StoreLayout {
     let p = concat!(
@@ -26,7 +26,7 @@ fn the_robot_beats_an_idle_clerk_and_writes_judged_records() {
     let train: Vec<Session> = (0..30)
         .map(|i| {
             let mut c = human_clerk(&store, &params, 11, i);
-            run_session(&store, &params, &interp, &mut c, 11, i, false).session
+            run_session(&Visit::new(&store, &params, &interp, 11, i), &mut c).session
         })
         .collect();
     let mut cfg = FitConfig::new(PredictorKind::Nb3);
@@ -51,7 +51,13 @@ fn the_robot_beats_an_idle_clerk_and_writes_judged_records() {
     .unwrap();
     let mut idle = Measures::default();
     for i in 0..n {
-        idle.add(&run_session(&store, &params, &interp, &mut IdleClerk, seed, i, false).measures);
+        idle.add(
+            &run_session(
+                &Visit::new(&store, &params, &interp, seed, i),
+                &mut IdleClerk,
+            )
+            .measures,
+        );
     }
     assert!(
         m.behaviour_correctness() > idle.behaviour_correctness() + 0.05,

@@ -34,4 +34,4 @@ pub use interpret::Interpreter;
 pub use measures::Measures;
 pub use params::{AsrParams, SimParams, TrackerParams};
 pub use run::{SimError, generate};
-pub use session::{SessionOutput, run_session};
+pub use session::{SessionOutput, SessionRun, Visit, run_session};

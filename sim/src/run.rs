@@ -12,7 +12,7 @@ use crate::mcap_out::{LogError, write_mcap};
 use crate::measures::Measures;
 use crate::params::SimParams;
 use crate::phrases::Style;
-use crate::session::{SessionOutput, run_session};
+use crate::session::{SessionOutput, Visit, run_session};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -43,7 +43,15 @@ pub fn human_session(
     logs: bool,
 ) -> SessionOutput {
     let mut clerk = human_clerk(store, params, seed, index);
-    run_session(store, params, interp, &mut clerk, seed, index, logs)
+    let visit = Visit {
+        store,
+        params,
+        interpreter: interp,
+        seed,
+        index,
+        logs,
+    };
+    run_session(&visit, &mut clerk)
 }
 
 /// `n` human-human records of `store` in memory (no files, no logs), for

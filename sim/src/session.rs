@@ -6,7 +6,7 @@
 use hri_shared::config::StoreLayout;
 
 use crate::world::{DOOR, SERVICE_COUNTER};
-use hri_shared::record::{Actor, Meaning, Session, SessionHeader, Source};
+use hri_shared::record::{Action, Actor, Meaning, Session, SessionHeader, Source};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -56,245 +56,383 @@ fn speed(p: &SimParams, rng: &mut ChaCha8Rng) -> f64 {
     (p.walk_speed + p.walk_speed_sd * normal(rng)).clamp(p.walk_speed_range.0, p.walk_speed_range.1)
 }
 
-/// Runs visit `index` of `seed` with `clerk`; `logs` also keeps the sensor log.
-pub fn run_session(
-    store: &StoreLayout,
-    params: &SimParams,
-    interpreter: &Interpreter,
-    clerk: &mut dyn Clerk,
-    seed: u64,
-    index: u64,
-    logs: bool,
-) -> SessionOutput {
-    let mut rng = session_rng(seed, index, 0);
-    let t0 = EPOCH + index as f64 * 1000.0;
-    let actor = clerk.actor();
-    let human = actor == Actor::Shopkeeper;
-    let truth = clerk.hears_truth();
-    clerk.reset();
-    let mut customer = Customer::sample(store, params, &mut rng);
-    let (door, door_f) = stand_point(store, DOOR, Role::Customer, &mut rng);
-    let mut cw = Walker::new(
-        DOOR,
-        Pose {
-            x: door.0,
-            y: door.1,
-            theta: door_f.unwrap_or(1.57),
-        },
-    );
-    let (ctr, ctr_f) = stand_point(store, SERVICE_COUNTER, Role::Clerk, &mut rng);
-    let mut kw = Walker::new(
-        SERVICE_COUNTER,
-        Pose {
-            x: ctr.0,
-            y: ctr.1,
-            theta: ctr_f.unwrap_or(0.0),
-        },
-    );
-    let clerk_speed = if human {
-        speed(params, &mut rng)
-    } else {
-        params.robot_speed
-    };
-    let mut judge = Judge::new(params.yield_after);
-    let mut actions = Vec::new();
-    let mut log = logs.then(SensorLog::default);
-    let mut c_utt: Option<Utterance<String>> = None;
-    let mut k_utt: Option<Utterance<Goal>> = None;
-    let mut heard: Vec<Heard> = Vec::new();
-    let mut clerk_act: Option<(Option<Meaning>, bool)> = None;
-    let mut customer_moved: Option<Meaning> = None;
-    let mut present = true;
-    let mut last_place: Option<String> = None;
-    let mut t = t0;
-    let mut exit_t = None;
-    let rate = params.speech_rate.max(0.5);
-    let dt = params.dt.max(0.01);
-    while t < t0 + params.max_session {
-        t += dt;
-        let c_arrived = present && cw.step(t, dt, &mut rng);
-        kw.step(t, dt, &mut rng);
-        if c_arrived && cw.last == DOOR && customer.is_leaving() {
-            present = false;
-            exit_t = Some(t);
+/// Everything a visit runs on except its clerk: the shop, the rates, the
+/// coder of robot speech, and which visit of which seed it is.
+#[derive(Clone, Copy)]
+pub struct Visit<'a> {
+    pub store: &'a StoreLayout,
+    pub params: &'a SimParams,
+    pub interpreter: &'a Interpreter,
+    pub seed: u64,
+    pub index: u64,
+    /// Also keep the sensor log.
+    pub logs: bool,
+}
+
+impl<'a> Visit<'a> {
+    /// Visit `index` of `seed`, without a sensor log.
+    pub fn new(
+        store: &'a StoreLayout,
+        params: &'a SimParams,
+        interpreter: &'a Interpreter,
+        seed: u64,
+        index: u64,
+    ) -> Self {
+        Self {
+            store,
+            params,
+            interpreter,
+            seed,
+            index,
+            logs: false,
         }
-        let place = cw.goal().unwrap_or(&cw.last).to_owned();
-        if last_place.as_ref() != Some(&place) {
-            judge
+    }
+}
+
+/// Runs `visit` with `clerk`.
+pub fn run_session(visit: &Visit<'_>, clerk: &mut dyn Clerk) -> SessionOutput {
+    let mut run = SessionRun::new(visit, clerk);
+    while run.step(clerk) {}
+    run.finish(clerk)
+}
+
+/// One visit in progress, advanced one simulated tick at a time by
+/// [`SessionRun::step`]: the bodies walk, utterances that end become
+/// actions, then the customer and the clerk each perceive and act.
+pub struct SessionRun<'a> {
+    visit: Visit<'a>,
+    rng: ChaCha8Rng,
+    t0: f64,
+    t: f64,
+    actor: Actor,
+    /// A simulated human demonstrator (else a robot).
+    human: bool,
+    /// The clerk may be handed true meanings and states.
+    clerk_hears_truth: bool,
+    customer: Customer,
+    customer_body: Walker,
+    clerk_body: Walker,
+    clerk_speed: f64,
+    judge: Judge,
+    actions: Vec<Action>,
+    log: Option<SensorLog>,
+    customer_utterance: Option<Utterance<String>>,
+    clerk_utterance: Option<Utterance<Goal>>,
+    /// Customer utterances that ended this tick, for the clerk.
+    heard: Vec<Heard>,
+    /// The clerk action that ended this tick and whether it was acceptable, for the customer.
+    clerk_act: Option<(Option<Meaning>, bool)>,
+    customer_moved: Option<Meaning>,
+    customer_present: bool,
+    last_place: Option<String>,
+    exit_t: Option<f64>,
+}
+
+impl<'a> SessionRun<'a> {
+    /// The customer at the door, the clerk at the service counter.
+    pub fn new(visit: &Visit<'a>, clerk: &mut dyn Clerk) -> Self {
+        let (store, params) = (visit.store, visit.params);
+        let mut rng = session_rng(visit.seed, visit.index, 0);
+        let t0 = EPOCH + visit.index as f64 * 1000.0;
+        let actor = clerk.actor();
+        let human = actor == Actor::Shopkeeper;
+        let clerk_hears_truth = clerk.hears_truth();
+        clerk.reset();
+        let customer = Customer::sample(store, params, &mut rng);
+        let (door, door_f) = stand_point(store, DOOR, Role::Customer, &mut rng);
+        let customer_body = Walker::new(
+            DOOR,
+            Pose {
+                x: door.0,
+                y: door.1,
+                theta: door_f.unwrap_or(1.57),
+            },
+        );
+        let (ctr, ctr_f) = stand_point(store, SERVICE_COUNTER, Role::Clerk, &mut rng);
+        let clerk_body = Walker::new(
+            SERVICE_COUNTER,
+            Pose {
+                x: ctr.0,
+                y: ctr.1,
+                theta: ctr_f.unwrap_or(0.0),
+            },
+        );
+        let clerk_speed = if human {
+            speed(params, &mut rng)
+        } else {
+            params.robot_speed
+        };
+        Self {
+            visit: *visit,
+            rng,
+            t0,
+            t: t0,
+            actor,
+            human,
+            clerk_hears_truth,
+            customer,
+            customer_body,
+            clerk_body,
+            clerk_speed,
+            judge: Judge::new(params.yield_after),
+            actions: Vec::new(),
+            log: visit.logs.then(SensorLog::default),
+            customer_utterance: None,
+            clerk_utterance: None,
+            heard: Vec::new(),
+            clerk_act: None,
+            customer_moved: None,
+            customer_present: true,
+            last_place: None,
+            exit_t: None,
+        }
+    }
+
+    /// Advances one tick; `false` once the visit is over.
+    pub fn step(&mut self, clerk: &mut dyn Clerk) -> bool {
+        let params = self.visit.params;
+        if self.t >= self.t0 + params.max_session {
+            return false;
+        }
+        self.t += params.dt.max(0.01);
+        let arrived = self.move_bodies();
+        self.end_customer_utterance();
+        self.end_clerk_utterance();
+        if self.customer_present {
+            self.customer_turn(arrived);
+        }
+        self.clerk_turn(clerk);
+        if let Some(l) = &mut self.log {
+            l.frames.push(Frame {
+                t: self.t,
+                customer: self.customer_present.then_some(self.customer_body.pose),
+                clerk: self.clerk_body.pose,
+            });
+        }
+        let settled = !self.clerk_body.is_moving()
+            && self.clerk_body.last == SERVICE_COUNTER
+            && self.clerk_utterance.is_none();
+        !self
+            .exit_t
+            .is_some_and(|e| settled && self.t > e + 1.0 || self.t > e + 15.0)
+    }
+
+    /// Walks both bodies one tick; whether the customer arrived somewhere.
+    fn move_bodies(&mut self) -> bool {
+        let (store, t, dt) = (self.visit.store, self.t, self.visit.params.dt.max(0.01));
+        let arrived = self.customer_present && self.customer_body.step(t, dt, &mut self.rng);
+        self.clerk_body.step(t, dt, &mut self.rng);
+        if arrived && self.customer_body.last == DOOR && self.customer.is_leaving() {
+            self.customer_present = false;
+            self.exit_t = Some(t);
+        }
+        let body = &self.customer_body;
+        let place = body.goal().unwrap_or(&body.last).to_owned();
+        if self.last_place.as_ref() != Some(&place) {
+            self.judge
                 .ctx
                 .customer_place(Some(&place), is_display(store, &place));
-            last_place = Some(place);
+            self.last_place = Some(place);
         }
-        judge.tick(t, store, c_utt.is_some());
-        // Utterances that end now become actions.
-        if let Some(u) = c_utt.take_if(|u| t >= u.t_end) {
-            let moved = match &u.then_go {
-                Some(to) => {
-                    let (pt, f) = stand_point(store, to, Role::Customer, &mut rng);
-                    cw.go(to, pt, f, speed(params, &mut rng), &mut rng)
-                }
-                None => false,
-            };
-            let m = u
-                .meaning
-                .clone()
-                .unwrap_or_else(|| meaning("unknown", None, None));
-            actions.push(action(
-                ActionSpec {
-                    t,
-                    actor: Actor::Customer,
-                    text: Some(u.text.clone()),
-                    clean: Some(u.clean.clone()),
-                    moved,
-                    meaning: Some(&m),
-                },
-                store,
-                &cw,
-                &kw,
-            ));
-            let i = actions.len() - 1;
-            judge.customer(i, &m, store, &mut actions);
-            judge.measures.asr_utterances += 1;
-            judge.measures.asr_ok += usize::from(meaning_preserved(&u.clean, &u.text));
-            heard.push(Heard {
-                text: u.text.clone(),
+        self.judge.tick(t, store, self.customer_utterance.is_some());
+        arrived
+    }
+
+    /// A customer utterance that ends now becomes an action (and the
+    /// customer may walk off after it).
+    fn end_customer_utterance(&mut self) {
+        let t = self.t;
+        let Some(u) = self.customer_utterance.take_if(|u| t >= u.t_end) else {
+            return;
+        };
+        let (store, params) = (self.visit.store, self.visit.params);
+        let moved = match &u.then_go {
+            Some(to) => {
+                let (pt, f) = stand_point(store, to, Role::Customer, &mut self.rng);
+                let v = speed(params, &mut self.rng);
+                self.customer_body.go(to, pt, f, v, &mut self.rng)
+            }
+            None => false,
+        };
+        let m = u
+            .meaning
+            .clone()
+            .unwrap_or_else(|| meaning("unknown", None, None));
+        self.actions.push(action(
+            ActionSpec {
+                t,
+                actor: Actor::Customer,
+                text: Some(u.text.clone()),
+                clean: Some(u.clean.clone()),
+                moved,
+                meaning: Some(&m),
+            },
+            store,
+            &self.customer_body,
+            &self.clerk_body,
+        ));
+        let i = self.actions.len() - 1;
+        self.judge.customer(i, &m, store, &mut self.actions);
+        self.judge.measures.asr_utterances += 1;
+        self.judge.measures.asr_ok += usize::from(meaning_preserved(&u.clean, &u.text));
+        self.heard.push(Heard {
+            text: u.text.clone(),
+            t_start: u.t_start,
+            t_end: u.t_end,
+            meaning: self.clerk_hears_truth.then(|| m.clone()),
+        });
+        if let Some(l) = &mut self.log {
+            l.speech.push(SpeechMsg {
                 t_start: u.t_start,
                 t_end: u.t_end,
-                meaning: truth.then(|| m.clone()),
+                role: "customer",
+                text: u.text.clone(),
             });
-            if let Some(l) = &mut log {
-                l.speech.push(SpeechMsg {
-                    t_start: u.t_start,
-                    t_end: u.t_end,
-                    role: "customer",
-                    text: u.text.clone(),
-                });
-                l.truth.push(TruthMsg::new(t, "customer", &m, &u.clean));
+            l.truth.push(TruthMsg::new(t, "customer", &m, &u.clean));
+        }
+    }
+
+    /// A clerk utterance that ends now becomes an action, judged.
+    fn end_clerk_utterance(&mut self) {
+        let t = self.t;
+        let Some(u) = self.clerk_utterance.take_if(|u| t >= u.t_end) else {
+            return;
+        };
+        let moved = match &u.then_go {
+            Some(g) => go_clerk(
+                self.visit.store,
+                &mut self.clerk_body,
+                g,
+                self.clerk_speed,
+                &mut self.rng,
+            ),
+            None => false,
+        };
+        let ok = self.clerk_action(
+            Some((&u.text, &u.clean)),
+            moved,
+            u.meaning.as_ref(),
+            &u.extra,
+        );
+        self.clerk_act = Some((u.meaning.clone(), ok));
+        if let Some(l) = &mut self.log {
+            let role = self.actor.as_str();
+            l.speech.push(SpeechMsg {
+                t_start: u.t_start,
+                t_end: u.t_end,
+                role,
+                text: u.text.clone(),
+            });
+            if let Some(m) = &u.meaning {
+                l.truth.push(TruthMsg::new(t, role, m, &u.clean));
             }
         }
-        if let Some(u) = k_utt.take_if(|u| t >= u.t_end) {
-            let moved = match &u.then_go {
-                Some(g) => go_clerk(store, &mut kw, g, clerk_speed, &mut rng),
-                None => false,
-            };
-            let ok = clerk_action(
-                store,
-                &mut judge,
-                &mut actions,
-                actor,
+    }
+
+    /// The customer perceives and acts: begins an utterance or a walk.
+    fn customer_turn(&mut self, arrived: bool) {
+        let (store, params, t) = (self.visit.store, self.visit.params, self.t);
+        let (me, clerk) = (&self.customer_body, &self.clerk_body);
+        let at = (!me.is_moving()).then_some(me.last.as_str());
+        let act = {
+            let ca = self.clerk_act.as_ref().map(|(m, ok)| (m.as_ref(), *ok));
+            let near = me.pose.dist(&clerk.pose) < 2.0 || clerk.destination() == me.destination();
+            let obs = CustomerObs {
                 t,
-                Some((&u.text, &u.clean)),
-                moved,
-                u.meaning.as_ref(),
-                &u.extra,
-                &cw,
-                &kw,
-            );
-            clerk_act = Some((u.meaning.clone(), ok));
-            if let Some(l) = &mut log {
-                l.speech.push(SpeechMsg {
-                    t_start: u.t_start,
-                    t_end: u.t_end,
-                    role: actor.as_str(),
-                    text: u.text.clone(),
-                });
-                if let Some(m) = &u.meaning {
-                    l.truth.push(TruthMsg::new(t, actor.as_str(), m, &u.clean));
-                }
-            }
-        }
-        // The customer perceives and acts.
-        if present {
-            let at = (!cw.is_moving()).then_some(cw.last.as_str());
-            let act = {
-                let ca = clerk_act.as_ref().map(|(m, ok)| (m.as_ref(), *ok));
-                let near = cw.pose.dist(&kw.pose) < 2.0 || kw.destination() == cw.destination();
-                let obs = CustomerObs {
-                    t,
-                    clerk_act: ca,
-                    clerk_speaking: k_utt.is_some(),
-                    speaking: c_utt.is_some(),
-                    clerk_near: near,
-                    at,
-                    arrived: c_arrived,
-                };
-                customer.tick(&obs, store, params, &mut rng)
+                clerk_act: ca,
+                clerk_speaking: self.clerk_utterance.is_some(),
+                speaking: self.customer_utterance.is_some(),
+                clerk_near: near,
+                at,
+                arrived,
             };
-            clerk_act = None;
-            if let Some(m) = act.say {
-                if c_utt.is_none() {
-                    let clean = customer_text(&m, &store.catalog, customer.advanced, &mut rng);
-                    let text = recognize(&clean, &params.asr, &mut rng);
-                    let dur = clean.split_whitespace().count() as f64 / rate;
-                    c_utt = Some(Utterance {
-                        clean,
-                        text,
-                        meaning: Some(m),
-                        extra: Vec::new(),
-                        t_start: t,
-                        t_end: t + dur,
-                        then_go: act.go,
-                    });
-                }
-            } else if let Some(to) = act.go {
-                let (pt, f) = stand_point(store, &to, Role::Customer, &mut rng);
-                if cw.go(&to, pt, f, speed(params, &mut rng), &mut rng) {
-                    let m = act
-                        .walk_meaning
-                        .unwrap_or_else(|| meaning("walk", None, Some(&to)));
-                    actions.push(action(
-                        ActionSpec {
-                            t,
-                            actor: Actor::Customer,
-                            text: None,
-                            clean: None,
-                            moved: true,
-                            meaning: Some(&m),
-                        },
-                        store,
-                        &cw,
-                        &kw,
-                    ));
-                    let i = actions.len() - 1;
-                    judge.ctx.customer_place(Some(&to), is_display(store, &to));
-                    last_place = Some(to.clone());
-                    judge.customer(i, &m, store, &mut actions);
-                    customer_moved = Some(m);
-                }
+            self.customer.tick(&obs, store, params, &mut self.rng)
+        };
+        self.clerk_act = None;
+        if let Some(m) = act.say {
+            if self.customer_utterance.is_none() {
+                let clean =
+                    customer_text(&m, &store.catalog, self.customer.advanced, &mut self.rng);
+                let text = recognize(&clean, &params.asr, &mut self.rng);
+                let dur = clean.split_whitespace().count() as f64 / params.speech_rate.max(0.5);
+                self.customer_utterance = Some(Utterance {
+                    clean,
+                    text,
+                    meaning: Some(m),
+                    extra: Vec::new(),
+                    t_start: t,
+                    t_end: t + dur,
+                    then_go: act.go,
+                });
             }
+            return;
         }
-        // The clerk perceives and acts.
-        let scene = truth.then(|| Scene {
-            customer: cw.state(),
-            clerk: kw.state(),
-            customer_moved: customer_moved.take(),
+        let Some(to) = act.go else { return };
+        let (pt, f) = stand_point(store, &to, Role::Customer, &mut self.rng);
+        let v = speed(params, &mut self.rng);
+        if !self.customer_body.go(&to, pt, f, v, &mut self.rng) {
+            return;
+        }
+        let m = act
+            .walk_meaning
+            .unwrap_or_else(|| meaning("walk", None, Some(&to)));
+        self.actions.push(action(
+            ActionSpec {
+                t,
+                actor: Actor::Customer,
+                text: None,
+                clean: None,
+                moved: true,
+                meaning: Some(&m),
+            },
+            store,
+            &self.customer_body,
+            &self.clerk_body,
+        ));
+        let i = self.actions.len() - 1;
+        self.judge
+            .ctx
+            .customer_place(Some(&to), is_display(store, &to));
+        self.last_place = Some(to);
+        self.judge.customer(i, &m, store, &mut self.actions);
+        self.customer_moved = Some(m);
+    }
+
+    /// The clerk perceives and acts: begins an utterance, or walks in silence.
+    fn clerk_turn(&mut self, clerk: &mut dyn Clerk) {
+        let (store, params, t) = (self.visit.store, self.visit.params, self.t);
+        let scene = self.clerk_hears_truth.then(|| Scene {
+            customer: self.customer_body.state(),
+            clerk: self.clerk_body.state(),
+            customer_moved: self.customer_moved.take(),
         });
-        customer_moved = None;
+        self.customer_moved = None;
         let dec = clerk.tick(&Perception {
             t,
-            heard: &heard,
-            customer: present.then_some(cw.pose),
-            me: kw.pose,
-            speaking: k_utt.is_some(),
-            customer_speaking: c_utt.is_some(),
-            moving: kw.is_moving(),
+            heard: &self.heard,
+            customer: self.customer_present.then_some(self.customer_body.pose),
+            me: self.clerk_body.pose,
+            speaking: self.clerk_utterance.is_some(),
+            customer_speaking: self.customer_utterance.is_some(),
+            moving: self.clerk_body.is_moving(),
             scene: scene.as_ref(),
         });
-        heard.clear();
+        self.heard.clear();
         if let Some(say) = dec.say.filter(|s| !s.text.trim().is_empty()) {
-            if k_utt.is_none() {
-                let meaning = if human {
-                    say.meaning.clone()
+            if self.clerk_utterance.is_none() {
+                // A human's speech reaches the record through the recognizer;
+                // a robot's text is exact but must be understood by the coder.
+                let (meaning, text) = if self.human {
+                    let text = recognize(&say.text, &params.asr, &mut self.rng);
+                    (say.meaning.clone(), text)
                 } else {
-                    interpreter.interpret(&say.text)
+                    (
+                        self.visit.interpreter.interpret(&say.text),
+                        say.text.clone(),
+                    )
                 };
-                let text = if human {
-                    recognize(&say.text, &params.asr, &mut rng)
-                } else {
-                    say.text.clone()
-                };
-                let dur = say.text.split_whitespace().count() as f64 / rate;
-                k_utt = Some(Utterance {
+                let dur = say.text.split_whitespace().count() as f64 / params.speech_rate.max(0.5);
+                self.clerk_utterance = Some(Utterance {
                     clean: say.text,
                     text,
                     meaning,
@@ -304,85 +442,108 @@ pub fn run_session(
                     then_go: dec.go,
                 });
             }
-        } else if let Some(g) = dec.go
-            && go_clerk(store, &mut kw, &g, clerk_speed, &mut rng)
-        {
-            let to = kw.destination().to_owned();
-            let m = if is_display(store, &to) {
-                meaning(k::FOLLOW, None, Some(&to))
-            } else {
-                meaning(k::FOLLOW, None, None)
-            };
-            let ok = clerk_action(
-                store,
-                &mut judge,
-                &mut actions,
-                actor,
-                t,
-                None,
-                true,
-                Some(&m),
-                &[],
-                &cw,
-                &kw,
-            );
-            clerk_act = Some((Some(m), ok));
+            return;
         }
-        if let Some(l) = &mut log {
-            l.frames.push(Frame {
-                t,
-                customer: present.then_some(cw.pose),
-                clerk: kw.pose,
-            });
+        let Some(g) = dec.go else { return };
+        if !go_clerk(
+            store,
+            &mut self.clerk_body,
+            &g,
+            self.clerk_speed,
+            &mut self.rng,
+        ) {
+            return;
         }
-        let settled = !kw.is_moving() && kw.last == SERVICE_COUNTER && k_utt.is_none();
-        if let Some(e) = exit_t
-            && (settled && t > e + 1.0 || t > e + 15.0)
-        {
-            break;
-        }
+        let to = self.clerk_body.destination().to_owned();
+        let m = if is_display(store, &to) {
+            meaning(k::FOLLOW, None, Some(&to))
+        } else {
+            meaning(k::FOLLOW, None, None)
+        };
+        let ok = self.clerk_action(None, true, Some(&m), &[]);
+        self.clerk_act = Some((Some(m), ok));
     }
-    judge.finish(&mut actions);
-    // Verdicts belong to closed-loop (robot) records; human-human data carries none.
-    if human {
-        for a in &mut actions {
-            if let Some(tr) = &mut a.truth {
-                tr.verdict = None;
+
+    /// Records a clerk action, has the judge score it; whether it was acceptable.
+    fn clerk_action(
+        &mut self,
+        speech: Option<(&str, &str)>,
+        moved: bool,
+        m: Option<&Meaning>,
+        extra: &[String],
+    ) -> bool {
+        let store = self.visit.store;
+        let spec = ActionSpec {
+            t: self.t,
+            actor: self.actor,
+            text: speech.map(|s| s.0.to_owned()),
+            clean: speech.map(|s| s.1.to_owned()),
+            moved,
+            meaning: m,
+        };
+        self.actions
+            .push(action(spec, store, &self.customer_body, &self.clerk_body));
+        let i = self.actions.len() - 1;
+        let (acc, ok) = self
+            .judge
+            .clerk(i, m, extra, self.t, store, &mut self.actions);
+        if let Some(tr) = self.actions[i].truth.as_mut() {
+            tr.acceptable = acc;
+        }
+        ok
+    }
+
+    /// Closes the visit: open actions judged, the record and log written.
+    pub fn finish(mut self, clerk: &dyn Clerk) -> SessionOutput {
+        let (store, seed, index) = (self.visit.store, self.visit.seed, self.visit.index);
+        self.judge.finish(&mut self.actions);
+        let human = self.human;
+        // Verdicts belong to closed-loop (robot) records; human-human data carries none.
+        if human {
+            for a in &mut self.actions {
+                if let Some(tr) = &mut a.truth {
+                    tr.verdict = None;
+                }
             }
         }
-    }
-    let ended = actions.last().map(|a| a.t).unwrap_or(t).max(t);
-    let session = Session {
-        header: SessionHeader {
-            record: Default::default(),
-            session: format!("{}/sim-{seed}/{index:05}", store.store),
-            store: store.store.clone(),
-            robot: (!human).then(|| clerk.id()),
-            source: if human {
-                Source::HumanHuman
-            } else {
-                Source::HumanRobot
+        let ended = self
+            .actions
+            .last()
+            .map(|a| a.t)
+            .unwrap_or(self.t)
+            .max(self.t);
+        let session = Session {
+            header: SessionHeader {
+                record: Default::default(),
+                session: format!("{}/sim-{seed}/{index:05}", store.store),
+                store: store.store.clone(),
+                robot: (!human).then(|| clerk.id()),
+                source: if human {
+                    Source::HumanHuman
+                } else {
+                    Source::HumanRobot
+                },
+                demonstrator: human.then(|| clerk.id()),
+                started: self.t0,
+                ended,
+                landmarks: store.landmark_ids(),
             },
-            demonstrator: human.then(|| clerk.id()),
-            started: t0,
-            ended,
-            landmarks: store.landmark_ids(),
-        },
-        actions,
-    };
-    if let Some(l) = &mut log {
-        l.session = session.header.session.clone();
-        l.store = store.store.clone();
-        l.begin = t0;
-        l.end = ended;
-        l.clerk_role = actor.as_str();
-        l.seed = seed;
-        l.index = index;
-    }
-    SessionOutput {
-        measures: judge.measures,
-        session,
-        log,
+            actions: self.actions,
+        };
+        if let Some(l) = &mut self.log {
+            l.session = session.header.session.clone();
+            l.store = store.store.clone();
+            l.begin = self.t0;
+            l.end = ended;
+            l.clerk_role = self.actor.as_str();
+            l.seed = seed;
+            l.index = index;
+        }
+        SessionOutput {
+            measures: self.judge.measures,
+            session,
+            log: self.log,
+        }
     }
 }
 
@@ -409,35 +570,4 @@ fn go_clerk(
         }
     };
     kw.go(&to, pt, f, speed, rng)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn clerk_action(
-    store: &StoreLayout,
-    judge: &mut Judge,
-    actions: &mut Vec<hri_shared::record::Action>,
-    actor: Actor,
-    t: f64,
-    speech: Option<(&str, &str)>,
-    moved: bool,
-    m: Option<&Meaning>,
-    extra: &[String],
-    cw: &Walker,
-    kw: &Walker,
-) -> bool {
-    let spec = ActionSpec {
-        t,
-        actor,
-        text: speech.map(|s| s.0.to_owned()),
-        clean: speech.map(|s| s.1.to_owned()),
-        moved,
-        meaning: m,
-    };
-    actions.push(action(spec, store, cw, kw));
-    let i = actions.len() - 1;
-    let (acc, ok) = judge.clerk(i, m, extra, t, store, actions);
-    if let Some(tr) = actions[i].truth.as_mut() {
-        tr.acceptable = acc;
-    }
-    ok
 }

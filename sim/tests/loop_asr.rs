@@ -11,7 +11,7 @@ use hri_sim::meaning::matches;
 use hri_sim::phrases::words;
 use hri_sim::run::{human_clerk, human_session};
 use hri_sim::{
-    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, run_session,
+    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, Visit, run_session,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -151,7 +151,7 @@ fn a_text_only_robot_is_judged_through_the_interpreter() {
     let mut m = Measures::default();
     for i in 0..30 {
         let mut robot = TextOnly(human_clerk(&s, &params, 9, i));
-        let o = run_session(&s, &params, &interp, &mut robot, 9, i, false);
+        let o = run_session(&Visit::new(&s, &params, &interp, 9, i), &mut robot);
         assert!(record::validate(&o.session).is_empty());
         m.add(&o.measures);
     }

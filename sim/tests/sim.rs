@@ -6,7 +6,7 @@ use std::path::Path;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Actor, RecordStats, Session, Source};
 use hri_sim::run::human_session;
-use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, run_session};
+use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, Visit, run_session};
 
 fn store(name: &str) -> StoreLayout {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -126,7 +126,7 @@ fn an_idle_clerk_scores_near_zero_and_is_recorded_as_a_robot() {
     let interp = Interpreter::new(&s.catalog);
     let mut m = Measures::default();
     for i in 0..40 {
-        let o = run_session(&s, &params, &interp, &mut IdleClerk, 5, i, false);
+        let o = run_session(&Visit::new(&s, &params, &interp, 5, i), &mut IdleClerk);
         assert!(record::validate(&o.session).is_empty());
         assert_eq!(o.session.header.source, Source::HumanRobot);
         for a in &o.session.actions {
