@@ -79,6 +79,8 @@ pub struct Customer {
     leaving: bool,
     entered: bool,
     checks: u32,
+    /// For the action due at this time: whether to talk over the clerk.
+    interrupt: Option<(f64, bool)>,
 }
 
 impl Customer {
@@ -127,6 +129,7 @@ impl Customer {
             leaving: false,
             entered: false,
             checks: 0,
+            interrupt: None,
         }
     }
 
@@ -197,6 +200,10 @@ impl Customer {
             }
         }
         if o.speaking {
+            // Patience runs from the end of one's own question, however long it is.
+            if let Some(a) = &mut self.awaiting {
+                a.1 = t;
+            }
             return CustomerAct::default();
         }
         // Not answered: rephrase or repeat, at most twice, then go on.
@@ -215,8 +222,20 @@ impl Customer {
             self.continue_after(t, p, rng);
         }
         let due = matches!(self.next, Some((d, _)) if t >= d);
-        if !due || (o.clerk_speaking && !rng.random_bool(p.interrupt.clamp(0.0, 1.0))) {
+        if !due {
             return CustomerAct::default();
+        }
+        if o.clerk_speaking {
+            // Whether to talk over the clerk is decided once per action, not
+            // per tick: a long clerk turn must not make interrupting certain.
+            let d = self.next.as_ref().map(|(d, _)| *d);
+            if self.interrupt.map(|(at, _)| at) != d {
+                let yes = rng.random_bool(p.interrupt.clamp(0.0, 1.0));
+                self.interrupt = d.map(|d| (d, yes));
+            }
+            if !self.interrupt.is_some_and(|(_, yes)| yes) {
+                return CustomerAct::default();
+            }
         }
         let Some((_, next)) = self.next.take() else {
             return CustomerAct::default();

@@ -232,6 +232,7 @@ impl HumanClerk {
         if !self.style.proactive && self.rng.random_bool(0.15) {
             return None;
         }
+        let v = self.in_my_order(v);
         let here = self.ctx.product.clone().unwrap_or_default();
         let talked = self
             .ctx
@@ -255,6 +256,33 @@ impl HumanClerk {
         Some((m, f64::NAN))
     }
 
+    /// `v` with its feature statements in this demonstrator's order of
+    /// presentation: the customer's need first, then the features the
+    /// demonstrator likes to talk about, then the rest as they were.
+    fn in_my_order(&self, mut v: Vec<Meaning>) -> Vec<Meaning> {
+        let slots: Vec<usize> = (0..v.len())
+            .filter(|&i| v[i].intent == k::FEATURE)
+            .collect();
+        let mut feats: Vec<Meaning> = slots.iter().map(|&i| v[i].clone()).collect();
+        feats.sort_by_key(|m| self.rank(m.topic.as_deref().unwrap_or("")));
+        for (i, m) in slots.into_iter().zip(feats) {
+            v[i] = m;
+        }
+        v
+    }
+
+    /// Where feature `f` comes in this demonstrator's order.
+    fn rank(&self, f: &str) -> usize {
+        if self.ctx.need.as_deref() == Some(f) {
+            return 0;
+        }
+        self.style
+            .feature_order
+            .iter()
+            .position(|x| *x == f)
+            .map_or(usize::MAX, |i| i + 1)
+    }
+
     /// Whether a backchannel is answered with a proactive action.
     fn takes_up_backchannel(&mut self) -> bool {
         let p = self.params.backchannel_reply;
@@ -272,12 +300,15 @@ impl HumanClerk {
             .or(self.ctx.product.clone())
             .unwrap_or_default();
         let n = self.rng.random_range(1..=2);
-        self.ctx
+        let mut fresh: Vec<String> = self
+            .ctx
             .undiscussed(&self.store.catalog, &p)
             .into_iter()
             .filter(|f| Some(f) != m.topic.as_ref())
-            .take(n)
-            .collect()
+            .collect();
+        fresh.sort_by_key(|f| self.rank(f));
+        fresh.truncate(n);
+        fresh
     }
 
     /// Where the clerk goes with an action of meaning `m`.

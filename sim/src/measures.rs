@@ -1,7 +1,8 @@
 //! Online measures from the truth, as the thesis's coders judged them:
 //! behaviour correctness (customer actions and yields answered
 //! acceptably), proactivity (yields followed by an acceptable proactive
-//! action) and ASR correctness (the utterance's meaning survived).
+//! action) and ASR correctness (the interpreted meaning of the recognized
+//! customer utterance is its true meaning).
 
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{Action, Meaning, Verdict};
@@ -9,7 +10,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::context::Context;
 use crate::meaning::{any_matches, wait_ok};
-use crate::phrases::words;
 
 /// Counts over one or many sessions.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -54,21 +54,6 @@ impl Measures {
     pub fn asr_correctness(&self) -> f64 {
         share(self.asr_ok, self.asr_utterances)
     }
-}
-
-const FUNCTION_WORDS: &[&str] = &[
-    "uh", "um", "so", "well", "ok", "hmm", "the", "a", "and", "to", "it", "is", "on", "in", "that",
-    "you", "of", "this", "for", "oh", "yeah", "i", "i'm",
-];
-
-/// Whether a recognized utterance kept its meaning: every content word of
-/// the clean text survived.
-pub fn meaning_preserved(clean: &str, recognized: &str) -> bool {
-    let rec = words(recognized);
-    words(clean)
-        .iter()
-        .filter(|w| !FUNCTION_WORDS.contains(&w.as_str()))
-        .all(|w| rec.contains(w))
 }
 
 #[derive(Debug, Clone, PartialEq)]

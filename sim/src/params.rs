@@ -4,31 +4,52 @@
 use serde::{Deserialize, Serialize};
 
 /// Speech-recognition noise. Defaults give about 75-80 % word accuracy,
-/// 30-40 % utterance accuracy and 17 % nonsense, as in table 2.6.
+/// 30-40 % utterance accuracy and 72-82 % of utterances whose meaning
+/// survives (table 2.6, ch. 2.6), on the simulator's own speech.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AsrParams {
     /// Whole utterance replaced by unrelated words ("it's expensive" ->
-    /// "sixpence"), at a four-word utterance; see [`crate::asr::nonsense_chance`]
-    /// (about 17 % of the simulated utterances overall).
+    /// "sixpence"), at a four-word utterance; see [`crate::asr::nonsense_chance`].
     pub nonsense: f64,
+    /// Utterance recognized without an error, at ten words; see
+    /// [`crate::asr::exact_chance`].
+    #[serde(default)]
+    pub exact: f64,
     /// A word with a known recurring confusion is confused this often.
     pub confusion: f64,
-    /// Per word: replaced by a random word.
+    /// Per content word: replaced by a random short word.
     pub substitution: f64,
-    /// Per word: dropped.
+    /// Per content word: dropped.
     pub deletion: f64,
     /// Per word: a spurious word inserted after it.
     pub insertion: f64,
+    /// Per function word: dropped.
+    #[serde(default)]
+    pub function_deletion: f64,
+    /// Per function word: heard as another one.
+    #[serde(default)]
+    pub function_substitution: f64,
+    /// Per rare word (digits, or nine letters and more): half of it heard.
+    #[serde(default)]
+    pub rare: f64,
+    /// Per utterance of twelve words or more: a stretch of its second half lost.
+    #[serde(default)]
+    pub span_loss: f64,
 }
 
 impl Default for AsrParams {
     fn default() -> Self {
         Self {
-            nonsense: 0.225,
-            confusion: 0.6,
-            substitution: 0.025,
-            deletion: 0.02,
-            insertion: 0.015,
+            nonsense: 0.15,
+            exact: 0.4,
+            confusion: 0.5,
+            substitution: 0.05,
+            deletion: 0.03,
+            insertion: 0.02,
+            function_deletion: 0.15,
+            function_substitution: 0.1,
+            rare: 0.3,
+            span_loss: 0.3,
         }
     }
 }
@@ -38,10 +59,15 @@ impl AsrParams {
     pub fn perfect() -> Self {
         Self {
             nonsense: 0.0,
+            exact: 1.0,
             confusion: 0.0,
             substitution: 0.0,
             deletion: 0.0,
             insertion: 0.0,
+            function_deletion: 0.0,
+            function_substitution: 0.0,
+            rare: 0.0,
+            span_loss: 0.0,
         }
     }
 }
@@ -92,7 +118,8 @@ pub struct SimParams {
     pub greet: f64,
     /// Customer asks from across the room instead of calling the clerk over.
     pub ask_from_afar: f64,
-    /// Customer starts the next utterance before the clerk has finished.
+    /// Customer starts the next utterance before the clerk has finished
+    /// (decided once per action that falls due while the clerk speaks).
     pub interrupt: f64,
     /// Mix of customer kinds: need-based, curious, window-shopping, quiet.
     pub kind_weights: [f64; 4],
@@ -145,7 +172,7 @@ impl Default for SimParams {
             answer_delay_max: 2.5,
             proactive_silence: (0.8, 1.8),
             greet_browsing: 0.3,
-            backchannel_reply: 0.6,
+            backchannel_reply: 0.5,
             introduce_on_walk: 0.5,
             arrival_pause: (1.0, 2.5),
             approach_wait: (12.0, 20.0),

@@ -13,10 +13,10 @@ use rand_chacha::ChaCha8Rng;
 use crate::asr::recognize;
 use crate::clerk::{Clerk, Goal, Heard, Perception, Scene};
 use crate::customer::{Customer, CustomerObs};
-use crate::interpret::Interpreter;
+use crate::interpret::{Interpreter, same_meaning};
 use crate::mcap_out::{Frame, SensorLog, SpeechMsg, TruthMsg};
 use crate::meaning::{clerk as k, meaning};
-use crate::measures::{Judge, Measures, meaning_preserved};
+use crate::measures::{Judge, Measures};
 use crate::params::SimParams;
 use crate::phrases::customer_text;
 use crate::record_out::{ActionSpec, action};
@@ -274,7 +274,13 @@ impl<'a> SessionRun<'a> {
         let i = self.actions.len() - 1;
         self.judge.customer(i, &m, store, &mut self.actions);
         self.judge.measures.asr_utterances += 1;
-        self.judge.measures.asr_ok += usize::from(meaning_preserved(&u.clean, &u.text));
+        // ASR correctness (ch. 2.6): the coder still understands what was meant.
+        let understood = self
+            .visit
+            .interpreter
+            .interpret_customer(&u.text)
+            .is_some_and(|x| same_meaning(&x, &m));
+        self.judge.measures.asr_ok += usize::from(understood);
         self.heard.push(Heard {
             text: u.text.clone(),
             t_start: u.t_start,

@@ -95,8 +95,13 @@ fn statistics_fall_in_their_bands() {
             (11.5..=13.5).contains(&clerk),
             "{name} clerk utterances {clerk}"
         );
+        // Between the ends of two consecutive clerk actions: the pause plus
+        // the second utterance. With real-length clerk utterances (15-24
+        // words at 3.4 words a second, issue 12) that is about 6 s, not
+        // the thesis's 3.52 s, which came with its own (shorter) actions;
+        // the judge's yield threshold stays 3.52 s (`yield_after`).
         let gap = st.mean_clerk_gap().unwrap_or(0.0);
-        assert!((3.0..=4.0).contains(&gap), "{name} mean clerk gap {gap}");
+        assert!((3.0..=7.5).contains(&gap), "{name} mean clerk gap {gap}");
         // Backchannels: about a fifth of customer utterances (22.8 %).
         let (mut bc, mut utt) = (0, 0);
         for a in sessions.iter().flat_map(|s| &s.actions) {
@@ -114,8 +119,9 @@ fn statistics_fall_in_their_bands() {
         );
         assert!(m.behaviour_correctness() > 0.85, "{name} human clerk {m:?}");
         assert!(m.proactivity() > 0.7, "{name} human clerk {m:?}");
+        // Sentence-level ASR correctness of customer speech (ch. 2.6: 76.8 %).
         let asr = m.asr_correctness();
-        assert!((0.4..=0.75).contains(&asr), "{name} asr correctness {asr}");
+        assert!((0.72..=0.82).contains(&asr), "{name} asr correctness {asr}");
     }
 }
 

@@ -17,7 +17,7 @@ pub use jsonl::{
 };
 pub use problem::{Problem, RecordError};
 pub use sample::sample_session;
-pub use stats::{RecordStats, clerk_gaps};
+pub use stats::{AsrCounts, RecordStats, VOCABULARY_AT, clerk_gaps, word_errors};
 pub use validate::validate;
 
 use serde::{Deserialize, Serialize};

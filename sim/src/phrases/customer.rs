@@ -1,11 +1,16 @@
-//! What customers say: at least eight phrasings per intent, with fillers,
-//! novice and advanced wording and the odd fragment.
+//! What customers say: questions with their context ("I'm going hiking
+//! next month, which one would be light enough"), comparisons, follow-ups
+//! that refer back ("and that one"), fillers and the odd restart; short
+//! backchannels and answers stay short, as they are in real shops.
 
 use hri_shared::config::Catalog;
 use hri_shared::record::Meaning;
 use rand::Rng;
 
-use super::{aliases, fill, pick, spoken};
+use super::clerk::mention;
+use super::features::feature_words;
+use super::lexicon::{self as lx, draw};
+use super::{fill, pick, spoken};
 use crate::meaning::customer as c;
 
 const GREET: &[&str] = &[
@@ -17,6 +22,25 @@ const GREET: &[&str] = &[
     "hi can you help me",
     "excuse me can I ask something",
     "hey hi",
+    "excuse me do you work here",
+    "hello sorry can you help me for a second",
+    "excuse me I'm looking at cameras and I have a question",
+    "hi sorry to bother you do you have a minute",
+];
+/// Why a customer came: the context of a need or a question.
+const CONTEXT: &[&str] = &[
+    "I'm going {activity} in {place} next {time}",
+    "we are planning a trip to {place} in {time}",
+    "I take a lot of pictures of {subject}",
+    "my {people} is into {activity}",
+    "I'd love to take pictures of {subject} on {occasion}",
+    "it's for {occasion} next {time}",
+    "I'm traveling to {place} with {people}",
+    "I usually photograph {subject} and {subject}",
+    "I go {activity} a lot",
+    "it's a present for {people}",
+    "my old camera broke on {occasion}",
+    "I'm starting a blog about {subject}",
 ];
 const NEED: &[&str] = &[
     "I'm looking for something {n}",
@@ -26,7 +50,8 @@ const NEED: &[&str] = &[
     "I'm interested in a camera that is {n}",
     "which camera is {n}",
     "something {n} would be nice",
-    "I am looking for a camera with good {f}",
+    "I'm hoping for something {n}",
+    "I'd like a camera that is {n}",
     "I care mostly about the {f} I want it {n}",
 ];
 const ASK: &[&str] = &[
@@ -39,16 +64,18 @@ const ASK: &[&str] = &[
     "I was wondering about the {f}",
     "tell me about its {f}",
     "what {f} does this camera have",
+    "and what about the {f} on this model",
+    "how is the {f}",
 ];
 const COMPARE: &[&str] = &[
     "is this one better than {o} in {f}",
     "how does the {f} compare to {o}",
     "compared to {o} what about the {f}",
-    "so is this one better than {o} camera",
     "uh what's the difference in {f} with {o}",
     "does this have better {f} than {o}",
-    "which has the better {f} this or {o}",
+    "which has the better {f} {o} or this one",
     "and {o} how is its {f} compared to this",
+    "is the {f} better on {o} or this one",
 ];
 const OTHER: &[&str] = &[
     "do you have any other cameras",
@@ -59,6 +86,8 @@ const OTHER: &[&str] = &[
     "what other cameras are there",
     "is there something else",
     "um do you have anything different",
+    "are there any alternatives to this one",
+    "what other models would you suggest",
 ];
 const BACKCHANNEL: &[&str] = &[
     "I see",
@@ -66,10 +95,17 @@ const BACKCHANNEL: &[&str] = &[
     "oh ok",
     "uh huh",
     "that sounds nice",
-    "I see that's good",
-    "ok thanks",
+    "oh I see that's good",
     "hmm interesting",
-    "right",
+    "ok got it",
+    "mm hmm",
+    "wow",
+    "oh really",
+    "I see ok",
+    "that sounds nice actually",
+    "oh ok I didn't know that",
+    "hmm ok that's interesting",
+    "I see that sounds really good",
 ];
 const YES: &[&str] = &[
     "yes",
@@ -78,8 +114,9 @@ const YES: &[&str] = &[
     "yes that's right",
     "uh yes please",
     "yeah I think so",
-    "right yes",
+    "yes correct",
     "sure",
+    "yep that's it",
 ];
 const UNSURE: &[&str] = &[
     "I'm not sure",
@@ -90,16 +127,18 @@ const UNSURE: &[&str] = &[
     "maybe I'm not sure",
     "I just want a good camera",
     "uh no idea really",
+    "I don't know what I want yet to be honest",
 ];
 const ALONE: &[&str] = &[
     "I'm just looking thanks",
     "just browsing",
-    "I'm ok thank you",
+    "I'm ok thank you I'm just looking",
     "no thanks I'm just looking around",
     "I'd like to look by myself",
     "I'm fine just looking",
     "thanks I'll browse a bit",
-    "no I'm good thanks",
+    "no I'm good thanks just browsing",
+    "I'd rather look on my own for now",
 ];
 const BYE: &[&str] = &[
     "thank you I'll think about it",
@@ -110,24 +149,33 @@ const BYE: &[&str] = &[
     "great thanks see you",
     "ok I'll come back later thanks",
     "thank you bye bye",
+    "I need to think about it a bit more thanks for your help",
 ];
-const FILLERS: &[&str] = &["uh", "um", "so", "well", "ok so", "hmm"];
+/// Tails a customer adds to a request: why it matters.
+const WHY: &[&str] = &[
+    "because I go {activity} a lot",
+    "since it's for {occasion}",
+    "for when I travel to {place}",
+    "my {people} would use it too",
+    "I mostly take pictures of {subject}",
+];
 
-/// Feature-specific questions a novice asks instead of naming the feature.
-fn plain_question(feature: &str) -> &'static [&'static str] {
-    match feature {
-        "price" => &["how much is it", "how much does this camera cost"],
-        "weight" => &["is it heavy", "how heavy is this camera"],
-        "colors" => &[
-            "how many colors does this camera come in",
-            "what colors do you have",
-        ],
-        "battery" => &["how long does the battery last"],
-        "optical_zoom" => &["how far can it zoom"],
-        "storage" => &["how many pictures can it hold"],
-        "iso" => &["is it good in the dark"],
-        _ => &[],
+fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
+    let mut s = text.to_owned();
+    for (slot, pool) in [
+        ("{occasion}", lx::OCCASIONS),
+        ("{activity}", lx::ACTIVITIES),
+        ("{place}", lx::PLACES),
+        ("{subject}", lx::SUBJECTS),
+        ("{people}", lx::PEOPLE),
+        ("{time}", lx::TIMES),
+    ] {
+        while let Some(i) = s.find(slot) {
+            let w = draw(rng, pool);
+            s.replace_range(i..i + slot.len(), w);
+        }
     }
+    s
 }
 
 /// The clean text a customer says for `m`.
@@ -138,7 +186,8 @@ pub fn customer_text<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> String {
     let f_id = m.topic.as_deref().unwrap_or("price");
-    let al = aliases(f_id);
+    let fw = feature_words(f_id);
+    let al = fw.names;
     // Advanced customers use the technical name, novices the plain one.
     let f = if advanced || al.len() == 1 {
         al[al.len() - 1]
@@ -150,37 +199,68 @@ pub fn customer_text<R: Rng + ?Sized>(
     } else {
         f
     };
-    let def = cat.feature(f_id);
-    let n = def.and_then(|d| d.need.as_deref()).unwrap_or("good");
+    let need = cat.feature(f_id).and_then(|d| d.need.as_deref());
+    let n = match need {
+        Some(n) if rng.random_bool(0.5) => n,
+        _ => pick(rng, fw.needs),
+    };
     let o = m
         .product
         .as_deref()
-        .and_then(|p| cat.product(p))
-        .map(|p| p.spoken.as_str())
-        .unwrap_or("the other one");
-    let slots = [("f", f), ("n", n), ("o", o)];
+        .map(|p| mention(cat, p, false, rng))
+        .unwrap_or_else(|| "the other one".to_owned());
+    let slots = [("f", f), ("n", n), ("o", o.as_str())];
+    let context = |rng: &mut R| pick(rng, CONTEXT).to_owned();
     let text = match m.intent.as_str() {
         c::GREET => pick(rng, GREET).to_owned(),
-        c::NEED => fill(pick(rng, NEED), &slots),
+        c::NEED => {
+            let t = fill(pick(rng, NEED), &slots);
+            match rng.random_range(0..10) {
+                0..=6 => format!("{} so {t}", context(rng)),
+                7..=8 => format!("{t} {}", pick(rng, WHY)),
+                _ => t,
+            }
+        }
         c::ASK_FEATURE => {
-            let plain = plain_question(f_id);
-            if !plain.is_empty() && (!advanced && rng.random_bool(0.5) || rng.random_bool(0.15)) {
+            let plain = fw.questions;
+            let q = if !plain.is_empty()
+                && (!advanced && rng.random_bool(0.5) || rng.random_bool(0.15))
+            {
                 pick(rng, plain).to_owned()
             } else {
                 fill(pick(rng, ASK), &slots)
+            };
+            match rng.random_range(0..10) {
+                0..=4 => format!("{} {q}", context(rng)),
+                5..=7 => format!("{q} {}", pick(rng, WHY)),
+                _ => q,
             }
         }
-        c::COMPARE => fill(pick(rng, COMPARE), &slots),
-        c::ASK_OTHER => pick(rng, OTHER).to_owned(),
+        c::COMPARE => {
+            let q = fill(pick(rng, COMPARE), &slots);
+            if rng.random_bool(0.6) {
+                format!("{} {q}", context(rng))
+            } else {
+                q
+            }
+        }
+        c::ASK_OTHER => {
+            let q = pick(rng, OTHER).to_owned();
+            if rng.random_bool(0.6) {
+                format!("{} {q}", context(rng))
+            } else {
+                q
+            }
+        }
         c::BACKCHANNEL => pick(rng, BACKCHANNEL).to_owned(),
         c::YES => pick(rng, YES).to_owned(),
         c::UNSURE => pick(rng, UNSURE).to_owned(),
         c::LEAVE_ALONE => pick(rng, ALONE).to_owned(),
         _ => pick(rng, BYE).to_owned(),
     };
-    let mut text = spoken(&text);
-    if rng.random_bool(0.18) {
-        text = format!("{} {text}", pick(rng, FILLERS));
+    let mut text = spoken(&open_slots(&text, rng));
+    if rng.random_bool(0.2) {
+        text = format!("{} {text}", draw(rng, lx::CUSTOMER_FILLERS));
     }
     // A fragment: the speaker restarts ("I would like to... I am looking").
     if rng.random_bool(0.06) {

@@ -1,12 +1,19 @@
-//! Wording: the phrase templates customers and clerks speak, filled from the
-//! catalog. Many phrasings per meaning, fillers and fragments, so a learner
-//! must generalize and an interpreter must work from overlap, not equality.
+//! Wording: the phrase templates customers and clerks speak, composed from
+//! main clauses, the catalog's values, the open word classes and the
+//! speaker's own habits, so wording varies as real speech does and the
+//! vocabulary keeps growing with the data; an interpreter must work from
+//! cue words, not equality.
 
 mod clerk;
+pub mod cues;
 mod customer;
+mod features;
+pub mod lexicon;
+pub mod numbers;
 
-pub use clerk::{CLERK_TEMPLATES, Style, clerk_text};
+pub use clerk::{CLERK_TEMPLATES, Style, clerk_text, mention};
 pub use customer::customer_text;
+pub use features::{FeatureWords, feature_words};
 
 use rand::Rng;
 
@@ -14,24 +21,9 @@ pub(crate) fn pick<'a, R: Rng + ?Sized>(rng: &mut R, v: &[&'a str]) -> &'a str {
     v[rng.random_range(0..v.len())]
 }
 
-/// The words people use for a feature.
+/// The words people use for a feature (plain first, technical last).
 pub fn aliases(feature: &str) -> &'static [&'static str] {
-    match feature {
-        "price" => &["price", "cost"],
-        "weight" => &["weight"],
-        "colors" => &["colors", "color"],
-        "battery" => &["battery life", "battery"],
-        "optical_zoom" => &["zoom", "optical zoom"],
-        "megapixels" => &["resolution", "megapixels"],
-        "sensor_size" => &["sensor size", "sensor"],
-        "iso" => &["ISO", "low light performance"],
-        "lens" => &["lens"],
-        "screen" => &["screen", "LCD"],
-        "wifi" => &["wifi", "wireless"],
-        "storage" => &["storage", "memory"],
-        "video" => &["video", "video recording"],
-        _ => &["features"],
-    }
+    feature_words(feature).names
 }
 
 /// Fills `{key}` slots.
