@@ -11,7 +11,7 @@ use hri_sim::meaning::matches;
 use hri_sim::phrases::words;
 use hri_sim::run::{human_clerk, human_session};
 use hri_sim::{
-    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, run_session,
+    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, Visit, run_session,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -62,10 +62,12 @@ fn asr_rates_are_near_the_thesis() {
         acc.add(clean, &recognize(clean, &AsrParams::default(), &mut rng));
         nonsense += nonsense_chance(&AsrParams::default(), words(clean).len());
     }
-    // About one utterance in six is lost whole, short ones more often.
+    // Some utterances are lost whole, short ones more often; the rest of
+    // the lost meaning goes through word errors (sentence-level
+    // correctness is in `tests/speech.rs`).
     let nonsense = nonsense / utts.len() as f64;
     assert!(
-        (0.15..=0.19).contains(&nonsense),
+        (0.05..=0.12).contains(&nonsense),
         "nonsense share {nonsense}"
     );
     let p = AsrParams::default();
@@ -151,7 +153,7 @@ fn a_text_only_robot_is_judged_through_the_interpreter() {
     let mut m = Measures::default();
     for i in 0..30 {
         let mut robot = TextOnly(human_clerk(&s, &params, 9, i));
-        let o = run_session(&s, &params, &interp, &mut robot, 9, i, false);
+        let o = run_session(&Visit::new(&s, &params, &interp, 9, i), &mut robot);
         assert!(record::validate(&o.session).is_empty());
         m.add(&o.measures);
     }
