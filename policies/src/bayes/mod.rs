@@ -39,12 +39,6 @@ pub struct NbConfig {
     /// session order, so these are whole sessions) held out to choose the
     /// evidence scale. 0 keeps the scale at 1.
     pub holdout: f64,
-    /// Per class, what it does in the judge's terms (e.g. its speech
-    /// cluster): two classes of one family are the same answer for
-    /// choosing the evidence scale. Class 0 is "no action". Empty: every
-    /// class is its own family.
-    #[serde(default)]
-    pub families: Vec<u32>,
 }
 
 impl Default for NbConfig {
@@ -54,7 +48,6 @@ impl Default for NbConfig {
             alpha: 1.0,
             groups: Vec::new(),
             holdout: 0.2,
-            families: Vec::new(),
         }
     }
 }
@@ -130,12 +123,7 @@ impl NaiveBayes {
         let held = scale::held_out(n, cfg.holdout);
         let s = if held > 0 {
             let probe = Self::build(&x[..(n - held) * dim], dim, &y[..n - held], classes, cfg);
-            scale::choose(
-                &probe,
-                &x[(n - held) * dim..],
-                &y[n - held..],
-                &cfg.families,
-            )
+            scale::choose(&probe, &x[(n - held) * dim..], &y[n - held..])
         } else {
             1.0
         };

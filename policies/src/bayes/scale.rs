@@ -11,10 +11,12 @@
 
 use super::NaiveBayes;
 
-/// Candidate scales, ascending; ties go to the smaller one.
-const SCALES: [f64; 13] = [
-    0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0,
-];
+/// Candidate scales, ascending; ties go to the smaller one. None is below
+/// 1 (each feature counting once, eq. 2.4.2 with averaged terms): on few
+/// sessions most held-out actions are unseen, exact-class accuracy then
+/// rewards always predicting the frequent "no action", and a scale below 1
+/// would let that small-sample bias silence the model.
+const SCALES: [f64; 11] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
 
 /// Fewest rows on either side of the split for a choice to mean anything.
 const MIN_ROWS: usize = 20;
@@ -33,24 +35,11 @@ pub(super) fn held_out(n: usize, share: f64) -> usize {
 }
 
 /// The scale from [`SCALES`] under which `probe` (fitted on the other
-/// rows, at scale 1) answers the held-out rows `x`, `y` best, on a
-/// criterion nearer the judge's than exact-class accuracy: a row is
-/// answered when the predicted class is of the label's family (the same
-/// thing said, wherever the robot stands), and the score is the mean of
-/// that rate over rows where the clerk did nothing and rows where they
-/// acted. Exact accuracy on few sessions rewards always predicting the
-/// frequent "no action" (most held-out actions are unseen classes); the
-/// judge counts a silent robot wrong wherever the clerk answered.
-pub(super) fn choose(probe: &NaiveBayes, x: &[f32], y: &[u32], families: &[u32]) -> f64 {
+/// rows, at scale 1) labels the held-out rows `x`, `y` best.
+pub(super) fn choose(probe: &NaiveBayes, x: &[f32], y: &[u32]) -> f64 {
     let dim = probe.dim();
-    let family = |c: usize| families.get(c).copied();
-    let same = |a: usize, b: usize| a == b || (family(a).is_some() && family(a) == family(b));
-    // Per scale: hits on rows labelled "no action", hits on the others.
-    let mut hits = [[0usize; 2]; SCALES.len()];
-    let mut rows = [0usize; 2];
+    let mut hits = [0usize; SCALES.len()];
     for (i, &label) in y.iter().enumerate() {
-        let acts = usize::from(label != 0);
-        rows[acts] += 1;
         let (prior, evidence) = probe.prior_and_evidence(&x[i * dim..(i + 1) * dim]);
         for (h, &s) in hits.iter_mut().zip(&SCALES) {
             let best = prior
@@ -62,19 +51,12 @@ pub(super) fn choose(probe: &NaiveBayes, x: &[f32], y: &[u32], families: &[u32])
                     (0, f64::NEG_INFINITY),
                     |b, (c, v)| if v > b.1 { (c, v) } else { b },
                 );
-            h[acts] += usize::from(same(best.0, label as usize));
+            *h += usize::from(best.0 == label as usize);
         }
     }
-    let score = |h: &[usize; 2]| {
-        let parts: Vec<f64> = (0..2)
-            .filter(|&k| rows[k] > 0)
-            .map(|k| h[k] as f64 / rows[k] as f64)
-            .collect();
-        parts.iter().sum::<f64>() / parts.len().max(1) as f64
-    };
     let mut best = 0;
     for k in 1..SCALES.len() {
-        if score(&hits[k]) > score(&hits[best]) + 1e-12 {
+        if hits[k] > hits[best] {
             best = k;
         }
     }
