@@ -276,7 +276,14 @@ fn abstraction(
         clerk_text,
         keywords,
     )
-    .with_memory(clusters.len());
+    // The nearest-neighbour baseline matches raw vectors: a multi-hot
+    // memory would outweigh the utterance in its distance (measured: 19
+    // points lost in table 3.1), so it goes without.
+    .with_memory(if cfg.predictor == PredictorKind::Nn {
+        0
+    } else {
+        clusters.len()
+    });
     let n = clerk.len() as f64;
     let report = BTreeMap::from([
         ("clusters".to_owned(), clusters.len() as f64),
@@ -477,7 +484,8 @@ fn contexts(
         members[c as usize].push(r);
     }
     for (k, refs) in clusters.iter_mut().zip(&members) {
-        if !vocab.is_empty()
+        // The core's typical stays unless it is a likely misrecognition.
+        if vocab.suspect(&k.typical)
             && let Some(w) = pick(refs)
         {
             k.typical = w.text;
@@ -511,7 +519,6 @@ fn train(
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
             nb.groups = groups(encoder, steps);
-            nb.families = families(&ex.space);
             Core::Bayes(NaiveBayes::fit(x, steps * dim, &ex.labels, classes, &nb)?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
@@ -617,22 +624,6 @@ fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
         }
     }
     out
-}
-
-/// Each class's family for naive Bayes' evidence scale: what it says
-/// (its speech cluster) whatever the target formation; a move-only class
-/// is its own family, "no action" is family 0.
-fn families(space: &ActionSpace) -> Vec<u32> {
-    let n = space.clusters.len() as u32;
-    (0..space.classes() as u32)
-        .map(|c| match space.action(c) {
-            None => 0,
-            Some(a) => match a.cluster {
-                Some(k) => 1 + k,
-                None => 1 + n + c,
-            },
-        })
-        .collect()
 }
 
 fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnResponse {
