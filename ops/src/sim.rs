@@ -39,8 +39,9 @@ pub struct SimArgs {
     /// Never act on customer yields (the ch. 3.6 baseline).
     #[arg(long)]
     no_yield: bool,
-    /// Ablations of the decision (with `--clerk robot`): the plain argmax
-    /// over classes, repeats allowed, the typical in every context, a
+    /// Ablations of the decision (with `--clerk robot`): `factored` turns
+    /// the factored choice on (it is off by default), the others turn off:
+    /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
@@ -102,7 +103,7 @@ fn robot(
         Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
     let off = |x: Ablation| !a.ablate.contains(&x);
     rt.set_decode(Decode {
-        factored: off(Ablation::Factored),
+        factored: a.ablate.contains(&Ablation::Factored),
         no_repeat: off(Ablation::NoRepeat),
         context_wording: off(Ablation::ContextWording),
     });

@@ -51,7 +51,7 @@ pub struct Runtime {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Decode {
     /// Choose wait / move / which cluster first (see [`factored_choice`]);
-    /// off: the plain argmax over classes.
+    /// off (the default): the plain argmax over classes.
     pub factored: bool,
     /// Never say again, after a customer yield, a fact the session has.
     pub no_repeat: bool,
@@ -61,8 +61,11 @@ pub struct Decode {
 
 impl Default for Decode {
     fn default() -> Self {
+        // The factored choice is off by default: in the closed loop on the
+        // simulator it changed nothing measurable (32.2 % vs 32.9 %), and
+        // with a small naive Bayes it answers every backchannel.
         Self {
-            factored: true,
+            factored: false,
             no_repeat: true,
             context_wording: true,
         }
