@@ -50,6 +50,38 @@ impl FitArgs {
     }
 }
 
+/// The words of a catalog's product names, spoken names, feature names
+/// and need adjectives (lower case, unique, stop words left out): the names
+/// a recognizer confuses, the vocabulary a wording is checked against
+/// (values such as "about 235 shots" would make common words names). A missing file gives no vocabulary (and a note), so `hri
+/// train` also runs outside a checkout.
+pub fn catalog_vocabulary(path: &std::path::Path) -> Result<Vec<String>> {
+    if !path.exists() {
+        eprintln!(
+            "no catalog at {}: wordings are not checked against one",
+            path.display()
+        );
+        return Ok(Vec::new());
+    }
+    let c = hri_shared::config::Catalog::load(path)?;
+    let mut texts: Vec<&str> = Vec::new();
+    for f in &c.features {
+        texts.push(&f.name);
+        texts.extend(f.need.as_deref());
+    }
+    for p in &c.products {
+        texts.extend([p.name.as_str(), p.spoken.as_str()]);
+    }
+    let mut words: Vec<String> = texts
+        .iter()
+        .flat_map(|t| hri_policies::text::tokenize::tokens(t))
+        .filter(|w| !hri_policies::text::stopwords::is_stop_word(w))
+        .collect();
+    words.sort();
+    words.dedup();
+    Ok(words)
+}
+
 /// Reads every valid record below `paths`. Invalid files are reported and
 /// skipped; with `human_only`, human-robot sessions are left out (a robot
 /// must not silently learn from itself).

@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::closed_loop::{RobotClerk, run_robot};
-use hri_policies::predict::Runtime;
+use hri_edge::closed_loop::{LoopStats, RobotClerk, run_robot};
+use hri_policies::predict::{Decode, Runtime};
 use hri_shared::config::StoreLayout;
 use hri_sim::{SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -39,6 +39,21 @@ pub struct SimArgs {
     /// Never act on customer yields (the ch. 3.6 baseline).
     #[arg(long)]
     no_yield: bool,
+    /// Ablations of the decision (with `--clerk robot`): `factored` turns
+    /// the factored choice on (it is off by default), the others turn off:
+    /// repeats allowed, the typical in every context, a
+    /// pending answer dropped by any newer decision, the delay uncapped.
+    #[arg(long, value_delimiter = ',')]
+    ablate: Vec<Ablation>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Ablation {
+    Factored,
+    NoRepeat,
+    ContextWording,
+    KeepPending,
+    CapDelay,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -84,16 +99,25 @@ fn robot(
 ) -> Result<ExitCode> {
     let path = a.model.as_ref().context("--clerk robot needs --model")?;
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let (manifest, rt) =
+    let (manifest, mut rt) =
         Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
+    let off = |x: Ablation| !a.ablate.contains(&x);
+    rt.set_decode(Decode {
+        factored: a.ablate.contains(&Ablation::Factored),
+        no_repeat: off(Ablation::NoRepeat),
+        context_wording: off(Ablation::ContextWording),
+    });
     let cfg = BrainConfig {
         yields: !a.no_yield,
+        keep_pending: off(Ablation::KeepPending),
+        cap_delay: off(Ablation::CapDelay),
         ..BrainConfig::default()
     };
     let brain = Brain::new(rt, World::from_store(store), cfg, None);
     let yields = brain.yields_on();
     let id = format!("robot-{}", manifest.predictor);
     let mut clerk = RobotClerk::new(brain, &id);
+    let mut ls = LoopStats::default();
     let m = run_robot(
         store,
         params,
@@ -101,7 +125,10 @@ fn robot(
         a.sessions,
         a.seed,
         Some(&a.out),
-        |n, _| bar.set_position(n),
+        |n, s| {
+            ls.add(&LoopStats::of(s));
+            bar.set_position(n)
+        },
     )?;
     let s = clerk.stats;
     println!(
@@ -123,6 +150,15 @@ fn robot(
     println!(
         "  robot actions {} ({} acceptable), decisions {} ({} on yields), points {}, re-plans {}, errors {}",
         m.clerk_actions, m.clerk_ok, s.decisions, s.yield_decisions, s.points, s.replans, s.errors
+    );
+    println!(
+        "  repeated facts {:.1} % ({}/{} robot utterances), unanswered customer actions {:.1} % ({}/{})",
+        100.0 * ls.repeated_share(),
+        ls.repeated_facts,
+        ls.robot_utterances,
+        100.0 * ls.unanswered_share(),
+        ls.unanswered,
+        ls.customer_actions
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -19,7 +19,7 @@ use hri_policies::deictic;
 use hri_policies::motion::{
     self, FormationParams, Person, Point, ProxemicsParams, TargetEstimator, TrackSample,
 };
-use hri_policies::predict::{Chosen, NO_ACTION, PredictError, Runtime};
+use hri_policies::predict::{Chosen, Memory, NO_ACTION, PredictError, Runtime};
 use hri_shared::record::{Action, Actor, Formation, SpatialState, Speech};
 
 pub use command::{Command, DecisionLog, LoggedStep, Trigger};
@@ -53,6 +53,11 @@ pub struct BrainConfig {
     /// utterance at its end, so the learned delay runs to the end of the
     /// answer: the robot starts speaking that much earlier.
     pub speech_rate: f64,
+    /// A decision to do nothing keeps the answer pending (off: any newer
+    /// decision replaces it, the ablation).
+    pub keep_pending: bool,
+    /// Cap the delay at the yield threshold.
+    pub cap_delay: bool,
 }
 
 impl Default for BrainConfig {
@@ -69,6 +74,8 @@ impl Default for BrainConfig {
             merge_window: 1.0,
             top_k: 5,
             speech_rate: 3.4,
+            keep_pending: true,
+            cap_delay: true,
         }
     }
 }
@@ -150,6 +157,8 @@ pub struct Brain {
     speech: Option<(f64, bool)>,
     last_utterance: Option<(f64, usize)>,
     drive: Option<Drive>,
+    /// What the robot has said in this visit (speech clusters).
+    memory: Memory,
 }
 
 impl Brain {
@@ -178,6 +187,7 @@ impl Brain {
             speech: None,
             last_utterance: None,
             drive: None,
+            memory: Memory::new(),
         }
     }
 
@@ -195,6 +205,11 @@ impl Brain {
 
     pub fn pending(&self) -> Option<&Pending> {
         self.pending.as_ref()
+    }
+
+    /// The speech clusters said in this visit.
+    pub fn memory(&self) -> &Memory {
+        &self.memory
     }
 
     pub fn generation(&self) -> u32 {
@@ -217,6 +232,7 @@ impl Brain {
         self.speech = None;
         self.last_utterance = None;
         self.drive = None;
+        self.memory = Memory::new();
     }
 
     /// Installs a new model between two ticks; the pending decision and
@@ -387,7 +403,11 @@ impl Brain {
         self.decide_with(o.t, Trigger::Yield, Some(&y), out);
     }
 
-    /// Seconds from the decision to the start of the action.
+    /// Seconds from the decision to the start of the action: the learned
+    /// delay less the time to say the utterance, and never more than the
+    /// yield threshold (a clerk who waits longer has let the turn go, and
+    /// a long mean delay, inflated by a few slow answers, would leave the
+    /// customer's question unanswered until they speak again).
     fn lead_time(&self, c: &Chosen) -> f64 {
         let words = c
             .text
@@ -398,7 +418,12 @@ impl Brain {
         } else {
             0.0
         };
-        let d = c.delay - speaking;
+        let cap = if self.cfg.cap_delay {
+            self.runtime.model().yield_threshold
+        } else {
+            f64::INFINITY
+        };
+        let d = c.delay.min(cap) - speaking;
         if d.is_finite() { d.max(0.0) } else { 0.0 }
     }
 
@@ -410,8 +435,7 @@ impl Brain {
 
     fn decide_with(&mut self, t: f64, trigger: Trigger, extra: Option<&Step>, out: &mut Output) {
         let w = self.history.window(extra);
-        let x = self.runtime.encode(&inputs(&w));
-        let result = self.runtime.decide_with_probabilities(&x);
+        let result = self.runtime.decide_in(&inputs(&w), &self.memory);
         let (probs, d) = match result {
             Ok(r) => r,
             Err(e) => {
@@ -441,12 +465,20 @@ impl Brain {
             due,
             model_generation: self.generation,
         });
-        // A newer decision replaces the one waiting (ch. 2.4.4.2).
-        self.pending = chosen.zip(due).map(|(chosen, due)| Pending {
-            due,
-            chosen,
-            trigger,
-            actions: self.history.actions(),
-        });
+        // A newer decision to act replaces the one waiting (ch. 2.4.4.2);
+        // a decision to do nothing (a backchannel, a pause) does not drop
+        // an answer still owed to the customer.
+        match chosen.zip(due) {
+            Some((chosen, due)) => {
+                self.pending = Some(Pending {
+                    due,
+                    chosen,
+                    trigger,
+                    actions: self.history.actions(),
+                })
+            }
+            None if trigger == Trigger::Customer && self.cfg.keep_pending => {}
+            None => self.pending = None,
+        }
     }
 }

@@ -15,8 +15,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::StepInput;
+use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
-use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
+use super::space::{FormationKey, SourceRef, SpeechCluster, Wording, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -24,6 +25,7 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
+use crate::text::typical::{Vocabulary, wording};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
@@ -46,6 +48,19 @@ pub struct FitConfig {
     pub train: nn::TrainConfig,
     pub seed: u64,
     pub version: String,
+    /// Words of the shop's catalog (product and feature names, lower
+    /// case): a wording that has a likely recognition error of one of them
+    /// is never chosen as what the robot says. Empty: no check.
+    #[serde(default)]
+    pub vocabulary: Vec<String>,
+    /// A speech cluster is a fact, never said twice in a visit, when at
+    /// most this share of the training visits that have it have it twice.
+    #[serde(default = "default_fact_repeat_share")]
+    pub fact_repeat_share: f64,
+}
+
+fn default_fact_repeat_share() -> f64 {
+    0.2
 }
 
 impl FitConfig {
@@ -62,6 +77,8 @@ impl FitConfig {
             train: nn::TrainConfig::default(),
             seed: 0,
             version: "dev".into(),
+            vocabulary: Vec::new(),
+            fact_repeat_share: default_fact_repeat_share(),
         }
     }
 }
@@ -96,6 +113,15 @@ pub fn history_inputs<'a>(
     })
 }
 
+/// The first action index after the history a decision point may
+/// remember: clerk actions before it are the session's memory there.
+pub fn memory_horizon(steps: &[Step], dp: &DecisionPoint) -> usize {
+    match steps[dp.trigger].kind {
+        StepKind::Action(i) => i,
+        StepKind::Yield { after } => after.map_or(0, |j| j + 1),
+    }
+}
+
 /// A decision point with everything the trainer needs about its response.
 struct Example {
     session: usize,
@@ -122,7 +148,11 @@ pub fn training_set(
         .collect()
 }
 
-/// Fits a bundle; returns its manifest and bytes.
+/// Fits a bundle; returns its manifest and bytes. The stages, in order:
+/// [`abstraction`] (text models and clerk speech clusters), [`examples`]
+/// (decision points with their responses as classes, and each cluster's
+/// wordings per context), [`encode`] (the joint state vectors with the
+/// session memory), [`train`] (the predictor) and [`bundle`].
 pub fn fit(
     sessions: &[Session],
     cfg: &FitConfig,
@@ -134,7 +164,46 @@ pub fn fit(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let threshold = actions::yield_threshold(&sessions).unwrap_or(DEFAULT_YIELD_THRESHOLD);
+    let abs = abstraction(&sessions, cfg, &mut rng, progress)?;
+    progress(Progress::Stage("building decision points"));
+    let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
+    let steps = cfg.predictor.steps();
+    let x = encode(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
+    progress(Progress::Stage("training the predictor"));
+    let (core, metrics) = train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
+    let model = Model {
+        predictor: cfg.predictor,
+        yields: cfg.yields,
+        yield_threshold: threshold,
+        encoder: abs.encoder,
+        space: ex.space,
+        delays: ex.delays,
+        core,
+        golden: Vec::new(),
+    };
+    let mut metrics = metrics;
+    metrics.extend(abs.report);
+    bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
+}
 
+/// What the abstraction stage makes of the records.
+struct Abstraction {
+    encoder: Encoder,
+    clusters: Vec<SpeechCluster>,
+    /// Speech cluster of each clerk utterance, by (session, action).
+    cluster_of: BTreeMap<(usize, usize), u32>,
+    /// What the clustering made of the clerk's speech, for the manifest.
+    report: BTreeMap<String, f64>,
+}
+
+/// Stage 1: the customer, clerk and keyword text models, and the clusters
+/// of clerk utterances with their typical utterances.
+fn abstraction(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Abstraction, PredictError> {
     progress(Progress::Stage("fitting text models"));
     let (mut customer, mut clerk, mut clerk_refs) = (Vec::new(), Vec::new(), Vec::new());
     for (si, s) in sessions.iter().enumerate() {
@@ -156,10 +225,10 @@ pub fn fit(
             clerk.len()
         )));
     }
-    let customer_text = TextModel::fit(&customer, &cfg.customer_text, &mut rng)?;
-    let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, &mut rng)?;
+    let customer_text = TextModel::fit(&customer, &cfg.customer_text, rng)?;
+    let clerk_text = TextModel::fit(&clerk, &cfg.clerk_text, rng)?;
     let all: Vec<&str> = customer.iter().chain(&clerk).copied().collect();
-    let keywords = KeywordModel::fit(&all, &cfg.keywords, &mut rng)?;
+    let keywords = KeywordModel::fit(&all, &cfg.keywords, rng)?;
 
     progress(Progress::Stage("clustering clerk utterances"));
     let vectors: Vec<Vec<f32>> = clerk
@@ -170,7 +239,7 @@ pub fn fit(
             v
         })
         .collect();
-    let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, &mut rng)?;
+    let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, rng)?;
     let clusters: Vec<SpeechCluster> = clustering
         .clusters
         .iter()
@@ -185,24 +254,75 @@ pub fn fit(
                 size: c.members.len(),
                 coherence: c.coherence,
                 speakable: c.speakable,
+                centroid: Vec::new(),
+                on_customer: None,
+                on_yield: None,
+                fact: false,
             }
         })
         .collect();
-    let cluster_of: BTreeMap<(usize, usize), u32> = clerk_refs
+    let mut clusters = clusters;
+    for (k, c) in clusters.iter_mut().zip(&clustering.centroids) {
+        k.centroid = c.clone();
+    }
+    let cluster_of = clerk_refs
         .iter()
         .zip(&clustering.labels)
         .map(|(&r, &l)| (r, l as u32))
         .collect();
-
     let encoder = Encoder::new(
-        Encoder::landmarks_of(&sessions),
+        Encoder::landmarks_of(sessions),
         customer_text,
         clerk_text,
         keywords,
-    );
+    )
+    // The nearest-neighbour baseline matches raw vectors: a multi-hot
+    // memory would outweigh the utterance in its distance (measured: 19
+    // points lost in table 3.1), so it goes without.
+    .with_memory(if cfg.predictor == PredictorKind::Nn {
+        0
+    } else {
+        clusters.len()
+    });
+    let n = clerk.len() as f64;
+    let report = BTreeMap::from([
+        ("clusters".to_owned(), clusters.len() as f64),
+        (
+            "speakable_clusters".to_owned(),
+            clusters.iter().filter(|c| c.speakable).count() as f64,
+        ),
+        ("clerk_utterances".to_owned(), n),
+        ("attached_share".to_owned(), clustering.attached as f64 / n),
+        ("silent_share".to_owned(), clustering.silent_share()),
+    ]);
+    Ok(Abstraction {
+        encoder,
+        clusters,
+        cluster_of,
+        report,
+    })
+}
 
-    progress(Progress::Stage("building decision points"));
-    let sets = training_set(&sessions, cfg.yields, threshold);
+/// What the examples stage makes: the decision points and their classes.
+struct Examples {
+    sets: Vec<(Vec<Step>, Vec<DecisionPoint>)>,
+    examples: Vec<Example>,
+    space: ActionSpace,
+    labels: Vec<u32>,
+    delays: DelayTable,
+}
+
+/// Stage 2: every decision point with the clerk's response as a robot
+/// action (speech cluster, target formation), the action space those
+/// responses span, and the delay table.
+fn examples(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    threshold: f64,
+    clusters: Vec<SpeechCluster>,
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+) -> Result<Examples, PredictError> {
+    let sets = training_set(sessions, cfg.yields, threshold);
     let mut examples = Vec::new();
     for (si, (_, dps)) in sets.iter().enumerate() {
         for dp in dps {
@@ -229,6 +349,8 @@ pub fn fit(
     if examples.is_empty() {
         return Err(PredictError::NoData("no decision points".into()));
     }
+    let mut clusters = clusters;
+    contexts(sessions, &sets, cluster_of, &mut clusters, cfg);
     let space =
         ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
     let labels: Vec<u32> = examples
@@ -247,33 +369,157 @@ pub fn fit(
             .filter(|(l, _)| **l > 0)
             .map(|(l, e)| (*l, e.delay)),
     );
+    Ok(Examples {
+        sets,
+        examples,
+        space,
+        labels,
+        delays,
+    })
+}
 
+/// Stage 3: the last `steps` history steps of every example as joint state
+/// vectors, row-major `[example][step][dim]`, with the session memory (the
+/// clusters the clerk said before the decision point) in the last step.
+fn encode(
+    sessions: &[Session],
+    ex: &Examples,
+    encoder: &Encoder,
+    steps: usize,
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+) -> Vec<f32> {
     let dim = encoder.dim();
-    let steps = cfg.predictor.steps();
-    let mut x = vec![0f32; examples.len() * steps * dim];
+    let mut x = vec![0f32; ex.examples.len() * steps * dim];
     let mut buf = vec![0f32; dim];
-    for (n, e) in examples.iter().enumerate() {
-        let (st, _) = &sets[e.session];
+    let said: Vec<Vec<Option<Said>>> = sessions
+        .iter()
+        .enumerate()
+        .map(|(si, s)| {
+            (0..s.actions.len())
+                .map(|ai| {
+                    let c = cluster_of.get(&(si, ai))?;
+                    Some((*c, target_formation(s, ai).target))
+                })
+                .collect()
+        })
+        .collect();
+    for (n, e) in ex.examples.iter().enumerate() {
+        let (st, _) = &ex.sets[e.session];
         let inputs = history_inputs(&sessions[e.session], st, &e.dp);
+        let memory = Memory::before(&said[e.session], memory_horizon(st, &e.dp));
         for (k, inp) in inputs[HISTORY - steps..].iter().enumerate() {
             encoder.encode(*inp, &mut buf);
+            if k + 1 == steps {
+                encoder.encode_memory(memory.clusters(), &mut buf);
+            }
             x[(n * steps + k) * dim..(n * steps + k + 1) * dim].copy_from_slice(&buf);
         }
     }
+    x
+}
 
-    progress(Progress::Stage("training the predictor"));
+/// Part of stage 2: each cluster's wording as an answer and after a
+/// yield (the typical of the members said in that context), its typical
+/// checked against the catalog's vocabulary, and whether it is a fact
+/// (clerks seldom say it twice in a visit).
+fn contexts(
+    sessions: &[Session],
+    sets: &[(Vec<Step>, Vec<DecisionPoint>)],
+    cluster_of: &BTreeMap<(usize, usize), u32>,
+    clusters: &mut [SpeechCluster],
+    cfg: &FitConfig,
+) {
+    let corpus: Vec<&str> = cluster_of
+        .keys()
+        .filter_map(|&(si, ai)| sessions[si].actions[ai].speech.as_ref())
+        .map(|s| s.text.as_str())
+        .collect();
+    let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
+    // (cluster, after a yield) -> the members said in that context.
+    let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
+    for (si, (steps, dps)) in sets.iter().enumerate() {
+        for dp in dps {
+            let Response::Clerk { first, last, .. } = dp.response else {
+                continue;
+            };
+            let after_yield = matches!(steps[dp.trigger].kind, StepKind::Yield { .. });
+            if let Some((ai, &c)) =
+                (first..=last).find_map(|i| cluster_of.get(&(si, i)).map(|c| (i, c)))
+            {
+                by_context
+                    .entry((c, after_yield))
+                    .or_default()
+                    .push((si, ai));
+            }
+        }
+    }
+    let text = |(si, ai): (usize, usize)| -> &str {
+        sessions[si].actions[ai]
+            .speech
+            .as_ref()
+            .map_or("", |s| s.text.as_str())
+    };
+    let pick = |refs: &[(usize, usize)]| -> Option<Wording> {
+        let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
+        wording(&texts, &vocab).map(|k| Wording {
+            text: texts[k].to_owned(),
+            source: SourceRef {
+                session: sessions[refs[k].0].header.session.clone(),
+                index: refs[k].1,
+            },
+        })
+    };
+    for ((c, after_yield), refs) in &by_context {
+        let w = pick(refs);
+        let k = &mut clusters[*c as usize];
+        if *after_yield {
+            k.on_yield = w;
+        } else {
+            k.on_customer = w;
+        }
+    }
+    // Members per cluster and per session, for the typical and the facts.
+    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
+    for (&r, &c) in cluster_of {
+        members[c as usize].push(r);
+    }
+    for (k, refs) in clusters.iter_mut().zip(&members) {
+        // The core's typical stays unless it is a likely misrecognition.
+        if vocab.suspect(&k.typical)
+            && let Some(w) = pick(refs)
+        {
+            k.typical = w.text;
+            k.source = w.source;
+        }
+        let mut per_session: BTreeMap<usize, usize> = BTreeMap::new();
+        for &(si, _) in refs {
+            *per_session.entry(si).or_default() += 1;
+        }
+        let once = per_session.len() as f64;
+        let twice = per_session.values().filter(|&&n| n > 1).count() as f64;
+        k.fact = k.speakable && once > 0.0 && twice <= cfg.fact_repeat_share * once;
+    }
+}
+
+/// Stage 4: the predictor proper, and what training measured.
+fn train(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    ex: &Examples,
+    encoder: &Encoder,
+    x: &[f32],
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Core, BTreeMap<String, f64>), PredictError> {
+    let dim = encoder.dim();
+    let steps = cfg.predictor.steps();
+    let classes = ex.space.classes();
     let mut metrics = BTreeMap::new();
     let core = match cfg.predictor {
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
-            nb.groups = groups(&encoder, steps);
-            Core::Bayes(NaiveBayes::fit(
-                &x,
-                steps * dim,
-                &labels,
-                space.classes(),
-                &nb,
-            )?)
+            nb.groups = groups(encoder, steps);
+            Core::Bayes(NaiveBayes::fit(x, steps * dim, &ex.labels, classes, &nb)?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
             let arch = match cfg.predictor {
@@ -281,10 +527,10 @@ pub fn fit(
                 PredictorKind::Dnn3 => Arch::Dnn3,
                 _ => Arch::Dnn3Am,
             };
-            let mut net = Net::new(arch, dim, steps, space.classes(), &cfg.net, &mut rng)?;
+            let mut net = Net::new(arch, dim, steps, classes, &cfg.net, rng)?;
             let data = nn::Dataset {
-                x: x.clone(),
-                y: labels.clone(),
+                x: x.to_vec(),
+                y: ex.labels.clone(),
                 steps,
                 dim,
             };
@@ -300,32 +546,35 @@ pub fn fit(
             Core::Onnx(nn::onnx::export(&net))
         }
         PredictorKind::Nn => {
-            let responses = examples
+            let responses = ex
+                .examples
                 .iter()
                 .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
                 .collect();
             Core::Knn {
-                tree: KdTree::build(&x, dim),
+                tree: KdTree::build(x, dim),
                 responses,
             }
         }
     };
+    Ok((core, metrics))
+}
 
-    let mut model = Model {
-        predictor: cfg.predictor,
-        yields: cfg.yields,
-        yield_threshold: threshold,
-        encoder,
-        space,
-        delays,
-        core,
-        golden: Vec::new(),
-    };
-    model.golden = golden(&model, &x, steps * dim)?;
+/// Stage 5: golden inputs, the manifest, and the content-hashed bytes.
+fn bundle(
+    sessions: &[Session],
+    cfg: &FitConfig,
+    mut model: Model,
+    x: &[f32],
+    decision_points: usize,
+    mut metrics: BTreeMap<String, f64>,
+) -> Result<(Manifest, Vec<u8>), PredictError> {
+    let width = model.steps() * model.encoder.dim();
+    model.golden = golden(&model, x, width)?;
     let mut stores: Vec<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
     stores.sort();
     stores.dedup();
-    metrics.insert("yield_threshold".into(), threshold);
+    metrics.insert("yield_threshold".into(), model.yield_threshold);
     let manifest = Manifest {
         version: cfg.version.clone(),
         predictor: cfg.predictor.as_str().to_owned(),
@@ -334,7 +583,7 @@ pub fn fit(
         body_len: 0,
         sessions: sessions.len(),
         stores,
-        decision_points: examples.len(),
+        decision_points,
         classes: model.space.classes(),
         seed: cfg.seed,
         metrics,
@@ -367,8 +616,12 @@ fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
             out.push(o..o + w);
             o += w;
         }
-        // The flags that say what the step is.
-        out.push(o..(s + 1) * dim);
+        // The flags that say what the step is, then the session memory.
+        let memory = encoder.memory_width();
+        out.push(o..(s + 1) * dim - memory);
+        if memory > 0 {
+            out.push((s + 1) * dim - memory..(s + 1) * dim);
+        }
     }
     out
 }

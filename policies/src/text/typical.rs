@@ -9,7 +9,7 @@
 //! S = Σ w_j t_j, the similarity sum of i to all other members is
 //! t_i·S − 1, so a cluster of any size costs one pass over its members.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use super::tokenize::tokens;
 
@@ -94,6 +94,90 @@ pub fn typical(
     (best.0, coherence)
 }
 
+/// The wording to speak among `texts` (one cluster's members in one
+/// context): the most central by TF cosine, leaving out any that
+/// [`Vocabulary::suspect`] flags; `None` for no texts. When every text is
+/// suspect, the most central.
+pub fn wording(texts: &[&str], vocabulary: &Vocabulary) -> Option<usize> {
+    if texts.is_empty() {
+        return None;
+    }
+    let tf = tf_vectors(texts);
+    let members: Vec<usize> = (0..texts.len()).collect();
+    let weights = vec![1.0; texts.len()];
+    let mut scratch = Vec::new();
+    let allowed: Vec<usize> = members
+        .iter()
+        .copied()
+        .filter(|&i| !vocabulary.suspect(texts[i]))
+        .collect();
+    let pool = if allowed.is_empty() {
+        &members
+    } else {
+        &allowed
+    };
+    let (k, _) = typical(pool, &weights, &tf, &mut scratch);
+    Some(pool[k])
+}
+
+/// The catalog's words (product and feature names) and the places they
+/// are said in, learned from a corpus of utterances: a word outside the
+/// vocabulary said, somewhere in the corpus, exactly where a vocabulary
+/// word is said (same neighbours on both sides) is likely the
+/// recognizer's error for it. A recurring confusion ("canon" heard as
+/// "cannon", "color" as "kara") is frequent, so frequency cannot tell it
+/// from the real word; its context can.
+#[derive(Debug, Clone, Default)]
+pub struct Vocabulary {
+    words: HashSet<String>,
+    slots: HashSet<(String, String)>,
+}
+
+impl Vocabulary {
+    /// `words` lower case; `corpus`: the utterances whose contexts count.
+    pub fn new(words: impl IntoIterator<Item = String>, corpus: &[&str]) -> Self {
+        let words: HashSet<String> = words.into_iter().map(|w| w.to_lowercase()).collect();
+        let mut slots = HashSet::new();
+        if !words.is_empty() {
+            for t in corpus {
+                let w = tokens(t);
+                for (i, x) in w.iter().enumerate() {
+                    if words.contains(x) {
+                        slots.insert(slot(&w, i));
+                    }
+                }
+            }
+        }
+        Self { words, slots }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty()
+    }
+
+    /// Whether `text` has a content word outside the vocabulary in a place
+    /// where the corpus says a vocabulary word.
+    pub fn suspect(&self, text: &str) -> bool {
+        if self.words.is_empty() {
+            return false;
+        }
+        let w = tokens(text);
+        w.iter().enumerate().any(|(i, t)| {
+            !self.words.contains(t) && !is_stop(t) && self.slots.contains(&slot(&w, i))
+        })
+    }
+}
+
+fn slot(w: &[String], i: usize) -> (String, String) {
+    let prev = if i == 0 { "<s>" } else { w[i - 1].as_str() };
+    let next = w.get(i + 1).map_or("</s>", String::as_str);
+    (prev.to_owned(), next.to_owned())
+}
+
+fn is_stop(t: &str) -> bool {
+    super::stopwords::is_stop_word(t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +215,29 @@ mod tests {
         assert!(coh < 0.05, "{coh}");
         let (_, lone) = typical(&[0], &[1.0], &tf, &mut Vec::new());
         assert_eq!(lone, 0.0);
+    }
+
+    #[test]
+    fn a_recurring_misrecognition_of_a_catalog_word_is_never_the_wording() {
+        // "kara" is how the recognizer often hears "color"; as a duplicate
+        // it would be the most central wording. "the color is" is said
+        // elsewhere in the corpus, not among these texts.
+        let texts = [
+            "this kara is red",
+            "this kara is red",
+            "this kara is red",
+            "this color is red",
+            "yes this color is red",
+        ];
+        let corpus = ["i like this color is it red", "kara soda"];
+        let vocab = Vocabulary::new(["color".to_string(), "red".to_string()], &corpus);
+        let bad: Vec<bool> = texts.iter().map(|t| vocab.suspect(t)).collect();
+        assert_eq!(bad, [true, true, true, false, false]);
+        assert!(!vocab.suspect("kara soda"), "a word of its own context");
+        let k = wording(&texts, &vocab).unwrap();
+        assert_eq!(texts[k], "this color is red");
+        // Without a vocabulary nothing is suspect: the duplicates win.
+        let k = wording(&texts, &Vocabulary::default()).unwrap();
+        assert_eq!(texts[k], "this kara is red");
     }
 }
