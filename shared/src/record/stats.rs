@@ -41,19 +41,26 @@ pub fn word_errors<S: AsRef<str>>(reference: &[S], hypothesis: &[S]) -> usize {
 /// The recognizer against the truth's clean text, for one speaker.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct AsrCounts {
+    /// Words of the clean (true) texts.
     pub words: usize,
+    /// Word edits (substitutions, insertions, deletions) from clean to recognized.
     pub errors: usize,
+    /// Utterances with a clean text to compare with.
     pub utterances: usize,
+    /// Utterances recognized with at least one word error.
     pub wrong_utterances: usize,
     /// Utterances whose meaning a coder judged (see [`RecordStats::add_understood`]).
     pub judged: usize,
+    /// Judged utterances whose meaning survived recognition.
     pub understood: usize,
 }
 
 impl AsrCounts {
+    /// Word accuracy: one minus word edits per clean word.
     pub fn word_accuracy(&self) -> f64 {
         1.0 - self.errors as f64 / self.words.max(1) as f64
     }
+    /// Share of utterances recognized without a single word error.
     pub fn utterance_accuracy(&self) -> f64 {
         1.0 - self.wrong_utterances as f64 / self.utterances.max(1) as f64
     }
