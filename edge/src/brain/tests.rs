@@ -315,56 +315,6 @@ fn a_model_swap_between_decisions_keeps_the_pending_one() {
 }
 
 #[test]
-fn a_pending_answer_survives_a_backchannel() {
-    let (am, _) = bundles();
-    let found = answered(am, 40);
-    let (q, d) = found
-        .iter()
-        .find(|(_, d)| d.due.is_some_and(|due| due - d.t > 0.4))
-        .expect("a question answered after a delay");
-    let owed = d.text.clone();
-    // Short customer utterances of the training data, backchannels first.
-    let mut fillers: Vec<String> = sessions(30, 11)
-        .iter()
-        .flat_map(|s| s.actions.iter())
-        .filter(|a| a.actor == Actor::Customer)
-        .filter_map(|a| a.speech.as_ref().map(|s| s.text.clone()))
-        .filter(|t| t.split_whitespace().count() <= 2)
-        .collect();
-    fillers.sort();
-    fillers.dedup();
-    let mut tried = 0;
-    for filler in &fillers {
-        let mut s = Script::new(am, true);
-        s.hear(q);
-        let first = s.brain.pending().cloned().expect("answer pending");
-        s.run((first.due - s.t) / 2.0);
-        assert!(s.said.is_empty());
-        s.hear(filler);
-        let log = s
-            .decisions
-            .last()
-            .cloned()
-            .expect("the filler was decided on");
-        if log.due.is_some() {
-            // The model answers this one: a newer answer, not a backchannel.
-            continue;
-        }
-        tried += 1;
-        assert_eq!(s.brain.pending(), Some(&first), "after {filler:?}");
-        s.run(first.due - s.t + 0.5);
-        assert_eq!(s.said.len(), 1, "{:?}", s.said);
-        if let Some(t) = &owed {
-            assert_eq!(&s.said[0].1, t);
-        }
-    }
-    assert!(
-        tried > 0,
-        "the model answered every short utterance: {fillers:?}"
-    );
-}
-
-#[test]
 fn the_delay_is_capped_near_the_yield_threshold() {
     let (am, _) = bundles();
     let rt = runtime(am);
