@@ -176,6 +176,7 @@ fn main() {
             brain: BrainConfig::default(),
             calibration: Some(cal),
             log_dir: Some(logs.clone()),
+            record_id_seed: None,
         },
         Some((manifest.version.clone(), rt)),
     );

@@ -177,6 +177,7 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         },
         calibration,
         log_dir: log_dir.clone(),
+        record_id_seed: None,
     };
     let keys = Keys::new(&cfg.prefix)?;
     let trust = Trust::load(&cfg.learner_keys).context("edge.learner_keys")?;

@@ -237,7 +237,13 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
         let is_dropped = note.as_ref().is_some_and(|m| m["visit"] == "dropped");
         // A log cut before its begin message names its session by file.
         let id = session_of(&bytes);
-        let has_record = id.as_ref().is_some_and(|s| stored.contains(s));
+        // A record's id is the visit's id and an unguessable suffix.
+        let has_record = id.as_ref().is_some_and(|s| {
+            stored.iter().any(|r| {
+                r.strip_prefix(s.as_str())
+                    .is_some_and(|t| t.starts_with('/'))
+            })
+        });
         match (has_record, is_dropped) {
             (true, false) => recorded += 1,
             (false, true) => dropped += 1,

@@ -59,6 +59,17 @@ fn wait_exit(c: &mut Child) {
     }
 }
 
+/// A learner key pair in `dir/keys`, as an operator makes one; every store
+/// file of these tests pins its public half.
+fn new_learner_keys(dir: &Path) {
+    let keys = hri()
+        .args(["keys", "new-learner", "--out"])
+        .arg(dir.join("keys"))
+        .output()
+        .unwrap();
+    assert!(keys.status.success(), "{keys:?}");
+}
+
 fn store_file(dir: &Path, name: &str, router: &str) -> std::path::PathBuf {
     let configs = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs");
     let text = std::fs::read_to_string(format!("{configs}/stores/{name}.toml"))
@@ -92,12 +103,7 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
         &d.join("router.log"),
         "hri router",
     );
-    let keys = hri()
-        .args(["keys", "new-learner", "--out"])
-        .arg(d.join("keys"))
-        .output()
-        .unwrap();
-    assert!(keys.status.success(), "{keys:?}");
+    new_learner_keys(d);
     let fleet_toml = d.join("fleet.toml");
     std::fs::write(
         &fleet_toml,
@@ -279,6 +285,7 @@ fn a_second_agent_with_the_same_identity_is_refused_progress_shows_and_sigterm_p
         &d.join("router.log"),
         "hri router",
     );
+    new_learner_keys(d);
     let cfg = store_file(d, "store-a", &router_ep);
     let edge = |data: &str, sessions: &str, keep: bool| {
         let data = d.join(data);

@@ -53,7 +53,7 @@ fn fit_config(version: &str) -> FitConfig {
 }
 
 fn training_sessions() -> Vec<Session> {
-    human_sessions(&store(), &SimParams::default(), 40, 31)
+    human_sessions(&store(), &SimParams::default(), 80, 31)
 }
 
 fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
@@ -93,6 +93,7 @@ fn agent_logging(mode: EdgeMode, with_model: bool, log_dir: Option<&std::path::P
             brain: BrainConfig::default(),
             calibration: Some(cal.clone()),
             log_dir: log_dir.map(|d| d.to_owned()),
+            record_id_seed: None,
         },
         model,
     )
@@ -152,6 +153,11 @@ fn a_serving_agent_answers_customers_and_reports_a_human_robot_record() {
         decisions.extend(p.decisions);
         records.extend(p.record);
         files.extend(p.log);
+        // A visit with a record leaves its log open until the record is
+        // queued; this test queues nothing, so it closes the log itself.
+        if let Some(open) = p.open_log {
+            files.push(open.close().unwrap());
+        }
     }
     // One MCAP per visit, with the sensor channels and the agent's own.
     assert_eq!(files.len(), 3);

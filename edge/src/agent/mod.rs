@@ -42,6 +42,11 @@ pub struct AgentSetup {
     pub calibration: Option<StoreCalibration>,
     /// Folder of the per-visit MCAPs; `None` writes none.
     pub log_dir: Option<PathBuf>,
+    /// `None` (a shop): record ids end in 64 bits from the OS, so nobody
+    /// can claim a visit's id ahead. `Some(seed)`: the bits are derived
+    /// from the seed and the visit, so a simulated fleet (the demo) gives
+    /// the same ids, hence the same held-out partition, on every run.
+    pub record_id_seed: Option<u64>,
 }
 
 /// Counts over the agent's life, for its status and the console.

@@ -5,6 +5,7 @@
 use hri_policies::abstraction::{AbstractParams, abstract_session};
 use hri_shared::config::EdgeMode;
 use hri_shared::record::Session;
+use sha2::{Digest, Sha256};
 
 use super::{Agent, Produced, Visit};
 
@@ -13,7 +14,13 @@ use super::{Agent, Produced, Visit};
 /// record under an id, so a forger could claim a visit's id before the
 /// edge sends it. 64 random bits cannot be guessed ahead. The visit log
 /// keeps the bridge's id, a prefix of the record's.
-pub(crate) fn unguessable(id: &str) -> String {
+pub(crate) fn unguessable(id: &str, seed: Option<u64>) -> String {
+    if let Some(seed) = seed {
+        let mut h = Sha256::new();
+        h.update(seed.to_le_bytes());
+        h.update(id.as_bytes());
+        return format!("{id}/{}", hri_shared::signing::hex(&h.finalize()[..8]));
+    }
     let mut r = [0u8; 8];
     match getrandom::fill(&mut r) {
         Ok(()) => format!("{id}/{}", hri_shared::signing::hex(&r)),
@@ -69,7 +76,7 @@ impl Agent {
             Ok(a) => {
                 self.stats.records += 1;
                 let mut s = a.session;
-                s.header.session = unguessable(&s.header.session);
+                s.header.session = unguessable(&s.header.session, self.setup.record_id_seed);
                 Some(s)
             }
             Err(e) => {

@@ -79,6 +79,7 @@ pub(super) async fn start_shop(
             brain: BrainConfig::default(),
             calibration: Some(calibration),
             log_dir: Some(logs),
+            record_id_seed: Some(a.seed * 100 + k),
         },
         None,
     );
