@@ -153,7 +153,7 @@ impl StatusServer {
                     _ = async { let _ = stop_rx.wait_for(|s| *s).await; } => break,
                     r = q.recv_async() => match r { Ok(r) => r, Err(_) => break },
                 };
-                let json = serde_json::to_vec(&board.snapshot()).unwrap_or_default();
+                let json = hri_shared::encode::json(&board.snapshot());
                 if let Err(e) = query.reply(&status, json).await {
                     tracing::debug!("status reply not sent: {e}");
                 }

@@ -89,7 +89,7 @@ impl RolloutState {
     }
 
     pub fn save(&self, path: &Path) -> Result<(), RolloutError> {
-        let json = serde_json::to_vec_pretty(self).unwrap_or_default();
+        let json = hri_shared::encode::json_pretty(self);
         durable::write_atomic(path, &json).map_err(|e| RolloutError::File {
             path: path.display().to_string(),
             message: e.to_string(),

@@ -93,10 +93,7 @@ pub async fn admin(
             let body = q.payload().map(|p| p.to_bytes().into_owned());
             let res = handle(&session, &shared, &commands, &key, body.as_deref()).await;
             let sent = match res {
-                Ok(r) => {
-                    q.reply(&key, serde_json::to_vec(&r).unwrap_or_default())
-                        .await
-                }
+                Ok(r) => q.reply(&key, hri_shared::encode::json(&r)).await,
                 Err(e) => q.reply_err(e).await,
             };
             if let Err(e) = sent {

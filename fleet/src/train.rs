@@ -408,7 +408,7 @@ fn fit_and_judge(
 /// Writes `<data_dir>/runs/<id>.json` atomically.
 pub fn write_record(data_dir: &Path, rec: &RunRecord) -> Result<(), TrainError> {
     let path = data_dir.join("runs").join(format!("{}.json", rec.id));
-    let json = serde_json::to_vec_pretty(rec).unwrap_or_default();
+    let json = hri_shared::encode::json_pretty(rec);
     durable::write_atomic(&path, &json).map_err(|source| TrainError::Record { path, source })
 }
 

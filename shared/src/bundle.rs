@@ -122,8 +122,7 @@ pub fn encode(manifest: &Manifest, body: &[u8]) -> Vec<u8> {
     let mut m = manifest.clone();
     m.body_sha256 = sha256_hex(body);
     m.body_len = body.len() as u64;
-    // Our own struct of strings and numbers always serializes.
-    let json = serde_json::to_vec(&m).unwrap_or_default();
+    let json = crate::encode::json(&m);
     let mut out = Vec::with_capacity(8 + 2 + 4 + json.len() + 8 + body.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT.to_le_bytes());

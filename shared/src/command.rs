@@ -107,8 +107,7 @@ impl RobotCommand {
 
     /// The JSON message as published.
     pub fn to_json(&self) -> Vec<u8> {
-        // Strings, numbers and a tagged enum: serializing cannot fail.
-        serde_json::to_vec(self).unwrap_or_default()
+        crate::encode::json(self)
     }
 
     /// Parses a command, refusing another format version.

@@ -14,6 +14,7 @@ pub mod command;
 pub mod config;
 pub mod deictic;
 pub mod durable;
+pub mod encode;
 pub mod envelope;
 pub mod eval;
 pub mod geometry;

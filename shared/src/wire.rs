@@ -118,8 +118,7 @@ pub const ROLLOUT_DOMAIN: &str = "hri.rollout/2";
 fn rollout_message(prefix: &str, r: &Rollout) -> Vec<u8> {
     let mut m = prefix.as_bytes().to_vec();
     m.push(0);
-    // A struct of strings, numbers and maps always serializes.
-    m.extend(postcard::to_allocvec(r).unwrap_or_default());
+    m.extend(crate::encode::postcard(r));
     m
 }
 

@@ -72,8 +72,7 @@ impl StoreCalibration {
 
     /// The file's bytes: pretty-printed JSON.
     pub fn to_json(&self) -> Vec<u8> {
-        // Plain structs with string keys: serializing cannot fail.
-        serde_json::to_vec_pretty(self).unwrap_or_default()
+        hri_shared::encode::json_pretty(self)
     }
 
     /// Parses a calibration file and checks its format and store.

@@ -62,8 +62,7 @@ pub struct Model {
 
 impl Model {
     pub fn to_body(&self) -> Vec<u8> {
-        // Our own plain types always encode.
-        postcard::to_allocvec(self).unwrap_or_default()
+        hri_shared::encode::postcard(self)
     }
 
     pub fn from_body(schema: u16, body: &[u8]) -> Result<Self, PredictError> {

@@ -94,7 +94,8 @@ pub fn render_zenoh_json5(endpoints: &ZenohEndpoints, mode: ZenohMode) -> String
             }
         }
     }
-    let body = serde_json::to_string_pretty(&Value::Object(root)).unwrap_or_default();
+    // `{:#}` is serde_json's own indented form of a value, which cannot fail.
+    let body = format!("{:#}", Value::Object(root));
     format!("// Rendered by hri from its TOML configuration; scouting is off.\n{body}\n")
 }
 

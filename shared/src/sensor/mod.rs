@@ -261,15 +261,12 @@ impl SensorMessage {
 
     /// The JSON body, exactly as the spec spells it.
     pub fn to_json(&self) -> Vec<u8> {
-        // Serializing these plain structs cannot fail: no maps with
-        // non-string keys, no custom serializers.
-        let r = match self {
-            SensorMessage::Session(m) => serde_json::to_vec(m),
-            SensorMessage::Tracks(m) => serde_json::to_vec(m),
-            SensorMessage::Speech(m) => serde_json::to_vec(m),
-            SensorMessage::Truth(m) => serde_json::to_vec(m),
-        };
-        r.unwrap_or_default()
+        match self {
+            SensorMessage::Session(m) => crate::encode::json(m),
+            SensorMessage::Tracks(m) => crate::encode::json(m),
+            SensorMessage::Speech(m) => crate::encode::json(m),
+            SensorMessage::Truth(m) => crate::encode::json(m),
+        }
     }
 }
 
