@@ -314,6 +314,19 @@ fn a_second_agent_with_the_same_identity_is_refused_progress_shows_and_sigterm_p
     let first_args = edge("one", "1", true);
     let first_args: Vec<&str> = first_args.iter().map(String::as_str).collect();
     let (mut first, lines) = spawn(&first_args, &d.join("one.log"), "");
+    // Its first progress line comes from the running agent, whose token is
+    // then up: a twin started earlier could itself hold the identity for a
+    // moment and have the first agent refused instead.
+    let t0 = Instant::now();
+    loop {
+        let remaining = LIMIT.saturating_sub(t0.elapsed());
+        let line = lines
+            .recv_timeout(remaining)
+            .expect("the first agent reports progress");
+        if line.starts_with("progress:") {
+            break;
+        }
+    }
 
     // A twin (same store and robot, another data folder) is refused once
     // the first agent's liveliness token is visible.
