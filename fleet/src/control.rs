@@ -19,7 +19,7 @@ use crate::ingest::IngestEvent;
 use crate::registry::Registry;
 use crate::rollout::{Change, RolloutState};
 use crate::schedule::{Clock, Schedule, Trigger};
-use crate::store::{SessionFilter, SessionStore};
+use crate::sessions::{SessionFilter, SessionStore};
 use crate::train::{self, LearnConfig, RunRecord};
 use crate::{probe, train::read_records};
 

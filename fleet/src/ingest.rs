@@ -17,7 +17,7 @@ use tokio::sync::{broadcast, watch};
 use zenoh::query::Query;
 
 use crate::budget::{Budget, Permit};
-use crate::store::{Incoming, PutOutcome, SessionEntry, SessionStore, relative_path};
+use crate::sessions::{Incoming, PutOutcome, SessionEntry, SessionStore, relative_path};
 
 /// Most records written in one batch (one index transaction).
 pub const MAX_BATCH: usize = 64;

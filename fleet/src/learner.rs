@@ -16,7 +16,7 @@ use crate::ingest::{self, IngestError, IngestEvent};
 use crate::registry::{Registry, RegistryError};
 use crate::rollout::{RolloutError, RolloutState};
 use crate::schedule::{Clock, SystemClock};
-use crate::store::{SessionStore, StoreError};
+use crate::sessions::{SessionStore, StoreError};
 use crate::train::{LearnConfig, RunRecord};
 use hri_net::{ZenohConfigError, zenoh_config};
 

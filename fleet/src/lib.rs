@@ -17,5 +17,5 @@ pub mod registry;
 pub mod rollout;
 pub mod schedule;
 pub mod serve;
-pub mod store;
+pub mod sessions;
 pub mod train;

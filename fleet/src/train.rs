@@ -19,7 +19,7 @@ pub use crate::gate::Score;
 use crate::gate::{self, GateReport, GateRule, ProductionTraining};
 use crate::registry::Registry;
 use crate::schedule::{Trigger, parse_time_of_day};
-use crate::store::{SessionEntry, SessionFilter, SessionStore};
+use crate::sessions::{SessionEntry, SessionFilter, SessionStore};
 
 /// What the learner trains and how it judges; from `fleet.toml`, with the
 /// fit settings open so tests can shrink them.
@@ -168,7 +168,7 @@ fn format_1() -> u32 {
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
     #[error("session store: {0}")]
-    Store(#[from] crate::store::StoreError),
+    Store(#[from] crate::sessions::StoreError),
     #[error("reading {path}: {message}")]
     Read { path: PathBuf, message: String },
     #[error("model: {0}")]

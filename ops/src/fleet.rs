@@ -14,7 +14,7 @@ use hri_fleet::admin::{self, FleetStatus, RolloutRequest};
 use hri_fleet::ingest::IngestEvent;
 use hri_fleet::learner::{Learner, LearnerConfig};
 use hri_fleet::rollout::Stage;
-use hri_fleet::store::{SessionFilter, SessionStore};
+use hri_fleet::sessions::{SessionFilter, SessionStore};
 use hri_shared::config::FleetConfig;
 use hri_shared::record::Source;
 use tokio::sync::broadcast::error::RecvError;

@@ -1,7 +1,7 @@
 //! A kill between two durable steps leaves a state the next start
 //! handles: each test crafts on disk exactly what the kill would leave and
 //! starts again (a real learner over loopback Zenoh where one is involved).
-//! The index's `.broken` rename is covered in `fleet/src/store/tests.rs`,
+//! The index's `.broken` rename is covered in `fleet/src/sessions/tests.rs`,
 //! the visit logs in `edge/tests/recover.rs` and, with real kills, in
 //! `ops/tests/edge_kill.rs`.
 
@@ -11,7 +11,7 @@ use hri_edge::outbox::Outbox;
 use hri_edge::uplink::Uplink;
 use hri_fleet::learner::Learner;
 use hri_fleet::rollout::{RolloutState, Stage};
-use hri_fleet::store::{SessionFilter, SessionStore};
+use hri_fleet::sessions::{SessionFilter, SessionStore};
 use hri_shared::durable;
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;

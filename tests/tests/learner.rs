@@ -14,7 +14,7 @@ use hri_fleet::learner::Learner;
 use hri_fleet::registry::Registry;
 use hri_fleet::rollout::Stage;
 use hri_fleet::schedule::{ManualClock, Trigger};
-use hri_fleet::store::SessionStore;
+use hri_fleet::sessions::SessionStore;
 use hri_fleet::train::{self, LearnConfig};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_policies::text::Dim;

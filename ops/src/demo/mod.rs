@@ -251,7 +251,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         let r = status.robots.iter().find(|r| r.store == row.store);
         let sessions = learner
             .store()
-            .list(&hri_fleet::store::SessionFilter {
+            .list(&hri_fleet::sessions::SessionFilter {
                 store: Some(row.store.clone()),
                 ..Default::default()
             })
