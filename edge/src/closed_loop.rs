@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use hri_policies::motion;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{Actor, Session};
 use hri_sim::{Clerk, Decision, Goal, Interpreter, Measures, Perception, Say, SimParams, Visit};
@@ -29,14 +28,6 @@ pub struct RobotClerk {
     pub stats: RobotStats,
     /// Decision logs of the current visit, when kept.
     pub log: Option<Vec<DecisionLog>>,
-}
-
-fn pose(p: hri_sim::clerk::Pose) -> motion::Pose {
-    motion::Pose {
-        x: p.x,
-        y: p.y,
-        theta: p.theta,
-    }
 }
 
 impl RobotClerk {
@@ -87,8 +78,8 @@ impl Clerk for RobotClerk {
             others: &[],
             t: p.t,
             heard: &heard,
-            customer: p.customer.map(pose),
-            me: pose(p.me),
+            customer: p.customer,
+            me: p.me,
             moving: p.moving,
             speaking: p.speaking,
             customer_speaking: p.customer_speaking,

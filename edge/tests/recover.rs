@@ -81,12 +81,14 @@ fn a_log_cut_at_any_byte_rebuilds_to_the_messages_of_its_complete_chunks() {
             assert!(rec.complete && rec.damage.is_none(), "{rec:?}");
             assert_eq!(kept.len(), all.len());
         } else if cut > 8 {
-            // Cut in the data section: damage; in the summary: the data
-            // was all there.
+            // Bytes left behind are always explained; a cut in the middle
+            // of a record is damage, one that falls between two records
+            // is a clean early end. Complete means the data was all there.
             assert!(
-                rec.damage.is_some() != rec.complete,
+                rec.bytes_kept == cut as u64 || rec.damage.is_some(),
                 "cut at {cut}: {rec:?}"
             );
+            assert!(!(rec.complete && rec.damage.is_some()), "cut at {cut}");
             assert!(!rec.complete || kept.len() == all.len(), "cut at {cut}");
         }
     }

@@ -226,8 +226,11 @@ async fn a_truncated_log_replays_what_precedes_the_damage() {
     let path = write_log(dir.path(), "full.mcap", &visit());
     let bytes = std::fs::read(&path).unwrap();
     // A crash mid-write: the tail, with the chunk in progress, is lost.
+    // Cut in the middle of the data section (compressed chunks are small
+    // beside the summary, so half the file may hold all the data).
+    let data_end = mcap::read::footer(&bytes).unwrap().summary_start as usize;
     let cut = dir.path().join("cut.mcap");
-    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    std::fs::write(&cut, &bytes[..data_end / 2]).unwrap();
     let contents = log::read_log(&cut).unwrap();
     assert!(contents.damage.is_some());
     let (got, end, _) = replay_all(&cut, Pacing::Fast, SourceOptions::default()).await;

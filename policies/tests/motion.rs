@@ -234,13 +234,13 @@ fn target_formations_by_lookahead() {
         (
             vec![("middle", 4.0), ("canon", 12.0)],
             vec![("middle", 6.0), ("canon", 10.0)],
-            Formation::present_object("canon"),
+            Formation::present("canon"),
         ),
         // The clerk joins the customer at nikon.
         (
             vec![("service_counter", 4.0), ("nikon", 14.0)],
             vec![("nikon", 30.0)],
-            Formation::present_object("nikon"),
+            Formation::present("nikon"),
         ),
         // The clerk goes back to the counter, the customer browses sony.
         (
@@ -326,7 +326,7 @@ fn formations_over_time_match_the_scripted_truth() {
             continue;
         };
         let truth = match (k.as_str(), c.as_str()) {
-            (a, b) if a == b => Formation::present_object(a),
+            (a, b) if a == b => Formation::present(a),
             ("service_counter", _) => Formation::waiting(),
             _ => Formation::none(),
         };

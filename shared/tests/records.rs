@@ -197,3 +197,16 @@ fn stats_count_actors_gaps_and_visits() {
     assert!((st.mean_clerk_gap().unwrap() - 9.5).abs() < 1e-9);
     assert_eq!(st.customer_visits["canon"], 1);
 }
+
+#[test]
+fn formation_kinds_index_their_place_and_spell_as_the_format_says() {
+    for (i, k) in record::FormationKind::ALL.into_iter().enumerate() {
+        assert_eq!(k.index(), i, "{k:?}: a one-hot slot or confusion row");
+        let json = serde_json::to_string(&k).expect("a kind serializes");
+        assert_eq!(
+            json,
+            format!("\"{}\"", k.as_str()),
+            "docs/session-record.md spelling"
+        );
+    }
+}

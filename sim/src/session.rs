@@ -342,7 +342,7 @@ impl<'a> SessionRun<'a> {
         let at = (!me.is_moving()).then_some(me.last.as_str());
         let act = {
             let ca = self.clerk_act.as_ref().map(|(m, ok)| (m.as_ref(), *ok));
-            let near = me.pose.dist(&clerk.pose) < 2.0 || clerk.destination() == me.destination();
+            let near = me.pose.dist(clerk.pose) < 2.0 || clerk.destination() == me.destination();
             let obs = CustomerObs {
                 t,
                 clerk_act: ca,

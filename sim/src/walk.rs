@@ -11,19 +11,8 @@ pub fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// A position with body orientation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-}
-
-impl Pose {
-    pub fn dist(&self, o: &Pose) -> f64 {
-        (self.x - o.x).hypot(self.y - o.y)
-    }
-}
+/// A position with body orientation: the project's one pose type.
+pub use hri_shared::geometry::Pose;
 
 #[derive(Debug, Clone, PartialEq)]
 struct Leg {

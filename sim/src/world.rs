@@ -76,7 +76,7 @@ pub fn nearest_landmark<'a>(store: &'a StoreLayout, p: &Pose) -> &'a str {
 pub fn formation(store: &StoreLayout, customer: &Walker, clerk: &Walker) -> Formation {
     let c_at = (!customer.is_moving()).then_some(customer.last.as_str());
     let k_at = (!clerk.is_moving()).then_some(clerk.last.as_str());
-    formation_of(store, c_at, k_at, customer.pose.dist(&clerk.pose))
+    formation_of(store, c_at, k_at, customer.pose.dist(clerk.pose))
 }
 
 /// The formation reached when the clerk's (and customer's) walks end.

@@ -11,7 +11,6 @@ use hri_shared::record::Actor;
 
 use super::command::{Command, LoggedStep};
 use super::history::{Kind, Step};
-use super::percept::to_motion_formation;
 use super::{Brain, Drive, Observation, Output, Pending};
 
 pub(super) fn logged(s: Option<&Step>) -> LoggedStep {
@@ -67,7 +66,7 @@ impl Brain {
 
     pub(super) fn execute(&mut self, o: &Observation<'_>, p: Pending, out: &mut Output) {
         let text = p.chosen.text.as_deref().filter(|t| !t.trim().is_empty());
-        let target = to_motion_formation(&p.chosen.target);
+        let target = p.chosen.target.clone();
         let goal = self.goal_for(o, &target);
         let moves = goal.is_some_and(|g| g.pos().dist(o.me.pos()) > self.cfg.replan_min_shift);
         // A move-only action to where the robot stands does nothing.
@@ -99,7 +98,7 @@ impl Brain {
         }
         let mut a = self.action(o, Actor::Robot, text);
         a.moved = moves;
-        a.target_formation = Some(p.chosen.target.clone());
+        a.target_formation = Some(target.clone());
         out.acted = Some(self.history.push(Side::Clerk, a));
         self.my_goal = goal.map(|g| g.pos());
         // Only goals that follow the customer need re-planning.

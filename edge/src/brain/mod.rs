@@ -14,6 +14,7 @@ pub mod world;
 #[cfg(test)]
 mod tests;
 
+use hri_policies::abstraction::motion_state;
 use hri_policies::actions::Side;
 use hri_policies::deictic;
 use hri_policies::motion::{
@@ -284,18 +285,18 @@ impl Brain {
         let (customer, cpos) = self.customer_state();
         let shopkeeper = self.own_state(o);
         let formation = match cpos {
-            Some(cp) => percept::to_record(&motion::formation(
+            Some(cp) => motion::formation(
                 Person {
-                    state: &percept::to_motion(&customer),
+                    state: &motion_state(&customer),
                     pos: cp,
                 },
                 Person {
-                    state: &percept::to_motion(&shopkeeper),
+                    state: &motion_state(&shopkeeper),
                     pos: o.me.pos(),
                 },
                 &self.world.landmarks,
                 &self.cfg.formation,
-            )),
+            ),
             None => Formation::none(),
         };
         Action {

@@ -181,7 +181,7 @@ pub fn rebuild(
         library = format!("{} (recovered by hri)", h.library);
     }
     let w = mcap::WriteOptions::new()
-        .compression(None)
+        .compression(Some(mcap::Compression::Zstd))
         .chunk_size(None)
         .profile(profile)
         .library(library)

@@ -1,28 +1,23 @@
-//! Conversions between the motion abstraction's own types and the record's.
+//! The one conversion between the motion abstraction's state and the
+//! record's (formations and landmark kinds are the same types on both
+//! sides).
 //!
-//! The two sets differ on purpose (the motion module states a moving
+//! The two states differ on purpose (the motion module states a moving
 //! person's `from` as optional, the record requires it), so the rules for
 //! filling the gap live in one place: the caller supplies the fallback.
 
-use hri_shared::config::{self, StoreLayout};
+use hri_shared::config::StoreLayout;
 use hri_shared::record;
 
-use crate::motion::types::{Formation, FormationKind, Landmark, LandmarkKind, SpatialState};
+use crate::motion::types::{Landmark, SpatialState};
 
-/// The layout's landmarks as the motion module sees them.
+/// The layout's landmarks as the motion module sees them (a position
+/// instead of the layout's coordinates and facing).
 pub fn landmarks_of(store: &StoreLayout) -> Vec<Landmark> {
     store
         .landmarks
         .iter()
-        .map(|l| {
-            let kind = match l.kind {
-                config::LandmarkKind::Door => LandmarkKind::Door,
-                config::LandmarkKind::Counter => LandmarkKind::Counter,
-                config::LandmarkKind::Display => LandmarkKind::Display,
-                config::LandmarkKind::Area => LandmarkKind::Area,
-            };
-            Landmark::new(&l.id, kind, l.x, l.y)
-        })
+        .map(|l| Landmark::new(&l.id, l.kind, l.x, l.y))
         .collect()
 }
 
@@ -48,40 +43,12 @@ pub fn motion_state(s: &record::SpatialState) -> SpatialState {
     }
 }
 
-/// A motion formation as a record formation (same kind, same target).
-pub fn record_formation(f: &Formation) -> record::Formation {
-    let kind = match f.kind {
-        FormationKind::PresentObject => record::FormationKind::PresentObject,
-        FormationKind::FaceToFace => record::FormationKind::FaceToFace,
-        FormationKind::Waiting => record::FormationKind::Waiting,
-        FormationKind::None => record::FormationKind::None,
-    };
-    record::Formation {
-        kind,
-        target: f.target.clone(),
-    }
-}
-
-/// A record formation as a motion formation (same kind, same target).
-pub fn motion_formation(f: &record::Formation) -> Formation {
-    let kind = match f.kind {
-        record::FormationKind::PresentObject => FormationKind::PresentObject,
-        record::FormationKind::FaceToFace => FormationKind::FaceToFace,
-        record::FormationKind::Waiting => FormationKind::Waiting,
-        record::FormationKind::None => FormationKind::None,
-    };
-    Formation {
-        kind,
-        target: f.target.clone(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn states_and_formations_round_trip() {
+    fn states_round_trip() {
         let states = [
             SpatialState::Stopped { at: "sony".into() },
             SpatialState::Moving {
@@ -104,13 +71,5 @@ mod tests {
             record_state(&orphan, "door"),
             record::SpatialState::moving("door", Some("canon"))
         );
-        for f in [
-            Formation::present_object("nikon"),
-            Formation::face_to_face(),
-            Formation::waiting(),
-            Formation::none(),
-        ] {
-            assert_eq!(motion_formation(&record_formation(&f)), f);
-        }
     }
 }

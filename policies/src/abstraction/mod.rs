@@ -15,7 +15,7 @@ mod session;
 mod store;
 mod tidy;
 
-pub use convert::{landmarks_of, motion_formation, motion_state, record_formation, record_state};
+pub use convert::{landmarks_of, motion_state, record_state};
 pub use input::{SessionLog, Utterance};
 pub use report::{AbstractionReport, FIELDS, FieldAgreement, match_actions, true_moves};
 pub use session::{AbstractParams, Abstracted, abstract_session};

@@ -4,7 +4,6 @@
 
 use hri_shared::record::{Action, Session, SpatialState};
 
-use super::convert::motion_formation;
 use super::session::Abstracted;
 use crate::motion::{FormationScore, MoveTruth, target_hit_rate};
 
@@ -129,10 +128,7 @@ impl AbstractionReport {
         for (i, j) in match_actions(p, t, window) {
             let (a, b) = (&p[i], &t[j]);
             self.matched += 1;
-            self.formation.add(
-                &motion_formation(&a.formation),
-                &motion_formation(&b.formation),
-            );
+            self.formation.add(&a.formation, &b.formation);
             for (k, agree) in field_agreement(a, b).into_iter().enumerate() {
                 if let Some(ok) = agree {
                     self.fields[k].total += 1;

@@ -9,7 +9,7 @@
 use hri_shared::record::{Action, Actor, Session, SessionHeader, Source, Speech};
 
 use super::AbstractError;
-use super::convert::{record_formation, record_state};
+use super::convert::record_state;
 use super::input::SessionLog;
 use super::store::StoreCalibration;
 use super::tidy::tidy;
@@ -170,13 +170,7 @@ pub fn abstract_session(
         );
         let target_formation = e.actor.is_clerk().then(|| {
             let tk = k_walk.map_or(t, |w| t.max(w.t0 + 1e-3).min(w.t1));
-            record_formation(&target_formation_by_lookahead(
-                tk,
-                &ctrack,
-                &ktrack,
-                &cal.landmarks,
-                &p.formation,
-            ))
+            target_formation_by_lookahead(tk, &ctrack, &ktrack, &cal.landmarks, &p.formation)
         });
         actions.push(Action {
             t,
@@ -188,7 +182,7 @@ pub fn abstract_session(
             moved: e.walk.is_some(),
             customer: record_state(&cs, &c_from),
             shopkeeper: record_state(&ks, &k_from),
-            formation: record_formation(&f),
+            formation: f,
             target_formation,
             truth: None,
         });

@@ -75,7 +75,7 @@ pub fn formation(
     if let (Some(a), Some(b)) = (c_display, k_display)
         && a == b
     {
-        return Formation::present_object(a);
+        return Formation::present(a);
     }
     let close = customer.pos.dist(clerk.pos) <= p.face_to_face_distance;
     let k_counter = at_kind(&clerk, landmarks, LandmarkKind::Counter);
@@ -147,7 +147,7 @@ pub fn target_formation_by_lookahead(
             .spans_between(ta, ta + horizon)
             .any(|s| s.state.at() == Some(dest) || s.state.to() == Some(dest));
         if follows {
-            return Formation::present_object(dest);
+            return Formation::present(dest);
         }
     }
     let Some((c_state, c_pos)) = at_t(customer, ta) else {
@@ -198,7 +198,7 @@ mod tests {
         let f = |c, k| formation(c, k, &lm, &p);
         assert_eq!(
             f(at(&sony, 0.5, 8.0), at(&sony, 1.5, 8.5)),
-            Formation::present_object("sony")
+            Formation::present("sony")
         );
         // Same distance, different displays: not presenting, and at a display.
         assert_eq!(

@@ -133,12 +133,12 @@ mod tests {
     #[test]
     fn formation_score_counts_kind_and_target() {
         let t = [
-            Formation::present_object("sony"),
+            Formation::present("sony"),
             Formation::waiting(),
             Formation::face_to_face(),
         ];
         let e = [
-            Formation::present_object("canon"),
+            Formation::present("canon"),
             Formation::waiting(),
             Formation::none(),
         ];

@@ -124,7 +124,7 @@ mod tests {
         let cust = Point::new(1.3, 8.5);
         let robot = Point::new(4.0, 5.0);
         let g = robot_goal(
-            &Formation::present_object("sony"),
+            &Formation::present("sony"),
             cust,
             Point::default(),
             robot,
@@ -151,7 +151,7 @@ mod tests {
         let lm = shop_layout();
         let p = ProxemicsParams::default();
         let canon = Point::new(7.5, 8.0);
-        let f = Formation::present_object("canon");
+        let f = Formation::present("canon");
         let robot = Point::new(7.5, 4.0);
         // Walking towards canon from the south-west vs from the north.
         let (ca, va) = (Point::new(5.0, 6.0), Point::new(0.7, 0.5));
@@ -210,7 +210,7 @@ mod tests {
         assert!(robot_goal(&Formation::none(), cust, Point::default(), cust, &lm, &p).is_none());
         assert!(
             robot_goal(
-                &Formation::present_object("leica"),
+                &Formation::present("leica"),
                 cust,
                 Point::default(),
                 cust,

@@ -1,11 +1,13 @@
-//! The small value types of the motion abstraction (points, samples, segments, landmarks, formations).
-//!
-//! These are local on purpose: the session-record types in hri-shared may
-//! evolve separately; converting is a few lines at the edge.
+//! The small value types of the motion abstraction (samples, segments,
+//! landmarks, motion states). Formations and landmark kinds are the
+//! record's and the store layout's own types, so a formation computed here
+//! goes into a record unchanged.
 
 use serde::{Deserialize, Serialize};
 
+pub use hri_shared::config::LandmarkKind;
 pub use hri_shared::geometry::{Point, Pose};
+pub use hri_shared::record::{Formation, FormationKind};
 
 /// One tracker observation of one person.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -70,20 +72,6 @@ pub struct Segment {
     pub mean: Point,
 }
 
-/// What a landmark is; formations need the kind.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LandmarkKind {
-    /// The entrance.
-    Door,
-    /// The service counter: a clerk here with the customer elsewhere is waiting.
-    Counter,
-    /// A product display; its `pos` is the product itself.
-    Display,
-    /// Any other named area.
-    Area,
-}
-
 /// A named semantic place of a store layout (spec: lowercase snake_case id).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Landmark {
@@ -119,80 +107,6 @@ pub fn nearest_landmark(landmarks: &[Landmark], p: Point) -> Option<&Landmark> {
 /// The kind of the landmark called `id`, if the layout has it.
 pub fn landmark_kind(landmarks: &[Landmark], id: &str) -> Option<LandmarkKind> {
     landmarks.iter().find(|l| l.id == id).map(|l| l.kind)
-}
-
-/// The kind of spatial formation of customer and clerk (thesis 2.4.2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FormationKind {
-    /// Both at the same product.
-    PresentObject,
-    /// Close to each other, not at a product.
-    FaceToFace,
-    /// The clerk at the service counter, the customer not.
-    Waiting,
-    /// None of the three.
-    None,
-}
-
-impl FormationKind {
-    /// Every kind, in [`FormationKind::index`] order.
-    pub const ALL: [FormationKind; 4] = [
-        FormationKind::PresentObject,
-        FormationKind::FaceToFace,
-        FormationKind::Waiting,
-        FormationKind::None,
-    ];
-    /// Position in [`FormationKind::ALL`] (0..4): a confusion-matrix row or column.
-    pub fn index(self) -> usize {
-        match self {
-            FormationKind::PresentObject => 0,
-            FormationKind::FaceToFace => 1,
-            FormationKind::Waiting => 2,
-            FormationKind::None => 3,
-        }
-    }
-}
-
-/// A spatial formation and its target: the product for `present_object`,
-/// otherwise `None` (spec: session-record.md `formation`).
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct Formation {
-    /// Which formation.
-    pub kind: FormationKind,
-    /// The product for `present_object`, `None` otherwise.
-    pub target: Option<String>,
-}
-
-impl Formation {
-    /// Presenting `product`.
-    pub fn present_object(product: &str) -> Self {
-        Self {
-            kind: FormationKind::PresentObject,
-            target: Some(product.to_string()),
-        }
-    }
-    /// Face to face, no target.
-    pub fn face_to_face() -> Self {
-        Self {
-            kind: FormationKind::FaceToFace,
-            target: None,
-        }
-    }
-    /// Waiting, no target.
-    pub fn waiting() -> Self {
-        Self {
-            kind: FormationKind::Waiting,
-            target: None,
-        }
-    }
-    /// No formation, no target.
-    pub fn none() -> Self {
-        Self {
-            kind: FormationKind::None,
-            target: None,
-        }
-    }
 }
 
 /// A participant's abstracted motion state (spec: stopped -> `at`; moving ->

@@ -176,6 +176,12 @@ impl FormationKind {
         FormationKind::None,
     ];
 
+    /// Position in [`FormationKind::ALL`] (0..4): a confusion-matrix row
+    /// or column, an encoder's one-hot slot.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
     /// The JSON spelling, e.g. `present_object`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -212,6 +218,16 @@ impl Formation {
             kind: FormationKind::PresentObject,
             target: Some(product.to_owned()),
         }
+    }
+
+    /// Face to face, no target.
+    pub fn face_to_face() -> Self {
+        Self::of(FormationKind::FaceToFace)
+    }
+
+    /// The clerk waiting at the counter, no target.
+    pub fn waiting() -> Self {
+        Self::of(FormationKind::Waiting)
     }
 
     /// A formation of `kind` without a target.

@@ -135,9 +135,10 @@ pub struct JsonMcapWriter<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> JsonMcapWriter<W> {
-    /// Chunked and indexed, uncompressed (this build has no zstd or lz4):
-    /// sensor JSON is small and the `mcap` CLI compresses on demand.
-    /// Chunks as [`ChunkPolicy::SHORT`].
+    /// Chunked, indexed and zstd-compressed: tracker JSON repeats itself
+    /// frame after frame, so a visit's log shrinks several times, and every
+    /// MCAP reader (Foxglove, the `mcap` CLI and libraries) decompresses
+    /// zstd. Chunks as [`ChunkPolicy::SHORT`].
     pub fn new(out: W) -> Result<Self, McapLogError> {
         Self::with_policy(out, ChunkPolicy::SHORT)
     }
@@ -147,7 +148,7 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
         // The crate's own size limit stays off: it would close a chunk
         // without flushing it. `flush_chunk` does both.
         let w = mcap::WriteOptions::new()
-            .compression(None)
+            .compression(Some(mcap::Compression::Zstd))
             .chunk_size(None)
             .library(concat!("hri/", env!("CARGO_PKG_VERSION")))
             .create(out)?;
