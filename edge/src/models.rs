@@ -92,6 +92,10 @@ pub struct ReceiverStatus {
     /// Announcements not followed: undecodable, unsigned, mis-signed, or
     /// older than the highest seq followed (a replay).
     pub ignored: u64,
+    /// The seq of the announcement `desired` was read from: once it shows,
+    /// this robot knows what that announcement asks of it, so a caller
+    /// can wait for "read and not followed" instead of sleeping.
+    pub seq: Option<u64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -330,7 +334,10 @@ async fn follow(
             last_seq = Some(ann.seq);
         }
         let desired = ann.desired(&cfg.store, &cfg.robot).map(str::to_owned);
-        status.send_modify(|s| s.desired = desired.clone());
+        status.send_modify(|s| {
+            s.desired = desired.clone();
+            s.seq = Some(ann.seq);
+        });
         let Some(want) = desired else { continue };
         let running = status.borrow().version.clone();
         if running.as_deref() == Some(want.as_str()) {

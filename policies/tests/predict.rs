@@ -1,5 +1,6 @@
 //! The learner end to end on simulated sessions: fit, bundle, load, decide,
-//! evaluate; never reading truth; refusing broken bundles.
+//! evaluate; refusing broken bundles. That the learner never reads truth
+//! is shown on the whole fleet path, in `tests/tests/truth_blind.rs`.
 
 use hri_policies::predict::{FitConfig, PredictError, PredictorKind, Runtime, evaluate, fit};
 use hri_policies::text::Dim;
@@ -68,24 +69,6 @@ fn every_predictor_fits_loads_and_decides() {
                     .is_none_or(|p| p.attention.is_none())
             }));
         }
-    }
-}
-
-#[test]
-fn stripping_truth_changes_no_bundle() {
-    let train = sessions(12, 3);
-    assert!(
-        train
-            .iter()
-            .flat_map(|s| &s.actions)
-            .any(|a| a.truth.is_some()),
-        "the simulator writes truth"
-    );
-    let stripped: Vec<Session> = train.iter().map(Session::without_truth).collect();
-    for kind in [PredictorKind::Nb3, PredictorKind::Dnn3Am] {
-        let (_, a) = fit(&train, &config(kind), &mut |_| {}).unwrap();
-        let (_, b) = fit(&stripped, &config(kind), &mut |_| {}).unwrap();
-        assert!(a == b, "{kind:?}: truth changed the bundle");
     }
 }
 

@@ -68,8 +68,17 @@ fn typical_utterances_carry_their_clusters_meaning() {
         agreement.speakable_share,
         agreement.purity
     );
-    // Measured 0.8+ on speakable clusters; the floor leaves room for
-    // simulator changes while still failing if clustering stops tracking meaning.
-    assert!(agreement.speakable_share > 0.6, "{agreement:?}");
-    assert!(agreement.purity > 0.5, "{agreement:?}");
+    // Regression floors just under what this seed gives (neither the
+    // thesis nor an issue sets a figure): speakable typical = majority
+    // 0.902, purity 0.664 when they were set.
+    assert!(
+        agreement.speakable_share >= 0.88,
+        "speakable typical = majority {:.3}, was 0.902: {agreement:?}",
+        agreement.speakable_share
+    );
+    assert!(
+        agreement.purity >= 0.64,
+        "purity {:.3}, was 0.664: {agreement:?}",
+        agreement.purity
+    );
 }

@@ -18,7 +18,7 @@ pub struct Heard {
     pub meaning: Option<Meaning>,
 }
 
-/// The true spatial states, given only to a clerk that hears truth (a
+/// The true spatial states, given only to a clerk that [`Clerk::sees_truth`] (a
 /// human clerk sees where people go).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
@@ -82,9 +82,17 @@ pub trait Clerk {
     fn actor(&self) -> Actor;
     /// The demonstrator or robot id written to the record header.
     fn id(&self) -> String;
-    /// Whether the simulator may hand it true meanings and states.
+    /// Whether the simulator may hand it the true meaning of what it
+    /// hears (a human understands what was meant, a robot only what the
+    /// recognizer wrote).
     fn hears_truth(&self) -> bool {
         false
+    }
+    /// Whether the simulator may hand it the true [`Scene`]. Apart from
+    /// hearing, so a robot that understands speech from text alone can
+    /// still be given where people are (the tracker's job, not the test's).
+    fn sees_truth(&self) -> bool {
+        self.hears_truth()
     }
     /// A new visit begins (the clerk is at the service counter).
     fn reset(&mut self) {}

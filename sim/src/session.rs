@@ -107,8 +107,10 @@ pub struct SessionRun<'a> {
     actor: Actor,
     /// A simulated human demonstrator (else a robot).
     human: bool,
-    /// The clerk may be handed true meanings and states.
+    /// The clerk may be handed the true meanings of what it hears.
     clerk_hears_truth: bool,
+    /// The clerk may be handed the true scene.
+    clerk_sees_truth: bool,
     customer: Customer,
     customer_body: Walker,
     clerk_body: Walker,
@@ -137,6 +139,7 @@ impl<'a> SessionRun<'a> {
         let actor = clerk.actor();
         let human = actor == Actor::Shopkeeper;
         let clerk_hears_truth = clerk.hears_truth();
+        let clerk_sees_truth = clerk.sees_truth();
         clerk.reset();
         let customer = Customer::sample(store, params, &mut rng);
         let (door, door_f) = stand_point(store, DOOR, Role::Customer, &mut rng);
@@ -170,6 +173,7 @@ impl<'a> SessionRun<'a> {
             actor,
             human,
             clerk_hears_truth,
+            clerk_sees_truth,
             customer,
             customer_body,
             clerk_body,
@@ -407,7 +411,7 @@ impl<'a> SessionRun<'a> {
     /// The clerk perceives and acts: begins an utterance, or walks in silence.
     fn clerk_turn(&mut self, clerk: &mut dyn Clerk) {
         let (store, params, t) = (self.visit.store, self.visit.params, self.t);
-        let scene = self.clerk_hears_truth.then(|| Scene {
+        let scene = self.clerk_sees_truth.then(|| Scene {
             customer: self.customer_body.state(),
             clerk: self.clerk_body.state(),
             customer_moved: self.customer_moved.take(),

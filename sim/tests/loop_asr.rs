@@ -11,7 +11,8 @@ use hri_sim::meaning::matches;
 use hri_sim::phrases::words;
 use hri_sim::run::{human_clerk, human_session};
 use hri_sim::{
-    AsrParams, Clerk, Decision, Interpreter, Measures, Perception, SimParams, Visit, run_session,
+    AsrParams, Clerk, Decision, Heard, Interpreter, Measures, Perception, SimParams, Visit,
+    run_session,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -57,18 +58,38 @@ fn asr_rates_are_near_the_thesis() {
     let mut acc = AsrAccuracy::default();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let utts = utterances(&s, false);
-    let mut nonsense = 0.0;
+    let (mut lost, mut expected, mut variance) = (0usize, 0.0, 0.0);
     for (clean, _, _) in &utts {
-        acc.add(clean, &recognize(clean, &AsrParams::default(), &mut rng));
-        nonsense += nonsense_chance(&AsrParams::default(), words(clean).len());
+        let heard = recognize(clean, &AsrParams::default(), &mut rng);
+        acc.add(clean, &heard);
+        // Lost whole: not one word of what was said came back.
+        let said = words(clean);
+        lost += usize::from(!words(&heard).iter().any(|w| said.contains(w)));
+        let p = nonsense_chance(&AsrParams::default(), said.len());
+        expected += p;
+        variance += p * (1.0 - p);
     }
     // Some utterances are lost whole, short ones more often; the rest of
     // the lost meaning goes through word errors (sentence-level
-    // correctness is in `tests/speech.rs`).
-    let nonsense = nonsense / utts.len() as f64;
+    // correctness is in `tests/speech.rs`). Counted from the outputs; the
+    // band is issue 12's (5-12 %).
+    let n = utts.len() as f64;
+    let nonsense = lost as f64 / n;
+    eprintln!(
+        "lost whole: {lost} of {} utterances ({nonsense:.3}); the parameters expect {:.1}",
+        utts.len(),
+        expected
+    );
     assert!(
         (0.05..=0.12).contains(&nonsense),
-        "nonsense share {nonsense}"
+        "{lost} of {} recognized utterances lost whole ({nonsense:.3}), issue 12's band is 5-12 %",
+        utts.len()
+    );
+    // And the recognizer does what its parameters say (within 4 sigma).
+    assert!(
+        (lost as f64 - expected).abs() <= 4.0 * variance.sqrt(),
+        "{lost} lost whole, {expected:.1} +- {:.1} expected",
+        variance.sqrt()
     );
     let p = AsrParams::default();
     assert!(nonsense_chance(&p, 2) > nonsense_chance(&p, 12));
@@ -119,25 +140,48 @@ fn the_interpreter_recovers_clerk_meanings() {
     assert_eq!(interp.interpret("bingo toast"), None);
 }
 
-/// A robot that speaks what a human clerk would, but only as text: the
-/// simulator must interpret it, and it sees no truth.
-struct TextOnly(hri_sim::HumanClerk);
+/// A robot that decides as a human clerk would, but through text both
+/// ways: the simulator hands it no true meaning, it understands the
+/// customer from the recognizer's words with the interpreter, and it
+/// speaks text alone, which the simulator interprets to judge it. It is
+/// handed the scene (where people stand and walk), which a robot's
+/// tracker gives it.
+struct TextOnly<'a> {
+    clerk: hri_sim::HumanClerk,
+    interp: &'a Interpreter,
+    /// Customer utterances heard, and how many came with a meaning.
+    heard: usize,
+    handed_meaning: usize,
+}
 
-impl Clerk for TextOnly {
+impl Clerk for TextOnly<'_> {
     fn actor(&self) -> Actor {
         Actor::Robot
     }
     fn id(&self) -> String {
         "robot-text".into()
     }
-    fn hears_truth(&self) -> bool {
+    fn sees_truth(&self) -> bool {
         true
     }
     fn reset(&mut self) {
-        self.0.reset();
+        self.clerk.reset();
     }
     fn tick(&mut self, p: &Perception<'_>) -> Decision {
-        let mut d = self.0.tick(p);
+        self.heard += p.heard.len();
+        self.handed_meaning += p.heard.iter().filter(|h| h.meaning.is_some()).count();
+        let understood: Vec<Heard> = p
+            .heard
+            .iter()
+            .map(|h| Heard {
+                meaning: self.interp.interpret_customer(&h.text),
+                ..h.clone()
+            })
+            .collect();
+        let mut d = self.clerk.tick(&Perception {
+            heard: &understood,
+            ..p.clone()
+        });
         if let Some(s) = &mut d.say {
             s.meaning = None;
         }
@@ -150,21 +194,46 @@ fn a_text_only_robot_is_judged_through_the_interpreter() {
     let s = store();
     let params = SimParams::default();
     let interp = Interpreter::new(&s.catalog);
-    let mut m = Measures::default();
+    let (mut m, mut human) = (Measures::default(), Measures::default());
+    let (mut heard, mut handed) = (0, 0);
     for i in 0..30 {
-        let mut robot = TextOnly(human_clerk(&s, &params, 9, i));
-        let o = run_session(&Visit::new(&s, &params, &interp, 9, i), &mut robot);
+        let visit = Visit::new(&s, &params, &interp, 9, i);
+        let mut robot = TextOnly {
+            clerk: human_clerk(&s, &params, 9, i),
+            interp: &interp,
+            heard: 0,
+            handed_meaning: 0,
+        };
+        let o = run_session(&visit, &mut robot);
         assert!(record::validate(&o.session).is_empty());
         m.add(&o.measures);
+        (heard, handed) = (heard + robot.heard, handed + robot.handed_meaning);
+        human.add(&run_session(&visit, &mut human_clerk(&s, &params, 9, i)).measures);
     }
-    // It decides like the human; judged from its text alone it must still
-    // score near the human (the interpreter's misses are the difference).
+    assert!(heard > 100, "{heard} customer utterances heard");
+    assert_eq!(
+        handed, 0,
+        "the simulator handed a text-only robot true meanings"
+    );
+    // It decides like the human on what the interpreter makes of the
+    // recognizer's words, and is judged on what the interpreter makes of
+    // its own: both ways' misses are the difference to the human.
+    let (r, h) = (m.behaviour_correctness(), human.behaviour_correctness());
     eprintln!(
-        "text-only robot: behaviour {:.3}, proactivity {:.3}",
-        m.behaviour_correctness(),
+        "text-only robot: behaviour {r:.3} ({:.3} of the human's {h:.3}), proactivity {:.3}",
+        r / h,
         m.proactivity()
     );
-    assert!(m.behaviour_correctness() > 0.8, "{m:?}");
+    assert!(
+        r < h,
+        "robot {r:.3}, human {h:.3}: hearing text cost nothing"
+    );
+    // A regression floor: measured 0.860 of the human (0.842 / 0.979).
+    assert!(
+        r / h >= 0.83,
+        "{:.3} of the human; it was 0.860 when this floor was set: {m:?}",
+        r / h
+    );
 }
 
 #[test]

@@ -68,8 +68,17 @@ async fn main() {
             tx.clone(),
         ));
     }
-    // Let every edge's subscription reach the learner first.
-    tokio::time::sleep(Duration::from_secs(2)).await;
+    // Every edge has had an answer to its first rollout query. It declared
+    // its subscription before asking, on the same link, so the learner
+    // knows of the subscription too: the rollout below reaches all.
+    let t_sub = Instant::now();
+    while receivers.iter().any(|r| r.status().seq.is_none()) {
+        assert!(
+            t_sub.elapsed() < Duration::from_secs(120),
+            "not every edge heard the learner"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     let t0 = Instant::now();
     learner
         .start_rollout("v1", Some(Vec::new()))

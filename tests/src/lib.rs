@@ -103,6 +103,23 @@ pub async fn wait_until(limit: Duration, mut cond: impl FnMut() -> bool) -> bool
     cond()
 }
 
+/// [`wait_until`] for a condition that has to ask over the network (a
+/// learner's status): polled every 20 ms, each answer awaited in turn.
+pub async fn wait_until_async<F, Fut>(limit: Duration, mut cond: F) -> bool
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = bool>,
+{
+    let t0 = Instant::now();
+    while t0.elapsed() < limit {
+        if cond().await {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    cond().await
+}
+
 /// Every `*.jsonl` file below `dir`, recursively.
 pub fn jsonl_files(dir: &Path) -> Vec<std::path::PathBuf> {
     let mut out = Vec::new();

@@ -40,10 +40,9 @@ fn store() -> StoreLayout {
     StoreLayout::load(p.as_ref()).unwrap()
 }
 
-/// A small DNN-1 (run by tract) and a calibration, fitted once per binary.
 /// The model's fit settings; the same seed and data give the same net.
-fn fit_config(version: &str) -> FitConfig {
-    let mut cfg = FitConfig::new(PredictorKind::Dnn1);
+fn fit_config(kind: PredictorKind, version: &str) -> FitConfig {
+    let mut cfg = FitConfig::new(kind);
     cfg.customer_text.dim = Dim::Fixed(24);
     cfg.clerk_text.dim = Dim::Fixed(24);
     cfg.keywords.lsa.dim = Dim::Fixed(16);
@@ -56,12 +55,18 @@ fn training_sessions() -> Vec<Session> {
     human_sessions(&store(), &SimParams::default(), 80, 31)
 }
 
+/// A small DNN-1 (run by tract) and a calibration, fitted once per binary.
 fn fixtures() -> &'static (Vec<u8>, StoreCalibration) {
     static F: OnceLock<(Vec<u8>, StoreCalibration)> = OnceLock::new();
     F.get_or_init(|| {
         let store = store();
         let params = SimParams::default();
-        let (_, bytes) = fit(&training_sessions(), &fit_config("v-test"), &mut |_| {}).unwrap();
+        let (_, bytes) = fit(
+            &training_sessions(),
+            &fit_config(PredictorKind::Dnn1, "v-test"),
+            &mut |_| {},
+        )
+        .unwrap();
         let interp = Interpreter::new(&store.catalog);
         let logs: Vec<SessionLog> = (0..8)
             .map(|i| {
@@ -290,7 +295,7 @@ async fn commands_reach_a_robot_bridge_over_zenoh_as_the_core_decided() {
         .await
         .unwrap();
     let edge = edge_session(port).await;
-    wait_for_peer(&edge).await;
+    wait_for_subscriber(&edge, "hri/store-a/robot-1/cmd/say").await;
     let (_stop_tx, stop) = watch::channel(false);
     let report = run(
         agent(EdgeMode::Serve, true),
@@ -310,15 +315,16 @@ async fn commands_reach_a_robot_bridge_over_zenoh_as_the_core_decided() {
     assert!(!report.latencies.command_us.is_empty());
 }
 
-/// Until `s` is connected to a peer, and a little more for the peer's
-/// subscriber declaration to arrive.
-async fn wait_for_peer(s: &zenoh::Session) {
-    let t0 = std::time::Instant::now();
-    while s.info().peers_zid().await.count() == 0 {
-        assert!(t0.elapsed() < LIMIT, "no peer");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-    tokio::time::sleep(Duration::from_millis(300)).await;
+/// Until `s` knows of a subscriber to `key` (Zenoh's matching status of a
+/// publisher that never puts): a command sent from then on reaches it.
+async fn wait_for_subscriber(s: &zenoh::Session, key: &'static str) {
+    let probe = s.declare_publisher(key).await.unwrap();
+    let matched = || async { probe.matching_status().await.is_ok_and(|m| m.matching()) };
+    assert!(
+        wait_until_async(LIMIT, matched).await,
+        "no subscriber to {key}"
+    );
+    probe.undeclare().await.unwrap();
 }
 
 /// A stand-in learner: answers record queries with `Stored` only while
@@ -405,31 +411,82 @@ async fn collected_records_leave_the_outbox_only_when_acknowledged() {
     assert_eq!(distinct.len(), 5, "{offered:?}");
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_rollout_during_service_swaps_the_model_without_losing_a_decision() {
-    // v2 is the same net as the running model under another version, so
-    // every decision must come out exactly as without the swap.
-    let (_, v2) = fit(&training_sessions(), &fit_config("v2"), &mut |_| {}).unwrap();
-    let mut core = agent(EdgeMode::Serve, true);
-    let (mut decisions, mut commands) = (0, 0);
-    for m in &messages(0..3) {
-        let p = core.handle(m);
-        decisions += p.decisions.len();
+/// `(t, class, text, model generation)`: what says which model decided.
+type Decided = (f64, u32, Option<String>, u32);
+
+/// The decisions of the fixture's agent on `msgs`, with `v2` installed
+/// once `swap_after` decisions have been taken (between two messages, as
+/// the live loop installs).
+fn decided_offline(
+    msgs: &[SensorMessage],
+    v2: &[u8],
+    swap_after: Option<usize>,
+) -> (Vec<Decided>, usize) {
+    let mut a = agent(EdgeMode::Serve, true);
+    let (mut ds, mut commands) = (Vec::new(), 0);
+    let mut swapped = false;
+    let mut take = |p: hri_edge::agent::Produced, ds: &mut Vec<Decided>| {
         commands += p.commands.len();
+        ds.extend(
+            p.decisions
+                .into_iter()
+                .map(|d| (d.t, d.class, d.text, d.model_generation)),
+        );
+    };
+    for m in msgs {
+        if !swapped && swap_after.is_some_and(|k| ds.len() >= k) {
+            a.install("v2".into(), Runtime::load(v2).unwrap().1);
+            swapped = true;
+        }
+        take(a.handle(m), &mut ds);
     }
-    assert!(decisions > 0);
+    take(a.close(), &mut ds);
+    (ds, commands)
+}
+
+/// The decisions a live agent logged in its visit logs, in order.
+fn decided_in_logs(logs: &[std::path::PathBuf]) -> Vec<Decided> {
+    let mut out = Vec::new();
+    for f in logs {
+        let log = hri_edge::log::read_log(f).unwrap();
+        for e in log.entries.iter().filter(|e| e.topic == "/hri/decision") {
+            let v: serde_json::Value = serde_json::from_slice(&e.data).unwrap();
+            out.push((
+                v["t"].as_f64().unwrap(),
+                v["class"].as_u64().unwrap() as u32,
+                v["text"].as_str().map(str::to_owned),
+                v["model_generation"].as_u64().unwrap() as u32,
+            ));
+        }
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
+    // v2 is another predictor on the same data, so it decides otherwise:
+    // a decision after the swap shows which model took it.
+    let (_, v2) = fit(
+        &training_sessions(),
+        &fit_config(PredictorKind::Nb1, "v2"),
+        &mut |_| {},
+    )
+    .unwrap();
+    let msgs = messages(0..3);
+    let (v1_only, _) = decided_offline(&msgs, &v2, None);
+    let count = v1_only.len() / 3;
+    assert!(count > 0, "{} decisions", v1_only.len());
 
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
     let lc = learner_config(&dir.path().join("fleet"), port);
     registry_of(&lc).put("v2", &v2).unwrap();
     let (learner, _ev) = hri_fleet::learner::Learner::start(&lc).await.unwrap();
-    let session = edge_session(port).await;
-    let mut w = wiring(Some(session), None, Duration::ZERO);
+    let mut w = wiring(Some(edge_session(port).await), None, Duration::ZERO);
     w.models_dir = Some(dir.path().join("models"));
     w.trust = trust_of(&lc);
-    // Real time at 30x: the three visits take about 11 s, and the
-    // rollout lands in the middle of them.
+    // Real time at 30x: the three visits take about 11 s, long enough to
+    // count a third of the decisions and roll out during the rest.
     let srcs = sim_sources(
         &store(),
         &SimParams::default(),
@@ -439,9 +496,28 @@ async fn a_rollout_during_service_swaps_the_model_without_losing_a_decision() {
         SourceOptions::default(),
     )
     .unwrap();
+    let logs = dir.path().join("logs");
     let (_stop_tx, stop) = watch::channel(false);
-    let task = tokio::spawn(run(agent(EdgeMode::Serve, true), srcs, w, stop));
-    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let task = tokio::spawn(run(
+        agent_logging(EdgeMode::Serve, true, Some(&logs)),
+        srcs,
+        w,
+        stop,
+    ));
+    // Count the robot's decisions as `hri fleet status` sees them.
+    let decided = || async {
+        learner
+            .status()
+            .await
+            .robots
+            .iter()
+            .filter_map(|r| r.status.as_ref())
+            .any(|s| s.decisions >= count as u64)
+    };
+    assert!(
+        wait_until_async(LIMIT, decided).await,
+        "never {count} decisions"
+    );
     assert!(!task.is_finished(), "the replay ended before the rollout");
     learner.start_rollout("v2", Some(Vec::new())).await.unwrap();
     let report = task.await.unwrap();
@@ -452,8 +528,31 @@ async fn a_rollout_during_service_swaps_the_model_without_losing_a_decision() {
         report.stats
     );
     assert_eq!(report.stats.swaps, 1);
-    assert_eq!(report.stats.decisions as usize, decisions);
-    assert_eq!(report.stats.commands as usize, commands);
     assert!(dir.path().join("models/current.hri").is_file());
+
+    let live = decided_in_logs(&report.logs);
+    assert_eq!(live.len(), report.stats.decisions as usize);
+    let before = live.iter().take_while(|d| d.3 == 0).count();
+    assert!(
+        before >= count,
+        "rolled out after {count}, v1 took {before}"
+    );
+    assert!(before < live.len(), "v2 took none of {}", live.len());
+    assert!(live[before..].iter().all(|d| d.3 == 1), "{live:?}");
+    // Before the swap exactly what v1 alone decides; after it exactly
+    // what v2 decides from there on, which is not what v1 would have.
+    let (swapped, commands) = decided_offline(&msgs, &v2, Some(before));
+    assert_eq!(live[..before], v1_only[..before]);
+    assert_eq!(live, swapped, "the live decisions are not v1 then v2");
+    assert_eq!(report.stats.commands as usize, commands);
+    let key_of = |d: &Decided| (d.0, d.1, d.2.clone());
+    let differ = swapped[before..]
+        .iter()
+        .map(key_of)
+        .ne(v1_only[before..].iter().map(key_of));
+    assert!(
+        differ,
+        "v2 decided as v1 would have: the swap shows nothing"
+    );
     learner.stop().await.unwrap();
 }

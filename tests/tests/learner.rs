@@ -138,7 +138,16 @@ async fn retrain_register_canary_everyone_and_rollback() {
         outbox.push_session(&keys, "robot-1", s).unwrap();
     }
     assert!(wait_until(LIMIT, || outbox.depth() == 0).await);
-    tokio::time::sleep(Duration::from_millis(500)).await;
+    // The control loop has counted all seven (it starts a run in the same
+    // step as it counts the eighth): nothing is training or registered.
+    assert!(
+        wait_until_async(LIMIT, || async {
+            learner.status().await.pending_sessions == 7
+        })
+        .await
+    );
+    let st = learner.status().await;
+    assert!(!st.training && st.last_run.is_none(), "7 < 8: {st:?}");
     assert!(learner.registry().versions().unwrap().is_empty(), "7 < 8");
     outbox.push_session(&keys, "robot-1", &recs[7]).unwrap();
 
@@ -149,7 +158,16 @@ async fn retrain_register_canary_everyone_and_rollback() {
     assert_eq!(ann.desired("store-a", "robot-1"), Some("v1"));
     assert_eq!(ann.desired("store-a", "robot-2"), None);
     assert!(wait_until(LIMIT, || canary_healthy(&learner)).await);
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    // robot-2 has read the announcement that put v1 on the canary, and it
+    // asks nothing of robot-2: not before the window.
+    let seq = learner.rollout().seq;
+    assert!(wait_until(LIMIT, || r2.receiver.status().seq >= Some(seq)).await);
+    let st2 = r2.receiver.status();
+    assert_eq!(
+        (st2.desired, st2.installs),
+        (None, 0),
+        "not before the window"
+    );
     assert_eq!(runs(&r2), None, "not before the window");
     let run = train::read_records(&dir.path().join("fleet"))
         .pop()
@@ -460,12 +478,11 @@ async fn schedule_progress_survives_a_learner_restart() {
     };
     let (learner, _ev) = Learner::start(&lc).await.unwrap();
     // The control task sets it as it starts: poll, with a deadline.
-    let t0 = std::time::Instant::now();
-    let mut pending = learner.status().await.pending_sessions;
-    while pending != 5 && t0.elapsed() < LIMIT {
-        tokio::time::sleep(Duration::from_millis(50)).await;
-        pending = learner.status().await.pending_sessions;
-    }
-    assert_eq!(pending, 5, "counted from the store, not from 0");
+    let five = || async { learner.status().await.pending_sessions == 5 };
+    assert!(
+        wait_until_async(LIMIT, five).await,
+        "counted from the store, not from 0: {}",
+        learner.status().await.pending_sessions
+    );
     learner.stop().await.unwrap();
 }
