@@ -497,6 +497,7 @@ async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
     )
     .unwrap();
     let logs = dir.path().join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
     let (_stop_tx, stop) = watch::channel(false);
     let task = tokio::spawn(run(
         agent_logging(EdgeMode::Serve, true, Some(&logs)),
@@ -553,6 +554,10 @@ async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
     assert!(
         differ,
         "v2 decided as v1 would have: the swap shows nothing"
+    );
+    eprintln!(
+        "rolled out after {count} decisions: v1 took {before}, v2 the other {}",
+        live.len() - before
     );
     learner.stop().await.unwrap();
 }
