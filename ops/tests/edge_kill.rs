@@ -179,7 +179,9 @@ fn an_edge_killed_mid_visit_loses_no_visit_and_leaves_only_valid_logs() {
             assert!(t0.elapsed() < LIMIT, "run {k}: no visit began");
             std::thread::sleep(Duration::from_millis(10));
         }
-        // Then a random instant within the next few visits' seconds.
+        // Then a random instant within the next few visits' seconds. Not
+        // synchronization: the wait is the kill's random timing, cut short
+        // if the edge exits on its own.
         let delay = instants.next_ms(2500);
         let until = Instant::now() + Duration::from_millis(delay);
         while Instant::now() < until && child.try_wait().unwrap().is_none() {
