@@ -72,7 +72,7 @@ fn asr_rates_are_near_the_thesis() {
     // Some utterances are lost whole, short ones more often; the rest of
     // the lost meaning goes through word errors (sentence-level
     // correctness is in `tests/speech.rs`). Counted from the outputs; the
-    // band is issue 12's (5-12 %).
+    // band is the one set with issue 12 (5-12 %).
     let n = utts.len() as f64;
     let nonsense = lost as f64 / n;
     eprintln!(
@@ -82,7 +82,7 @@ fn asr_rates_are_near_the_thesis() {
     );
     assert!(
         (0.05..=0.12).contains(&nonsense),
-        "{lost} of {} recognized utterances lost whole ({nonsense:.3}), issue 12's band is 5-12 %",
+        "{lost} of {} recognized utterances lost whole ({nonsense:.3}); the band set with issue 12 is 5-12 %",
         utts.len()
     );
     // And the recognizer does what its parameters say (within 4 sigma).
