@@ -186,9 +186,22 @@ pub async fn call(
     body: Option<serde_json::Value>,
     timeout: Duration,
 ) -> Result<AdminReply, AdminError> {
+    let endpoints = hri_shared::config::ZenohEndpoints::connecting(connect);
+    call_as(prefix, &endpoints, verb, body, timeout).await
+}
+
+/// As [`call`], with a Zenoh base file: the operator's identity
+/// (`configs/secure/operator.json5`) on a secured fleet, whose router
+/// lets only operators reach the admin verbs.
+pub async fn call_as(
+    prefix: &str,
+    endpoints: &hri_shared::config::ZenohEndpoints,
+    verb: &str,
+    body: Option<serde_json::Value>,
+    timeout: Duration,
+) -> Result<AdminReply, AdminError> {
     let keys = Keys::new(prefix).map_err(|e| AdminError::Zenoh(e.to_string()))?;
-    let cfg = hri_net::peer_config(connect, &[]).map_err(|e| AdminError::Zenoh(e.to_string()))?;
-    let session = zenoh::open(cfg)
+    let session = hri_net::open(endpoints)
         .await
         .map_err(|e| AdminError::Zenoh(e.to_string()))?;
     let res = request(&session, &keys, verb, body, timeout).await;

@@ -37,7 +37,10 @@ pub async fn alive(
     out
 }
 
-/// Every status that answers on `selector` (one robot's key or all).
+/// Every status that answers on `selector` (one robot's key or all), kept
+/// only when it names the robot of the key it came on: the router's access
+/// control lets a shop answer only under its own keys, so a status cannot
+/// speak for another shop's robot.
 pub async fn statuses(
     session: &zenoh::Session,
     selector: &str,
@@ -50,6 +53,10 @@ pub async fn statuses(
     while let Ok(r) = replies.recv_async().await {
         if let Ok(s) = r.result()
             && let Ok(st) = serde_json::from_slice::<RobotStatus>(&s.payload().to_bytes())
+            && s
+                .key_expr()
+                .as_str()
+                .ends_with(&format!("/{}/{}/status", st.store, st.robot))
         {
             out.push(st);
         }

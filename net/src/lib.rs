@@ -6,6 +6,9 @@
 
 #![warn(missing_docs)]
 
+pub mod acl;
+pub mod credentials;
+
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 
 /// Zenoh refused the configuration: a base file that does not load, or a
@@ -36,6 +39,7 @@ pub fn zenoh_config(
             .map_err(|e| err(e.to_string()));
     };
     let mut cfg = zenoh::Config::from_file(file).map_err(|e| err(e.to_string()))?;
+    resolve_dictionary(&mut cfg, file).map_err(err)?;
     for (key, value) in zenoh_settings(endpoints, mode) {
         let empty_list = value.as_array().is_some_and(Vec::is_empty);
         if empty_list && key.ends_with("/endpoints") {
@@ -45,6 +49,32 @@ pub fn zenoh_config(
             .map_err(|e| err(format!("setting {key}: {e}")))?;
     }
     Ok(cfg)
+}
+
+/// Zenoh reads a router's `dictionary_file` relative to the process's
+/// working directory; `hri` reads it relative to the config file, like
+/// every other path in its configuration, so a shipped config works from
+/// any directory.
+fn resolve_dictionary(cfg: &mut zenoh::Config, file: &std::path::Path) -> Result<(), String> {
+    const KEY: &str = "transport/auth/usrpwd/dictionary_file";
+    let value = cfg.get_json(KEY).map_err(|e| format!("{KEY}: {e}"))?;
+    let Ok(Some(path)) = serde_json::from_str::<Option<String>>(&value) else {
+        return Ok(());
+    };
+    let path = std::path::Path::new(&path);
+    if path.is_absolute() {
+        return Ok(());
+    }
+    let full = file.parent().unwrap_or(std::path::Path::new(".")).join(path);
+    if !full.is_file() {
+        return Err(format!(
+            "{KEY}: expected the user:password file at {}, which is not a file",
+            full.display()
+        ));
+    }
+    let full = serde_json::Value::from(full.to_string_lossy().into_owned());
+    cfg.insert_json5(KEY, &full.to_string())
+        .map_err(|e| format!("{KEY}: {e}"))
 }
 
 /// A session could not be configured or opened.
@@ -77,6 +107,14 @@ pub async fn open(endpoints: &ZenohEndpoints) -> Result<zenoh::Session, OpenErro
 /// Opens a peer with [`peer_config`].
 pub async fn open_peer(connect: &[String], listen: &[String]) -> Result<zenoh::Session, OpenError> {
     open(&ZenohEndpoints::new(connect, listen)).await
+}
+
+/// Opens a router on configured endpoints: with `endpoints.config` set
+/// (`configs/secure/router.json5`), that file's authentication and access
+/// control apply.
+pub async fn open_router_with(endpoints: &ZenohEndpoints) -> Result<zenoh::Session, OpenError> {
+    let config = zenoh_config(endpoints, ZenohMode::Router)?;
+    zenoh::open(config).await.map_err(OpenError::Open)
 }
 
 /// Opens an embedded router listening on `listen` (a site router, and the

@@ -72,6 +72,11 @@ pub struct EdgeArgs {
     connect: Vec<String>,
     #[arg(long)]
     listen: Vec<String>,
+    /// A Zenoh JSON5 file with this shop's identity, on a secured fleet
+    /// (`configs/secure/store-a.json5`); overrides `[edge.zenoh]`
+    /// (the file's endpoints too, unless --connect or --listen is given).
+    #[arg(long)]
+    zenoh_config: Option<PathBuf>,
     /// No Zenoh: commands go nowhere, records wait in the outbox.
     #[arg(long)]
     offline: bool,
@@ -138,6 +143,14 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
     if !a.connect.is_empty() || !a.listen.is_empty() {
         cfg.zenoh.connect = a.connect.clone();
         cfg.zenoh.listen = a.listen.clone();
+    }
+    if let Some(z) = &a.zenoh_config {
+        // The file's endpoints, unless given on the command line.
+        cfg.zenoh.config = Some(z.clone());
+        if a.connect.is_empty() && a.listen.is_empty() {
+            cfg.zenoh.connect.clear();
+            cfg.zenoh.listen.clear();
+        }
     }
     cfg.check(&a.config)?;
     if (a.source == SourceKind::Live || a.keep_running) && a.offline {
@@ -390,14 +403,27 @@ fn print_report(r: &AgentReport, logs: Option<&Path>) {
 }
 
 /// `hri router`: relays until Ctrl-C.
-pub fn run_router(listen: &[String]) -> Result<ExitCode> {
+pub fn run_router(listen: &[String], config: Option<std::path::PathBuf>) -> Result<ExitCode> {
+    let mut endpoints = hri_shared::config::ZenohEndpoints::listening(listen);
+    if listen.is_empty() && config.is_none() {
+        endpoints.listen = vec!["tcp/127.0.0.1:7448".to_owned()];
+    }
+    let secured = config.as_ref().map(|c| format!(" (config {})", c.display()));
+    endpoints.config = config;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("starting the async runtime")?;
     rt.block_on(async {
-        let r = hri_net::open_router(listen).await?;
-        println!("hri router: listening on {}", listen.join(", "));
+        let r = hri_net::open_router_with(&endpoints).await?;
+        let listening = match endpoints.listen.is_empty() {
+            true => "the config's endpoints".to_owned(),
+            false => endpoints.listen.join(", "),
+        };
+        println!(
+            "hri router: listening on {listening}{}",
+            secured.unwrap_or_default()
+        );
         tokio::signal::ctrl_c().await?;
         let _ = r.close().await;
         Ok(ExitCode::SUCCESS)

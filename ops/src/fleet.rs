@@ -15,7 +15,7 @@ use hri_fleet::ingest::IngestEvent;
 use hri_fleet::learner::{Learner, LearnerConfig};
 use hri_fleet::rollout::Stage;
 use hri_fleet::sessions::{SessionFilter, SessionStore};
-use hri_shared::config::FleetConfig;
+use hri_shared::config::{FleetConfig, ZenohEndpoints};
 use hri_shared::record::Source;
 use tokio::sync::broadcast::error::RecvError;
 
@@ -68,6 +68,11 @@ struct Remote {
     /// (a router), else its listen endpoints.
     #[arg(long)]
     connect: Vec<String>,
+    /// A Zenoh JSON5 file with the operator's identity, on a secured
+    /// fleet (`configs/secure/operator.json5`); its endpoints apply unless
+    /// --connect is given.
+    #[arg(long)]
+    zenoh_config: Option<std::path::PathBuf>,
     /// Seconds to wait for the learner.
     #[arg(long, default_value_t = 30)]
     timeout: u64,
@@ -129,8 +134,11 @@ fn remote(
     verb: &str,
     body: Option<serde_json::Value>,
 ) -> Result<ExitCode> {
-    let (connect, from) = endpoints(cfg, r);
-    if connect.is_empty() {
+    let (connect, from) = match (&r.zenoh_config, r.connect.is_empty()) {
+        (Some(_), true) => (Vec::new(), "--zenoh-config"),
+        _ => endpoints(cfg, r),
+    };
+    if connect.is_empty() && r.zenoh_config.is_none() {
         anyhow::bail!(
             "no endpoint to reach the learner: pass --connect tcp/HOST:PORT, or set [zenoh] connect or listen in the fleet config"
         );
@@ -140,9 +148,12 @@ fn remote(
         .build()
         .context("starting the async runtime")?;
     let reply = rt
-        .block_on(admin::call(
+        .block_on(admin::call_as(
             &cfg.prefix,
-            &connect,
+            &ZenohEndpoints {
+                config: r.zenoh_config.clone(),
+                ..ZenohEndpoints::connecting(&connect)
+            },
             verb,
             body,
             Duration::from_secs(r.timeout),

@@ -1,4 +1,5 @@
-//! `hri keys`: makes the learner's signing key pair. The secret stays with
+//! `hri keys`: makes the learner's signing key pair, and the Zenoh
+//! identities of a secured fleet (`crate::site`). The secret stays with
 //! the learner (`signing_key` in its fleet config); the public file is
 //! copied to every edge (`learner_keys` in the store file's `[edge]`
 //! table), which then installs only what this key signed.
@@ -20,6 +21,33 @@ pub enum KeysCommand {
         #[arg(long, default_value = "learner")]
         name: String,
     },
+    /// A whole secured fleet's identities in `--out`: `users.txt` and
+    /// `router.json5` (the site router: user/password and access control),
+    /// `learner.json5`, `operator.json5` and `<store>.json5` per store,
+    /// each with a fresh password (`docs/security.md`).
+    NewFleet {
+        /// Store ids, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        stores: Vec<String>,
+        #[arg(long, default_value = "var/secure")]
+        out: PathBuf,
+        /// Where the router listens and everyone connects.
+        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        router: String,
+        #[arg(long, default_value = "hri")]
+        prefix: String,
+    },
+    /// One new shop's identity: `<out>/<store>.json5` with a fresh
+    /// password, and the lines to add to the router's files.
+    NewSite {
+        store: String,
+        #[arg(long, default_value = "var/secure")]
+        out: PathBuf,
+        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        router: String,
+        #[arg(long, default_value = "hri")]
+        prefix: String,
+    },
 }
 
 pub fn run(c: KeysCommand) -> Result<ExitCode> {
@@ -33,6 +61,34 @@ pub fn run(c: KeysCommand) -> Result<ExitCode> {
                 secret.display(),
                 public.display()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        KeysCommand::NewFleet {
+            stores,
+            out,
+            router,
+            prefix,
+        } => {
+            let stores: Vec<&str> = stores.iter().map(String::as_str).collect();
+            let f = crate::site::write_fleet(&out, &prefix, &stores, &router)?;
+            println!(
+                "router {} (with users.txt), learner {}, operator {}",
+                f.router.display(),
+                f.learner.display(),
+                f.operator.display()
+            );
+            for (s, p) in &f.stores {
+                println!("{s}: {}", p.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        KeysCommand::NewSite {
+            store,
+            out,
+            router,
+            prefix,
+        } => {
+            print!("{}", crate::site::new_site(&out, &prefix, &store, &router)?);
             Ok(ExitCode::SUCCESS)
         }
     }

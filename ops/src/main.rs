@@ -13,6 +13,7 @@ mod records;
 mod replay;
 mod sensor_log;
 mod sim;
+mod site;
 mod svg;
 mod train;
 
@@ -56,15 +57,20 @@ enum Command {
     /// A Zenoh router for sites whose edges cannot reach the learner
     /// directly (the learner then connects to it with `mode = "client"`).
     Router {
-        /// Endpoints to listen on.
-        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        /// Endpoints to listen on (default `tcp/127.0.0.1:7448`, or the
+        /// config file's).
+        #[arg(long)]
         listen: Vec<String>,
+        /// A Zenoh JSON5 router config, e.g. `configs/secure/router.json5`:
+        /// user/password authentication and access control.
+        #[arg(long)]
+        config: Option<std::path::PathBuf>,
     },
     /// Run a shop's agent: sensors in, robot commands and session records out.
     Edge(edge::EdgeArgs),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
-    /// Signing keys: `hri keys new-learner --out DIR`.
+    /// Signing keys and Zenoh identities: `hri keys new-learner|new-fleet|new-site`.
     #[command(subcommand)]
     Keys(keys::KeysCommand),
     /// Sensor logs: publish one to a live agent, recover cut-short ones.
@@ -94,7 +100,7 @@ fn main() -> ExitCode {
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
         Command::Demo(a) => demo::run_demo(a),
-        Command::Router { listen } => edge::run_router(&listen),
+        Command::Router { listen, config } => edge::run_router(&listen, config),
     };
     match result {
         Ok(code) => code,

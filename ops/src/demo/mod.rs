@@ -61,6 +61,10 @@ pub struct DemoArgs {
     canary_window: u64,
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// No identities: a router without authentication or access control
+    /// (the demo is secured by default, `docs/security.md`).
+    #[arg(long)]
+    insecure: bool,
 }
 
 struct Row {
@@ -128,10 +132,31 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
 async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>> {
     let port = free_port()?;
     let ep = format!("tcp/127.0.0.1:{port}");
-    let router = hri_net::open_router(std::slice::from_ref(&ep))
+    // Identities of the demo's own, as `hri keys new-fleet` makes them:
+    // the router admits only these users and binds each to its keys.
+    let secure = match a.insecure {
+        true => None,
+        false => Some(crate::site::write_fleet(
+            &out.join("secure"),
+            "hri",
+            &STORES,
+            &ep,
+        )?),
+    };
+    let router_endpoints = ZenohEndpoints {
+        config: secure.as_ref().map(|f| f.router.clone()),
+        ..ZenohEndpoints::listening(std::slice::from_ref(&ep))
+    };
+    let router = hri_net::open_router_with(&router_endpoints)
         .await
         .with_context(|| format!("starting the embedded router on {ep}"))?;
-    println!("router listening on {ep}");
+    match &secure {
+        Some(f) => println!(
+            "router listening on {ep}, with user/password and access control ({})",
+            f.router.display()
+        ),
+        None => println!("router listening on {ep}, insecure: anyone may connect"),
+    }
     let connect = ZenohEndpoints::connecting(std::slice::from_ref(&ep));
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = a.max_epochs;
@@ -163,7 +188,10 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let (learner, mut events) = Learner::start(&LearnerConfig {
         prefix: "hri".into(),
         data_dir: out.join("fleet"),
-        zenoh: connect.clone(),
+        zenoh: ZenohEndpoints {
+            config: secure.as_ref().map(|f| f.learner.clone()),
+            ..connect.clone()
+        },
         // Edges are peers; between two peers a router does not relay.
         mode: hri_shared::config::ZenohMode::Client,
         learn,
@@ -184,10 +212,12 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     // the next starts: a run then sees the same sessions in every demo
     // with the same seed, however fast the machine uploads.
     let half = a.sessions.div_ceil(2);
+    let identities = secure.as_ref().map(|f| f.stores.clone()).unwrap_or_default();
     let link = shop::FleetLink {
         connect: &connect,
         keys: &keys,
         trust: &trust,
+        identities: &identities,
     };
     let mut shops = Vec::new();
     let mut stored = 0;

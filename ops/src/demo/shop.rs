@@ -35,6 +35,8 @@ pub(super) struct FleetLink<'a> {
     pub connect: &'a ZenohEndpoints,
     pub keys: &'a Keys,
     pub trust: &'a hri_shared::signing::Trust,
+    /// Each store's Zenoh identity file (empty with `--insecure`).
+    pub identities: &'a [(String, std::path::PathBuf)],
 }
 
 pub(super) async fn start_shop(
@@ -49,6 +51,7 @@ pub(super) async fn start_shop(
         connect,
         keys,
         trust,
+        identities,
     } = *link;
     let store = StoreLayout::load(path)?;
     let cfg = EdgeConfig::load(path)?;
@@ -58,7 +61,12 @@ pub(super) async fn start_shop(
     let outbox = Outbox::open(&dir.join("outbox"))?;
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs)?;
-    let session = hri_net::open(connect).await?;
+    let mut endpoints = connect.clone();
+    endpoints.config = identities
+        .iter()
+        .find(|(s, _)| *s == store.store)
+        .map(|(_, p)| p.clone());
+    let session = hri_net::open(&endpoints).await?;
     let mut sources = sim_sources(
         &store,
         &SimParams::default(),

@@ -92,7 +92,8 @@ pub struct ZenohEndpoints {
     /// Endpoints to accept on; empty opens no port.
     #[serde(default)]
     pub listen: Vec<String>,
-    /// A Zenoh JSON5 file to start from, for TLS and authentication.
+    /// A Zenoh JSON5 file to start from, for TLS and authentication
+    /// (an identity of `configs/secure/`); relative to the TOML file.
     #[serde(default)]
     pub config: Option<PathBuf>,
     /// Overrides the process's usual mode (peer). A learner behind a site
@@ -248,7 +249,11 @@ impl FleetConfig {
         if c.data_dir.is_relative() {
             c.data_dir = dir.join(&c.data_dir);
         }
-        if let Some(k) = c.signing_key.as_mut().filter(|k| k.is_relative()) {
+        for k in [&mut c.signing_key, &mut c.zenoh.config]
+            .into_iter()
+            .flatten()
+            .filter(|k| k.is_relative())
+        {
             *k = dir.join(&*k);
         }
         c.check(path)?;
