@@ -197,4 +197,17 @@ mod tests {
         let shops = &acl["subjects"].as_array().unwrap()[2];
         assert_eq!(shops["usernames"], json!(["store-a", "store-b"]));
     }
+
+    #[test]
+    fn the_shipped_router_enforces_this_acl_for_the_demo_stores() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/secure/router.json5");
+        let text = std::fs::read_to_string(path).unwrap();
+        let body: Value = serde_json::from_str(text.split_once('\n').unwrap().1).unwrap();
+        let ids = FleetIdentities::demo("hri", &["store-a", "store-b", "store-c"]);
+        assert_eq!(
+            body["access_control"],
+            ids.access_control(),
+            "{path}: regenerate with `hri keys new-fleet`"
+        );
+    }
 }

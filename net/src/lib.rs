@@ -8,6 +8,7 @@
 
 pub mod acl;
 pub mod credentials;
+pub mod site;
 
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 

@@ -1,66 +1,24 @@
-//! The identities of a secured fleet as files: the site router's config
-//! (user/password dictionary and access control), and one Zenoh config
-//! per identity (learner, operator, each shop) holding its credentials.
-//! `hri keys new-fleet` and the demo write a whole set; `hri keys
-//! new-site` adds one shop to an existing set (`docs/security.md`).
+//! `hri keys new-fleet` and `new-site`: the identities of a secured fleet
+//! as files (`hri_net::site`), checked store ids, and for a new shop the
+//! lines an operator adds to the router's files (`docs/security.md`).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use hri_net::acl::{FleetIdentities, store_entries};
-use hri_net::credentials::{Credentials, router_json5};
+use hri_net::credentials::Credentials;
+use hri_net::site::{FleetFiles, write_private};
 use hri_shared::config::ZenohMode;
 
-/// The files `write_fleet` made, by identity.
-#[derive(Debug, Clone)]
-pub struct FleetFiles {
-    /// The router's config (`router.json5`), next to `users.txt`.
-    pub router: PathBuf,
-    /// The learner's config (a client of the router).
-    pub learner: PathBuf,
-    /// The operator's config, for `hri fleet status|train-now|...`.
-    pub operator: PathBuf,
-    /// Each shop's config, by store id.
-    pub stores: Vec<(String, PathBuf)>,
-}
-
-/// Writes a whole secured fleet into `dir`: fresh passwords for the
-/// learner, one operator and each store, the router listening on
-/// `router`, everyone else connecting there. Refuses to overwrite a file.
+/// A whole secured fleet in `dir` (see `hri_net::site::write_fleet`),
+/// with every store id checked first.
 pub fn write_fleet(dir: &Path, prefix: &str, stores: &[&str], router: &str) -> Result<FleetFiles> {
     let ids = FleetIdentities::demo(prefix, stores);
     for s in stores {
         check_store(&ids, s)?;
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let connect = [router.to_owned()];
-    let mut lines = String::new();
-    let mut write_identity = |user: &str, mode: ZenohMode| -> Result<PathBuf> {
-        let c = Credentials::generate(user).context("the OS random generator")?;
-        lines.push_str(&c.dictionary_line());
-        lines.push('\n');
-        let path = dir.join(format!("{user}.json5"));
-        write_private(&path, &c.client_json5(mode, &connect))?;
-        Ok(path)
-    };
-    // The learner is the router's client: with scouting off, Zenoh 1.x
-    // routes between a client and the shops' peers, not between peers.
-    let learner = write_identity(&ids.learner, ZenohMode::Client)?;
-    let operator = write_identity(&ids.operators[0], ZenohMode::Peer)?;
-    let mut files = Vec::new();
-    for s in stores {
-        files.push(((*s).to_owned(), write_identity(s, ZenohMode::Peer)?));
-    }
-    write_private(&dir.join("users.txt"), &lines)?;
-    let router_file = dir.join("router.json5");
-    write_private(&router_file, &router_json5(&connect, "users.txt", &ids))?;
-    Ok(FleetFiles {
-        router: router_file,
-        learner,
-        operator,
-        stores: files,
-    })
+    hri_net::site::write_fleet(dir, prefix, stores, router)
+        .with_context(|| format!("writing the fleet's identities in {}", dir.display()))
 }
 
 /// Writes `<dir>/<store>.json5` with fresh credentials for a new shop and
@@ -71,7 +29,8 @@ pub fn new_site(dir: &Path, prefix: &str, store: &str, router: &str) -> Result<S
     let c = Credentials::generate(store).context("the OS random generator")?;
     let path = dir.join(format!("{store}.json5"));
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write_private(&path, &c.client_json5(ZenohMode::Peer, &[router.to_owned()]))?;
+    write_private(&path, &c.client_json5(ZenohMode::Peer, &[router.to_owned()]))
+        .context("writing the shop's identity (it must not exist yet)")?;
     let (rules, subject, policy) = store_entries(prefix, store);
     let pretty = |v: &serde_json::Value| format!("{v:#}").replace('\n', "\n    ");
     Ok(format!(
@@ -100,19 +59,4 @@ fn check_store(ids: &FleetIdentities, store: &str) -> Result<()> {
         bail!("store id {store:?}: expected a name other than the learner's or an operator's username");
     }
     Ok(())
-}
-
-/// A secret file: created new (never overwriting), readable by its owner
-/// only.
-fn write_private(path: &Path, text: &str) -> Result<()> {
-    let mut opts = std::fs::OpenOptions::new();
-    opts.write(true).create_new(true);
-    #[cfg(unix)]
-    std::os::unix::fs::OpenOptionsExt::mode(&mut opts, 0o600);
-    let mut f = opts
-        .open(path)
-        .with_context(|| format!("creating {} (it must not exist yet)", path.display()))?;
-    f.write_all(text.as_bytes())
-        .and_then(|_| f.sync_all())
-        .with_context(|| format!("writing {}", path.display()))
 }

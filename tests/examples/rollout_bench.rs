@@ -4,7 +4,11 @@
 //! install it on disk. Prints the time from the announcement until the
 //! first, median and last edge has it installed.
 //!
-//! `cargo run -p hri-tests --example rollout_bench -- [edges] [sessions to fit on]`
+//! `cargo run -p hri-tests --example rollout_bench -- [edges] [sessions to fit on] [--link direct|router|secured] [--compare]`
+//!
+//! `--link` and `--compare` as in `ingest_bench`: `--compare` measures
+//! through an open router, then a secured one, in the same run, with the
+//! same bundle.
 
 use std::time::{Duration, Instant};
 
@@ -14,18 +18,15 @@ use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;
 use hri_sim::{SimParams, run::human_sessions};
-use hri_tests::{edge_session, free_port, learner_config};
+use hri_tests::{Link, Meeting};
 use tokio::sync::mpsc;
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() {
-    let arg = |i: usize, d: usize| {
-        std::env::args()
-            .nth(i)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(d)
-    };
-    let (edges, sessions) = (arg(1, 50), arg(2, 100));
+    let args: Vec<String> = std::env::args().collect();
+    let numbers: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let arg = |i: usize, d: usize| numbers.get(i).copied().unwrap_or(d);
+    let (edges, sessions) = (arg(0, 50), arg(1, 100));
     let store = StoreLayout::load(
         concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -40,21 +41,35 @@ async fn main() {
     cfg.train.max_epochs = 5;
     cfg.version = "v1".into();
     let (_, bytes) = fit(&train, &cfg, &mut |_| {}).expect("fit");
+    println!("| link | edges | bundle | installed | first | median | last |");
+    println!("|---|---|---|---|---|---|---|");
+    if args.iter().any(|a| a == "--compare") {
+        let open = run(Link::Router, edges, &bytes).await;
+        let secured = run(Link::Secured, edges, &bytes).await;
+        println!("secured / open router: {:.2} x the time to the last edge", secured / open);
+    } else {
+        run(Link::from_args(&args), edges, &bytes).await;
+    }
+}
 
+/// One measured rollout; returns the seconds until the last edge has it.
+async fn run(link: Link, edges: usize, bytes: &[u8]) -> f64 {
     let dir = tempfile::tempdir().expect("temp dir");
-    let port = free_port();
-    let lc = learner_config(&dir.path().join("fleet"), port);
+    let stores: Vec<String> = (0..edges.min(5)).map(|e| format!("store-{e}")).collect();
+    let names: Vec<&str> = stores.iter().map(String::as_str).collect();
+    let meeting = Meeting::start(link, dir.path(), &names).await;
+    let lc = meeting.learner_config(&dir.path().join("fleet"));
     hri_tests::registry_of(&lc)
-        .put("v1", &bytes)
+        .put("v1", bytes)
         .expect("register v1");
     let (learner, _ev) = Learner::start(&lc).await.expect("learner");
     let keys = Keys::default();
     let (tx, mut rx) = mpsc::channel(edges);
     let mut receivers = Vec::new();
     for e in 0..edges {
-        let session = edge_session(port).await;
+        let session = meeting.edge_session(&stores[e % stores.len()]).await;
         let mut rc = ReceiverConfig::new(
-            &format!("store-{}", e % 5),
+            &stores[e % stores.len()],
             &format!("robot-{e}"),
             &dir.path().join(format!("edge-{e}")),
             hri_tests::trust_of(&lc),
@@ -83,10 +98,8 @@ async fn main() {
         }
     }
     let n = times.len();
-    println!("| edges | bundle | installed | first | median | last |");
-    println!("|---|---|---|---|---|---|");
     println!(
-        "| {edges} | {:.1} MB | {n} | {:.3} s | {:.3} s | {:.3} s |",
+        "| {link:?} | {edges} | {:.1} MB | {n} | {:.3} s | {:.3} s | {:.3} s |",
         bytes.len() as f64 / 1e6,
         times.first().copied().unwrap_or(f64::NAN),
         times.get(n / 2).copied().unwrap_or(f64::NAN),
@@ -96,4 +109,5 @@ async fn main() {
         r.stop().await;
     }
     learner.stop().await.expect("stop");
+    times.last().copied().unwrap_or(f64::NAN)
 }

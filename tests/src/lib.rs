@@ -123,3 +123,100 @@ pub fn jsonl_files(dir: &Path) -> Vec<std::path::PathBuf> {
     out.sort();
     out
 }
+
+/// How a benchmark's processes meet, so the cost of security is measured
+/// against the same topology without it, in the same run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Link {
+    /// The learner listens; edges connect to it (no router).
+    Direct,
+    /// Through a site router, anyone admitted.
+    Router,
+    /// Through a site router with user/password identities and the
+    /// fleet's access control, as `configs/secure/` ships it.
+    Secured,
+}
+
+impl Link {
+    /// `--link direct|router|secured` among `args` (default `direct`).
+    pub fn from_args(args: &[String]) -> Link {
+        match args
+            .iter()
+            .position(|a| a == "--link")
+            .and_then(|i| args.get(i + 1))
+            .map(String::as_str)
+        {
+            None | Some("direct") => Link::Direct,
+            Some("router") => Link::Router,
+            Some("secured") => Link::Secured,
+            Some(other) => panic!("--link: expected direct, router or secured, found {other:?}"),
+        }
+    }
+}
+
+/// The meeting point of one benchmark run: a router when the link has one,
+/// and the identity files when it is secured.
+pub struct Meeting {
+    link: Link,
+    port: u16,
+    files: Option<hri_net::site::FleetFiles>,
+    /// The router's session, kept open for the run.
+    pub router: Option<zenoh::Session>,
+}
+
+impl Meeting {
+    /// Starts the router (if any) on a free port; `stores` get identities
+    /// when secured (files under `dir`).
+    pub async fn start(link: Link, dir: &Path, stores: &[&str]) -> Meeting {
+        let port = free_port();
+        let files = (link == Link::Secured).then(|| {
+            hri_net::site::write_fleet(&dir.join("secure"), "hri", stores, &endpoint(port))
+                .expect("the fleet's identities")
+        });
+        let router = match link {
+            Link::Direct => None,
+            _ => Some(
+                hri_net::open_router_with(&ZenohEndpoints {
+                    config: files.as_ref().map(|f| f.router.clone()),
+                    ..ZenohEndpoints::listening(&[endpoint(port)])
+                })
+                .await
+                .expect("the router"),
+            ),
+        };
+        Meeting {
+            link,
+            port,
+            files,
+            router,
+        }
+    }
+
+    /// The learner's configuration for this meeting point.
+    pub fn learner_config(&self, data_dir: &Path) -> LearnerConfig {
+        let mut c = learner_config(data_dir, self.port);
+        if self.link != Link::Direct {
+            c.zenoh = ZenohEndpoints {
+                config: self.files.as_ref().map(|f| f.learner.clone()),
+                ..ZenohEndpoints::connecting(&[endpoint(self.port)])
+            };
+            c.mode = ZenohMode::Client;
+        }
+        c
+    }
+
+    /// An edge session of `store` (its identity when secured).
+    pub async fn edge_session(&self, store: &str) -> zenoh::Session {
+        let config = self.files.as_ref().and_then(|f| {
+            f.stores
+                .iter()
+                .find(|(s, _)| s == store)
+                .map(|(_, p)| p.clone())
+        });
+        let e = ZenohEndpoints {
+            config,
+            ..ZenohEndpoints::connecting(&[endpoint(self.port)])
+        };
+        hri_net::open(&e).await.expect("an edge session")
+    }
+}

@@ -187,7 +187,14 @@ async fn only_the_operator_calls_admin_and_only_the_learner_announces_and_serves
         }
     }
     let heard = a.declare_subscriber(keys.rollout()).await.unwrap();
-    let real = session(Some("learner"), port).await;
+    // A second session of the learner's identity, as the learner is: the
+    // router's client (between two peers a router does not relay).
+    let real = hri_net::open(&ZenohEndpoints {
+        mode: Some(ZenohMode::Client),
+        ..as_identity(Some("learner"), port)
+    })
+    .await
+    .unwrap();
     tokio::time::sleep(GRACE).await;
     for s in [&b, &anonymous] {
         s.put(keys.rollout(), "forged").await.unwrap();
@@ -253,14 +260,12 @@ async fn a_spoofed_canary_is_not_seen_by_the_gate() {
                 .await
                 .unwrap(),
         );
-        let q = s
-            .declare_queryable(keys.status(store, robot).unwrap())
-            .await
-            .unwrap();
+        let key = keys.status(store, robot).unwrap();
+        let q = s.declare_queryable(&key).await.unwrap();
         let body = serde_json::to_string(&st).unwrap();
         tasks.push(tokio::spawn(async move {
             while let Ok(q) = q.recv_async().await {
-                let _ = q.reply(q.key_expr().clone(), body.clone()).await;
+                let _ = q.reply(&key, body.clone()).await;
             }
         }));
     }
@@ -286,7 +291,12 @@ async fn a_spoofed_canary_is_not_seen_by_the_gate() {
         "{spoofed:?}"
     );
     // What the gate reads, through the learner's identity.
-    let probe = session(Some("learner"), port).await;
+    let probe = hri_net::open(&ZenohEndpoints {
+        mode: Some(ZenohMode::Client),
+        ..as_identity(Some("learner"), port)
+    })
+    .await
+    .unwrap();
     tokio::time::sleep(GRACE).await;
     let canaries = ["store-a/robot-1".to_owned(), "store-b/robot-1".to_owned()];
     let health =
