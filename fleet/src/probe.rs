@@ -53,8 +53,7 @@ pub async fn statuses(
     while let Ok(r) = replies.recv_async().await {
         if let Ok(s) = r.result()
             && let Ok(st) = serde_json::from_slice::<RobotStatus>(&s.payload().to_bytes())
-            && s
-                .key_expr()
+            && s.key_expr()
                 .as_str()
                 .ends_with(&format!("/{}/{}/status", st.store, st.robot))
         {

@@ -76,7 +76,11 @@ impl FleetIdentities {
         ];
         let mut policies = vec![
             policy("learner", &["learner"], &["learner"]),
-            policy("operators", &["operator-in", "operator-out"], &["operators"]),
+            policy(
+                "operators",
+                &["operator-in", "operator-out"],
+                &["operators"],
+            ),
         ];
         if !self.stores.is_empty() {
             rules.extend(shop_common_rules(p));
@@ -200,7 +204,10 @@ mod tests {
 
     #[test]
     fn the_shipped_router_enforces_this_acl_for_the_demo_stores() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/secure/router.json5");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/secure/router.json5"
+        );
         let text = std::fs::read_to_string(path).unwrap();
         let body: Value = serde_json::from_str(text.split_once('\n').unwrap().1).unwrap();
         let ids = FleetIdentities::demo("hri", &["store-a", "store-b", "store-c"]);

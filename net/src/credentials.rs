@@ -21,7 +21,11 @@ pub struct Credentials {
 impl std::fmt::Debug for Credentials {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         // A password never goes to a log by accident.
-        write!(f, "Credentials {{ user: {:?}, password: <hidden> }}", self.user)
+        write!(
+            f,
+            "Credentials {{ user: {:?}, password: <hidden> }}",
+            self.user
+        )
     }
 }
 
@@ -83,7 +87,10 @@ mod tests {
     fn generated_configs_are_zenoh_configs_with_the_credentials() {
         let c = Credentials::generate("store-x").unwrap();
         assert_eq!(c.password.len(), 32);
-        assert_ne!(c.password, Credentials::generate("store-x").unwrap().password);
+        assert_ne!(
+            c.password,
+            Credentials::generate("store-x").unwrap().password
+        );
         assert!(!format!("{c:?}").contains(&c.password));
         let text = c.client_json5(ZenohMode::Peer, &["tcp/127.0.0.1:7448".into()]);
         let cfg = zenoh::Config::from_json5(&text).unwrap();

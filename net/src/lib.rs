@@ -66,7 +66,10 @@ fn resolve_dictionary(cfg: &mut zenoh::Config, file: &std::path::Path) -> Result
     if path.is_absolute() {
         return Ok(());
     }
-    let full = file.parent().unwrap_or(std::path::Path::new(".")).join(path);
+    let full = file
+        .parent()
+        .unwrap_or(std::path::Path::new("."))
+        .join(path);
     if !full.is_file() {
         return Err(format!(
             "{KEY}: expected the user:password file at {}, which is not a file",

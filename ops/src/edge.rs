@@ -408,7 +408,9 @@ pub fn run_router(listen: &[String], config: Option<std::path::PathBuf>) -> Resu
     if listen.is_empty() && config.is_none() {
         endpoints.listen = vec!["tcp/127.0.0.1:7448".to_owned()];
     }
-    let secured = config.as_ref().map(|c| format!(" (config {})", c.display()));
+    let secured = config
+        .as_ref()
+        .map(|c| format!(" (config {})", c.display()));
     endpoints.config = config;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -11,6 +11,8 @@ use anyhow::Result;
 use clap::Subcommand;
 use hri_shared::signing::Signer;
 
+// The variants are the command names (`hri keys new-learner|new-fleet|new-site`).
+#[allow(clippy::enum_variant_names)]
 #[derive(Subcommand)]
 pub enum KeysCommand {
     /// A new learner key pair: `<out>/<name>.key` (secret, mode 0600) and

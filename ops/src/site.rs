@@ -29,8 +29,11 @@ pub fn new_site(dir: &Path, prefix: &str, store: &str, router: &str) -> Result<S
     let c = Credentials::generate(store).context("the OS random generator")?;
     let path = dir.join(format!("{store}.json5"));
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write_private(&path, &c.client_json5(ZenohMode::Peer, &[router.to_owned()]))
-        .context("writing the shop's identity (it must not exist yet)")?;
+    write_private(
+        &path,
+        &c.client_json5(ZenohMode::Peer, &[router.to_owned()]),
+    )
+    .context("writing the shop's identity (it must not exist yet)")?;
     let (rules, subject, policy) = store_entries(prefix, store);
     let pretty = |v: &serde_json::Value| format!("{v:#}").replace('\n', "\n    ");
     Ok(format!(
@@ -56,7 +59,41 @@ fn check_store(ids: &FleetIdentities, store: &str) -> Result<()> {
         .and_then(|k| k.status(store, "r"))
         .map_err(|e| anyhow::anyhow!("store id {store:?}: {e}"))?;
     if store == ids.learner || ids.operators.iter().any(|o| o == store) {
-        bail!("store id {store:?}: expected a name other than the learner's or an operator's username");
+        bail!(
+            "store id {store:?}: expected a name other than the learner's or an operator's username"
+        );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_new_site_gets_its_own_file_and_store_ids_are_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = new_site(dir.path(), "hri", "store-x", "tcp/127.0.0.1:7448").unwrap();
+        let file = dir.path().join("store-x.json5");
+        let body = std::fs::read_to_string(&file).unwrap();
+        let cfg: serde_json::Value =
+            serde_json::from_str(body.split_once('\n').unwrap().1).unwrap();
+        assert_eq!(cfg["transport"]["auth"]["usrpwd"]["user"], "store-x");
+        assert!(
+            text.contains("store-x:") && text.contains("\"hri/store-x/**\""),
+            "{text}"
+        );
+        // Never overwritten: the first password stays valid.
+        assert!(new_site(dir.path(), "hri", "store-x", "tcp/127.0.0.1:7448").is_err());
+        for bad in ["learner", "operator", "fleet", "a/b", "*"] {
+            assert!(
+                new_site(dir.path(), "hri", bad, "tcp/x:1").is_err(),
+                "{bad}"
+            );
+        }
+        let f = write_fleet(&dir.path().join("f"), "hri", &["s1"], "tcp/127.0.0.1:7448").unwrap();
+        let users = std::fs::read_to_string(dir.path().join("f/users.txt")).unwrap();
+        assert_eq!(users.lines().count(), 3, "learner, operator, s1");
+        assert_eq!(f.stores[0].0, "s1");
+    }
 }

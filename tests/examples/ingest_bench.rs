@@ -12,11 +12,11 @@
 
 use std::time::{Duration, Instant};
 
+use hri_edge::outbox::Outbox;
+use hri_edge::uplink::Uplink;
 use hri_fleet::learner::Learner;
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::Uplink;
 use hri_tests::{Link, Meeting, fast_uplink, wait_until};
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]

@@ -46,7 +46,10 @@ async fn main() {
     if args.iter().any(|a| a == "--compare") {
         let open = run(Link::Router, edges, &bytes).await;
         let secured = run(Link::Secured, edges, &bytes).await;
-        println!("secured / open router: {:.2} x the time to the last edge", secured / open);
+        println!(
+            "secured / open router: {:.2} x the time to the last edge",
+            secured / open
+        );
     } else {
         run(Link::from_args(&args), edges, &bytes).await;
     }

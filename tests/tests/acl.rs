@@ -34,7 +34,9 @@ async fn router(port: u16) -> zenoh::Session {
         config: Some(shipped("router.json5")),
         ..ZenohEndpoints::listening(&[endpoint(port)])
     };
-    hri_net::open_router_with(&e).await.expect("the secured router")
+    hri_net::open_router_with(&e)
+        .await
+        .expect("the secured router")
 }
 
 /// One identity's endpoints (`None`: anonymous, no credentials).
@@ -108,7 +110,10 @@ async fn a_shop_cannot_write_another_shops_records() {
     for _ in 0..30 {
         let (ok, _) = answers(&a, &key, Some(rec.clone()), Duration::from_secs(1)).await;
         if let Some(r) = ok.first() {
-            assert_eq!(envelope::decode::<IngestReply>(r).unwrap(), IngestReply::Stored);
+            assert_eq!(
+                envelope::decode::<IngestReply>(r).unwrap(),
+                IngestReply::Stored
+            );
             stored = true;
             break;
         }
@@ -154,7 +159,10 @@ async fn only_the_operator_calls_admin_and_only_the_learner_announces_and_serves
     let mut reached = false;
     for _ in 0..15 {
         let op = as_identity(Some("operator"), port);
-        if admin::call_as("hri", &op, "status", None, short).await.is_ok() {
+        if admin::call_as("hri", &op, "status", None, short)
+            .await
+            .is_ok()
+        {
             reached = true;
             break;
         }
@@ -247,7 +255,11 @@ async fn a_spoofed_canary_is_not_seen_by_the_gate() {
     // (session, key's store and robot, the status it claims)
     let claims = [
         (&b, ("store-a", "robot-1"), healthy("store-a", "robot-1")),
-        (&anonymous, ("store-a", "robot-1"), healthy("store-a", "robot-1")),
+        (
+            &anonymous,
+            ("store-a", "robot-1"),
+            healthy("store-a", "robot-1"),
+        ),
         // Under its own key, store-b claims store-a's robot.
         (&b, ("store-b", "robot-2"), healthy("store-a", "robot-1")),
         // The honest one: store-b's own robot.
@@ -287,7 +299,9 @@ async fn a_spoofed_canary_is_not_seen_by_the_gate() {
     let st = seen.expect("the learner never saw store-b's honest robot");
     let spoofed = row(&st, "store-a", "robot-1");
     assert!(
-        spoofed.as_ref().is_none_or(|r| !r.alive && r.status.is_none()),
+        spoofed
+            .as_ref()
+            .is_none_or(|r| !r.alive && r.status.is_none()),
         "{spoofed:?}"
     );
     // What the gate reads, through the learner's identity.
@@ -299,8 +313,7 @@ async fn a_spoofed_canary_is_not_seen_by_the_gate() {
     .unwrap();
     tokio::time::sleep(GRACE).await;
     let canaries = ["store-a/robot-1".to_owned(), "store-b/robot-1".to_owned()];
-    let health =
-        hri_fleet::probe::canaries(&probe, &keys, &canaries, Duration::from_secs(3)).await;
+    let health = hri_fleet::probe::canaries(&probe, &keys, &canaries, Duration::from_secs(3)).await;
     let a = &health["store-a/robot-1"];
     assert!(!a.alive && a.status.is_none(), "{a:?}");
     assert!(health["store-b/robot-1"].alive && health["store-b/robot-1"].status.is_some());
@@ -329,7 +342,10 @@ async fn the_official_python_client_is_refused_too() {
         Ok(o) => {
             println!(
                 "skipped: the Python client is not installed (python3 -m pip install eclipse-zenoh==1.10.2): {}",
-                String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+                String::from_utf8_lossy(&o.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
             );
             return;
         }

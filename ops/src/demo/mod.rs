@@ -212,7 +212,10 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     // the next starts: a run then sees the same sessions in every demo
     // with the same seed, however fast the machine uploads.
     let half = a.sessions.div_ceil(2);
-    let identities = secure.as_ref().map(|f| f.stores.clone()).unwrap_or_default();
+    let identities = secure
+        .as_ref()
+        .map(|f| f.stores.clone())
+        .unwrap_or_default();
     let link = shop::FleetLink {
         connect: &connect,
         keys: &keys,
