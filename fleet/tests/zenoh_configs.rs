@@ -71,3 +71,37 @@ fn a_base_file_keeps_its_endpoints_unless_the_toml_names_some() {
     let err = hri_net::zenoh_config(&e, ZenohMode::Peer).unwrap_err();
     assert!(err.to_string().contains("missing.json5"), "{err}");
 }
+
+#[test]
+fn the_shipped_secure_identities_load_with_their_credentials() {
+    let dir = configs().join("../secure");
+    for name in ["learner", "operator", "store-a", "store-b", "store-c"] {
+        let e = ZenohEndpoints {
+            config: Some(dir.join(format!("{name}.json5"))),
+            ..Default::default()
+        };
+        let cfg = hri_net::zenoh_config(&e, ZenohMode::Peer).unwrap();
+        assert_eq!(
+            cfg.get_json("transport/auth/usrpwd/user").unwrap(),
+            format!("\"{name}\"")
+        );
+        assert!(cfg.get_json("connect/endpoints").unwrap().contains("7448"));
+        scouting_off(&cfg);
+    }
+    let router = ZenohEndpoints {
+        config: Some(dir.join("router.json5")),
+        ..Default::default()
+    };
+    let cfg = hri_net::zenoh_config(&router, ZenohMode::Router).unwrap();
+    let dict = cfg
+        .get_json("transport/auth/usrpwd/dictionary_file")
+        .unwrap();
+    let dict: String = serde_json::from_str(&dict).unwrap();
+    assert!(
+        Path::new(&dict).is_file(),
+        "read relative to router.json5: {dict}"
+    );
+    assert_eq!(cfg.get_json("access_control/enabled").unwrap(), "true");
+    let fleet = hri_shared::config::FleetConfig::load(&dir.join("fleet.toml")).unwrap();
+    assert!(fleet.zenoh.config.unwrap().is_file());
+}
