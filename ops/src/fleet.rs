@@ -161,7 +161,10 @@ fn remote(
         .with_context(|| {
             format!(
                 "asking the learner for {verb} through {} ({from}, prefix {:?}, {} s)",
-                connect.join(", "),
+                match (&r.zenoh_config, connect.is_empty()) {
+                    (Some(f), true) => format!("the endpoints of {}", f.display()),
+                    _ => connect.join(", "),
+                },
                 cfg.prefix,
                 r.timeout
             )
