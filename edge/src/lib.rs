@@ -16,6 +16,7 @@ pub mod brain;
 #[cfg(feature = "sim")]
 pub mod closed_loop;
 pub mod log;
+pub mod metrics;
 pub mod models;
 pub mod outbox;
 pub mod source;

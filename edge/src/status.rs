@@ -82,6 +82,7 @@ impl StatusBoard {
 
     pub fn set_outbox_depth(&self, depth: usize) {
         self.labels().2 = Some(depth);
+        metrics::gauge!(crate::metrics::OUTBOX_DEPTH).set(depth as f64);
     }
 
     pub fn decided(&self) {

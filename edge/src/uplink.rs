@@ -262,6 +262,8 @@ async fn drain(
             Ok(IngestReply::Rejected { reason } | IngestReply::Conflict { reason }) => {
                 outbox.reject(p.seq, &reason).map(|()| {
                     tracing::warn!("learner rejected {}: {reason}", p.key);
+                    metrics::counter!(crate::metrics::UPLINK_REPLIES, "reply" => "rejected")
+                        .increment(1);
                     update(&|s| {
                         s.rejected += 1;
                         s.reachable = true;
@@ -275,6 +277,8 @@ async fn drain(
             }
             Ok(reply) => outbox.remove(p.seq).map(|()| {
                 let dup = reply == IngestReply::Duplicate;
+                let name = if dup { "duplicate" } else { "stored" };
+                metrics::counter!(crate::metrics::UPLINK_REPLIES, "reply" => name).increment(1);
                 update(&|s| {
                     if dup {
                         s.duplicates += 1;
@@ -292,6 +296,7 @@ async fn drain(
             }),
             Err(e) => {
                 let retry_in = backoff.next_wait();
+                metrics::counter!(crate::metrics::UPLINK_RETRIES).increment(1);
                 tracing::debug!("sending {} failed: {e}; retry in {retry_in:?}", p.key);
                 let reached = matches!(e, SendError::LearnerError(_) | SendError::BadReply(_));
                 update(&|s| {

@@ -134,6 +134,7 @@ impl Control {
         }
         let ann = self.state.announcement();
         self.shared.snap().state = self.state.clone();
+        crate::metrics::rollout(&self.state);
         self.shared.rollout.send_replace(ann.clone());
         let key = self.shared.keys.rollout();
         let signed = self.shared.signed(ann);
@@ -169,6 +170,7 @@ impl Control {
     }
 
     async fn finish_run(&mut self, res: RunResult) -> RunResult {
+        crate::metrics::run_finished(&res);
         {
             let mut s = self.shared.snap();
             s.training = false;

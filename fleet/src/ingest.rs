@@ -220,6 +220,7 @@ async fn handle_batch(
                     reason: reason.clone(),
                 };
                 send(&q, &key, &reply).await;
+                crate::metrics::ingested("refused");
                 let _ = events.send(IngestEvent::Rejected { key, reason });
             }
         }
@@ -239,11 +240,13 @@ async fn handle_batch(
             PutOutcome::Stored(entry) => {
                 tracing::debug!("stored {key}");
                 send(&q, &key, &IngestReply::Stored).await;
+                crate::metrics::ingested("stored");
                 let _ = events.send(IngestEvent::Stored(entry));
             }
             PutOutcome::Duplicate => {
                 tracing::debug!("duplicate {key}");
                 send(&q, &key, &IngestReply::Duplicate).await;
+                crate::metrics::ingested("duplicate");
                 let _ = events.send(IngestEvent::Duplicate { key });
             }
             PutOutcome::Conflict { reason, .. } => {
@@ -252,6 +255,7 @@ async fn handle_batch(
                     reason: reason.clone(),
                 };
                 send(&q, &key, &reply).await;
+                crate::metrics::ingested("conflict");
                 let _ = events.send(IngestEvent::Conflict { key, reason });
             }
         }
@@ -271,6 +275,7 @@ async fn fail_all(
         if let Err(e) = q.reply_err(error.clone()).await {
             tracing::debug!("error reply to {key} not sent: {e}");
         }
+        crate::metrics::ingested("failed");
         let _ = events.send(IngestEvent::Failed {
             key,
             error: error.clone(),

@@ -12,6 +12,7 @@ pub mod control;
 pub mod gate;
 pub mod ingest;
 pub mod learner;
+pub mod metrics;
 pub mod probe;
 pub mod registry;
 pub mod rollout;

@@ -345,7 +345,9 @@ pub fn run(
     match fit_and_judge(&train, &compared, &fit_cfg, registry, production, &cfg.gate) {
         Ok(j) => {
             if j.promoted {
-                registry.put(&version, &j.bytes)?;
+                let trained_on = rec.data.trained_on.as_deref().unwrap_or_default();
+                let bytes = name_run(&j.bytes, id, trained_on)?;
+                registry.put(&version, &bytes)?;
                 rec.version = Some(version);
             }
             rec.candidate = Some(j.candidate);
@@ -361,6 +363,16 @@ pub fn run(
     rec.duration_secs = t0.elapsed().as_secs_f64();
     write_record(registry.data_dir(), &rec)?;
     Ok(rec)
+}
+
+/// The bundle with its manifest naming the run and the hash of its
+/// training sessions (docs/bundle.md), so a model on any edge leads back
+/// to its run record.
+fn name_run(bytes: &[u8], run: &str, trained_on: &[String]) -> Result<Vec<u8>, TrainError> {
+    let (mut m, body) = hri_shared::bundle::decode(bytes).map_err(predict::PredictError::from)?;
+    m.run = Some(run.to_owned());
+    m.data_sha256 = Some(hri_shared::bundle::session_set_sha256(trained_on));
+    Ok(hri_shared::bundle::encode(&m, body))
 }
 
 struct Judged {

@@ -91,7 +91,7 @@ fn bar(n: usize, what: &str) -> Result<ProgressBar> {
 }
 
 pub fn run(a: AbstractArgs) -> Result<ExitCode> {
-    let store = StoreLayout::load(&a.store)?;
+    let store = StoreLayout::load(&crate::configs::resolve(&a.store)?)?;
     let files = mcap_files(&a.logs)?;
     if files.is_empty() {
         bail!("no sensor logs (*.mcap) given");

@@ -15,8 +15,8 @@ use crate::svg::{LineChart, Series};
 /// Arguments of `hri deictic`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DeicticArgs {
-    /// Scene file (format hri.deictic/1, docs/deictic-scene.md); the
-    /// answer is printed as one JSON object.
+    /// Scene file (format hri.deictic/1, docs/deictic-scene.md), `-` for
+    /// stdin; the answer is printed as one JSON object.
     #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,
     /// Answer with the object-reference baseline (understandability only).
@@ -27,7 +27,7 @@ pub struct DeicticArgs {
     #[arg(long, value_name = "OUT.svg")]
     pub plot: Option<PathBuf>,
     /// Scenario of the plot without --scene.
-    #[arg(long, default_value = "open-known", value_parser = parse_scenario)]
+    #[arg(long, default_value = "open-known", value_parser = scenario_parser())]
     pub scenario: Scenario,
     /// Robot -> referent distance of the plot without --scene (m).
     #[arg(long, default_value_t = 5.0)]
@@ -44,6 +44,14 @@ pub struct DeicticArgs {
     /// Scenes per batch of the crowd report.
     #[arg(long, default_value_t = 1000)]
     pub scenes: usize,
+}
+
+/// The scenarios as a closed set of choices (listed by `--help` and the
+/// shell completions).
+fn scenario_parser() -> impl clap::builder::TypedValueParser<Value = Scenario> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Scenario::ALL.iter().map(|s| s.name()))
+        .try_map(|name| parse_scenario(&name))
 }
 
 fn parse_scenario(name: &str) -> Result<Scenario, String> {
@@ -90,8 +98,16 @@ pub fn run(args: &DeicticArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn read_scene(path: &Path) -> anyhow::Result<hri_shared::deictic::SceneFile> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading scene file {}", path.display()))?;
+    // `-`: the scene comes on stdin.
+    let text = if path.as_os_str() == "-" {
+        let mut t = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut t).context("reading stdin")?;
+        t
+    } else {
+        let path = crate::configs::resolve(path)?;
+        std::fs::read_to_string(&path)
+            .with_context(|| format!("reading scene file {}", path.display()))?
+    };
     parse_scene(&text).with_context(|| {
         format!(
             "{}: expected a deictic scene {SCENE_VERSION:?} (see docs/deictic-scene.md)",

@@ -43,7 +43,7 @@ enum Mode {
 #[derive(Args)]
 pub struct EdgeArgs {
     /// The store file (configs/stores/*.toml) with its [edge] table.
-    #[arg(long)]
+    #[arg(long, env = "HRI_STORE_CONFIG")]
     config: PathBuf,
     /// Override the configured mode.
     #[arg(long, value_enum)]
@@ -90,6 +90,10 @@ pub struct EdgeArgs {
     /// outbox to drain.
     #[arg(long, default_value_t = 10)]
     drain: u64,
+    /// Serve Prometheus metrics on this address (host:port); overrides
+    /// the store file's `[edge] metrics`.
+    #[arg(long, value_name = "ADDR")]
+    metrics: Option<std::net::SocketAddr>,
 }
 
 /// The store's motion calibration named in `[edge]`, if any.
@@ -117,7 +121,8 @@ fn starting_model(models: &Path, fallback: Option<&Path>) -> Result<Option<(Stri
     fallback.map(load_model).transpose()
 }
 
-pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
+pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
+    a.config = crate::configs::resolve(&a.config)?;
     let store = StoreLayout::load(&a.config)?;
     let mut cfg = EdgeConfig::load(&a.config)?;
     if let Some(m) = a.mode {
@@ -140,6 +145,13 @@ pub fn run_edge(a: EdgeArgs) -> Result<ExitCode> {
         cfg.zenoh.listen = a.listen.clone();
     }
     cfg.check(&a.config)?;
+    if let Some(addr) = a.metrics.or(cfg.metrics) {
+        let labels = [
+            ("store", store.store.as_str()),
+            ("robot", cfg.robot.as_str()),
+        ];
+        crate::metrics::serve(addr, &labels)?;
+    }
     if (a.source == SourceKind::Live || a.keep_running) && a.offline {
         bail!("--source live and --keep-running need Zenoh; drop --offline");
     }

@@ -25,7 +25,8 @@ pub struct EvalArgs {
     /// Held-out sessions (with --compare: all sessions, split by --test-share).
     #[arg(long, required = true, num_args = 1..)]
     sessions: Vec<PathBuf>,
-    /// Where the JSON lines go (with --compare: a folder for the table and plots).
+    /// Where the JSON lines go, `-` for stdout (with --compare: a folder
+    /// for the table and plots).
     #[arg(long)]
     out: PathBuf,
     /// Training sessions whose truth says what a predicted typical utterance
@@ -33,7 +34,7 @@ pub struct EvalArgs {
     #[arg(long, num_args = 1..)]
     reference: Vec<PathBuf>,
     /// The catalog the interpreter knows products and features from.
-    #[arg(long, default_value = "configs/catalog.toml")]
+    #[arg(long, env = "HRI_CATALOG", default_value = "configs/catalog.toml")]
     catalog: PathBuf,
     /// Train and judge every predictor on the same held-out points.
     #[arg(long)]
@@ -50,7 +51,8 @@ pub struct EvalArgs {
     fit: FitArgs,
 }
 
-pub fn run(a: EvalArgs) -> Result<ExitCode> {
+pub fn run(mut a: EvalArgs) -> Result<ExitCode> {
+    a.catalog = crate::configs::resolve(&a.catalog)?;
     let catalog = Catalog::load(&a.catalog)?;
     if a.compare {
         return run_compare(&a, &catalog);
@@ -70,12 +72,26 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     };
     let judge = Judge::new(&catalog, &reference);
     let evaluated = evaluate(&rt, &test)?;
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let to_stdout = a.out.as_os_str() == "-";
+    if to_stdout && crate::output::json() {
+        return Err(crate::output::InputError(
+            "--out - and --json both want stdout: write the predictions to a file".into(),
+        )
+        .into());
     }
-    let mut out = std::io::BufWriter::new(
-        std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?,
-    );
+    let sink: Box<dyn Write> = if to_stdout {
+        crate::output::take_stdout();
+        Box::new(std::io::stdout().lock())
+    } else {
+        if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        Box::new(
+            std::fs::File::create(&a.out)
+                .with_context(|| format!("creating {}", a.out.display()))?,
+        )
+    };
+    let mut out = std::io::BufWriter::new(sink);
     let (mut judged, mut correct, mut exact) = (0, 0, 0);
     let (mut pro, mut pro_ok) = (0, 0);
     for e in &evaluated {
@@ -92,34 +108,54 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         }
     }
     out.flush()?;
-    println!(
+    drop(out);
+    if crate::output::json() {
+        let share = |p: Proportion| {
+            serde_json::json!({"share": p.share, "low": p.low, "high": p.high,
+                               "successes": p.successes, "trials": p.trials})
+        };
+        crate::output::print_json(
+            "hri.cli.eval/1",
+            &serde_json::json!({
+                "model": {"predictor": manifest.predictor, "version": manifest.version, "file": model},
+                "decision_points": evaluated.len(),
+                "exact": share(Proportion::new(exact, evaluated.len())),
+                "judged": judged,
+                "behaviour_correctness": (judged > 0).then(|| share(Proportion::new(correct, judged))),
+                "reactive": (judged > 0).then(|| share(Proportion::new(correct - pro_ok, judged - pro))),
+                "proactive": (judged > 0).then(|| share(Proportion::new(pro_ok, pro))),
+                "out": a.out,
+            }),
+        );
+    }
+    say!(
         "model                   {} {} ({})",
         manifest.predictor,
         manifest.version,
         model.display()
     );
-    println!("decision points         {}", evaluated.len());
-    println!(
+    say!("decision points         {}", evaluated.len());
+    say!(
         "exact-action accuracy   {}",
         pct(&Proportion::new(exact, evaluated.len()))
     );
     if judged > 0 {
-        println!(
+        say!(
             "behaviour correctness   {} over {judged} judged points",
             pct(&Proportion::new(correct, judged))
         );
-        println!(
+        say!(
             "  reactive              {}",
             pct(&Proportion::new(correct - pro_ok, judged - pro))
         );
-        println!(
+        say!(
             "  proactive             {}",
             pct(&Proportion::new(pro_ok, pro))
         );
     } else {
-        println!("behaviour correctness   - (the sessions carry no truth)");
+        say!("behaviour correctness   - (the sessions carry no truth)");
     }
-    println!("predictions written to  {}", a.out.display());
+    say!("predictions written to  {}", a.out.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -175,8 +211,12 @@ fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
     std::fs::write(a.out.join("training-curves.svg"), curves(&cmp))?;
     std::fs::write(a.out.join("attention.svg"), attention(&cmp))?;
     std::fs::write(a.out.join("attention-heatmap.svg"), heatmap(&cmp))?;
-    print!("{table}");
-    println!(
+    if crate::output::json() {
+        crate::output::print_json("hri.cli.eval-compare/1", &compare_json(&cmp));
+    } else {
+        print!("{table}");
+    }
+    say!(
         "\nwritten to {} (table-3-1.md, training-curves.svg, attention.svg, attention-heatmap.svg)",
         a.out.display()
     );
@@ -277,4 +317,34 @@ fn heatmap(cmp: &Comparison) -> String {
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// Table 3.1 as JSON: one object per predictor (docs/commands.md).
+fn compare_json(cmp: &Comparison) -> serde_json::Value {
+    let share = |p: &Proportion| {
+        serde_json::json!({"share": p.share, "low": p.low, "high": p.high,
+                           "successes": p.successes, "trials": p.trials})
+    };
+    let rows: Vec<serde_json::Value> = cmp
+        .rows
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "predictor": r.predictor.as_str(),
+                "behaviour_correctness": share(&r.correct),
+                "reactive": share(&r.reactive),
+                "proactive": share(&r.proactive),
+                "exact": share(&r.exact),
+                "versus_nb1": r.versus_nb1.map(|(chi2, p)| serde_json::json!({"chi2": chi2, "p_value": p})),
+                "classes": r.classes,
+                "epochs": r.curve.len(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "points": cmp.points,
+        "train_sessions": cmp.train_sessions,
+        "test_sessions": cmp.test_sessions,
+        "rows": rows,
+    })
 }

@@ -22,8 +22,17 @@ use tokio::sync::broadcast::error::RecvError;
 #[derive(Args)]
 pub struct FleetArgs {
     /// The fleet configuration (TOML).
-    #[arg(long, global = true, default_value = "configs/fleet.toml")]
+    #[arg(
+        long,
+        global = true,
+        env = "HRI_FLEET_CONFIG",
+        default_value = "configs/fleet.toml"
+    )]
     config: PathBuf,
+    /// Serve Prometheus metrics on this address (host:port) while the
+    /// learner runs; overrides the config's `metrics`.
+    #[arg(long, value_name = "ADDR")]
+    metrics: Option<std::net::SocketAddr>,
     #[command(subcommand)]
     command: Option<FleetCommand>,
 }
@@ -37,9 +46,15 @@ enum FleetCommand {
         store: Option<String>,
         #[arg(long)]
         robot: Option<String>,
-        /// human-human or human-robot.
-        #[arg(long)]
-        source: Option<String>,
+        #[arg(long, value_enum)]
+        source: Option<SourceArg>,
+    },
+    /// The training runs: data (sessions, hash of the session set),
+    /// parameters, scores and the gate's decision; or two side by side.
+    Runs {
+        /// Two run ids (`run-00001 run-00002`).
+        #[arg(long, num_args = 2, value_names = ["A", "B"])]
+        compare: Option<Vec<String>>,
     },
     /// Stores, robots (alive, model version, outbox), production version
     /// and rollout stage of the running learner.
@@ -62,6 +77,15 @@ enum FleetCommand {
     Rollback(Remote),
 }
 
+/// Which sessions `fleet sessions --source` lists.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SourceArg {
+    /// Served by a human clerk.
+    HumanHuman,
+    /// Served by a robot.
+    HumanRobot,
+}
+
 #[derive(Args)]
 struct Remote {
     /// The learner's endpoint; default: the config's connect endpoints
@@ -74,25 +98,23 @@ struct Remote {
 }
 
 pub fn run(args: &FleetArgs) -> Result<ExitCode> {
-    let cfg = FleetConfig::load(&args.config)?;
+    let cfg = FleetConfig::load(&crate::configs::resolve(&args.config)?)?;
     match &args.command {
-        None => serve(&cfg),
+        None => {
+            if let Some(addr) = args.metrics.or(cfg.metrics) {
+                crate::metrics::serve(addr, &[("service", "fleet")])?;
+            }
+            serve(&cfg)
+        }
         Some(FleetCommand::Sessions {
             store,
             robot,
             source,
         }) => {
-            let source = source
-                .as_deref()
-                .map(|s| {
-                    serde_json::from_value::<Source>(serde_json::Value::String(s.to_owned()))
-                        .map_err(|_| {
-                            anyhow::anyhow!(
-                                "--source: expected human-human or human-robot, found {s:?}"
-                            )
-                        })
-                })
-                .transpose()?;
+            let source = source.map(|s| match s {
+                SourceArg::HumanHuman => Source::HumanHuman,
+                SourceArg::HumanRobot => Source::HumanRobot,
+            });
             let filter = SessionFilter {
                 store: store.clone(),
                 robot: robot.clone(),
@@ -100,6 +122,7 @@ pub fn run(args: &FleetArgs) -> Result<ExitCode> {
             };
             sessions(&cfg, &filter)
         }
+        Some(FleetCommand::Runs { compare }) => crate::runs::run(&cfg.data_dir, compare.as_deref()),
         Some(FleetCommand::Status(r)) => remote(&cfg, r, "status", None),
         Some(FleetCommand::TrainNow(r)) => remote(&cfg, r, "train-now", None),
         Some(FleetCommand::Rollout {
@@ -155,6 +178,10 @@ fn remote(
                 r.timeout
             )
         })?;
+    if crate::output::json() {
+        crate::output::print_json(&format!("hri.cli.fleet-{verb}/1"), &reply);
+        return Ok(ExitCode::SUCCESS);
+    }
     if let Some(st) = &reply.status {
         print_status(st);
     }
@@ -318,6 +345,13 @@ fn sessions(cfg: &FleetConfig, filter: &SessionFilter) -> Result<ExitCode> {
         )
     })?;
     let list = store.list(filter)?;
+    if crate::output::json() {
+        crate::output::print_json(
+            "hri.cli.fleet-sessions/1",
+            &serde_json::json!({ "sessions": list }),
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     println!(
         "{:<32} {:<12} {:<12} {:<11} {:>14} {:>7} {:>14}",
         "session", "store", "robot", "source", "started", "actions", "ingested_at"

@@ -10,12 +10,35 @@ use hri_policies::text::Dim;
 use hri_shared::record::{self, Session, Source};
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// A predictor as a closed set of choices, so `--help` and the shell
+/// completions list them.
+#[derive(Clone, Copy)]
+pub struct Predictor(pub PredictorKind);
+
+const PREDICTORS: [Predictor; 6] = [
+    Predictor(PredictorKind::ALL[0]),
+    Predictor(PredictorKind::ALL[1]),
+    Predictor(PredictorKind::ALL[2]),
+    Predictor(PredictorKind::ALL[3]),
+    Predictor(PredictorKind::ALL[4]),
+    Predictor(PredictorKind::ALL[5]),
+];
+
+impl clap::ValueEnum for Predictor {
+    fn value_variants<'a>() -> &'a [Self] {
+        &PREDICTORS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.as_str()))
+    }
+}
+
 /// Options of the abstraction and the predictor.
 #[derive(Args, Clone)]
 pub struct FitArgs {
-    /// nb-1, nb-3, dnn-1, dnn-3, dnn-3-am or nn.
-    #[arg(long, default_value = "dnn-3-am")]
-    pub predictor: String,
+    #[arg(long, value_enum, default_value = "dnn-3-am")]
+    pub predictor: Predictor,
     /// Train on customer-clerk pairs (ch. 2) instead of deriving yields (ch. 3).
     #[arg(long)]
     pub no_yield: bool,
@@ -33,13 +56,7 @@ pub struct FitArgs {
 
 impl FitArgs {
     pub fn config(&self) -> Result<FitConfig> {
-        let Some(kind) = PredictorKind::parse(&self.predictor) else {
-            bail!(
-                "unknown predictor {:?}; expected one of nb-1, nb-3, dnn-1, dnn-3, dnn-3-am, nn",
-                self.predictor
-            );
-        };
-        let mut cfg = FitConfig::new(kind);
+        let mut cfg = FitConfig::new(self.predictor.0);
         cfg.yields = !self.no_yield;
         cfg.customer_text.dim = Dim::Fixed(self.lsa_dim);
         cfg.clerk_text.dim = Dim::Fixed(self.lsa_dim);

@@ -1,7 +1,10 @@
 //! `hri`: the operator's command line. It parses arguments and wires the
 //! library crates together; no behaviour lives only here.
 
+#[macro_use]
+mod output;
 mod abstract_cmd;
+mod configs;
 mod deictic;
 mod demo;
 mod edge;
@@ -9,8 +12,10 @@ mod eval;
 mod fleet;
 mod keys;
 mod learn;
+mod metrics;
 mod records;
 mod replay;
+mod runs;
 mod sensor_log;
 mod sim;
 mod svg;
@@ -27,6 +32,11 @@ use clap::{Parser, Subcommand};
     about = "Robot shop clerks that learn from human clerks, run as a fleet"
 )]
 struct Cli {
+    /// Print the command's summary as one JSON document on stdout (people's
+    /// lines go to stderr): records stats, eval, train, demo, fleet status,
+    /// fleet sessions, fleet runs, fleet train-now.
+    #[arg(long, global = true)]
+    json: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -70,17 +80,38 @@ enum Command {
     /// Sensor logs: publish one to a live agent, recover cut-short ones.
     #[command(subcommand)]
     Log(sensor_log::LogCommand),
+    /// Print a shell completion script: `hri completions bash >
+    /// ~/.local/share/bash-completion/completions/hri`.
+    Completions {
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
 }
 
 fn main() -> ExitCode {
+    let cli = Cli::parse();
+    output::set_json(cli.json);
+    // Library lines only from WARN unless RUST_LOG asks; our own crates'
+    // at info, except in the demo, which tells its own story on stdout.
+    // There Zenoh's only from ERROR: its two warnings on every start
+    // ("Scouting delay elapsed ...", "Gossip is disabled ...") are what
+    // our configuration asks for (scouting and gossip off), not news.
+    // Colour only on a terminal.
+    use std::io::IsTerminal;
+    let default_filter = match cli.command {
+        Command::Demo(_) => "warn,zenoh=error".to_owned(),
+        _ => "warn,hri=info,hri_edge=info,hri_fleet=info,hri_net=info,hri_policies=info,\
+              hri_sim=info,hri_shared=info"
+            .to_owned(),
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info,zenoh=warn".into()),
+                .unwrap_or_else(|_| default_filter.into()),
         )
+        .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr)
         .init();
-    let cli = Cli::parse();
     let result = match cli.command {
         Command::Records(c) => records::run(c),
         Command::Deictic(args) => deictic::run(&args),
@@ -95,12 +126,21 @@ fn main() -> ExitCode {
         Command::Edge(a) => edge::run_edge(a),
         Command::Demo(a) => demo::run_demo(a),
         Command::Router { listen } => edge::run_router(&listen),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "hri", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
     };
     match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            if output::is_input_error(&e) {
+                ExitCode::from(output::INPUT_ERROR)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -63,7 +63,7 @@ pub enum ClerkKind {
 }
 
 pub fn run(a: SimArgs) -> Result<ExitCode> {
-    let store = StoreLayout::load(&a.store)?;
+    let store = StoreLayout::load(&crate::configs::resolve(&a.store)?)?;
     let bar = ProgressBar::new(a.sessions);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} sessions {elapsed} (eta {eta})")

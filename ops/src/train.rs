@@ -14,7 +14,7 @@ pub struct TrainArgs {
     /// Folders or files of session records.
     #[arg(long, required = true, num_args = 1..)]
     sessions: Vec<PathBuf>,
-    /// The bundle to write.
+    /// The bundle to write; `-` writes it to stdout.
     #[arg(long)]
     out: PathBuf,
     /// Also train on human-robot sessions.
@@ -22,7 +22,7 @@ pub struct TrainArgs {
     include_robot: bool,
     /// The catalog whose product and feature names a spoken wording is
     /// checked against (a likely misrecognition of one is never said).
-    #[arg(long, default_value = "configs/catalog.toml")]
+    #[arg(long, env = "HRI_CATALOG", default_value = "configs/catalog.toml")]
     catalog: PathBuf,
     /// How many of the largest speech clusters to list with their wordings.
     #[arg(long, default_value_t = 12)]
@@ -32,17 +32,35 @@ pub struct TrainArgs {
 }
 
 pub fn run(a: TrainArgs) -> Result<ExitCode> {
+    let to_stdout = a.out.as_os_str() == "-";
+    if to_stdout && crate::output::json() {
+        return Err(crate::output::InputError(
+            "--out - and --json both want stdout: write the bundle to a file".into(),
+        )
+        .into());
+    }
+    if to_stdout {
+        crate::output::take_stdout();
+    }
     let mut cfg = a.fit.config()?;
-    cfg.vocabulary = catalog_vocabulary(&a.catalog)?;
+    cfg.vocabulary = catalog_vocabulary(&crate::configs::resolve(&a.catalog)?)?;
     let sessions = load_sessions(&a.sessions, !a.include_robot)?;
     let progress = FitProgress::new(cfg.predictor.as_str());
     let (manifest, bytes) = fit(&sessions, &cfg, &mut |p| progress.update(p))?;
     progress.finish();
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if to_stdout {
+        use std::io::Write;
+        let mut o = std::io::stdout().lock();
+        o.write_all(&bytes)
+            .and_then(|()| o.flush())
+            .context("writing the bundle to stdout")?;
+    } else {
+        if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        std::fs::write(&a.out, &bytes).with_context(|| format!("writing {}", a.out.display()))?;
     }
-    std::fs::write(&a.out, &bytes).with_context(|| format!("writing {}", a.out.display()))?;
-    println!(
+    say!(
         "{}: {} {} from {} sessions ({} decision points, {} classes), {} bytes, sha256 {}",
         a.out.display(),
         manifest.predictor,
@@ -54,10 +72,25 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
         &manifest.body_sha256[..16]
     );
     for (k, v) in &manifest.metrics {
-        println!("  {k:<18} {v:.4}");
+        say!("  {k:<18} {v:.4}");
     }
     let (_, rt) = Runtime::load(&bytes).context("reloading the bundle just written")?;
     report_clusters(rt.model(), a.show_clusters);
+    if crate::output::json() {
+        let clusters = &rt.model().space.clusters;
+        crate::output::print_json(
+            "hri.cli.train/1",
+            &serde_json::json!({
+                "out": a.out,
+                "bytes": bytes.len(),
+                "manifest": manifest,
+                "clusters": clusters.len(),
+                "speakable_clusters": clusters.iter().filter(|c| c.speakable).count(),
+                "clerk_utterances": clusters.iter().map(|c| c.size).sum::<usize>(),
+                "silent_utterances": clusters.iter().filter(|c| !c.speakable).map(|c| c.size).sum::<usize>(),
+            }),
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -80,7 +113,7 @@ fn report_clusters(model: &Model, show: usize) {
             100.0 * a as f64 / b as f64
         }
     };
-    println!(
+    say!(
         "  speech: {} clusters, {} speakable ({:.1} %), {} facts; clerk speech turned silent {:.1} % ({silent} of {total} utterances)",
         clusters.len(),
         speakable,
@@ -92,7 +125,7 @@ fn report_clusters(model: &Model, show: usize) {
     order.sort_by(|&a, &b| clusters[b].size.cmp(&clusters[a].size).then(a.cmp(&b)));
     for &i in order.iter().take(show) {
         let c = &clusters[i];
-        println!(
+        say!(
             "  #{i:<4} {:>5} utt  coherence {:.2}{}{}  typical: {}",
             c.size,
             c.coherence,
@@ -101,10 +134,10 @@ fn report_clusters(model: &Model, show: usize) {
             c.typical
         );
         if let Some(w) = &c.on_customer {
-            println!("         answer:      {}", w.text);
+            say!("         answer:      {}", w.text);
         }
         if let Some(w) = &c.on_yield {
-            println!("         after yield: {}", w.text);
+            say!("         after yield: {}", w.text);
         }
     }
 }

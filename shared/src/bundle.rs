@@ -57,6 +57,29 @@ pub struct Manifest {
     /// Training and validation figures, by name.
     #[serde(default)]
     pub metrics: BTreeMap<String, f64>,
+    /// The learner's training run that made it (`run-00003`); none for
+    /// `hri train`. Added after format 2 as an optional field: older
+    /// readers ignore it (unknown manifest fields are accepted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<String>,
+    /// [`session_set_sha256`] of the sessions it was trained on; none for
+    /// `hri train`. Optional like `run`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data_sha256: Option<String>,
+}
+
+/// A name for a set of sessions that two runs share exactly when they
+/// trained on the same sessions: lowercase hex SHA-256 of the ids, sorted,
+/// each followed by a newline.
+pub fn session_set_sha256<S: AsRef<str>>(ids: &[S]) -> String {
+    let mut sorted: Vec<&str> = ids.iter().map(AsRef::as_ref).collect();
+    sorted.sort_unstable();
+    let mut text = String::new();
+    for id in sorted {
+        text.push_str(id);
+        text.push('\n');
+    }
+    sha256_hex(text.as_bytes())
 }
 
 /// Why bytes are not a bundle this build can use, in the order checked.
@@ -272,6 +295,8 @@ mod tests {
             classes: 5,
             seed: 7,
             metrics: BTreeMap::from([("val_accuracy".into(), 0.5)]),
+            run: None,
+            data_sha256: None,
         }
     }
 

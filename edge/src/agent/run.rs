@@ -123,10 +123,11 @@ impl Out {
                 }
             }
         }
-        if let Some(p) = self.publishers.get(verb)
-            && let Err(e) = p.put(c.to_json()).await
-        {
-            tracing::warn!("command {} not sent: {e}", c.seq);
+        if let Some(p) = self.publishers.get(verb) {
+            match p.put(c.to_json()).await {
+                Ok(()) => metrics::counter!(crate::metrics::COMMANDS, "verb" => verb).increment(1),
+                Err(e) => tracing::warn!("command {} not sent: {e}", c.seq),
+            }
         }
     }
 
@@ -140,6 +141,8 @@ impl Out {
         if !p.decisions.is_empty() {
             self.latencies.decide_us.push(micros(started));
         }
+        let decided = after.decisions - before.decisions;
+        crate::metrics::decided(decided, started.elapsed().as_secs_f64());
         for c in &p.commands {
             self.publish(c).await;
         }
@@ -245,6 +248,7 @@ pub async fn run(
             break;
         }
         let (mut rx, counters, task) = source.spawn(1024);
+        let mut seen = crate::metrics::InputsSeen::default();
         loop {
             tokio::select! {
                 biased;
@@ -252,10 +256,12 @@ pub async fn run(
                 Some(inst) = models.recv() => {
                     tracing::info!("model {} installed", inst.manifest.version);
                     agent.install(inst.manifest.version, inst.runtime);
+                    metrics::counter!(crate::metrics::MODELS_INSTALLED).increment(1);
                     board.set_model_version(agent.model_version());
                     board.set_mode(agent.mode_label());
                 }
                 _ = refresh.tick() => {
+                    seen.update(&counters.snapshot());
                     if let Some(ob) = &w.outbox {
                         board.set_outbox_depth(ob.depth());
                     }
@@ -280,6 +286,7 @@ pub async fn run(
             Err(_) => None,
         };
         let c = counters.snapshot();
+        seen.update(&c);
         accepted += c.total_accepted();
         skipped += c.total_skipped();
     }

@@ -42,8 +42,9 @@ pub struct DemoArgs {
     /// data/demo-<time> folder here; `data/` is git-ignored).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// The project's configs folder (store files, calibrations).
-    #[arg(long, default_value = "configs")]
+    /// The project's configs folder (store files, calibrations); when
+    /// `./configs` is not there, the built-in copy (see `HRI_CONFIGS`).
+    #[arg(long, env = "HRI_CONFIGS", default_value = "configs")]
     configs: PathBuf,
     /// Human-served visits per shop in phase 1; the learner retrains after
     /// each half of them.
@@ -52,8 +53,8 @@ pub struct DemoArgs {
     /// Robot-served visits per shop in phase 2.
     #[arg(long, default_value_t = 40)]
     robot_sessions: u64,
-    #[arg(long, default_value = "dnn-3-am")]
-    predictor: String,
+    #[arg(long, value_enum, default_value = "dnn-3-am")]
+    predictor: crate::learn::Predictor,
     #[arg(long, default_value_t = 60)]
     max_epochs: usize,
     /// Seconds the canary must stay healthy before everyone gets the model.
@@ -85,9 +86,9 @@ fn spinner(msg: &str) -> ProgressBar {
     b
 }
 
-pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
-    let kind = PredictorKind::parse(&a.predictor)
-        .with_context(|| format!("--predictor {:?}: not a predictor", a.predictor))?;
+pub fn run_demo(mut a: DemoArgs) -> Result<ExitCode> {
+    let kind = a.predictor.0;
+    a.configs = crate::configs::resolve(&a.configs)?;
     let out = a.out.clone().unwrap_or_else(|| {
         let t = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -101,7 +102,7 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
         );
     }
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    println!("hri demo: writing everything under {}", out.display());
+    say!("hri demo: writing everything under {}", out.display());
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -109,19 +110,29 @@ pub fn run_demo(a: DemoArgs) -> Result<ExitCode> {
     let t0 = Instant::now();
     let rows = rt.block_on(demo(&a, kind, &out))?;
     let table = table(&rows);
-    print!("\n{table}");
     let history = history(&out);
-    print!("{history}");
+    if crate::output::json() {
+        crate::output::print_json("hri.cli.demo/1", &summary_json(&rows, &out));
+    } else {
+        print!("\n{table}{history}");
+    }
     std::fs::write(
         out.join("summary.md"),
         format!("# hri demo (seed {})\n\n{table}{history}", a.seed),
     )?;
-    println!(
+    say!(
         "\ndone in {:.0} s; {:.1} MB under {}; the tables are in summary.md, records in fleet/, visit logs in edge/*/robot-1/logs/",
         t0.elapsed().as_secs_f64(),
         size_of(&out) as f64 / 1e6,
         out.display()
     );
+    if let Some(log) = first_visit_log(&out.join("edge")) {
+        say!(
+            "to watch a visit, open its log in Foxglove (desktop app: File > Open local file; \
+             or drop it on the web app's window): {}",
+            log.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -131,7 +142,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let router = hri_net::open_router(std::slice::from_ref(&ep))
         .await
         .with_context(|| format!("starting the embedded router on {ep}"))?;
-    println!("router listening on {ep}");
+    say!("router listening on {ep}");
     let connect = ZenohEndpoints::connecting(std::slice::from_ref(&ep));
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = a.max_epochs;
@@ -155,7 +166,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let signer = hri_shared::signing::Signer::generate()?;
     let (_, public) = signer.write_pair(&out.join("keys"), "learner")?;
     let trust = hri_shared::signing::Trust::load(&[public])?;
-    println!(
+    say!(
         "learner key {} (in {})",
         signer.public(),
         out.join("keys").display()
@@ -175,7 +186,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let keys = Keys::default();
 
     // Phase 1: human clerks; the agents collect and upload.
-    println!(
+    say!(
         "phase 1: {} human-served visits in each of {}",
         a.sessions,
         STORES.join(", ")
@@ -205,9 +216,11 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         let wanted = visits.end as usize * STORES.len();
         stored = collect(&mut events, stored, wanted, total).await?;
         let run = learner.train_now().await?;
-        println!(
+        say!(
             "  {} on {} sessions: {}",
-            run.id, run.data.train_sessions, run.reason
+            run.id,
+            run.data.train_sessions,
+            run.reason
         );
         version = trained(&learner, kind, out, round + 1).await?;
     }
@@ -221,7 +234,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     sp.finish_with_message(format!("every shop runs {version}"));
 
     // Phase 2: the robots serve with what they installed.
-    println!(
+    say!(
         "phase 2: {} robot-served visits in each shop",
         a.robot_sessions
     );
@@ -427,4 +440,58 @@ fn table(rows: &[Row]) -> String {
         ));
     }
     t
+}
+
+/// A finished visit log under `dir` (the first in path order), to name in
+/// the closing line.
+fn first_visit_log(dir: &Path) -> Option<PathBuf> {
+    let mut found: Vec<PathBuf> = Vec::new();
+    let mut stack = vec![dir.to_owned()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).ok()?.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "mcap") {
+                found.push(p);
+            }
+        }
+    }
+    found.into_iter().min()
+}
+
+/// The demo's tables as one JSON document: a row per shop, the runs.
+fn summary_json(rows: &[Row], out: &Path) -> serde_json::Value {
+    let shops: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "store": r.store,
+                "layout": r.name,
+                "human_sessions_collected": r.collected,
+                "model": r.version,
+                "robot_sessions_uploaded": r.uploaded,
+                "behaviour_correctness": r.robot.behaviour_correctness(),
+                "judged": r.robot.customer_actions + r.robot.yields,
+                "proactivity": (r.robot.yields > 0).then(|| r.robot.proactivity()),
+                "yields": r.robot.yields,
+                "asr_correctness": r.robot.asr_correctness(),
+            })
+        })
+        .collect();
+    let runs: Vec<serde_json::Value> = hri_fleet::train::read_records(&out.join("fleet"))
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "id": r.id,
+                "sessions": r.data.train_sessions,
+                "candidate": r.candidate,
+                "production": r.production,
+                "promoted": r.promoted,
+                "version": r.version,
+                "reason": r.reason,
+            })
+        })
+        .collect();
+    serde_json::json!({"out": out, "shops": shops, "runs": runs})
 }

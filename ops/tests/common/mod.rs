@@ -45,3 +45,39 @@ pub fn spawn_lines(
     });
     (child, rx)
 }
+
+/// Whether `python3` can import `module`, installing `pip_spec` with pip
+/// when it cannot; `false` (with the reason printed) when pip is
+/// unreachable, so a test that needs a Python peer skips instead of
+/// failing on a machine without network.
+#[allow(dead_code)] // only the tests with a Python peer use it
+pub fn python_module(module: &str, pip_spec: &str) -> bool {
+    let import = || {
+        Command::new("python3")
+            .args(["-c", &format!("import {module}")])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if import() {
+        return true;
+    }
+    let pip = Command::new("python3")
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+        ])
+        .arg(pip_spec)
+        .output();
+    if import() {
+        return true;
+    }
+    let why = match pip {
+        Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_owned(),
+        Err(e) => format!("python3 -m pip: {e}"),
+    };
+    println!("skipped: python3 cannot import {module} and `pip install {pip_spec}` failed: {why}");
+    false
+}

@@ -587,6 +587,8 @@ fn bundle(
         classes: model.space.classes(),
         seed: cfg.seed,
         metrics,
+        run: None,
+        data_sha256: None,
     };
     let bytes = bundle::encode(&manifest, &model.to_body());
     let manifest = bundle::manifest(&bytes)?;

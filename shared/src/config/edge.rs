@@ -72,6 +72,10 @@ pub struct EdgeConfig {
     /// Sizes the agent refuses unread (`[edge.limits]`).
     #[serde(default)]
     pub limits: EdgeLimits,
+    /// Where to serve Prometheus metrics (`host:port`); none: no endpoint,
+    /// so an agent opens no port it was not asked to.
+    #[serde(default)]
+    pub metrics: Option<std::net::SocketAddr>,
 }
 
 /// Sizes an edge accepts from the network.
@@ -129,6 +133,7 @@ impl Default for EdgeConfig {
             zenoh: default_zenoh(),
             learner_keys: Vec::new(),
             limits: EdgeLimits::default(),
+            metrics: None,
         }
     }
 }

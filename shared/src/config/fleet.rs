@@ -36,6 +36,9 @@ pub struct FleetConfig {
     /// What the learner refuses unread, and how much it holds at once.
     #[serde(default)]
     pub limits: LimitsConfig,
+    /// Where to serve Prometheus metrics (`host:port`); none: no endpoint.
+    #[serde(default)]
+    pub metrics: Option<std::net::SocketAddr>,
 }
 
 /// What the learner accepts from edges, with defaults that leave real

@@ -1,0 +1,77 @@
+//! The agent's Prometheus series, named in one place so the call sites in
+//! the loop stay one line each. They go through the `metrics` facade: with
+//! no recorder installed (no `metrics` address configured) every call is a
+//! no-op, so the library never opens a port by itself. The binary installs
+//! the exporter and labels every series with the store and robot.
+
+use hri_shared::sensor::{SensorStats, SkipReason};
+
+/// Decisions made (one per decision point the predictor answered).
+pub const DECISIONS: &str = "hri_edge_decisions_total";
+/// From taking a sensor message to its decisions made, seconds.
+pub const DECISION_SECONDS: &str = "hri_edge_decision_seconds";
+/// Sensor messages accepted by the sanitizer.
+pub const INPUTS_ACCEPTED: &str = "hri_edge_inputs_accepted_total";
+/// Sensor messages skipped, labelled by `reason` (docs/sensor-log.md).
+pub const INPUTS_SKIPPED: &str = "hri_edge_inputs_skipped_total";
+/// Records waiting in the durable outbox.
+pub const OUTBOX_DEPTH: &str = "hri_edge_outbox_depth";
+/// Uplink attempts that got no verdict and will be retried.
+pub const UPLINK_RETRIES: &str = "hri_edge_uplink_retries_total";
+/// Learner verdicts on records, labelled by `reply`.
+pub const UPLINK_REPLIES: &str = "hri_edge_uplink_replies_total";
+/// Robot commands published, labelled by `verb`.
+pub const COMMANDS: &str = "hri_edge_commands_total";
+/// Model bundles installed from the fleet.
+pub const MODELS_INSTALLED: &str = "hri_edge_models_installed_total";
+
+/// HELP lines for the exposition; call once after installing a recorder.
+pub fn describe() {
+    use metrics::{describe_counter, describe_gauge, describe_histogram};
+    describe_counter!(DECISIONS, "Decision points the predictor answered.");
+    describe_histogram!(
+        DECISION_SECONDS,
+        metrics::Unit::Seconds,
+        "From taking a sensor message to its decisions made."
+    );
+    describe_counter!(INPUTS_ACCEPTED, "Sensor messages the sanitizer accepted.");
+    describe_counter!(INPUTS_SKIPPED, "Sensor messages skipped, by reason.");
+    describe_gauge!(OUTBOX_DEPTH, "Records waiting in the durable outbox.");
+    describe_counter!(UPLINK_RETRIES, "Record uploads without a verdict, retried.");
+    describe_counter!(UPLINK_REPLIES, "Learner verdicts on uploaded records.");
+    describe_counter!(COMMANDS, "Robot commands published, by verb.");
+    describe_counter!(MODELS_INSTALLED, "Model bundles installed from the fleet.");
+}
+
+/// `n` decisions made `seconds` after their message arrived.
+pub fn decided(n: u64, seconds: f64) {
+    if n > 0 {
+        metrics::counter!(DECISIONS).increment(n);
+        metrics::histogram!(DECISION_SECONDS).record(seconds);
+    }
+}
+
+/// What a running source has counted since the last call: sources publish
+/// running totals, the counters take the difference.
+#[derive(Debug, Default)]
+pub struct InputsSeen {
+    accepted: u64,
+    skipped: [u64; SkipReason::ALL.len()],
+}
+
+impl InputsSeen {
+    /// Adds what `now` counts beyond the previous snapshot of one source.
+    pub fn update(&mut self, now: &SensorStats) {
+        let a = now.total_accepted();
+        metrics::counter!(INPUTS_ACCEPTED).increment(a.saturating_sub(self.accepted));
+        self.accepted = a;
+        for (i, r) in SkipReason::ALL.into_iter().enumerate() {
+            let n = now.skipped(r);
+            if n > self.skipped[i] {
+                metrics::counter!(INPUTS_SKIPPED, "reason" => r.as_str())
+                    .increment(n - self.skipped[i]);
+                self.skipped[i] = n;
+            }
+        }
+    }
+}
