@@ -23,10 +23,14 @@ fn readme_commands(readme: &str) -> Vec<(usize, Vec<String>)> {
         }
         let code = t.split(" #").next().unwrap_or("").trim();
         if let Some(rest) = code.strip_prefix("hri ") {
-            out.push((
-                i + 1,
-                rest.split_whitespace().map(str::to_owned).collect(),
-            ));
+            // The command ends where the shell takes over (a redirection
+            // or pipe).
+            let args = rest
+                .split_whitespace()
+                .take_while(|w| !matches!(*w, ">" | ">>" | "<" | "|" | "&&" | ";" | "&"))
+                .map(str::to_owned)
+                .collect();
+            out.push((i + 1, args));
         }
     }
     out
@@ -63,10 +67,13 @@ fn every_readme_command_parses_and_names_files_that_exist() {
 
 #[test]
 fn the_parser_finds_commands_and_skips_comments_and_other_blocks() {
-    let md = "text\n```sh\nhri fleet --config a.toml status   # comment\ncargo test\n```\n\
-              ```text\nhri not-this\n```\n";
+    let md = "text\n```sh\nhri fleet --config a.toml status   # comment\ncargo test\n\
+              hri completions bash > out\n```\n```text\nhri not-this\n```\n";
     assert_eq!(
         readme_commands(md),
-        [(3, vec!["fleet".into(), "--config".into(), "a.toml".into(), "status".into()])]
+        [
+            (3, vec!["fleet".into(), "--config".into(), "a.toml".into(), "status".into()]),
+            (5, vec!["completions".into(), "bash".into()]),
+        ]
     );
 }
