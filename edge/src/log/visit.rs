@@ -314,8 +314,11 @@ impl VisitLog {
         let Some(w) = self.w.take() else {
             return Ok(());
         };
-        w.finish()?;
         let part = part_path(&self.path);
+        w.finish()?.sync().map_err(|source| LogError::Io {
+            path: part.clone(),
+            source,
+        })?;
         durable::rename_durable(&part, &self.path)
             .map_err(|source| LogError::Io { path: part, source })
     }

@@ -86,13 +86,23 @@ impl Index {
         t.len().map_err(idx)
     }
 
-    /// Inserts and removes in one durable transaction (redb fsyncs on
-    /// commit), so the index never holds half a batch.
-    pub(super) fn apply(&self, put: &[SessionEntry], remove: &[String]) -> Result<(), StoreError> {
-        if put.is_empty() && remove.is_empty() {
+    /// Inserts and removes in one transaction, so the index never holds
+    /// half a batch. `durable` makes redb fsync on commit (and so every
+    /// earlier commit too); without it a crash may lose the commit, which
+    /// the next open's reconcile redoes from the files.
+    pub(super) fn apply(
+        &self,
+        put: &[SessionEntry],
+        remove: &[String],
+        durable: bool,
+    ) -> Result<(), StoreError> {
+        if put.is_empty() && remove.is_empty() && !durable {
             return Ok(());
         }
-        let tx = self.db.begin_write().map_err(idx)?;
+        let mut tx = self.db.begin_write().map_err(idx)?;
+        if !durable {
+            tx.set_durability(redb::Durability::None).map_err(idx)?;
+        }
         {
             let mut t = tx.open_table(SESSIONS).map_err(idx)?;
             for e in put {

@@ -2,15 +2,17 @@
 //! spec's on-disk form) under `data_dir/sessions/<store>/<robot>/...`, and
 //! a redb index of them for listing without reading every file.
 //!
-//! Invariant: a record is acknowledged only after its file, its folder and
-//! the index entry are all fsynced. The files are the truth; the index is
-//! checked against them on every open and repaired when a crash left it
-//! behind (a file written, the index not yet).
+//! Invariant: a record is acknowledged only after it is durable: its batch
+//! is fsynced in the journal (group commit, [`journal`]) and its file is
+//! written. The files, with the journal replayed over them, are the truth;
+//! the index is checked against them on every open and repaired when a
+//! crash left it behind.
 
 mod index;
+pub mod journal;
 mod layout;
 
-use std::collections::{BTreeSet, HashMap, HashSet};
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -87,6 +89,8 @@ pub struct Recovery {
     pub temporaries: usize,
     /// Files that are not valid records, with the reason; left in place.
     pub unreadable: Vec<(PathBuf, String)>,
+    /// What the journal of the last run held (rewritten before indexing).
+    pub replayed: journal::Replayed,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -114,9 +118,9 @@ pub struct SessionStore {
     /// Second, different records under a stored id; never indexed.
     conflicts: PathBuf,
     index: index::Index,
-    /// Serializes writers: the duplicate check and the write must not
-    /// interleave with another batch's.
-    write: Mutex<()>,
+    /// Serializes writers (the duplicate check and the write must not
+    /// interleave with another batch's) and holds the group-commit journal.
+    write: Mutex<journal::Journal>,
     recovery: Recovery,
 }
 
@@ -126,15 +130,27 @@ impl SessionStore {
     pub fn open(data_dir: &Path) -> Result<Self, StoreError> {
         let root = data_dir.join("sessions");
         durable::create_dir_all_durable(&root).map_err(io_at(&root))?;
+        let jpath = data_dir.join(JOURNAL);
+        let replayed = journal::replay(&jpath, &root).map_err(io_at(&jpath))?;
+        if replayed.files > 0 || replayed.torn_bytes > 0 {
+            tracing::info!(
+                "session journal replayed: {} file(s) from {} frame(s), {} torn byte(s) dropped",
+                replayed.files,
+                replayed.frames,
+                replayed.torn_bytes
+            );
+        }
         let index = index::Index::open(&data_dir.join("sessions.redb"))?;
+        let journal = journal::Journal::open(&jpath).map_err(io_at(&jpath))?;
         let mut store = Self {
             conflicts: data_dir.join("conflicts"),
             root,
             index,
-            write: Mutex::new(()),
+            write: Mutex::new(journal),
             recovery: Recovery::default(),
         };
         store.recovery = store.reconcile()?;
+        store.recovery.replayed = replayed;
         Ok(store)
     }
 
@@ -186,7 +202,7 @@ impl SessionStore {
                 rec.forgotten
             );
         }
-        self.index.apply(&put, &forgotten)?;
+        self.index.apply(&put, &forgotten, true)?;
         Ok(rec)
     }
 
@@ -208,18 +224,20 @@ impl SessionStore {
         Ok(entry(&s, robot, rel.to_owned(), ingested_at))
     }
 
-    /// Stores a batch durably: every new file is written and fsynced, their
-    /// folders fsynced once each, then one index transaction commits them
-    /// all. When this returns `Ok`, every `Stored` outcome survives a crash.
+    /// Stores a batch durably with one flush: the new records go to the
+    /// journal as one frame (one `fdatasync`), then their files and one
+    /// index transaction are written without waiting for the disk (the
+    /// next checkpoint flushes them). When this returns `Ok`, every
+    /// `Stored` outcome survives a crash.
     pub fn put_batch(&self, items: &[Incoming]) -> Result<Vec<PutOutcome>, StoreError> {
-        let _guard = self.write.lock().unwrap_or_else(|p| p.into_inner());
+        let mut journal = self.write.lock().unwrap_or_else(|p| p.into_inner());
         let now = unix_secs(SystemTime::now());
         let mut outcomes = Vec::with_capacity(items.len());
         // Session id -> (robot, text) of what this batch stores.
         let mut seen: std::collections::HashMap<&str, (&str, String)> =
             std::collections::HashMap::new();
         let mut put = Vec::new();
-        let mut dirs = BTreeSet::new();
+        let mut files = Vec::new();
         // Every path first, so that bad ids fail the batch before any write.
         let rels = items
             .iter()
@@ -254,21 +272,49 @@ impl SessionStore {
                 });
                 continue;
             }
-            let path = self.root.join(&rel);
-            durable::write_synced(&path, text.as_bytes()).map_err(io_at(&path))?;
-            if let Some(d) = path.parent() {
-                dirs.insert(d.to_owned());
-            }
-            seen.insert(h.session.as_str(), (it.robot.as_str(), text));
-            let e = entry(&it.session, it.robot.clone(), rel, now);
+            seen.insert(h.session.as_str(), (it.robot.as_str(), text.clone()));
+            let e = entry(&it.session, it.robot.clone(), rel.clone(), now);
             put.push(e.clone());
+            files.push(journal::JournalEntry { path: rel, text });
             outcomes.push(PutOutcome::Stored(e));
         }
-        for d in &dirs {
-            durable::sync_dir(d).map_err(io_at(d))?;
+        if files.is_empty() {
+            return Ok(outcomes);
         }
-        self.index.apply(&put, &[])?;
+        let jpath = journal.path().to_owned();
+        let texts: Vec<(PathBuf, String)> = files
+            .iter()
+            .map(|f| (self.root.join(&f.path), f.text.clone()))
+            .collect();
+        journal.append(files).map_err(io_at(&jpath))?;
+        for (path, text) in texts {
+            write_unsynced(&path, text.as_bytes()).map_err(io_at(&path))?;
+            journal.written(&self.root, path);
+        }
+        self.index.apply(&put, &[], false)?;
+        if journal.due() {
+            self.checkpoint_locked(&mut journal)?;
+        }
         Ok(outcomes)
+    }
+
+    /// Flushes every session file, folder and index entry written since
+    /// the last checkpoint, then empties the journal; returns how many
+    /// files it flushed. Batches call it on their own (see [`journal`]);
+    /// a clean shutdown or a benchmark may call it to leave no journal.
+    pub fn checkpoint(&self) -> Result<usize, StoreError> {
+        let mut journal = self.write.lock().unwrap_or_else(|p| p.into_inner());
+        self.checkpoint_locked(&mut journal)
+    }
+
+    fn checkpoint_locked(&self, journal: &mut journal::Journal) -> Result<usize, StoreError> {
+        let jpath = journal.path().to_owned();
+        let n = journal.flush_files().map_err(io_at(&self.root))?;
+        self.index.apply(&[], &[], true)?;
+        if journal.len() > 0 {
+            journal.clear().map_err(io_at(&jpath))?;
+        }
+        Ok(n)
     }
 
     /// Writes a conflicting record beside the others of its kind, named by
@@ -331,6 +377,29 @@ impl SessionStore {
     pub fn read(&self, entry: &SessionEntry) -> Result<Session, record::RecordError> {
         record::read_session(&self.root.join(&entry.path))
     }
+}
+
+impl Drop for SessionStore {
+    /// A clean close leaves no journal to replay.
+    fn drop(&mut self) {
+        if let Err(e) = self.checkpoint() {
+            tracing::warn!("session store checkpoint at close failed (the journal will be replayed): {e}");
+        }
+    }
+}
+
+/// The journal's file name in the data folder (`docs/session-journal.md`).
+pub const JOURNAL: &str = "sessions.journal";
+
+/// Writes `path` whole (temporary file, then rename) without flushing:
+/// the journal already holds these bytes durably.
+fn write_unsynced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = durable::tmp_path(path);
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
 }
 
 fn entry(s: &Session, robot: String, path: PathBuf, ingested_at: f64) -> SessionEntry {

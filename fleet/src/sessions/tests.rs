@@ -235,3 +235,55 @@ fn a_kill_at_any_step_of_replacing_a_broken_index_is_repaired_on_open() {
         }
     }
 }
+
+#[test]
+fn acknowledged_records_survive_a_power_cut_that_kept_only_the_journal() {
+    let dir = tempfile::tempdir().unwrap();
+    let (live, cut) = (dir.path().join("live"), dir.path().join("cut"));
+    let store = SessionStore::open(&live).unwrap();
+    let batch: Vec<Incoming> = (1..=5)
+        .map(|n| Incoming {
+            robot: "r1".into(),
+            session: rec(n),
+        })
+        .collect();
+    store.put_batch(&batch[..3]).unwrap();
+    store.put_batch(&batch[3..]).unwrap();
+    // The worst a power cut can leave: the session files and the index
+    // never reached the disk; the fsynced journal did.
+    std::fs::create_dir_all(&cut).unwrap();
+    std::fs::copy(live.join(JOURNAL), cut.join(JOURNAL)).unwrap();
+    drop(store);
+
+    let back = SessionStore::open(&cut).unwrap();
+    let r = back.recovery();
+    assert_eq!((r.replayed.frames, r.replayed.files), (2, 5));
+    assert_eq!(r.indexed, 5);
+    for n in 1..=5 {
+        let e = back.get(&rec(n).header.session).unwrap().expect("indexed");
+        assert_eq!(back.read(&e).unwrap(), rec(n));
+    }
+    assert_eq!(
+        std::fs::metadata(cut.join(JOURNAL)).unwrap().len(),
+        0,
+        "replayed, then emptied"
+    );
+}
+
+#[test]
+fn a_checkpoint_empties_the_journal_and_a_clean_close_leaves_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    store.put("r1", &rec(1)).unwrap();
+    store.put("r1", &rec(2)).unwrap();
+    let journal = dir.path().join(JOURNAL);
+    assert!(std::fs::metadata(&journal).unwrap().len() > 0);
+    assert_eq!(store.checkpoint().unwrap(), 2);
+    assert_eq!(std::fs::metadata(&journal).unwrap().len(), 0);
+    store.put("r1", &rec(3)).unwrap();
+    drop(store);
+    assert_eq!(std::fs::metadata(&journal).unwrap().len(), 0);
+    let store = SessionStore::open(dir.path()).unwrap();
+    assert_eq!(store.recovery().replayed, journal::Replayed::default());
+    assert_eq!(store.len().unwrap(), 3);
+}

@@ -32,6 +32,8 @@ def parse():
     p.add_argument("--rust-step-ms", type=float)
     p.add_argument("--tract-p50-us", type=float)
     p.add_argument("--tract-p99-us", type=float)
+    p.add_argument("--decision-only", action="store_true",
+                   help="onnxruntime only, no JAX step (benches/decision.rs runs this)")
     return p.parse_args()
 
 
@@ -144,7 +146,8 @@ def main():
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     os.environ.setdefault("JAX_PLATFORMS", "cpu")
     onnxruntime_decisions(args)
-    jax_training_step(args)
+    if not args.decision_only:
+        jax_training_step(args)
     return 0
 
 

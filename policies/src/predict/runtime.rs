@@ -115,27 +115,38 @@ impl Runtime {
 
     /// Encodes the last `steps()` of a history (oldest first).
     pub fn encode(&self, history: &[StepInput<'_>; HISTORY]) -> Vec<f32> {
-        let dim = self.model.encoder.dim();
-        let steps = self.model.steps();
-        let mut x = vec![0f32; steps * dim];
-        for (k, inp) in history[HISTORY - steps..].iter().enumerate() {
-            self.model
-                .encoder
-                .encode(*inp, &mut x[k * dim..(k + 1) * dim]);
-        }
+        let mut x = vec![0f32; self.input_width()];
+        self.encode_steps(history, &mut x);
         x
     }
 
     /// Encodes a history with the session memory in its decision step.
     pub fn encode_with(&self, history: &[StepInput<'_>; HISTORY], memory: &Memory) -> Vec<f32> {
-        let mut x = self.encode(history);
+        let mut x = vec![0f32; self.input_width()];
+        self.encode_into(history, memory, &mut x);
+        x
+    }
+
+    /// [`Self::encode_with`] into `x` (zeroed, [`Self::input_width`] long),
+    /// such as the model's own input tensor.
+    pub fn encode_into(&self, history: &[StepInput<'_>; HISTORY], memory: &Memory, x: &mut [f32]) {
+        self.encode_steps(history, x);
         let dim = self.model.encoder.dim();
         if let Some(last) = x.len().checked_sub(dim) {
             self.model
                 .encoder
                 .encode_memory(memory.clusters(), &mut x[last..]);
         }
-        x
+    }
+
+    fn encode_steps(&self, history: &[StepInput<'_>; HISTORY], x: &mut [f32]) {
+        let dim = self.model.encoder.dim();
+        let steps = self.model.steps();
+        for (k, inp) in history[HISTORY - steps..].iter().enumerate() {
+            self.model
+                .encoder
+                .encode(*inp, &mut x[k * dim..(k + 1) * dim]);
+        }
     }
 
     /// Class probabilities and attention for one encoded input. The
@@ -163,8 +174,13 @@ impl Runtime {
         history: &[StepInput<'_>; HISTORY],
         memory: &Memory,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        let x = self.encode_with(history, memory);
         let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
+        if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
+            let (probs, attention) =
+                p.predict_one_with(|x| self.encode_into(history, memory, x))?;
+            return Ok(self.choose(probs, attention, memory, after_yield));
+        }
+        let x = self.encode_with(history, memory);
         self.decide_full(&x, memory, after_yield)
     }
 
@@ -209,6 +225,17 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
+        Ok(self.choose(probs, attention, memory, after_yield))
+    }
+
+    /// The decision from the model's outputs.
+    fn choose(
+        &self,
+        probs: Vec<f32>,
+        attention: Option<Vec<f32>>,
+        memory: &Memory,
+        after_yield: bool,
+    ) -> (Vec<f32>, Decision) {
         // Facts are not repeated where the robot takes the initiative; a
         // customer who asks again is answered again (in a shop the same
         // feature is asked of the next product, or once more).
@@ -243,7 +270,7 @@ impl Runtime {
             attention,
             chosen,
         };
-        Ok((probs, d))
+        (probs, d)
     }
 
     /// Checks this runtime against the trainer's recorded outputs.

@@ -91,19 +91,71 @@ impl Default for ChunkPolicy {
     }
 }
 
-/// A buffered file whose `flush` also fsyncs its data: the MCAP writer
-/// flushes once per closed chunk and once at the end, so each complete
-/// chunk survives a power cut, not only a killed process.
+/// A buffered file whose `flush` writes its buffer out and has the data
+/// fsynced: the MCAP writer flushes once per closed chunk and once at the
+/// end, so each complete chunk survives a power cut, not only a killed
+/// process.
+///
+/// The fsync (milliseconds on a real disk) runs on a thread of its own so
+/// that the agent's decision loop, which writes the visit log, never waits
+/// for the disk; [`SyncedFile::sync`] (or dropping the file) waits for
+/// every pending fsync and makes one more, so a finished file is whole on
+/// disk before it is renamed. A background fsync that failed is reported
+/// by the next `flush` or `sync`.
 pub struct SyncedFile {
     inner: BufWriter<File>,
+    syncer: Option<Syncer>,
+}
+
+struct Syncer {
+    /// At most one fsync waits to start; a flush that finds one waiting
+    /// needs no other (it starts after the flush's bytes were written).
+    wake: std::sync::mpsc::SyncSender<()>,
+    thread: std::thread::JoinHandle<()>,
+    failed: std::sync::Arc<std::sync::Mutex<Option<io::Error>>>,
 }
 
 impl SyncedFile {
     /// Wraps an open file; nothing is written yet.
     pub fn new(file: File) -> Self {
+        let syncer = file.try_clone().ok().and_then(|f| {
+            let (wake, rx) = std::sync::mpsc::sync_channel::<()>(1);
+            let failed = std::sync::Arc::new(std::sync::Mutex::new(None));
+            let report = std::sync::Arc::clone(&failed);
+            std::thread::Builder::new()
+                .name("log-fsync".into())
+                .spawn(move || {
+                    while rx.recv().is_ok() {
+                        if let Err(e) = f.sync_data() {
+                            *report.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                        }
+                    }
+                })
+                .ok()
+                .map(|thread| Syncer {
+                    wake,
+                    thread,
+                    failed,
+                })
+        });
         Self {
             inner: BufWriter::new(file),
+            syncer,
         }
+    }
+
+    /// Writes out the buffer and fsyncs the file now, after every pending
+    /// background fsync; an error of any of them is returned.
+    pub fn sync(&mut self) -> io::Result<()> {
+        self.inner.flush()?;
+        if let Some(s) = self.syncer.take() {
+            drop(s.wake);
+            let _ = s.thread.join();
+            if let Some(e) = s.failed.lock().unwrap_or_else(|p| p.into_inner()).take() {
+                return Err(e);
+            }
+        }
+        self.inner.get_ref().sync_data()
     }
 }
 
@@ -114,7 +166,30 @@ impl Write for SyncedFile {
 
     fn flush(&mut self) -> io::Result<()> {
         self.inner.flush()?;
-        self.inner.get_ref().sync_data()
+        let Some(s) = &self.syncer else {
+            return self.inner.get_ref().sync_data();
+        };
+        if let Some(e) = s.failed.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            return Err(e);
+        }
+        match s.wake.try_send(()) {
+            Ok(()) | Err(std::sync::mpsc::TrySendError::Full(())) => Ok(()),
+            // The thread is gone: fsync here.
+            Err(std::sync::mpsc::TrySendError::Disconnected(())) => {
+                self.inner.get_ref().sync_data()
+            }
+        }
+    }
+}
+
+impl Drop for SyncedFile {
+    /// A dropped file is synced like [`SyncedFile::sync`]; as with
+    /// `File`, an error here has nobody to go to: callers that must know
+    /// call `sync` first.
+    fn drop(&mut self) {
+        if self.syncer.is_some() {
+            let _ = self.sync();
+        }
     }
 }
 
@@ -237,7 +312,9 @@ impl SensorLogWriter<SyncedFile> {
 
     /// [`Self::finish`]: summary, footer, fsync.
     pub fn close(self) -> Result<(), McapLogError> {
-        self.finish().map(drop)
+        self.finish()?
+            .sync()
+            .map_err(|e| McapLogError::Mcap(e.into()))
     }
 }
 

@@ -1,8 +1,12 @@
 //! Runs an exported net through tract: what the edge does for every
 //! decision.
 //!
-//! The batch dimension stays symbolic, so one optimized plan serves a single
-//! live decision (batch 1) and offline evaluation (any batch) alike.
+//! The batch dimension stays symbolic in one optimized plan, which serves
+//! offline evaluation (any batch). A live decision (batch 1) runs a second
+//! plan optimized for exactly that shape, through one kept run state, so
+//! the edge's hot path resolves no symbols and sets up no state per call.
+
+use std::sync::Mutex;
 
 use prost::Message;
 use tract_onnx::pb::{ModelProto, ValueInfoProto, tensor_shape_proto::dimension, type_proto};
@@ -12,9 +16,14 @@ use super::export::{ATTENTION, INPUT, PROBS};
 use crate::nn::NnError;
 
 /// A loaded, optimized model and the shape it expects.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct OnnxPredictor {
     plan: Arc<TypedRunnableModel>,
+    /// The model with batch fixed at 1.
+    single: Arc<TypedRunnableModel>,
+    /// A run state of `single`, kept between decisions; shared by clones
+    /// (one that finds it busy runs a fresh state instead of waiting).
+    state: Arc<Mutex<Option<TypedSimpleState>>>,
     steps: usize,
     dim: usize,
     classes: usize,
@@ -80,13 +89,23 @@ impl OnnxPredictor {
                 )));
             }
         };
-        let plan = tract_onnx::onnx()
+        let model = tract_onnx::onnx()
             .model_for_proto_model(&proto)
+            .map_err(onnx_err)?;
+        let plan = model
+            .clone()
+            .into_optimized()
+            .and_then(|m| m.into_runnable())
+            .map_err(onnx_err)?;
+        let single = model
+            .with_input_fact(0, f32::fact([1, steps, dim]).into())
             .and_then(|m| m.into_optimized())
             .and_then(|m| m.into_runnable())
             .map_err(onnx_err)?;
         Ok(OnnxPredictor {
             plan,
+            single,
+            state: Arc::new(Mutex::new(None)),
             steps,
             dim,
             classes,
@@ -118,7 +137,34 @@ impl OnnxPredictor {
             return Ok((Vec::new(), self.has_attention.then(Vec::new)));
         }
         let input = Tensor::from_shape(&[batch, self.steps, self.dim], x).map_err(onnx_err)?;
-        let out = self.plan.run(tvec!(input.into())).map_err(onnx_err)?;
+        self.run(input, batch)
+    }
+
+    /// One decision whose input `fill` writes in place (`steps x dim`,
+    /// zeroed first): the encoder writes straight into the model's input
+    /// tensor, with no vector in between.
+    pub fn predict_one_with(
+        &self,
+        fill: impl FnOnce(&mut [f32]),
+    ) -> Result<(Vec<f32>, Option<Vec<f32>>), NnError> {
+        let mut input = Tensor::zero::<f32>(&[1, self.steps, self.dim]).map_err(onnx_err)?;
+        {
+            let mut view = input.try_as_plain_ram_mut().map_err(onnx_err)?;
+            fill(view.as_slice_mut::<f32>().map_err(onnx_err)?);
+        }
+        self.run(input, 1)
+    }
+
+    fn run(
+        &self,
+        input: Tensor,
+        batch: usize,
+    ) -> Result<(Vec<f32>, Option<Vec<f32>>), NnError> {
+        let out = if batch == 1 {
+            self.run_single(input)?
+        } else {
+            self.plan.run(tvec!(input.into())).map_err(onnx_err)?
+        };
         let read = |i: usize, len: usize| -> Result<Vec<f32>, NnError> {
             let t = out
                 .get(i)
@@ -143,5 +189,29 @@ impl OnnxPredictor {
             None
         };
         Ok((probs, attention))
+    }
+
+    fn run_single(&self, input: Tensor) -> Result<TVec<TValue>, NnError> {
+        let Ok(mut kept) = self.state.try_lock() else {
+            return self.single.run(tvec!(input.into())).map_err(onnx_err);
+        };
+        if kept.is_none() {
+            *kept = Some(TypedSimpleState::new(&self.single).map_err(onnx_err)?);
+        }
+        match kept.as_mut() {
+            Some(state) => state.run(tvec!(input.into())).map_err(onnx_err),
+            None => self.single.run(tvec!(input.into())).map_err(onnx_err),
+        }
+    }
+}
+
+impl std::fmt::Debug for OnnxPredictor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OnnxPredictor")
+            .field("steps", &self.steps)
+            .field("dim", &self.dim)
+            .field("classes", &self.classes)
+            .field("has_attention", &self.has_attention)
+            .finish_non_exhaustive()
     }
 }
