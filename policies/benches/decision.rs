@@ -16,6 +16,7 @@ use std::time::{Duration, Instant};
 use hri_policies::nn::{Arch, Net, NetConfig, onnx};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tract_onnx::prelude::*;
 
 const RUNS: usize = 2000;
 
@@ -61,6 +62,17 @@ fn main() {
                 .expect("predict"),
         );
     });
+    // The plan as it was before issue 17: batch symbolic, a new state per
+    // run, the input copied into a new tensor.
+    let symbolic = tract_onnx::onnx()
+        .model_for_read(&mut &bytes[..])
+        .and_then(|m| m.into_optimized())
+        .and_then(|m| m.into_runnable())
+        .expect("symbolic plan");
+    let (b50, b99) = timed(|| {
+        let t = Tensor::from_shape(&[1, 3, 1240], black_box(&x)).expect("tensor");
+        black_box(symbolic.run(tvec!(t.into())).expect("run"));
+    });
     let (s50, _) = timed(|| {
         black_box(
             p.predict(black_box(&[x.clone(), x.clone()].concat()), 2)
@@ -68,9 +80,13 @@ fn main() {
         );
     });
     println!("tract, DNN-3-AM, batch 1, {RUNS} decisions (plan built once in {load_ms:.0} ms):");
+    println!("  symbolic plan (before):  p50 {b50:.1} us, p99 {b99:.1} us");
     println!("  predict(&x, 1):          p50 {p50:.1} us, p99 {p99:.1} us");
     println!("  predict_one_with(fill):  p50 {f50:.1} us, p99 {f99:.1} us");
-    println!("  symbolic plan, batch 2:  p50 {s50:.1} us ({:.1} us per decision)", s50 / 2.0);
+    println!(
+        "  symbolic plan, batch 2:  p50 {s50:.1} us ({:.1} us per decision)",
+        s50 / 2.0
+    );
 
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/nn_peer.py");
     let peer = Command::new("python3")

@@ -212,8 +212,9 @@ async fn main() {
         tokio::time::sleep(Duration::from_secs(5)).await;
         let (r1, l1) = (usage(router.id()), usage(learner.id()));
         let pct = |a: Option<(f64, f64, f64)>, b: Option<(f64, f64, f64)>| {
-            a.zip(b)
-                .map_or("?".into(), |(a, b)| format!("{:.1} %", (b.0 - a.0) / 5.0 * 100.0))
+            a.zip(b).map_or("?".into(), |(a, b)| {
+                format!("{:.1} %", (b.0 - a.0) / 5.0 * 100.0)
+            })
         };
         let mb = |u: Option<(f64, f64, f64)>| u.map_or("?".into(), |u| format!("{:.0} MB", u.1));
         let (secs, alive) = status(&cfg);

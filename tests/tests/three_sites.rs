@@ -102,8 +102,7 @@ async fn records_from_every_site_arrive_once_and_a_rollout_reaches_every_site() 
             let session = client(ep).await;
             let mut rc = ReceiverConfig::new(&store, &robot, &home.join("models"), trust_of(&lc));
             rc.poll = Duration::from_secs(2);
-            let models =
-                ModelReceiver::spawn(session.clone(), keys.clone(), rc, None, tx.clone());
+            let models = ModelReceiver::spawn(session.clone(), keys.clone(), rc, None, tx.clone());
             let (uplink, _) = Uplink::spawn(session, outbox.clone(), patient.clone());
             edges.push((outbox, uplink, models));
         }
@@ -113,7 +112,10 @@ async fn records_from_every_site_arrive_once_and_a_rollout_reaches_every_site() 
         edges.iter().all(|(o, _, _)| o.depth() == 0)
     })
     .await;
-    assert!(all_sent, "some outbox did not drain through its site router");
+    assert!(
+        all_sent,
+        "some outbox did not drain through its site router"
+    );
     let mut stored = learner
         .store()
         .list(&Default::default())

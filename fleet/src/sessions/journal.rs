@@ -155,17 +155,18 @@ fn flush_all(paths: &[PathBuf]) -> io::Result<()> {
             .map(|chunk| {
                 s.spawn(move || {
                     for p in chunk {
-                        File::open(p)
-                            .and_then(|f| f.sync_all())
-                            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", p.display())))?;
+                        File::open(p).and_then(|f| f.sync_all()).map_err(|e| {
+                            io::Error::new(e.kind(), format!("{}: {e}", p.display()))
+                        })?;
                     }
                     Ok(())
                 })
             })
             .collect();
-        workers
-            .into_iter()
-            .try_for_each(|w| w.join().unwrap_or_else(|_| Err(io::Error::other("flush thread panicked"))))
+        workers.into_iter().try_for_each(|w| {
+            w.join()
+                .unwrap_or_else(|_| Err(io::Error::other("flush thread panicked")))
+        })
     })
 }
 

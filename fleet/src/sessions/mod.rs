@@ -383,7 +383,9 @@ impl Drop for SessionStore {
     /// A clean close leaves no journal to replay.
     fn drop(&mut self) {
         if let Err(e) = self.checkpoint() {
-            tracing::warn!("session store checkpoint at close failed (the journal will be replayed): {e}");
+            tracing::warn!(
+                "session store checkpoint at close failed (the journal will be replayed): {e}"
+            );
         }
     }
 }

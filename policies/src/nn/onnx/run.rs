@@ -155,11 +155,7 @@ impl OnnxPredictor {
         self.run(input, 1)
     }
 
-    fn run(
-        &self,
-        input: Tensor,
-        batch: usize,
-    ) -> Result<(Vec<f32>, Option<Vec<f32>>), NnError> {
+    fn run(&self, input: Tensor, batch: usize) -> Result<(Vec<f32>, Option<Vec<f32>>), NnError> {
         let out = if batch == 1 {
             self.run_single(input)?
         } else {
