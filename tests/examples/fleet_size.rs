@@ -6,7 +6,8 @@
 //! this process, as they never would in a shop: their cost is printed on
 //! its own line.
 //!
-//! At each step (N = 10, 100, 250, 500, 1000, up to the first argument) it
+//! At each step (N = 10, 100, 250, 500, 1000 below the first argument,
+//! then the argument itself) it
 //! prints the router's and the learner's CPU over an idle 5 s window and
 //! their memory, the records stored, how long `hri fleet status` takes and
 //! how many alive robots it lists. At the end, a rollout of a signed
@@ -15,7 +16,10 @@
 //! read against, in the same run.
 //!
 //! `cargo run -p hri-tests --example fleet_size -- [max edges]`
-//! (needs `hri` built: `cargo build --workspace --bin hri`).
+//! (needs `hri` built: `cargo build --workspace --bin hri`). Zenoh's
+//! default `transport/unicast/max_sessions` is 1000 per router: with the
+//! learner that leaves room for 999 edges, and the 1000th one's open
+//! waits for ever; past that the router's config must raise it.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -197,7 +201,9 @@ async fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     let sessions_dir = d.join("fleet/sessions");
-    for &n in STEPS.iter().filter(|&&n| n <= max) {
+    let mut steps: Vec<usize> = STEPS.iter().copied().filter(|&n| n < max).collect();
+    steps.push(max);
+    for n in steps {
         let t0 = Instant::now();
         while edges.len() < n {
             let i = edges.len();
