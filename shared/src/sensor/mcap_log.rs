@@ -356,3 +356,31 @@ impl<W: Write + Seek> SensorLogWriter<W> {
         self.inner.finish()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_flush_writes_out_at_once_and_sync_waits_for_the_disk() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("log.bin");
+        let mut f = SyncedFile::new(File::create(&path).unwrap());
+        f.write_all(b"first chunk").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"", "still buffered");
+        // What a killed process leaves: the flushed bytes are in the file
+        // as soon as flush returns, whatever the fsync thread is doing.
+        f.flush().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"first chunk");
+        f.write_all(b", second").unwrap();
+        f.flush().unwrap();
+        f.flush().unwrap();
+        f.sync().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"first chunk, second");
+        // After `sync` the thread is gone: a flush fsyncs in place.
+        f.write_all(b"!").unwrap();
+        f.flush().unwrap();
+        drop(f);
+        assert_eq!(std::fs::read(&path).unwrap(), b"first chunk, second!");
+    }
+}
