@@ -78,6 +78,12 @@ fn the_demo_runs_the_whole_fleet_into_one_folder_and_repeats_itself() {
     for sub in ["fleet/runs", "edge/store-a/robot-1/logs", "robot/store-c"] {
         assert!(out.join(sub).is_dir(), "{sub} missing");
     }
+    // The gate's history is plotted beside the tables: both runs'
+    // candidates, and the production model the second was compared with.
+    assert!(summary.contains("](runs.svg)"), "{summary}");
+    let svg = std::fs::read_to_string(out.join("runs.svg")).unwrap();
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{svg}");
+    assert!(svg.contains("candidate") && svg.contains("production"));
 
     // The same seed again: the same shop table and the same run decisions
     // (all but the run's reason text, which is the same numbers, are

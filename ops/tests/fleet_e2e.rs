@@ -198,7 +198,8 @@ fn records_flow_a_scheduled_retrain_rolls_out_and_status_shows_it() {
     for (mut child, lines) in edges {
         interrupt(&child);
         wait_exit(&mut child);
-        let out: Vec<String> = lines.try_iter().collect();
+        // Every line: the reader ends when the exited process's pipe closes.
+        let out: Vec<String> = lines.iter().collect();
         reports.push(out.join("\n"));
     }
     for r in &reports {
@@ -373,7 +374,7 @@ fn a_second_agent_with_the_same_identity_is_refused_progress_shows_and_sigterm_p
     // SIGTERM: the first agent stops cleanly and prints its report.
     terminate(&first);
     wait_exit(&mut first);
-    let report: Vec<String> = lines.try_iter().collect();
+    let report: Vec<String> = lines.iter().collect();
     let report = report.join("\n");
     assert!(report.contains("visits 1, records 1"), "{report}");
     interrupt(&router);

@@ -114,7 +114,11 @@ pub fn run_demo(mut a: DemoArgs) -> Result<ExitCode> {
     let t0 = Instant::now();
     let rows = rt.block_on(demo(&a, kind, &out))?;
     let table = table(&rows);
-    let history = history(&out);
+    let mut history = history(&out);
+    if let Some(svg) = runs_chart(&out) {
+        std::fs::write(out.join("runs.svg"), svg)?;
+        history.push_str("\n![candidate and production agreement per run](runs.svg)\n");
+    }
     if crate::output::json() {
         crate::output::print_json("hri.cli.demo/1", &summary_json(&rows, &out));
     } else {
@@ -429,6 +433,32 @@ fn history(out: &Path) -> String {
         t.push('\n');
     }
     t
+}
+
+/// The gate's history as a plot: each run's candidate and the production
+/// model it was compared with, on the same held-out points, so a reader
+/// sees at a glance whether retraining helps as the data grow.
+fn runs_chart(out: &Path) -> Option<String> {
+    let runs = hri_fleet::train::read_records(&out.join("fleet"));
+    if runs.is_empty() {
+        return None;
+    }
+    let points = |pick: fn(&hri_fleet::train::RunRecord) -> Option<&hri_fleet::train::Score>| {
+        runs.iter()
+            .enumerate()
+            .filter_map(|(i, r)| pick(r).map(|s| ((i + 1) as f64, 100.0 * s.agreement)))
+            .collect::<Vec<_>>()
+    };
+    let mut chart = crate::svg::LineChart::new(
+        "Gate decisions: agreement with the human clerk on held-out sessions",
+        "training run",
+        "agreement (%)",
+    );
+    chart.series = vec![
+        crate::svg::Series::new("candidate", points(|r| r.candidate.as_ref())),
+        crate::svg::Series::new("production", points(|r| r.production.as_ref())),
+    ];
+    Some(chart.to_svg())
 }
 
 /// Bytes under `dir`, recursively.

@@ -16,6 +16,11 @@ use super::ZenohEndpoints;
 
 /// Longest wait between two connection attempts to a configured endpoint.
 pub const RETRY_MAX_MS: u64 = 2000;
+
+/// Links one process accepts. Zenoh's default of 1,000 stops a site router
+/// at 999 shops, the 1,000th waiting for ever (`tests/examples/fleet_size.rs`
+/// measured it); a router of this fleet is sized for up to 10,000.
+pub const MAX_SESSIONS: u64 = 10_000;
 /// First wait after a failed connection attempt.
 pub const RETRY_INIT_MS: u64 = 250;
 
@@ -58,6 +63,7 @@ pub fn zenoh_settings(endpoints: &ZenohEndpoints, mode: ZenohMode) -> Vec<(&'sta
         ("connect/endpoints", json!(endpoints.connect)),
         ("connect/timeout_ms", json!(-1)),
         ("connect/exit_on_failure", json!(false)),
+        ("transport/unicast/max_sessions", json!(MAX_SESSIONS)),
         // One object: Zenoh cannot set a key inside an absent optional table.
         (
             "connect/retry",
@@ -111,6 +117,7 @@ mod tests {
         assert_eq!(body["mode"], "peer");
         assert_eq!(body["scouting"]["multicast"]["enabled"], false);
         assert_eq!(body["scouting"]["gossip"]["enabled"], false);
+        assert_eq!(body["transport"]["unicast"]["max_sessions"], MAX_SESSIONS);
         assert_eq!(body["connect"]["endpoints"][0], "tcp/127.0.0.1:7447");
         assert_eq!(body["listen"]["endpoints"], json!([]));
         assert_eq!(
