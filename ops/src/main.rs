@@ -11,6 +11,7 @@ mod keys;
 mod learn;
 mod records;
 mod replay;
+mod ros2;
 mod sensor_log;
 mod sim;
 mod svg;
@@ -62,6 +63,10 @@ enum Command {
     },
     /// Run a shop's agent: sensors in, robot commands and session records out.
     Edge(edge::EdgeArgs),
+    /// Put a store's robot on a ROS 2 graph (rmw_zenoh): commands out as
+    /// standard messages, its pose and the people tracker in.
+    #[command(name = "ros2-bridge")]
+    Ros2Bridge(ros2::Ros2Args),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
     /// Signing keys: `hri keys new-learner --out DIR`.
@@ -93,6 +98,7 @@ fn main() -> ExitCode {
         Command::Keys(c) => keys::run(c),
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
+        Command::Ros2Bridge(a) => ros2::run(a),
         Command::Demo(a) => demo::run_demo(a),
         Command::Router { listen } => edge::run_router(&listen),
     };

@@ -8,6 +8,7 @@
 //! <prefix>/<store>/<robot>/status             queryable, JSON
 //! <prefix>/<store>/<robot>/alive              liveliness token
 //! <prefix>/<store>/<robot>/cmd/<verb>         robot commands, JSON
+//! <prefix>/<store>/<robot>/feedback           the robot's pose and speech, JSON
 //! <prefix>/<store>/sensors/<stream>           live sensor input, JSON
 //! <prefix>/fleet/model/<version>              queryable serving a bundle
 //! <prefix>/fleet/rollout                      desired model versions
@@ -84,6 +85,11 @@ impl Keys {
     pub fn cmd(&self, store: &str, robot: &str, verb: &str) -> Result<String, IdError> {
         ids::check_chunk("command verb", verb)?;
         self.robot_key(store, robot, &format!("cmd/{verb}"))
+    }
+
+    /// `<p>/<store>/<robot>/feedback`: what the robot's body reports.
+    pub fn feedback(&self, store: &str, robot: &str) -> Result<String, IdError> {
+        self.robot_key(store, robot, "feedback")
     }
 
     /// `<p>/<store>/sensors/<stream>` (`session`, `tracks` or `speech`).

@@ -17,6 +17,7 @@ pub mod durable;
 pub mod encode;
 pub mod envelope;
 pub mod eval;
+pub mod feedback;
 pub mod geometry;
 pub mod ids;
 pub mod keys;

@@ -2,7 +2,9 @@
 //! is driving or speaking. The tracker's view of the robot wins when there
 //! is one; otherwise (a bridge without odometry on the bus, a replayed
 //! human-human log) the body is dead-reckoned from the agent's own
-//! commands, so the brain still sees a robot that moves and talks.
+//! commands, so the brain still sees a robot that moves and talks. Once
+//! the robot itself reports (`hri.feedback/1`: its pose, its speech done),
+//! its reports replace dead-reckoning.
 
 use hri_policies::motion::{Point, Pose};
 
@@ -23,6 +25,8 @@ pub struct Body {
     last_t: Option<f64>,
     /// The tracker saw the robot at the last update.
     tracked: bool,
+    /// The robot reports its own pose: no more dead-reckoning.
+    reported: bool,
     home: Pose,
 }
 
@@ -38,6 +42,7 @@ impl Body {
             speaking_until: f64::NEG_INFINITY,
             last_t: None,
             tracked: false,
+            reported: false,
             home,
         }
     }
@@ -46,9 +51,32 @@ impl Body {
         self.pose
     }
 
-    /// Back at the counter, silent: a new visit in a replayed log.
+    /// Back at the counter, silent: a new visit in a replayed log. A
+    /// robot that reports its pose stays where it said it is.
     pub fn reset(&mut self) {
+        let (reported, pose) = (self.reported, self.pose);
         *self = Self::new(self.home, self.speed, self.speech_rate);
+        if reported {
+            self.reported = true;
+            self.pose = pose;
+        }
+    }
+
+    /// The robot's own report of its pose: it wins over dead-reckoning
+    /// from now on (the tracker's view still updates it too).
+    pub fn reported(&mut self, pose: Pose) {
+        if let Some(g) = self.goal
+            && g.pos().dist(pose.pos()) <= 3.0 * ARRIVED
+        {
+            self.goal = None;
+        }
+        self.pose = pose;
+        self.reported = true;
+    }
+
+    /// The robot reports it finished speaking.
+    pub fn speech_done(&mut self) {
+        self.speaking_until = f64::NEG_INFINITY;
     }
 
     /// The tracker's pose of the robot at `t`.
@@ -68,6 +96,9 @@ impl Body {
         let dt = self.last_t.map_or(0.0, |l| (t - l).max(0.0));
         self.last_t = Some(t);
         self.tracked = false;
+        if self.reported {
+            return;
+        }
         let Some(g) = self.goal else { return };
         let d = g.pos().dist(self.pose.pos());
         let step = self.speed * dt;
@@ -143,6 +174,25 @@ mod tests {
         let end = b.say(10.0, "one two three four");
         assert_eq!(end, 12.0);
         assert!(b.speaking(11.9) && !b.speaking(12.0));
+    }
+
+    #[test]
+    fn a_robot_that_reports_is_not_dead_reckoned() {
+        let mut b = Body::new(at(0.0, 0.0), 1.0, 2.0);
+        b.advance(0.0);
+        b.go_to(at(2.0, 0.0));
+        b.reported(at(0.3, 0.1));
+        b.advance(1.0);
+        assert_eq!(b.pose().pos(), at(0.3, 0.1).pos(), "no step of its own");
+        assert!(b.moving(), "still driving by its own account");
+        b.reported(at(2.0, 0.01));
+        assert!(!b.moving());
+        b.say(5.0, "one two three four");
+        assert!(b.speaking(5.5));
+        b.speech_done();
+        assert!(!b.speaking(5.5));
+        b.reset();
+        assert_eq!(b.pose().pos(), at(2.0, 0.01).pos(), "a reset keeps the reported pose");
     }
 
     #[test]

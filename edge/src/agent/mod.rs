@@ -68,6 +68,8 @@ pub struct AgentStats {
     /// rebuilt from their complete chunks; each such visit is dropped
     /// (no record), see [`recover`].
     pub visits_dropped: u64,
+    /// `hri.feedback/1` reports taken from the robot's body.
+    pub feedback: u64,
 }
 
 /// What one message produced.
@@ -264,6 +266,17 @@ impl Agent {
             self.finish(&mut out);
         }
         out
+    }
+
+    /// What the robot's body reports (`hri.feedback/1`): its pose replaces
+    /// dead-reckoning, its speech-done ends the speaking it was told to do.
+    pub fn feedback(&mut self, f: &hri_shared::feedback::RobotFeedback) {
+        use hri_shared::feedback::FeedbackEvent;
+        self.stats.feedback += 1;
+        match f.event {
+            FeedbackEvent::Pose { x, y, theta } => self.body.reported(Pose { x, y, theta }),
+            FeedbackEvent::SpeechDone => self.body.speech_done(),
+        }
     }
 
     /// Ends the open visit (shutdown, a source that ran out).

@@ -236,6 +236,17 @@ pub async fn run(
         logs: Vec::new(),
         latencies: Latencies::default(),
     };
+    // The robot's own reports, when it sends any (the ROS 2 bridge does).
+    let mut feedback = match (&w.session, w.keys.feedback(&out.store, &out.robot)) {
+        (Some(session), Ok(key)) => match session.declare_subscriber(key).await {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tracing::warn!("robot feedback not subscribed: {e}");
+                None
+            }
+        },
+        _ => None,
+    };
     let (mut accepted, mut skipped, mut end) = (0, 0, None);
     let mut stopped = false;
     // The uplink drains the outbox on its own: the status follows it.
@@ -255,6 +266,18 @@ pub async fn run(
                     board.set_model_version(agent.model_version());
                     board.set_mode(agent.mode_label());
                 }
+                Some(s) = async {
+                    match &feedback {
+                        Some(sub) => Some(sub.recv_async().await),
+                        None => None,
+                    }
+                } => match s {
+                    Ok(s) => match hri_shared::feedback::RobotFeedback::from_json(&s.payload().to_bytes()) {
+                        Ok(f) => agent.feedback(&f),
+                        Err(e) => tracing::warn!("robot feedback skipped: {e}"),
+                    },
+                    Err(_) => feedback = None,
+                },
                 _ = refresh.tick() => {
                     if let Some(ob) = &w.outbox {
                         board.set_outbox_depth(ob.depth());

@@ -1,0 +1,106 @@
+"""A ROS 2 robot written with zenoh-ros2-sdk (PyPI), not with our code:
+it subscribes to the bridge's goal, say and pointing topics, publishes a
+people tracker's frames, its own pose and speech-done, and prints one JSON
+line per event for the Rust test (ops/tests/ros2_bridge.rs) to check.
+
+usage: sdk_robot.py ROUTER_PORT MESSAGES_DIR SECONDS
+The SDK cannot download message definitions here, so they are written to
+MESSAGES_DIR and given to it explicitly.
+"""
+import json
+import math
+import os
+import sys
+import time
+
+DEFINITIONS = {
+    "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec\n",
+    "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
+    "std_msgs/msg/String": "string data\n",
+    "geometry_msgs/msg/Point": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/msg/Quaternion": "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
+    "geometry_msgs/msg/Pose": "Point position\nQuaternion orientation\n",
+    "geometry_msgs/msg/PoseStamped": "std_msgs/Header header\nPose pose\n",
+    "geometry_msgs/msg/PointStamped": "std_msgs/Header header\nPoint point\n",
+    "people_msgs/msg/Person": (
+        "string name\ngeometry_msgs/Point position\ngeometry_msgs/Point velocity\n"
+        "float64 reliability\nstring[] tagnames\nstring[] tags\n"
+    ),
+    "people_msgs/msg/People": "std_msgs/Header header\npeople_msgs/Person[] people\n",
+}
+
+
+def say(event, **fields):
+    print(json.dumps(dict(event=event, **fields)), flush=True)
+
+
+def main():
+    port, messages_dir, seconds = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
+    for name, text in DEFINITIONS.items():
+        path = os.path.join(messages_dir, name + ".msg")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w") as f:
+            f.write(text)
+    from zenoh_ros2_sdk import ROS2Publisher, ROS2Subscriber, ZenohSession, get_registry
+
+    get_registry(messages_dir)  # before anything asks for a definition
+    session = ZenohSession.get_instance("127.0.0.1", port)
+    kw = dict(router_ip="127.0.0.1", router_port=port, node_name="sdk_robot")
+
+    def sub(topic, ty, on):
+        s = ROS2Subscriber(topic=topic, msg_type=ty, callback=on,
+                           msg_definition=DEFINITIONS[ty], **kw)
+        say("hash", type=ty, hash=s.type_hash, key=s.keyexpr)
+        return s
+
+    def on_goal(m):
+        q = m.pose.orientation
+        say("goal", x=m.pose.position.x, y=m.pose.position.y,
+            theta=math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)),
+            stamp=m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, frame=m.header.frame_id)
+
+    subs = [
+        sub("/hri/goal", "geometry_msgs/msg/PoseStamped", on_goal),
+        sub("/hri/say", "std_msgs/msg/String", lambda m: say("say", text=m.data)),
+        sub("/hri/point_target", "geometry_msgs/msg/PointStamped",
+            lambda m: say("point", x=m.point.x, y=m.point.y)),
+    ]
+
+    def pub(topic, ty):
+        p = ROS2Publisher(topic=topic, msg_type=ty, msg_definition=DEFINITIONS[ty], **kw)
+        say("hash", type=ty, hash=p.type_hash, key=p.keyexpr)
+        return p
+
+    tracks = pub("/hri/tracks", "people_msgs/msg/People")
+    pose = pub("/hri/robot_pose", "geometry_msgs/msg/PoseStamped")
+    done = pub("/hri/speech_done", "std_msgs/msg/String")
+    T = session.store.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
+    Point, Person = T["geometry_msgs/msg/Point"], T["people_msgs/msg/Person"]
+    Pose, Quaternion = T["geometry_msgs/msg/Pose"], T["geometry_msgs/msg/Quaternion"]
+    say("ready")
+    end = time.time() + seconds
+    k = 0
+    while time.time() < end:
+        k += 1
+        stamp = Time(sec=100 + k, nanosec=250_000_000)
+        header = Header(stamp=stamp, frame_id="map")
+        tracks.publish(header=header, people=[
+            Person(name="c-7", position=Point(x=1.5, y=2.5, z=0.0),
+                   velocity=Point(x=0.0, y=0.0, z=0.0), reliability=0.9,
+                   tagnames=["role", "theta"], tags=["customer", "0.5"]),
+        ])
+        pose.publish(header=header, pose=Pose(position=Point(x=0.75, y=-1.0, z=0.0),
+                                              orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)))
+        done.publish(data="done")
+        time.sleep(0.2)
+    for s in subs:
+        s.close()
+    tracks.close()
+    pose.close()
+    done.close()
+    say("end")
+
+
+if __name__ == "__main__":
+    main()
