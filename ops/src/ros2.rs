@@ -10,7 +10,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_ros2::{Bridge, BridgeConfig, Topics};
-use hri_shared::config::{EdgeConfig, StoreLayout};
+use hri_shared::config::{EdgeConfig, StoreLayout, ZenohMode};
 use hri_shared::keys::Keys;
 
 #[derive(Args)]
@@ -50,6 +50,9 @@ pub fn run(a: Ros2Args) -> Result<ExitCode> {
         cfg.zenoh.connect = a.connect.clone();
         cfg.zenoh.listen = Vec::new();
     }
+    // A client of the robot's router: routers route between their clients
+    // and the ROS 2 nodes (peers), whatever gossip the router runs.
+    cfg.zenoh.mode.get_or_insert(ZenohMode::Client);
     let keys = Keys::new(&cfg.prefix).with_context(|| format!("{}: [edge] prefix", a.config.display()))?;
     let domain = match (a.domain, std::env::var("ROS_DOMAIN_ID")) {
         (Some(d), _) => d,

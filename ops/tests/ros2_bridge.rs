@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 
 use hri_ros2::msgs::{People, PointStamped, PoseStamped, RosMessage, StringMsg};
 use hri_shared::command::{CommandBody, RobotCommand};
+use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use hri_shared::deictic::Pointing;
 use hri_shared::feedback::{FeedbackEvent, RobotFeedback};
 use hri_shared::sensor::{Role, TrackFrame};
@@ -78,7 +79,9 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     wait_line(&brx, "hri ros2-bridge", "hri ros2-bridge: node /hri_bridge");
 
     // The edge's side of hri's keys.
-    let session = hri_net::open_peer(std::slice::from_ref(&ep), &[]).await.unwrap();
+    let mut edge = ZenohEndpoints::connecting(std::slice::from_ref(&ep));
+    edge.mode = Some(ZenohMode::Client);
+    let session = hri_net::open(&edge).await.unwrap();
     let tracks = session.declare_subscriber("hri/store-a/sensors/tracks").await.unwrap();
     let feedback = session.declare_subscriber("hri/store-a/robot-1/feedback").await.unwrap();
 

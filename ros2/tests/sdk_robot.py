@@ -44,7 +44,14 @@ def main():
     from zenoh_ros2_sdk import ROS2Publisher, ROS2Subscriber, ZenohSession, get_registry
 
     get_registry(messages_dir)  # before anything asks for a definition
+    from rosbags.typesys import get_types_from_msg
+
     session = ZenohSession.get_instance("127.0.0.1", port)
+    # Every definition into the SDK's type store, nested ones included.
+    types = {}
+    for name, text in DEFINITIONS.items():
+        types.update(get_types_from_msg(text, name))
+    session.store.register(types)
     kw = dict(router_ip="127.0.0.1", router_port=port, node_name="sdk_robot")
 
     def sub(topic, ty, on):
