@@ -53,7 +53,8 @@ pub fn run(a: Ros2Args) -> Result<ExitCode> {
     // A client of the robot's router: routers route between their clients
     // and the ROS 2 nodes (peers), whatever gossip the router runs.
     cfg.zenoh.mode.get_or_insert(ZenohMode::Client);
-    let keys = Keys::new(&cfg.prefix).with_context(|| format!("{}: [edge] prefix", a.config.display()))?;
+    let keys =
+        Keys::new(&cfg.prefix).with_context(|| format!("{}: [edge] prefix", a.config.display()))?;
     let domain = match (a.domain, std::env::var("ROS_DOMAIN_ID")) {
         (Some(d), _) => d,
         (None, Ok(v)) if !v.is_empty() => v

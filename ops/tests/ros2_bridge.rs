@@ -39,7 +39,10 @@ fn sdk_missing() -> Option<String> {
         Err(e) => Some(format!("python3 not runnable: {e}")),
         Ok(o) if !o.status.success() => Some(format!(
             "zenoh-ros2-sdk not installed (pip install zenoh-ros2-sdk eclipse-zenoh==1.10.2): {}",
-            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or_default()
+            String::from_utf8_lossy(&o.stderr)
+                .lines()
+                .last()
+                .unwrap_or_default()
         )),
         Ok(_) => None,
     }
@@ -70,9 +73,20 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let (router, rx) = common::spawn_lines(&["router", "--listen", &ep], &log);
     let _router = Kill(router);
     wait_line(&rx, "hri router", "hri router: listening");
-    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/stores/store-a.toml");
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
     let (bridge, brx) = common::spawn_lines(
-        &["ros2-bridge", "--config", config, "--connect", &ep, "--progress-every", "0"],
+        &[
+            "ros2-bridge",
+            "--config",
+            config,
+            "--connect",
+            &ep,
+            "--progress-every",
+            "0",
+        ],
         &log,
     );
     let _bridge = Kill(bridge);
@@ -82,14 +96,27 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let mut edge = ZenohEndpoints::connecting(std::slice::from_ref(&ep));
     edge.mode = Some(ZenohMode::Client);
     let session = hri_net::open(&edge).await.unwrap();
-    let tracks = session.declare_subscriber("hri/store-a/sensors/tracks").await.unwrap();
-    let feedback = session.declare_subscriber("hri/store-a/robot-1/feedback").await.unwrap();
+    let tracks = session
+        .declare_subscriber("hri/store-a/sensors/tracks")
+        .await
+        .unwrap();
+    let feedback = session
+        .declare_subscriber("hri/store-a/robot-1/feedback")
+        .await
+        .unwrap();
 
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../ros2/tests/sdk_robot.py");
     let mut robot = Command::new("python3")
-        .args([script, &port.to_string(), &dir.path().join("msgs").display().to_string(), "25"])
+        .args([
+            script,
+            &port.to_string(),
+            &dir.path().join("msgs").display().to_string(),
+            "25",
+        ])
         .stdout(Stdio::piped())
-        .stderr(Stdio::from(std::fs::File::create(dir.path().join("sdk.log")).unwrap()))
+        .stderr(Stdio::from(
+            std::fs::File::create(dir.path().join("sdk.log")).unwrap(),
+        ))
         .spawn()
         .unwrap();
     let (tx, events) = mpsc::channel::<Value>();
@@ -115,29 +142,75 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let mut got: BTreeMap<String, Vec<Value>> = BTreeMap::new();
     let deadline = Instant::now() + Duration::from_secs(20);
     while !got.contains_key("ready") {
-        let left = deadline.checked_duration_since(Instant::now()).unwrap_or_default();
+        let left = deadline
+            .checked_duration_since(Instant::now())
+            .unwrap_or_default();
         let log = || std::fs::read_to_string(dir.path().join("sdk.log")).unwrap_or_default();
-        let v = events.recv_timeout(left).unwrap_or_else(|_| panic!("the SDK robot never got ready:\n{}", log()));
+        let v = events
+            .recv_timeout(left)
+            .unwrap_or_else(|_| panic!("the SDK robot never got ready:\n{}", log()));
         let event = v["event"].as_str().unwrap().to_owned();
         if event == "hash" {
             let ty = v["type"].as_str().unwrap();
-            assert_eq!(v["hash"].as_str(), ours.get(ty).map(String::as_str), "type hash of {ty}");
+            assert_eq!(
+                v["hash"].as_str(),
+                ours.get(ty).map(String::as_str),
+                "type hash of {ty}"
+            );
         }
         got.entry(event).or_default().push(v);
     }
-    assert_eq!(got["hash"].len(), 6, "three subscriptions, three publishers");
+    assert_eq!(
+        got["hash"].len(),
+        6,
+        "three subscriptions, three publishers"
+    );
 
     let cmd_pub = |verb: &'static str| {
         let s = session.clone();
-        async move { s.declare_publisher(format!("hri/store-a/robot-1/cmd/{verb}")).await.unwrap() }
+        async move {
+            s.declare_publisher(format!("hri/store-a/robot-1/cmd/{verb}"))
+                .await
+                .unwrap()
+        }
     };
-    let (go, sayp, point) = (cmd_pub("go_to").await, cmd_pub("say").await, cmd_pub("point").await);
+    let (go, sayp, point) = (
+        cmd_pub("go_to").await,
+        cmd_pub("say").await,
+        cmd_pub("point").await,
+    );
     let commands = [
-        RobotCommand::new(1, 12.5, Some("v"), CommandBody::GoTo { x: 1.9, y: 3.1, theta: 3.0, replan: false }),
-        RobotCommand::new(2, 12.5, Some("v"), CommandBody::Say { text: "This one is the lightest.".into() }),
-        RobotCommand::new(3, 13.0, Some("v"), CommandBody::Point {
-            pointing: Pointing::Casual, descriptive: true, x: 0.9, y: 3.0, utterance: "Over there.".into(),
-        }),
+        RobotCommand::new(
+            1,
+            12.5,
+            Some("v"),
+            CommandBody::GoTo {
+                x: 1.9,
+                y: 3.1,
+                theta: 3.0,
+                replan: false,
+            },
+        ),
+        RobotCommand::new(
+            2,
+            12.5,
+            Some("v"),
+            CommandBody::Say {
+                text: "This one is the lightest.".into(),
+            },
+        ),
+        RobotCommand::new(
+            3,
+            13.0,
+            Some("v"),
+            CommandBody::Point {
+                pointing: Pointing::Casual,
+                descriptive: true,
+                x: 0.9,
+                y: 3.0,
+                utterance: "Over there.".into(),
+            },
+        ),
     ];
     let (mut frames, mut reports) = (Vec::<TrackFrame>::new(), Vec::<RobotFeedback>::new());
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -145,18 +218,24 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
         ["goal", "say", "point"].iter().all(|k| g.contains_key(*k))
             && g["say"].len() >= 2
             && !f.is_empty()
-            && r.iter().any(|x| matches!(x.event, FeedbackEvent::Pose { .. }))
+            && r.iter()
+                .any(|x| matches!(x.event, FeedbackEvent::Pose { .. }))
             && r.iter().any(|x| x.event == FeedbackEvent::SpeechDone)
     };
     // Discovery takes a moment: commands are resent until the robot has them.
     while !done(&got, &frames, &reports) {
-        assert!(Instant::now() < deadline, "not everything crossed the bridge: {got:?} {frames:?} {reports:?}");
+        assert!(
+            Instant::now() < deadline,
+            "not everything crossed the bridge: {got:?} {frames:?} {reports:?}"
+        );
         go.put(commands[0].to_json()).await.unwrap();
         sayp.put(commands[1].to_json()).await.unwrap();
         point.put(commands[2].to_json()).await.unwrap();
         tokio::time::sleep(Duration::from_millis(300)).await;
         while let Ok(v) = events.try_recv() {
-            got.entry(v["event"].as_str().unwrap().to_owned()).or_default().push(v);
+            got.entry(v["event"].as_str().unwrap().to_owned())
+                .or_default()
+                .push(v);
         }
         while let Ok(Some(s)) = tracks.try_recv() {
             let f: TrackFrame = serde_json::from_slice(&s.payload().to_bytes()).unwrap();
@@ -169,17 +248,33 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let g = &got["goal"][0];
     assert_eq!((g["x"].as_f64(), g["y"].as_f64()), (Some(1.9), Some(3.1)));
     assert!((g["theta"].as_f64().unwrap() - 3.0).abs() < 1e-9, "{g}");
-    assert_eq!((g["stamp"].as_f64(), g["frame"].as_str()), (Some(12.5), Some("map")));
-    let said: Vec<&str> = got["say"].iter().filter_map(|v| v["text"].as_str()).collect();
-    assert!(said.contains(&"This one is the lightest.") && said.contains(&"Over there."), "{said:?}");
+    assert_eq!(
+        (g["stamp"].as_f64(), g["frame"].as_str()),
+        (Some(12.5), Some("map"))
+    );
+    let said: Vec<&str> = got["say"]
+        .iter()
+        .filter_map(|v| v["text"].as_str())
+        .collect();
+    assert!(
+        said.contains(&"This one is the lightest.") && said.contains(&"Over there."),
+        "{said:?}"
+    );
     let p = &got["point"][0];
     assert_eq!((p["x"].as_f64(), p["y"].as_f64()), (Some(0.9), Some(3.0)));
 
     let f = &frames[0];
-    assert!(f.t > 100.0 && (f.t.fract() - 0.25).abs() < 1e-6, "stamp sec + nanosec: {}", f.t);
+    assert!(
+        f.t > 100.0 && (f.t.fract() - 0.25).abs() < 1e-6,
+        "stamp sec + nanosec: {}",
+        f.t
+    );
     assert_eq!(f.people.len(), 1);
     let c = &f.people[0];
-    assert_eq!((c.id.as_str(), c.role, c.x, c.y, c.theta), ("c-7", Role::Customer, 1.5, 2.5, 0.5));
+    assert_eq!(
+        (c.id.as_str(), c.role, c.x, c.y, c.theta),
+        ("c-7", Role::Customer, 1.5, 2.5, 0.5)
+    );
     let pose = reports.iter().find_map(|r| match r.event {
         FeedbackEvent::Pose { x, y, theta } => Some((x, y, theta)),
         _ => None,

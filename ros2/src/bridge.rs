@@ -192,10 +192,19 @@ impl Bridge {
                 _token: token,
             })
         };
-        let mut goal = publisher(&cfg.topics.goal, PoseStamped::TYPE, PoseStamped::type_hash()?).await?;
+        let mut goal = publisher(
+            &cfg.topics.goal,
+            PoseStamped::TYPE,
+            PoseStamped::type_hash()?,
+        )
+        .await?;
         let mut say = publisher(&cfg.topics.say, StringMsg::TYPE, StringMsg::type_hash()?).await?;
-        let mut point =
-            publisher(&cfg.topics.point, PointStamped::TYPE, PointStamped::type_hash()?).await?;
+        let mut point = publisher(
+            &cfg.topics.point,
+            PointStamped::TYPE,
+            PointStamped::type_hash()?,
+        )
+        .await?;
         let mut tokens = vec![node_token];
         let mut subscriber = async |topic: &str, ty, hash: String| {
             eid += 1;
@@ -217,10 +226,18 @@ impl Bridge {
             Ok::<_, BridgeError>(sub)
         };
         let tracks_in = subscriber(&cfg.topics.tracks, People::TYPE, People::type_hash()?).await?;
-        let pose_in =
-            subscriber(&cfg.topics.robot_pose, PoseStamped::TYPE, PoseStamped::type_hash()?).await?;
-        let done_in =
-            subscriber(&cfg.topics.speech_done, StringMsg::TYPE, StringMsg::type_hash()?).await?;
+        let pose_in = subscriber(
+            &cfg.topics.robot_pose,
+            PoseStamped::TYPE,
+            PoseStamped::type_hash()?,
+        )
+        .await?;
+        let done_in = subscriber(
+            &cfg.topics.speech_done,
+            StringMsg::TYPE,
+            StringMsg::type_hash()?,
+        )
+        .await?;
         let cmd_key = format!("{}/{}/{}/cmd/*", cfg.keys.prefix(), cfg.store, cfg.robot);
         // Checks the ids the wildcard key was built from.
         cfg.keys.cmd(&cfg.store, &cfg.robot, "say")?;

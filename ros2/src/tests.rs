@@ -39,7 +39,10 @@ fn keys_and_tokens_follow_rmw_zenoh() {
         namespace: "/".into(),
         name: "talker".into(),
     };
-    assert_eq!(node.token(), "@ros2_lv/3/6eeb7dddf6026d46/0/0/NN/%/%/talker");
+    assert_eq!(
+        node.token(),
+        "@ros2_lv/3/6eeb7dddf6026d46/0/0/NN/%/%/talker"
+    );
     assert_eq!(
         node.endpoint_token(11, Direction::Publisher, "/hri/say", &ty, STRING_HASH),
         format!(
@@ -62,7 +65,11 @@ fn cdr_has_the_encapsulation_header_and_ros_layout() {
             frame_id: "map".into(),
         },
         pose: Pose {
-            position: Point { x: 1.5, y: -2.0, z: 0.0 },
+            position: Point {
+                x: 1.5,
+                y: -2.0,
+                z: 0.0,
+            },
             orientation: Quaternion::yaw(1.0),
         },
     };
@@ -78,14 +85,22 @@ fn commands_become_standard_messages() {
         1,
         7.5,
         Some("s"),
-        CommandBody::GoTo { x: 1.0, y: 2.0, theta: 0.5, replan: false },
+        CommandBody::GoTo {
+            x: 1.0,
+            y: 2.0,
+            theta: 0.5,
+            replan: false,
+        },
     );
     let [Outgoing::Goal(g)] = command_to_ros(&go).try_into().unwrap() else {
         panic!("go_to is one goal")
     };
     assert_eq!((g.pose.position.x, g.pose.position.y), (1.0, 2.0));
     assert!((g.pose.orientation.heading() - 0.5).abs() < 1e-12);
-    assert_eq!((g.header.stamp.sec, g.header.stamp.nanosec), (7, 500_000_000));
+    assert_eq!(
+        (g.header.stamp.sec, g.header.stamp.nanosec),
+        (7, 500_000_000)
+    );
     assert_eq!(g.header.frame_id, "map");
     let point = RobotCommand::new(
         2,
@@ -108,14 +123,25 @@ fn commands_become_standard_messages() {
 fn people_become_tracks_with_roles_and_headings() {
     let person = |name: &str, tags: &[(&str, &str)], vx: f64| Person {
         name: name.into(),
-        position: Point { x: 1.0, y: 2.0, z: 0.0 },
-        velocity: Point { x: vx, y: vx, z: 0.0 },
+        position: Point {
+            x: 1.0,
+            y: 2.0,
+            z: 0.0,
+        },
+        velocity: Point {
+            x: vx,
+            y: vx,
+            z: 0.0,
+        },
         reliability: 0.9,
         tagnames: tags.iter().map(|t| t.0.into()).collect(),
         tags: tags.iter().map(|t| t.1.into()).collect(),
     };
     let msg = People {
-        header: Header { stamp: Time::from_secs(3.0), frame_id: "map".into() },
+        header: Header {
+            stamp: Time::from_secs(3.0),
+            frame_id: "map".into(),
+        },
         people: vec![
             person("c1", &[], 0.5),
             person("r", &[("role", "robot"), ("theta", "1.25")], 0.0),
@@ -128,7 +154,10 @@ fn people_become_tracks_with_roles_and_headings() {
     assert!((f.people[0].theta - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
     assert_eq!((f.people[1].role, f.people[1].theta), (Role::Robot, 1.25));
     assert_eq!(f.people[2].theta, 0.0);
-    let bad = People { people: vec![person("x", &[("role", "cat")], 0.0)], ..msg };
+    let bad = People {
+        people: vec![person("x", &[("role", "cat")], 0.0)],
+        ..msg
+    };
     let e = people_to_tracks(&bad).unwrap_err();
     assert!(e.contains("\"x\"") && e.contains("cat"), "{e}");
 }
@@ -136,9 +165,16 @@ fn people_become_tracks_with_roles_and_headings() {
 #[test]
 fn a_robot_pose_becomes_pose_feedback() {
     let p = PoseStamped {
-        header: Header { stamp: Time::from_secs(4.0), frame_id: "map".into() },
+        header: Header {
+            stamp: Time::from_secs(4.0),
+            frame_id: "map".into(),
+        },
         pose: Pose {
-            position: Point { x: 2.0, y: 1.0, z: 0.0 },
+            position: Point {
+                x: 2.0,
+                y: 1.0,
+                z: 0.0,
+            },
             orientation: Quaternion::yaw(-2.0),
         },
     };

@@ -48,7 +48,9 @@ pub fn command_to_ros(c: &RobotCommand) -> Vec<Outgoing> {
                 orientation: Quaternion::yaw(*theta),
             },
         })],
-        CommandBody::Point { x, y, utterance, .. } => vec![
+        CommandBody::Point {
+            x, y, utterance, ..
+        } => vec![
             Outgoing::PointAt(PointStamped {
                 header: header(c.t),
                 point: Point {
@@ -87,7 +89,12 @@ fn person_to_track(p: &Person) -> Result<TrackedPerson, String> {
         Some(r) => Role::ALL
             .into_iter()
             .find(|k| k.as_str() == r)
-            .ok_or_else(|| format!("person {:?}: role {r:?} is not one of customer, shopkeeper, robot, unknown", p.name))?,
+            .ok_or_else(|| {
+                format!(
+                    "person {:?}: role {r:?} is not one of customer, shopkeeper, robot, unknown",
+                    p.name
+                )
+            })?,
     };
     let theta = match p.tag("theta") {
         Some(t) => t

@@ -113,13 +113,10 @@ pub fn type_hash(ty: &TypeDescription, known: &[TypeDescription]) -> Result<Stri
         if refs.iter().any(|r| r.name == name) {
             continue;
         }
-        let r = known
-            .iter()
-            .find(|k| k.name == name)
-            .ok_or(MissingType {
-                user,
-                missing: name,
-            })?;
+        let r = known.iter().find(|k| k.name == name).ok_or(MissingType {
+            user,
+            missing: name,
+        })?;
         queue.extend(
             r.fields
                 .iter()

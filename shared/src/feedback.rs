@@ -107,6 +107,9 @@ mod tests {
             RobotFeedback::from_json(done).unwrap().event,
             FeedbackEvent::SpeechDone
         );
-        assert!(RobotFeedback::from_json(br#"{"format":"hri.feedback/1","t":3.0,"event":"fly"}"#).is_err());
+        assert!(
+            RobotFeedback::from_json(br#"{"format":"hri.feedback/1","t":3.0,"event":"fly"}"#)
+                .is_err()
+        );
     }
 }

@@ -192,7 +192,11 @@ mod tests {
         b.speech_done();
         assert!(!b.speaking(5.5));
         b.reset();
-        assert_eq!(b.pose().pos(), at(2.0, 0.01).pos(), "a reset keeps the reported pose");
+        assert_eq!(
+            b.pose().pos(),
+            at(2.0, 0.01).pos(),
+            "a reset keeps the reported pose"
+        );
     }
 
     #[test]
