@@ -92,8 +92,9 @@ fn commands_become_standard_messages() {
             replan: false,
         },
     );
-    let [Outgoing::Goal(g)] = command_to_ros(&go).try_into().unwrap() else {
-        panic!("go_to is one goal")
+    let out = command_to_ros(&go);
+    let [Outgoing::Goal(g)] = out.as_slice() else {
+        panic!("go_to is one goal: {out:?}")
     };
     assert_eq!((g.pose.position.x, g.pose.position.y), (1.0, 2.0));
     assert!((g.pose.orientation.heading() - 0.5).abs() < 1e-12);
