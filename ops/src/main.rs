@@ -15,6 +15,7 @@ mod learn;
 mod metrics;
 mod records;
 mod replay;
+mod ros2;
 mod runs;
 mod sensor_log;
 mod sim;
@@ -78,6 +79,10 @@ enum Command {
     },
     /// Run a shop's agent: sensors in, robot commands and session records out.
     Edge(edge::EdgeArgs),
+    /// Put a store's robot on a ROS 2 graph (rmw_zenoh): commands out as
+    /// standard messages, its pose and the people tracker in.
+    #[command(name = "ros2-bridge")]
+    Ros2Bridge(ros2::Ros2Args),
     /// Sensor logs to session records (fits or loads a store calibration).
     Abstract(abstract_cmd::AbstractArgs),
     /// Signing keys and Zenoh identities: `hri keys new-learner|new-fleet|new-site`.
@@ -130,6 +135,7 @@ fn main() -> ExitCode {
         Command::Keys(c) => keys::run(c),
         Command::Abstract(a) => abstract_cmd::run(a),
         Command::Edge(a) => edge::run_edge(a),
+        Command::Ros2Bridge(a) => ros2::run(a),
         Command::Demo(a) => demo::run_demo(a),
         Command::Router { listen, config } => edge::run_router(&listen, config),
         Command::Completions { shell } => {
