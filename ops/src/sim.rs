@@ -42,7 +42,8 @@ pub struct SimArgs {
     /// Ablations of the decision (with `--clerk robot`): `factored` turns
     /// the factored choice on (it is off by default), the others turn off:
     /// repeats allowed, the typical in every context, a
-    /// pending answer dropped by any newer decision, the delay uncapped.
+    /// pending answer dropped by any newer decision, the delay uncapped,
+    /// the customer's words left to the core alone, repeats allowed in answers.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -54,6 +55,8 @@ pub enum Ablation {
     ContextWording,
     KeepPending,
     CapDelay,
+    Content,
+    RepeatAnswers,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -106,6 +109,8 @@ fn robot(
         factored: a.ablate.contains(&Ablation::Factored),
         no_repeat: off(Ablation::NoRepeat),
         context_wording: off(Ablation::ContextWording),
+        content: off(Ablation::Content),
+        no_repeat_answers: off(Ablation::RepeatAnswers),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

@@ -90,6 +90,10 @@ pub struct TrainReport {
     pub stopped_early: bool,
     pub train_samples: usize,
     pub val_samples: usize,
+    /// The samples held out for validation (never trained on), so a later
+    /// stage can be tuned on points the net has not seen.
+    #[serde(default)]
+    pub val_idx: Vec<usize>,
 }
 
 /// Trains `net` in place; on return it holds the weights of the epoch with
@@ -124,6 +128,7 @@ pub fn train(
         stopped_early: false,
         train_samples: train_idx.len(),
         val_samples: val_idx.len(),
+        val_idx: val_idx.to_vec(),
     };
     for epoch in 1..=cfg.max_epochs {
         train_idx.shuffle(&mut rng);

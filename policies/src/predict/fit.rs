@@ -14,6 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::answer::{AnswerModel, WEIGHTS, reweigh};
 use super::encoder::StepInput;
 use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
@@ -170,18 +171,24 @@ pub fn fit(
     let steps = cfg.predictor.steps();
     let x = encode(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
     progress(Progress::Stage("training the predictor"));
-    let (core, metrics) = train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
-    let model = Model {
+    let (core, metrics, val_idx) =
+        train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
+    let mut model = Model {
         predictor: cfg.predictor,
         yields: cfg.yields,
         yield_threshold: threshold,
         encoder: abs.encoder,
-        space: ex.space,
-        delays: ex.delays,
+        space: ex.space.clone(),
+        delays: ex.delays.clone(),
         core,
+        answer: None,
         golden: Vec::new(),
     };
     let mut metrics = metrics;
+    progress(Progress::Stage("fitting the answer model"));
+    let (answer, answer_report) = answer_stage(&sessions, &ex, &model, &x, &val_idx)?;
+    model.answer = answer;
+    metrics.extend(answer_report);
     metrics.extend(abs.report);
     bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
 }
@@ -510,7 +517,8 @@ fn train(
     x: &[f32],
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(Core, BTreeMap<String, f64>), PredictError> {
+) -> Result<(Core, BTreeMap<String, f64>, Vec<usize>), PredictError> {
+    let mut val_idx = Vec::new();
     let dim = encoder.dim();
     let steps = cfg.predictor.steps();
     let classes = ex.space.classes();
@@ -543,6 +551,7 @@ fn train(
             if let Some(acc) = best.and_then(|e| e.val_accuracy) {
                 metrics.insert("val_accuracy".into(), acc as f64);
             }
+            val_idx = report.val_idx;
             Core::Onnx(nn::onnx::export(&net))
         }
         PredictorKind::Nn => {
@@ -557,7 +566,93 @@ fn train(
             }
         }
     };
-    Ok((core, metrics))
+    Ok((core, metrics, val_idx))
+}
+
+/// Stage 4b: the answer model over the customer's words
+/// ([`super::answer`]), and how much it counts: the weight that makes the
+/// most held-out decision points (the net's validation points, which
+/// neither the net nor this model trained on) agree with the clerk.
+/// Without held-out points (naive Bayes, the nearest neighbour) there is
+/// nothing to choose the weight on, and the model is left out.
+fn answer_stage(
+    sessions: &[Session],
+    ex: &Examples,
+    model: &Model,
+    x: &[f32],
+    val_idx: &[usize],
+) -> Result<(Option<AnswerModel>, BTreeMap<String, f64>), PredictError> {
+    let mut report = BTreeMap::new();
+    if val_idx.is_empty() || !matches!(model.core, Core::Onnx(_)) {
+        return Ok((None, report));
+    }
+    let clusters = ex.space.clusters.len();
+    // (example, customer text, label) for decision points after customer speech.
+    let pairs: Vec<(usize, &str, u32)> = ex
+        .examples
+        .iter()
+        .enumerate()
+        .filter_map(|(n, e)| {
+            let (steps, _) = &ex.sets[e.session];
+            let st = steps[e.dp.trigger];
+            let StepKind::Action(i) = st.kind else {
+                return None;
+            };
+            let sp = sessions[e.session].actions[i].speech.as_ref()?;
+            (st.side == actions::Side::Customer).then_some(())?;
+            let label = e
+                .action
+                .as_ref()
+                .and_then(|a| a.cluster)
+                .unwrap_or(clusters as u32);
+            Some((n, sp.text.as_str(), label))
+        })
+        .collect();
+    let held: std::collections::BTreeSet<usize> = val_idx.iter().copied().collect();
+    let fit_on = |keep: &dyn Fn(usize) -> bool| {
+        let v: Vec<(&str, u32)> = pairs
+            .iter()
+            .filter(|(n, _, _)| keep(*n))
+            .map(|(_, t, l)| (*t, *l))
+            .collect();
+        AnswerModel::fit(&v, clusters)
+    };
+    let Some(probe) = fit_on(&|n| !held.contains(&n)) else {
+        return Ok((None, report));
+    };
+    let rt = Runtime::from_model(model.clone())?;
+    let width = model.steps() * model.encoder.dim();
+    let none = probe.none();
+    let mut right = [0usize; WEIGHTS.len()];
+    let mut points = 0usize;
+    for &(n, text, _) in pairs.iter().filter(|(n, _, _)| held.contains(n)) {
+        let Some(scores) = probe.scores(text) else {
+            continue;
+        };
+        let (probs, _) = rt.probabilities(&x[n * width..(n + 1) * width])?;
+        points += 1;
+        for (k, &w) in WEIGHTS.iter().enumerate() {
+            let mut p = probs.clone();
+            reweigh(&mut p, &scores, w, |c| model.answer_label(c, none));
+            let top = p
+                .iter()
+                .enumerate()
+                .fold((0, f32::NEG_INFINITY), |b, (c, &v)| if v > b.1 { (c, v) } else { b });
+            right[k] += usize::from(top.0 as u32 == ex.labels[n]);
+        }
+    }
+    // The lightest weight among the best (0 when nothing helps).
+    let best = (0..WEIGHTS.len()).fold(0, |b, k| if right[k] > right[b] { k } else { b });
+    let share = |k: usize| right[k] as f64 / points.max(1) as f64;
+    report.insert("answer_points".into(), points as f64);
+    report.insert("answer_weight".into(), WEIGHTS[best] as f64);
+    report.insert("answer_val_before".into(), share(0));
+    report.insert("answer_val_after".into(), share(best));
+    let Some(mut m) = fit_on(&|_| true) else {
+        return Ok((None, report));
+    };
+    m.weight = WEIGHTS[best];
+    Ok((Some(m), report))
 }
 
 /// Stage 5: golden inputs, the manifest, and the content-hashed bytes.

@@ -3,6 +3,7 @@
 //! predictor of table 3.1 into one model bundle, and the runtime that turns
 //! a three-step history into a decision.
 
+pub mod answer;
 pub mod compare;
 mod encoder;
 mod eval;

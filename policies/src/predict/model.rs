@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::answer::AnswerModel;
 use super::space::{FormationKey, SourceRef};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind};
 use crate::actions::DelayTable;
@@ -12,8 +13,8 @@ use crate::knn::KdTree;
 
 /// Bump when the postcard layout of [`Model`] changes (2: clusters carry
 /// a centroid, context wordings and the fact flag; the encoder a memory
-/// slot).
-pub const BODY_SCHEMA: u16 = 2;
+/// slot; 3: the answer model over the customer's words).
+pub const BODY_SCHEMA: u16 = 3;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -57,6 +58,10 @@ pub struct Model {
     pub space: ActionSpace,
     pub delays: DelayTable,
     pub core: Core,
+    /// What the customer's words say the reply is about (see
+    /// [`super::answer`]); `None` for the nearest-neighbour baseline and
+    /// for data without customer speech before a reply.
+    pub answer: Option<AnswerModel>,
     pub golden: Vec<Golden>,
 }
 
@@ -81,6 +86,15 @@ impl Model {
         let mut v = self.encoder.clerk_text().embed(text);
         v.extend(self.encoder.keywords().vector(text));
         nearest_centroid(&v, &self.space.clusters)
+    }
+
+    /// The answer model's label of class `class`: its speech cluster, or
+    /// the "no words" label for waiting and moving without a word.
+    pub fn answer_label(&self, class: u32, none: u32) -> u32 {
+        self.space
+            .action(class)
+            .and_then(|a| a.cluster)
+            .unwrap_or(none)
     }
 
     /// Steps of history the core reads.

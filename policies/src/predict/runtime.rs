@@ -4,12 +4,13 @@
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
+use super::answer::AnswerModel;
 use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
 use super::space::SourceRef;
 use super::{NO_ACTION, PredictError};
-use crate::actions::HISTORY;
+use crate::actions::{HISTORY, Side};
 use crate::nn::onnx::OnnxPredictor;
 
 /// How far a runtime may drift from the trainer's golden probabilities
@@ -53,10 +54,19 @@ pub struct Decode {
     /// Choose wait / move / which cluster first (see [`factored_choice`]);
     /// off (the default): the plain argmax over classes.
     pub factored: bool,
-    /// Never say again, after a customer yield, a fact the session has.
+    /// Never say again, after a customer yield, a fact the session has
+    /// about the same product.
     pub no_repeat: bool,
     /// Say the wording of the trigger's context; off: the typical.
     pub context_wording: bool,
+    /// The customer's words reweigh the core's probabilities (the answer
+    /// model, [`super::answer`]).
+    pub content: bool,
+    /// The no-repeat rule holds for answers too: a fact the session has
+    /// about the product at hand is not the answer to a new question (the
+    /// clerks of the data seldom say a fact twice in a visit, which is what
+    /// makes it a fact).
+    pub no_repeat_answers: bool,
 }
 
 impl Default for Decode {
@@ -68,6 +78,8 @@ impl Default for Decode {
             factored: false,
             no_repeat: true,
             context_wording: true,
+            content: true,
+            no_repeat_answers: true,
         }
     }
 }
@@ -165,7 +177,20 @@ impl Runtime {
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         let x = self.encode_with(history, memory);
         let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
-        self.decide_full(&x, memory, after_yield)
+        let content = match history[HISTORY - 1] {
+            StepInput::Action {
+                side: Side::Customer,
+                action,
+            } if self.decode.content => self.model.answer.as_ref().and_then(|m| {
+                action
+                    .speech
+                    .as_ref()
+                    .and_then(|sp| m.scores(&sp.text))
+                    .map(|s| (m, s))
+            }),
+            _ => None,
+        };
+        self.decide_full(&x, memory, after_yield, content)
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
@@ -177,14 +202,17 @@ impl Runtime {
         &self,
         x: &[f32],
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        self.decide_full(x, &Memory::new(), false)
+        self.decide_full(x, &Memory::new(), false, None)
     }
 
+    /// `content`: the answer model and its scores for the customer's words
+    /// at a customer trigger.
     fn decide_full(
         &self,
         x: &[f32],
         memory: &Memory,
         after_yield: bool,
+        content: Option<(&AnswerModel, Vec<f32>)>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
@@ -208,16 +236,21 @@ impl Runtime {
                 },
             ));
         }
-        let (probs, attention) = self.probabilities(x)?;
-        // Facts are not repeated where the robot takes the initiative; a
-        // customer who asks again is answered again (in a shop the same
-        // feature is asked of the next product, or once more).
+        let (mut probs, attention) = self.probabilities(x)?;
+        if let Some((m, scores)) = &content {
+            let none = m.none();
+            m.reweigh(&mut probs, scores, |c| self.model.answer_label(c, none));
+        }
+        // Facts are not repeated about the same product, where the robot
+        // takes the initiative and (unless ablated) in answers: the same
+        // feature asked of the next product is answered.
         let none = Memory::new();
-        let memory = if self.decode.no_repeat && after_yield {
-            memory
+        let masked = if after_yield {
+            self.decode.no_repeat
         } else {
-            &none
+            self.decode.no_repeat_answers
         };
+        let memory = if masked { memory } else { &none };
         let after_yield = after_yield && self.decode.context_wording;
         let (class, probability) = if self.decode.factored {
             factored_choice(&self.model.space, &probs, memory)
@@ -287,24 +320,27 @@ pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) 
     }
 }
 
-/// Whether class `c` would say a fact the session has.
+/// Whether class `c` would say a fact the session has about the product
+/// of its target formation (clusters group one fact across products: "it
+/// weighs 302 grams" at one camera and "304 grams" at the next are one
+/// cluster, and saying it at the next camera tells something new).
 fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
-    space
-        .action(c)
-        .and_then(|a| a.cluster)
-        .is_some_and(|k| space.clusters.get(k as usize).is_some_and(|x| x.fact) && memory.said(k))
+    space.action(c).is_some_and(|a| {
+        a.cluster.is_some_and(|k| {
+            space.clusters.get(k as usize).is_some_and(|x| x.fact)
+                && memory.said_about(k, a.target.target.as_deref())
+        })
+    })
 }
 
 /// The factored decision: what to do is chosen before where to stand.
 /// The candidates are waiting, moving without a word (the total of the
 /// move-only classes) and each speech cluster (its total over target
-/// formations); the likeliest wins, then the best formation inside it. A
-/// cluster's one wording is what the robot says for it, so a fact the
-/// session has, about any product, is never said again.
+/// formations); the likeliest wins, then the best formation inside it.
 /// Speech spreads its probability over many (cluster x formation)
 /// classes while "no action" is one, so the plain argmax stays silent
 /// where speaking is the likelier kind of act. Facts the session already
-/// has are taken out first. Returns the class and its probability.
+/// has about a class's product are taken out first. Returns the class and its probability.
 pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) -> (u32, f32) {
     let p: Vec<f32> = probs
         .iter()
