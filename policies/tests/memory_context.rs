@@ -50,6 +50,7 @@ fn cluster(typical: &str, fact: bool) -> SpeechCluster {
         on_customer: None,
         on_yield: None,
         fact,
+        by_product: Vec::new(),
     }
 }
 

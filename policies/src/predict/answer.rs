@@ -25,7 +25,12 @@ use crate::text::tokenize::stems;
 const ALPHA: f32 = 0.5;
 
 /// Weights tried for the likelihood (0 leaves the core alone).
-pub const WEIGHTS: [f32; 7] = [0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
+pub const WEIGHTS: [f32; 9] = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
+
+/// Dampings tried: the summed log likelihood of `n` terms is divided by
+/// `n^damping` (0: the naive Bayes sum, overconfident for long turns; 1:
+/// the mean per term, where one feature word drowns in the chatter).
+pub const DAMPINGS: [f32; 3] = [0.0, 0.5, 1.0];
 
 /// The fitted model; labels `0..clusters` are speech clusters, label
 /// `clusters` is "no words".
@@ -35,9 +40,11 @@ pub struct AnswerModel {
     labels: usize,
     /// `log p(term | label)`, row-major `[label][term]`.
     log_like: Vec<f32>,
-    /// How much the per-term log likelihood counts against the core's log
+    /// How much the damped log likelihood counts against the core's log
     /// probabilities (chosen on held-out points when fitting).
     pub weight: f32,
+    /// See [`DAMPINGS`] (chosen with the weight).
+    pub damping: f32,
 }
 
 /// The terms of an utterance: content-word stems and their pairs.
@@ -94,6 +101,7 @@ impl AnswerModel {
             labels,
             log_like: counts,
             weight: 0.0,
+            damping: 1.0,
         })
     }
 
@@ -102,9 +110,15 @@ impl AnswerModel {
         (self.labels - 1) as u32
     }
 
-    /// Mean log likelihood per known term of `text` under each label,
-    /// shifted so the best label has 0; `None` when no term is known.
+    /// The log likelihood of the known terms of `text` under each label,
+    /// damped by the model's [`AnswerModel::damping`] and shifted so the
+    /// best label has 0; `None` when no term is known.
     pub fn scores(&self, text: &str) -> Option<Vec<f32>> {
+        self.scores_damped(text, self.damping)
+    }
+
+    /// [`AnswerModel::scores`] with an explicit damping (for choosing one).
+    pub fn scores_damped(&self, text: &str, damping: f32) -> Option<Vec<f32>> {
         let idx: Vec<usize> = terms(text)
             .iter()
             .filter_map(|t| self.terms.get(t).map(|&i| i as usize))
@@ -113,7 +127,7 @@ impl AnswerModel {
             return None;
         }
         let v = self.terms.len();
-        let n = idx.len() as f32;
+        let n = (idx.len() as f32).powf(damping);
         let mut s: Vec<f32> = (0..self.labels)
             .map(|l| idx.iter().map(|&i| self.log_like[l * v + i]).sum::<f32>() / n)
             .collect();
@@ -166,7 +180,9 @@ mod tests {
             ("the lens is it good i take pictures of birds", 1),
         ];
         let m = AnswerModel::fit(&ex, 2).unwrap();
-        let s = m.scores("i mostly take pictures of markets and the battery").unwrap();
+        let s = m
+            .scores_damped("i mostly take pictures of markets and the battery", 1.0)
+            .unwrap();
         assert_eq!(s[0], 0.0);
         assert!(s[1] < 0.0, "{s:?}");
         assert!(m.scores("zzz qqq").is_none());

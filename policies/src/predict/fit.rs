@@ -14,11 +14,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::answer::{AnswerModel, WEIGHTS, reweigh};
+use super::answer::{AnswerModel, DAMPINGS, WEIGHTS, reweigh};
 use super::encoder::StepInput;
 use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
-use super::space::{FormationKey, SourceRef, SpeechCluster, Wording, target_formation};
+use super::space::{
+    FormationKey, ProductWording, SourceRef, SpeechCluster, Wording, target_formation,
+};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -26,7 +28,7 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
-use crate::text::typical::{Vocabulary, wording};
+use crate::text::typical::{Vocabulary, wording, wording_in};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
@@ -265,6 +267,7 @@ fn abstraction(
                 on_customer: None,
                 on_yield: None,
                 fact: false,
+                by_product: Vec::new(),
             }
         })
         .collect();
@@ -426,7 +429,7 @@ fn encode(
 }
 
 /// Part of stage 2: each cluster's wording as an answer and after a
-/// yield (the typical of the members said in that context), its typical
+/// yield (see [`wording_in`]), the same at each product, its typical
 /// checked against the catalog's vocabulary, and whether it is a fact
 /// (clerks seldom say it twice in a visit).
 fn contexts(
@@ -444,6 +447,8 @@ fn contexts(
     let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
     // (cluster, after a yield) -> the members said in that context.
     let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
+    // (cluster, product, after a yield) -> the members said there.
+    let mut by_product: BTreeMap<(u32, String, bool), Vec<(usize, usize)>> = BTreeMap::new();
     for (si, (steps, dps)) in sets.iter().enumerate() {
         for dp in dps {
             let Response::Clerk { first, last, .. } = dp.response else {
@@ -457,6 +462,12 @@ fn contexts(
                     .entry((c, after_yield))
                     .or_default()
                     .push((si, ai));
+                if let Some(p) = target_formation(&sessions[si], last).target {
+                    by_product
+                        .entry((c, p, after_yield))
+                        .or_default()
+                        .push((si, ai));
+                }
             }
         }
     }
@@ -466,7 +477,7 @@ fn contexts(
             .as_ref()
             .map_or("", |s| s.text.as_str())
     };
-    let pick = |refs: &[(usize, usize)]| -> Option<Wording> {
+    let pick_all = |refs: &[(usize, usize)]| -> Option<Wording> {
         let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
         wording(&texts, &vocab).map(|k| Wording {
             text: texts[k].to_owned(),
@@ -476,8 +487,30 @@ fn contexts(
             },
         })
     };
+    // Members per cluster, for the wordings, the typical and the facts.
+    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
+    for (&r, &c) in cluster_of {
+        members[c as usize].push(r);
+    }
+    let pick = |c: u32, refs: &[(usize, usize)]| -> Option<Wording> {
+        let all = &members[c as usize];
+        let texts: Vec<&str> = all.iter().map(|&r| text(r)).collect();
+        let context: Vec<usize> = all
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| refs.contains(r))
+            .map(|(i, _)| i)
+            .collect();
+        wording_in(&texts, &context, &vocab).map(|k| Wording {
+            text: texts[k].to_owned(),
+            source: SourceRef {
+                session: sessions[all[k].0].header.session.clone(),
+                index: all[k].1,
+            },
+        })
+    };
     for ((c, after_yield), refs) in &by_context {
-        let w = pick(refs);
+        let w = pick(*c, refs);
         let k = &mut clusters[*c as usize];
         if *after_yield {
             k.on_yield = w;
@@ -485,15 +518,29 @@ fn contexts(
             k.on_customer = w;
         }
     }
-    // Members per cluster and per session, for the typical and the facts.
-    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
-    for (&r, &c) in cluster_of {
-        members[c as usize].push(r);
+    for ((c, product, after_yield), refs) in &by_product {
+        let w = pick(*c, refs);
+        let k = &mut clusters[*c as usize];
+        // Sorted by product: the map iterates in (cluster, product) order.
+        if k.by_product.last().is_none_or(|l| &l.product != product) {
+            k.by_product.push(ProductWording {
+                product: product.clone(),
+                on_customer: None,
+                on_yield: None,
+            });
+        }
+        if let Some(l) = k.by_product.last_mut() {
+            if *after_yield {
+                l.on_yield = w;
+            } else {
+                l.on_customer = w;
+            }
+        }
     }
     for (k, refs) in clusters.iter_mut().zip(&members) {
         // The core's typical stays unless it is a likely misrecognition.
         if vocab.suspect(&k.typical)
-            && let Some(w) = pick(refs)
+            && let Some(w) = pick_all(refs)
         {
             k.typical = w.text;
             k.source = w.source;
@@ -623,35 +670,48 @@ fn answer_stage(
     let rt = Runtime::from_model(model.clone())?;
     let width = model.steps() * model.encoder.dim();
     let none = probe.none();
-    let mut right = [0usize; WEIGHTS.len()];
+    // (damping, weight) -> points agreeing with the clerk.
+    let mut right = vec![[0usize; WEIGHTS.len()]; DAMPINGS.len()];
     let mut points = 0usize;
     for &(n, text, _) in pairs.iter().filter(|(n, _, _)| held.contains(n)) {
-        let Some(scores) = probe.scores(text) else {
+        if probe.scores(text).is_none() {
             continue;
-        };
+        }
         let (probs, _) = rt.probabilities(&x[n * width..(n + 1) * width])?;
         points += 1;
-        for (k, &w) in WEIGHTS.iter().enumerate() {
-            let mut p = probs.clone();
-            reweigh(&mut p, &scores, w, |c| model.answer_label(c, none));
-            let top = p
-                .iter()
-                .enumerate()
-                .fold((0, f32::NEG_INFINITY), |b, (c, &v)| if v > b.1 { (c, v) } else { b });
-            right[k] += usize::from(top.0 as u32 == ex.labels[n]);
+        for (d, &damping) in DAMPINGS.iter().enumerate() {
+            let scores = probe.scores_damped(text, damping).unwrap_or_default();
+            for (k, &w) in WEIGHTS.iter().enumerate() {
+                let mut p = probs.clone();
+                reweigh(&mut p, &scores, w, |c| model.answer_label(c, none));
+                let top = p.iter().enumerate().fold((0, f32::NEG_INFINITY), |b, (c, &v)| {
+                    if v > b.1 { (c, v) } else { b }
+                });
+                right[d][k] += usize::from(top.0 as u32 == ex.labels[n]);
+            }
         }
     }
-    // The lightest weight among the best (0 when nothing helps).
-    let best = (0..WEIGHTS.len()).fold(0, |b, k| if right[k] > right[b] { k } else { b });
-    let share = |k: usize| right[k] as f64 / points.max(1) as f64;
+    // The lightest weight among the best (0 when nothing helps), the
+    // lightest damping on ties.
+    let mut best = (DAMPINGS.len() - 1, 0);
+    for (d, row) in right.iter().enumerate() {
+        for (k, &r) in row.iter().enumerate() {
+            if r > right[best.0][best.1] {
+                best = (d, k);
+            }
+        }
+    }
+    let share = |r: usize| r as f64 / points.max(1) as f64;
     report.insert("answer_points".into(), points as f64);
-    report.insert("answer_weight".into(), WEIGHTS[best] as f64);
-    report.insert("answer_val_before".into(), share(0));
-    report.insert("answer_val_after".into(), share(best));
+    report.insert("answer_weight".into(), WEIGHTS[best.1] as f64);
+    report.insert("answer_damping".into(), DAMPINGS[best.0] as f64);
+    report.insert("answer_val_before".into(), share(right[0][0]));
+    report.insert("answer_val_after".into(), share(right[best.0][best.1]));
     let Some(mut m) = fit_on(&|_| true) else {
         return Ok((None, report));
     };
-    m.weight = WEIGHTS[best];
+    m.weight = WEIGHTS[best.1];
+    m.damping = DAMPINGS[best.0];
     Ok((Some(m), report))
 }
 

@@ -20,7 +20,8 @@ pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
-    ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, Wording,
+    ActionSpace, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef, SpeechCluster,
+    Wording,
     target_formation,
 };
 

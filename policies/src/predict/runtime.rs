@@ -261,7 +261,14 @@ impl Runtime {
             let cluster = a
                 .cluster
                 .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
-            let wording = cluster.map(|(_, k)| k.wording(after_yield));
+            let product = a.target.target.as_deref();
+            let wording = cluster.map(|(_, k)| {
+                if self.decode.context_wording {
+                    k.wording_at(product, after_yield)
+                } else {
+                    k.wording(false)
+                }
+            });
             Chosen {
                 cluster: cluster.map(|(c, _)| c),
                 text: wording.map(|(t, _)| t.to_owned()),

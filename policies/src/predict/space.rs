@@ -44,9 +44,48 @@ pub struct SpeechCluster {
     /// Clerks of the training data rarely say it twice in one visit: a
     /// fact, never repeated once the session has it.
     pub fact: bool,
+    /// The wordings of the members said at each product (the target of
+    /// their formation), sorted by product: one cluster holds one fact
+    /// across products ("it weighs 302 grams" at one camera, "304 grams"
+    /// at the next), so the wording said at the camera at hand names that
+    /// camera and its value, not another's.
+    pub by_product: Vec<ProductWording>,
+}
+
+/// A cluster's wordings at one product, per context as in
+/// [`SpeechCluster::on_customer`] and [`SpeechCluster::on_yield`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProductWording {
+    pub product: String,
+    pub on_customer: Option<Wording>,
+    pub on_yield: Option<Wording>,
 }
 
 impl SpeechCluster {
+    /// What to say at `product` in a context: the members' wording at that
+    /// product in that context, else at that product in the other context,
+    /// else [`SpeechCluster::wording`].
+    pub fn wording_at(&self, product: Option<&str>, after_yield: bool) -> (&str, &SourceRef) {
+        let at = product.and_then(|p| {
+            self.by_product
+                .binary_search_by(|w| w.product.as_str().cmp(p))
+                .ok()
+                .map(|i| &self.by_product[i])
+        });
+        let w = at.and_then(|w| {
+            let (first, second) = if after_yield {
+                (&w.on_yield, &w.on_customer)
+            } else {
+                (&w.on_customer, &w.on_yield)
+            };
+            first.as_ref().or(second.as_ref())
+        });
+        match w {
+            Some(w) => (&w.text, &w.source),
+            None => self.wording(after_yield),
+        }
+    }
+
     /// What to say in a context: the wording of that trigger, else the
     /// cluster's typical.
     pub fn wording(&self, after_yield: bool) -> (&str, &SourceRef) {

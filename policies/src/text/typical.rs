@@ -120,6 +120,52 @@ pub fn wording(texts: &[&str], vocabulary: &Vocabulary) -> Option<usize> {
     Some(pool[k])
 }
 
+/// The wording to speak in one context: among `context` (indices into
+/// `texts`, a cluster's members said in that context), the one most like
+/// the context's members and the whole cluster together (each context
+/// member counts twice), leaving out what [`Vocabulary::suspect`] flags.
+/// A context of a few members has a garbled one as often as a clean one;
+/// measured against the whole cluster, the garbled one loses, while the
+/// context's own form ("it is also only 14 kilograms" after a pause) still
+/// wins over the answer form. `None` for an empty context.
+pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) -> Option<usize> {
+    if context.is_empty() {
+        return None;
+    }
+    let tf = tf_vectors(texts);
+    let mut sum = vec![0f64; tf.vocab_len];
+    let mut weight = vec![1f64; texts.len()];
+    for &c in context {
+        weight[c] += 1.0;
+    }
+    for (row, w) in tf.rows.iter().zip(&weight) {
+        for &(j, v) in row {
+            sum[j] += w * v;
+        }
+    }
+    let allowed: Vec<usize> = context
+        .iter()
+        .copied()
+        .filter(|&i| !vocabulary.suspect(texts[i]))
+        .collect();
+    let pool = if allowed.is_empty() { context } else { &allowed };
+    let score = |i: usize| -> f64 {
+        let row = &tf.rows[i];
+        let dot: f64 = row.iter().map(|&(j, v)| v * sum[j]).sum();
+        dot - if row.is_empty() { 0.0 } else { weight[i] }
+    };
+    pool.iter()
+        .copied()
+        .fold(None, |best: Option<(usize, f64)>, i| {
+            let s = score(i);
+            match best {
+                Some((_, b)) if b >= s - 1e-9 => best,
+                _ => Some((i, s)),
+            }
+        })
+        .map(|(i, _)| i)
+}
+
 /// The catalog's words (product and feature names) and the places they
 /// are said in, learned from a corpus of utterances: a word outside the
 /// vocabulary said, somewhere in the corpus, exactly where a vocabulary
@@ -215,6 +261,25 @@ mod tests {
         assert!(coh < 0.05, "{coh}");
         let (_, lone) = typical(&[0], &[1.0], &tf, &mut Vec::new());
         assert_eq!(lone, 0.0);
+    }
+
+    #[test]
+    fn a_garbled_context_member_loses_to_one_like_the_cluster() {
+        // Two members were said after a pause; the garbled one is most like
+        // the other context member only by its shared opener.
+        let texts = [
+            "it weighs 302 grams",
+            "this one weighs 304 grams",
+            "it weighs about 302 grams",
+            "ok so this camel about does i'll grams",
+            "ok so it is also only 302 grams",
+        ];
+        let k = wording_in(&texts, &[3, 4], &Vocabulary::default()).unwrap();
+        assert_eq!(texts[k], "ok so it is also only 302 grams");
+        // Among clean members, the one most like the whole cluster.
+        let k = wording_in(&texts, &[0, 4], &Vocabulary::default()).unwrap();
+        assert_eq!(texts[k], "it weighs 302 grams");
+        assert!(wording_in(&texts, &[], &Vocabulary::default()).is_none());
     }
 
     #[test]
