@@ -43,7 +43,7 @@ pub struct SimArgs {
     /// the factored choice on (it is off by default), the others turn off:
     /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
-    /// the customer's words left to the core alone, repeats allowed in answers.
+    /// the customer's words left to the core alone.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -56,7 +56,6 @@ pub enum Ablation {
     KeepPending,
     CapDelay,
     Content,
-    RepeatAnswers,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -110,7 +109,6 @@ fn robot(
         no_repeat: off(Ablation::NoRepeat),
         context_wording: off(Ablation::ContextWording),
         content: off(Ablation::Content),
-        no_repeat_answers: off(Ablation::RepeatAnswers),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

@@ -129,7 +129,12 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
         factored_choice(&s, &p, &m).0 as usize,
         class(&s, Some(0), "face_to_face")
     );
+    // Said about another product: still news here (the classes' targets
+    // name no product).
     m.insert(0, Some("sony"));
+    let (c, _) = factored_choice(&s, &p, &m);
+    assert_eq!(c as usize, class(&s, Some(0), "face_to_face"));
+    m.insert(0, None);
     let (c, _) = factored_choice(&s, &p, &m);
     assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
     // What is not a fact may be said again.
@@ -169,7 +174,10 @@ fn a_fitted_model_never_repeats_a_fact_on_its_own_initiative() {
                 .and_then(|c| Some((c.cluster?, c.target.target.as_deref())))
             {
                 let fact = model.space.clusters[c as usize].fact;
-                assert!(!(fact && memory.said(c)), "repeated fact {c} ({product:?})");
+                assert!(
+                    !(fact && memory.said_about(c, product)),
+                    "repeated fact {c} ({product:?})"
+                );
                 checked += 1;
             }
         }
@@ -216,19 +224,25 @@ fn a_yield_picks_the_proactive_form() {
                 hri_policies::predict::StepInput::Yield { .. }
             );
             let (_, d) = rt.decide_in(&history, &Memory::new()).unwrap();
-            let Some((c, text)) = d
+            let Some((c, text, product)) = d
                 .chosen
                 .as_ref()
-                .and_then(|c| Some((c.cluster?, c.text.clone()?)))
+                .and_then(|c| Some((c.cluster?, c.text.clone()?, c.target.target.clone())))
             else {
                 continue;
             };
             let k = &model.space.clusters[c as usize];
-            let expected = if after_yield {
-                &k.on_yield
+            // The wording said at the class's product in this context, else
+            // the cluster's wording of this context.
+            let at = product
+                .as_deref()
+                .and_then(|p| k.by_product.iter().find(|w| w.product == p));
+            let (here, context) = if after_yield {
+                (at.and_then(|w| w.on_yield.as_ref()), k.on_yield.as_ref())
             } else {
-                &k.on_customer
+                (at.and_then(|w| w.on_customer.as_ref()), k.on_customer.as_ref())
             };
+            let expected = here.or(context);
             if let Some(w) = expected {
                 assert_eq!(text, w.text);
                 spoke += usize::from(after_yield);

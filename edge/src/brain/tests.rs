@@ -324,3 +324,53 @@ fn the_delay_is_capped_near_the_yield_threshold() {
         assert!(due - d.t <= cap + 1e-9, "waits {} > {cap}", due - d.t);
     }
 }
+
+#[test]
+fn a_pending_answer_survives_a_backchannel() {
+    let (am, _) = bundles();
+    let found = answered(am, 40);
+    let backchannels = [
+        "uh huh",
+        "i see",
+        "ok",
+        "hmm",
+        "oh really",
+        "mm hmm",
+        "oh i see that's good",
+    ];
+    let mut checked = 0;
+    let waits = found
+        .iter()
+        .filter(|(_, d)| d.due.is_some_and(|due| due - d.t > 0.3));
+    for (q, _) in waits {
+        for b in backchannels {
+            let mut s = Script::new(am, true);
+            s.hear(q);
+            let owed = s.brain.pending().cloned().expect("the answer is pending");
+            s.run((owed.due - s.t) / 2.0);
+            s.hear(b);
+            let log = s.decisions.last().cloned().expect("the backchannel was decided on");
+            if log.due.is_some() {
+                // The model acts on this one: a newer action replaces the
+                // owed one (another test), not the case here.
+                continue;
+            }
+            assert_eq!(
+                s.brain.pending(),
+                Some(&owed),
+                "the owed answer was dropped by {b:?}"
+            );
+            s.run(owed.due - s.t + 0.5);
+            if let Some(t) = &owed.chosen.text {
+                let said: Vec<&str> = s.said.iter().map(|(_, x)| x.as_str()).collect();
+                assert_eq!(said, [t.as_str()], "after {q:?} and {b:?}");
+            }
+            checked += 1;
+            break;
+        }
+        if checked >= 3 {
+            break;
+        }
+    }
+    assert!(checked > 0, "no answer waited while a backchannel passed");
+}

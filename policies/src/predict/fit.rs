@@ -617,9 +617,11 @@ fn train(
 }
 
 /// Stage 4b: the answer model over the customer's words
-/// ([`super::answer`]), and how much it counts: the weight that makes the
-/// most held-out decision points (the net's validation points, which
-/// neither the net nor this model trained on) agree with the clerk.
+/// ([`super::answer`]), and how much it counts: the weight that makes
+/// the most held-out decision points (the net's validation points, which
+/// neither the net nor this model trained on) agree with what the clerk's
+/// answer said (its speech cluster, or no words: the model has no say in
+/// where to stand).
 /// Without held-out points (naive Bayes, the nearest neighbour) there is
 /// nothing to choose the weight on, and the model is left out.
 fn answer_stage(
@@ -670,14 +672,17 @@ fn answer_stage(
     let rt = Runtime::from_model(model.clone())?;
     let width = model.steps() * model.encoder.dim();
     let none = probe.none();
-    // (damping, weight) -> points agreeing with the clerk.
+    // (damping, weight) -> points agreeing with the clerk, and the log
+    // loss of the clerk's label.
     let mut right = vec![[0usize; WEIGHTS.len()]; DAMPINGS.len()];
+    let mut loss = vec![[0f64; WEIGHTS.len()]; DAMPINGS.len()];
     let mut points = 0usize;
     for &(n, text, _) in pairs.iter().filter(|(n, _, _)| held.contains(n)) {
         if probe.scores(text).is_none() {
             continue;
         }
         let (probs, _) = rt.probabilities(&x[n * width..(n + 1) * width])?;
+        let truth = model.answer_label(ex.labels[n], none);
         points += 1;
         for (d, &damping) in DAMPINGS.iter().enumerate() {
             let scores = probe.scores_damped(text, damping).unwrap_or_default();
@@ -687,26 +692,42 @@ fn answer_stage(
                 let top = p.iter().enumerate().fold((0, f32::NEG_INFINITY), |b, (c, &v)| {
                     if v > b.1 { (c, v) } else { b }
                 });
-                right[d][k] += usize::from(top.0 as u32 == ex.labels[n]);
+                right[d][k] += usize::from(model.answer_label(top.0 as u32, none) == truth);
+                let on_truth: f32 = p
+                    .iter()
+                    .enumerate()
+                    .filter(|(c, _)| model.answer_label(*c as u32, none) == truth)
+                    .map(|(_, v)| v)
+                    .sum();
+                loss[d][k] -= f64::from(on_truth.max(1e-9)).ln();
             }
         }
     }
-    // The lightest weight among the best (0 when nothing helps), the
-    // lightest damping on ties.
-    let mut best = (DAMPINGS.len() - 1, 0);
+    // The pair with the most answers agreeing, the lower log loss among
+    // those (with a few hundred points, counts tie across weights); weight
+    // 0 when nothing beats the core alone. Log loss alone is not the
+    // criterion: the net is overconfident on points it did not train on,
+    // so the loss favours weights too light to change a decision (measured
+    // in the closed loop, store-c, 50 visits: weight 0.1 by loss, 29.2 %;
+    // 0.5 by agreement, 43.4 %).
+    let mut best = (0, 0);
     for (d, row) in right.iter().enumerate() {
         for (k, &r) in row.iter().enumerate() {
-            if r > right[best.0][best.1] {
+            let b = right[best.0][best.1];
+            if r > b || (r == b && loss[d][k] < loss[best.0][best.1] - 1e-9) {
                 best = (d, k);
             }
         }
     }
     let share = |r: usize| r as f64 / points.max(1) as f64;
+    let per_point = |l: f64| l / points.max(1) as f64;
     report.insert("answer_points".into(), points as f64);
     report.insert("answer_weight".into(), WEIGHTS[best.1] as f64);
     report.insert("answer_damping".into(), DAMPINGS[best.0] as f64);
     report.insert("answer_val_before".into(), share(right[0][0]));
     report.insert("answer_val_after".into(), share(right[best.0][best.1]));
+    report.insert("answer_loss_before".into(), per_point(loss[0][0]));
+    report.insert("answer_loss_after".into(), per_point(loss[best.0][best.1]));
     let Some(mut m) = fit_on(&|_| true) else {
         return Ok((None, report));
     };

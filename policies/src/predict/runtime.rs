@@ -62,11 +62,6 @@ pub struct Decode {
     /// The customer's words reweigh the core's probabilities (the answer
     /// model, [`super::answer`]).
     pub content: bool,
-    /// The no-repeat rule holds for answers too: a fact the session has
-    /// about the product at hand is not the answer to a new question (the
-    /// clerks of the data seldom say a fact twice in a visit, which is what
-    /// makes it a fact).
-    pub no_repeat_answers: bool,
 }
 
 impl Default for Decode {
@@ -79,7 +74,6 @@ impl Default for Decode {
             no_repeat: true,
             context_wording: true,
             content: true,
-            no_repeat_answers: true,
         }
     }
 }
@@ -241,16 +235,18 @@ impl Runtime {
             let none = m.none();
             m.reweigh(&mut probs, scores, |c| self.model.answer_label(c, none));
         }
-        // Facts are not repeated about the same product, where the robot
-        // takes the initiative and (unless ablated) in answers: the same
-        // feature asked of the next product is answered.
+        // Facts are not repeated about the same product where the robot
+        // takes the initiative. Answers are not masked: the memory holds
+        // what the robot said, right or wrong, and masking it in answers
+        // keeps the robot from ever giving the answer it got wrong before
+        // (measured in the closed loop, store-c, 50 visits: 35.7 % with
+        // answers masked, 43.4 % without).
         let none = Memory::new();
-        let masked = if after_yield {
-            self.decode.no_repeat
+        let memory = if self.decode.no_repeat && after_yield {
+            memory
         } else {
-            self.decode.no_repeat_answers
+            &none
         };
-        let memory = if masked { memory } else { &none };
         let after_yield = after_yield && self.decode.context_wording;
         let (class, probability) = if self.decode.factored {
             factored_choice(&self.model.space, &probs, memory)

@@ -63,26 +63,40 @@ pub struct ProductWording {
 
 impl SpeechCluster {
     /// What to say at `product` in a context: the members' wording at that
-    /// product in that context, else at that product in the other context,
-    /// else [`SpeechCluster::wording`].
-    pub fn wording_at(&self, product: Option<&str>, after_yield: bool) -> (&str, &SourceRef) {
+    /// product in that context, else the cluster's wording of that context
+    /// (the form of the trigger outweighs the product: an answer said
+    /// after a pause reads as a non sequitur), else the wording at that
+    /// product in the other context, else the typical.
+    pub fn wording_at<'a>(
+        &'a self,
+        product: Option<&str>,
+        after_yield: bool,
+    ) -> (&'a str, &'a SourceRef) {
         let at = product.and_then(|p| {
             self.by_product
                 .binary_search_by(|w| w.product.as_str().cmp(p))
                 .ok()
                 .map(|i| &self.by_product[i])
         });
-        let w = at.and_then(|w| {
-            let (first, second) = if after_yield {
-                (&w.on_yield, &w.on_customer)
+        let of = |w: &'a ProductWording, yielded: bool| {
+            if yielded {
+                w.on_yield.as_ref()
             } else {
-                (&w.on_customer, &w.on_yield)
-            };
-            first.as_ref().or(second.as_ref())
-        });
-        match w {
+                w.on_customer.as_ref()
+            }
+        };
+        let context = if after_yield {
+            self.on_yield.as_ref()
+        } else {
+            self.on_customer.as_ref()
+        };
+        let pick = at
+            .and_then(|w| of(w, after_yield))
+            .or(context)
+            .or_else(|| at.and_then(|w| of(w, !after_yield)));
+        match pick {
             Some(w) => (&w.text, &w.source),
-            None => self.wording(after_yield),
+            None => (&self.typical, &self.source),
         }
     }
 
