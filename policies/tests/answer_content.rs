@@ -3,7 +3,7 @@
 //! product, the no-repeat rule keyed by product and the yield threshold.
 
 use hri_policies::actions;
-use hri_policies::predict::answer::{AnswerModel, reweigh};
+use hri_policies::predict::answer::{AnswerModel, groups, reweigh};
 use hri_policies::predict::{
     ActionSpace, FitConfig, FormationKey, Memory, PredictorKind, ProductWording, RobotAction,
     SourceRef, SpeechCluster, Wording, fit, plain_choice,
@@ -48,7 +48,10 @@ fn the_feature_word_decides_among_the_chatter() {
     // Label 0: battery answers, 1: lens answers, 2: no words; the talk
     // around the question is the same for both.
     let ex = [
-        ("i take pictures of markets how long does the battery last", 0),
+        (
+            "i take pictures of markets how long does the battery last",
+            0,
+        ),
         ("for a trip to italy what about the battery", 0),
         ("the battery is it good i take pictures of birds", 0),
         ("i take pictures of markets what lens does it have", 1),
@@ -57,8 +60,9 @@ fn the_feature_word_decides_among_the_chatter() {
         ("uh huh", 2),
         ("uh huh ok", 2),
     ];
-    let m = AnswerModel::fit(&ex, 2).unwrap();
+    let m = AnswerModel::fit(&ex, &[0, 1]).unwrap();
     assert_eq!(m.none(), 2);
+    assert_eq!((m.label(Some(1)), m.label(None)), (1, 2));
     for damping in [0.0, 1.0] {
         let s = m
             .scores_damped("i mostly take pictures of markets and the battery", damping)
@@ -68,7 +72,7 @@ fn the_feature_word_decides_among_the_chatter() {
     }
     assert!(m.scores("zzz qqq").is_none(), "no known term, no opinion");
     // The core prefers the lens (class 2) 2:1; the words turn it around.
-    let label = |c: u32| if c == 0 { 2 } else { c - 1 };
+    let label = |c: u32| m.label(c.checked_sub(1));
     let s = m.scores_damped("and the battery", 0.0).unwrap();
     let mut p = vec![0.2, 0.27, 0.53];
     reweigh(&mut p, &s, 4.0, label);
@@ -78,6 +82,27 @@ fn the_feature_word_decides_among_the_chatter() {
     let mut q = vec![0.2, 0.27, 0.53];
     reweigh(&mut q, &s, 0.0, label);
     assert_eq!(q, [0.2, 0.27, 0.53]);
+}
+
+#[test]
+fn one_fact_at_two_products_is_one_label() {
+    // Clusters 0 and 2: the battery at two cameras (close centroids);
+    // cluster 1: the lens.
+    let (a, b, c) = ([1.0f32, 0.0, 0.0], [0.0f32, 1.0, 0.0], [0.9f32, 0.0, 0.436]);
+    assert_eq!(groups(&[&a, &b, &c], 0.8), [0, 1, 0]);
+    assert_eq!(groups(&[&a, &b, &c], 1.1), [0, 1, 2]);
+    let ex = [
+        ("how long does the battery last", 0),
+        ("and the battery", 2),
+        ("what lens does it have", 1),
+        ("and the lens", 1),
+    ];
+    let m = AnswerModel::fit(&ex, &groups(&[&a, &b, &c], 0.8)).unwrap();
+    assert_eq!(m.none(), 2);
+    assert_eq!(m.label(Some(0)), m.label(Some(2)));
+    // What the canon's answers taught holds for the sony's.
+    let s = m.scores_damped("the battery please", 0.0).unwrap();
+    assert_eq!(s[m.label(Some(2)) as usize], 0.0, "{s:?}");
 }
 
 #[test]

@@ -240,7 +240,10 @@ fn a_yield_picks_the_proactive_form() {
             let (here, context) = if after_yield {
                 (at.and_then(|w| w.on_yield.as_ref()), k.on_yield.as_ref())
             } else {
-                (at.and_then(|w| w.on_customer.as_ref()), k.on_customer.as_ref())
+                (
+                    at.and_then(|w| w.on_customer.as_ref()),
+                    k.on_customer.as_ref(),
+                )
             };
             let expected = here.or(context);
             if let Some(w) = expected {

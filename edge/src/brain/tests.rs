@@ -349,7 +349,11 @@ fn a_pending_answer_survives_a_backchannel() {
             let owed = s.brain.pending().cloned().expect("the answer is pending");
             s.run((owed.due - s.t) / 2.0);
             s.hear(b);
-            let log = s.decisions.last().cloned().expect("the backchannel was decided on");
+            let log = s
+                .decisions
+                .last()
+                .cloned()
+                .expect("the backchannel was decided on");
             if log.due.is_some() {
                 // The model acts on this one: a newer action replaces the
                 // owed one (another test), not the case here.

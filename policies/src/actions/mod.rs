@@ -81,9 +81,7 @@ mod tests {
     #[test]
     fn the_pause_is_the_gap_less_the_time_to_say_the_next_action() {
         // 2 s of pause, then 4 words a second.
-        let gaps: Vec<(f64, f64)> = (0..20)
-            .map(|w| (w as f64, 2.0 + 0.25 * w as f64))
-            .collect();
+        let gaps: Vec<(f64, f64)> = (0..20).map(|w| (w as f64, 2.0 + 0.25 * w as f64)).collect();
         let p = pause(&gaps).unwrap();
         assert!((p - 2.0).abs() < 1e-9, "{p}");
         // Every second action the same length: no line, the caller's mean.

@@ -32,12 +32,21 @@ pub const WEIGHTS: [f32; 9] = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
 /// the mean per term, where one feature word drowns in the chatter).
 pub const DAMPINGS: [f32; 3] = [0.0, 0.5, 1.0];
 
-/// The fitted model; labels `0..clusters` are speech clusters, label
-/// `clusters` is "no words".
+/// Cosines at or above which two clusters' centroids share a label, tried
+/// when fitting (above 1: every cluster its own label).
+pub const GROUPINGS: [f32; 4] = [1.1, 0.8, 0.6, 0.4];
+
+/// The fitted model. Labels are groups of speech clusters, then "no
+/// words": one fact is a cluster per product ("the canon's battery lasts
+/// 235 shots", "the sony's 260"), and the customer's words ("how long does
+/// the battery last") tell the fact, not the product; a label per cluster
+/// would split the few examples of each fact between its products.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnswerModel {
     terms: BTreeMap<String, u32>,
     labels: usize,
+    /// The label of each speech cluster.
+    group_of: Vec<u32>,
     /// `log p(term | label)`, row-major `[label][term]`.
     log_like: Vec<f32>,
     /// How much the damped log likelihood counts against the core's log
@@ -53,17 +62,22 @@ pub fn terms(text: &str) -> Vec<String> {
 }
 
 impl AnswerModel {
-    /// Fits on `(customer utterance, label)` pairs; `clusters` is the
-    /// number of speech clusters (the "no words" label comes after them).
-    /// Terms seen in fewer than two utterances are left out (a one-off
-    /// misrecognition says nothing about the next utterance). `None` when
-    /// no term remains.
-    pub fn fit(examples: &[(&str, u32)], clusters: usize) -> Option<Self> {
-        let labels = clusters + 1;
+    /// Fits on `(customer utterance, cluster of the reply)` pairs, a
+    /// cluster `>= group_of.len()` meaning no words; `group_of` gives each
+    /// cluster's label (see [`groups`]). Terms seen in fewer than two
+    /// utterances are left out (a one-off misrecognition says nothing
+    /// about the next utterance). `None` when no term remains.
+    pub fn fit(examples: &[(&str, u32)], group_of: &[u32]) -> Option<Self> {
+        let groups = group_of.iter().map(|g| *g as usize + 1).max().unwrap_or(0);
+        let labels = groups + 1;
+        let clusters = groups;
         let mut df: BTreeMap<String, usize> = BTreeMap::new();
         let docs: Vec<(Vec<String>, usize)> = examples
             .iter()
-            .map(|(t, l)| (terms(t), (*l as usize).min(clusters)))
+            .map(|(t, c)| {
+                let l = group_of.get(*c as usize).map_or(clusters, |g| *g as usize);
+                (terms(t), l)
+            })
             .collect();
         for (ts, _) in &docs {
             let mut u: Vec<&String> = ts.iter().collect();
@@ -94,11 +108,13 @@ impl AnswerModel {
         for l in 0..labels {
             let row = &mut counts[l * v..(l + 1) * v];
             let total: f32 = row.iter().sum::<f32>() + ALPHA * v as f32;
-            row.iter_mut().for_each(|c| *c = ((*c + ALPHA) / total).ln());
+            row.iter_mut()
+                .for_each(|c| *c = ((*c + ALPHA) / total).ln());
         }
         Some(Self {
             terms,
             labels,
+            group_of: group_of.to_vec(),
             log_like: counts,
             weight: 0.0,
             damping: 1.0,
@@ -108,6 +124,13 @@ impl AnswerModel {
     /// The "no words" label.
     pub fn none(&self) -> u32 {
         (self.labels - 1) as u32
+    }
+
+    /// The label of a reply: its cluster's group, or "no words".
+    pub fn label(&self, cluster: Option<u32>) -> u32 {
+        cluster
+            .and_then(|c| self.group_of.get(c as usize).copied())
+            .unwrap_or(self.none())
     }
 
     /// The log likelihood of the known terms of `text` under each label,
@@ -144,6 +167,46 @@ impl AnswerModel {
     }
 }
 
+/// Labels for clusters whose centroids (unit vectors) are linked by a
+/// cosine of at least `min_cos`, through any chain of such links; labels
+/// numbered by first member. Returns each cluster's label.
+pub fn groups(centroids: &[&[f32]], min_cos: f32) -> Vec<u32> {
+    let n = centroids.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            let (a, b) = (centroids[i], centroids[j]);
+            if a.len() != b.len() || a.is_empty() {
+                continue;
+            }
+            let cos: f32 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+            if cos >= min_cos {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut label = vec![u32::MAX; n];
+    let mut next = 0u32;
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        if label[r] == u32::MAX {
+            label[r] = next;
+            next += 1;
+        }
+        out.push(label[r]);
+    }
+    out
+}
+
 /// [`AnswerModel::reweigh`] with an explicit weight (for choosing one).
 pub fn reweigh(probs: &mut [f32], scores: &[f32], weight: f32, label_of: impl Fn(u32) -> u32) {
     if weight == 0.0 {
@@ -160,35 +223,5 @@ pub fn reweigh(probs: &mut [f32], scores: &[f32], weight: f32, label_of: impl Fn
     }
     if total > 0.0 && total.is_finite() {
         probs.iter_mut().for_each(|p| *p /= total);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_feature_word_decides_among_the_chatter() {
-        // Label 0: battery answers, 1: lens answers; the talk around the
-        // question is the same for both.
-        let ex = [
-            ("i take pictures of markets how long does the battery last", 0),
-            ("for a trip to italy what about the battery", 0),
-            ("the battery is it good i take pictures of birds", 0),
-            ("i take pictures of markets what lens does it have", 1),
-            ("for a trip to italy what about the lens", 1),
-            ("the lens is it good i take pictures of birds", 1),
-        ];
-        let m = AnswerModel::fit(&ex, 2).unwrap();
-        let s = m
-            .scores_damped("i mostly take pictures of markets and the battery", 1.0)
-            .unwrap();
-        assert_eq!(s[0], 0.0);
-        assert!(s[1] < 0.0, "{s:?}");
-        assert!(m.scores("zzz qqq").is_none());
-        let mut p = vec![0.2, 0.4, 0.4];
-        reweigh(&mut p, &s, 8.0, |c| if c == 0 { 2 } else { c - 1 });
-        assert!(p[1] > p[2], "{p:?}");
-        assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5);
     }
 }

@@ -14,7 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::answer::{AnswerModel, DAMPINGS, WEIGHTS, reweigh};
+use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh};
 use super::encoder::StepInput;
 use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
@@ -658,81 +658,115 @@ fn answer_stage(
         })
         .collect();
     let held: std::collections::BTreeSet<usize> = val_idx.iter().copied().collect();
-    let fit_on = |keep: &dyn Fn(usize) -> bool| {
+    let fit_on = |keep: &dyn Fn(usize) -> bool, group_of: &[u32]| {
         let v: Vec<(&str, u32)> = pairs
             .iter()
             .filter(|(n, _, _)| keep(*n))
             .map(|(_, t, l)| (*t, *l))
             .collect();
-        AnswerModel::fit(&v, clusters)
+        AnswerModel::fit(&v, group_of)
     };
-    let Some(probe) = fit_on(&|n| !held.contains(&n)) else {
-        return Ok((None, report));
-    };
+    let centroids: Vec<&[f32]> = ex
+        .space
+        .clusters
+        .iter()
+        .map(|c| c.centroid.as_slice())
+        .collect();
     let rt = Runtime::from_model(model.clone())?;
     let width = model.steps() * model.encoder.dim();
-    let none = probe.none();
-    // (damping, weight) -> points agreeing with the clerk, and the log
-    // loss of the clerk's label.
-    let mut right = vec![[0usize; WEIGHTS.len()]; DAMPINGS.len()];
-    let mut loss = vec![[0f64; WEIGHTS.len()]; DAMPINGS.len()];
-    let mut points = 0usize;
-    for &(n, text, _) in pairs.iter().filter(|(n, _, _)| held.contains(n)) {
-        if probe.scores(text).is_none() {
+    // What a class says: its cluster, or (MAX) no words.
+    let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
+    let held_pairs: Vec<&(usize, &str, u32)> =
+        pairs.iter().filter(|(n, _, _)| held.contains(n)).collect();
+    let mut core = Vec::with_capacity(held_pairs.len());
+    for &&(n, _, _) in &held_pairs {
+        core.push(rt.probabilities(&x[n * width..(n + 1) * width])?.0);
+    }
+    // (grouping, damping, weight) -> points whose decided cluster agrees
+    // with the clerk's, and the log loss of the clerk's cluster.
+    let dims = (GROUPINGS.len(), DAMPINGS.len(), WEIGHTS.len());
+    let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
+    let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
+    let mut loss = vec![0f64; right.len()];
+    let mut points = vec![0usize; dims.0];
+    for (g, &min_cos) in GROUPINGS.iter().enumerate() {
+        let group_of = answer_groups(&centroids, min_cos);
+        let Some(probe) = fit_on(&|n| !held.contains(&n), &group_of) else {
             continue;
-        }
-        let (probs, _) = rt.probabilities(&x[n * width..(n + 1) * width])?;
-        let truth = model.answer_label(ex.labels[n], none);
-        points += 1;
-        for (d, &damping) in DAMPINGS.iter().enumerate() {
-            let scores = probe.scores_damped(text, damping).unwrap_or_default();
-            for (k, &w) in WEIGHTS.iter().enumerate() {
-                let mut p = probs.clone();
-                reweigh(&mut p, &scores, w, |c| model.answer_label(c, none));
-                let top = p.iter().enumerate().fold((0, f32::NEG_INFINITY), |b, (c, &v)| {
-                    if v > b.1 { (c, v) } else { b }
-                });
-                right[d][k] += usize::from(model.answer_label(top.0 as u32, none) == truth);
-                let on_truth: f32 = p
-                    .iter()
-                    .enumerate()
-                    .filter(|(c, _)| model.answer_label(*c as u32, none) == truth)
-                    .map(|(_, v)| v)
-                    .sum();
-                loss[d][k] -= f64::from(on_truth.max(1e-9)).ln();
+        };
+        for (&&(n, text, _), probs) in held_pairs.iter().zip(&core) {
+            if probe.scores(text).is_none() {
+                continue;
+            }
+            let truth = said(ex.labels[n]);
+            points[g] += 1;
+            for (d, &damping) in DAMPINGS.iter().enumerate() {
+                let scores = probe.scores_damped(text, damping).unwrap_or_default();
+                for (k, &w) in WEIGHTS.iter().enumerate() {
+                    let mut p = probs.clone();
+                    reweigh(&mut p, &scores, w, |c| {
+                        probe.label(model.cluster_of_class(c))
+                    });
+                    let top = p
+                        .iter()
+                        .enumerate()
+                        .fold(
+                            (0, f32::NEG_INFINITY),
+                            |b, (c, &v)| {
+                                if v > b.1 { (c, v) } else { b }
+                            },
+                        );
+                    right[cell(g, d, k)] += usize::from(said(top.0 as u32) == truth);
+                    let on_truth: f32 = p
+                        .iter()
+                        .enumerate()
+                        .filter(|(c, _)| said(*c as u32) == truth)
+                        .map(|(_, v)| v)
+                        .sum();
+                    loss[cell(g, d, k)] -= f64::from(on_truth.max(1e-9)).ln();
+                }
             }
         }
     }
-    // The pair with the most answers agreeing, the lower log loss among
+    // The triple with the most answers agreeing, the lower log loss among
     // those (with a few hundred points, counts tie across weights); weight
     // 0 when nothing beats the core alone. Log loss alone is not the
     // criterion: the net is overconfident on points it did not train on,
     // so the loss favours weights too light to change a decision (measured
     // in the closed loop, store-c, 50 visits: weight 0.1 by loss, 29.2 %;
     // 0.5 by agreement, 43.4 %).
-    let mut best = (0, 0);
-    for (d, row) in right.iter().enumerate() {
-        for (k, &r) in row.iter().enumerate() {
-            let b = right[best.0][best.1];
-            if r > b || (r == b && loss[d][k] < loss[best.0][best.1] - 1e-9) {
-                best = (d, k);
+    let mut best = (0, 0, 0);
+    for g in 0..dims.0 {
+        for d in 0..dims.1 {
+            for k in 0..dims.2 {
+                let (r, b) = (right[cell(g, d, k)], right[cell(best.0, best.1, best.2)]);
+                let lighter = loss[cell(g, d, k)] < loss[cell(best.0, best.1, best.2)] - 1e-9;
+                if r > b || (r == b && lighter) {
+                    best = (g, d, k);
+                }
             }
         }
     }
-    let share = |r: usize| r as f64 / points.max(1) as f64;
-    let per_point = |l: f64| l / points.max(1) as f64;
-    report.insert("answer_points".into(), points as f64);
-    report.insert("answer_weight".into(), WEIGHTS[best.1] as f64);
-    report.insert("answer_damping".into(), DAMPINGS[best.0] as f64);
-    report.insert("answer_val_before".into(), share(right[0][0]));
-    report.insert("answer_val_after".into(), share(right[best.0][best.1]));
-    report.insert("answer_loss_before".into(), per_point(loss[0][0]));
-    report.insert("answer_loss_after".into(), per_point(loss[best.0][best.1]));
-    let Some(mut m) = fit_on(&|_| true) else {
+    let n = points[best.0].max(1) as f64;
+    let at = |k: usize| cell(best.0, best.1, k);
+    report.insert("answer_points".into(), points[best.0] as f64);
+    report.insert("answer_weight".into(), WEIGHTS[best.2] as f64);
+    report.insert("answer_damping".into(), DAMPINGS[best.1] as f64);
+    report.insert("answer_grouping".into(), GROUPINGS[best.0] as f64);
+    report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
+    report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
+    report.insert("answer_loss_before".into(), loss[at(0)] / n);
+    report.insert("answer_loss_after".into(), loss[at(best.2)] / n);
+    let group_of = answer_groups(&centroids, GROUPINGS[best.0]);
+    report.insert(
+        "answer_labels".into(),
+        group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
+    );
+    let Some(mut m) = fit_on(&|_| true, &group_of) else {
         return Ok((None, report));
     };
-    m.weight = WEIGHTS[best.1];
-    m.damping = DAMPINGS[best.0];
+    m.weight = WEIGHTS[best.2];
+    m.damping = DAMPINGS[best.1];
     Ok((Some(m), report))
 }
 

@@ -21,8 +21,7 @@ pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid}
 pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
     ActionSpace, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef, SpeechCluster,
-    Wording,
-    target_formation,
+    Wording, target_formation,
 };
 
 use serde::{Deserialize, Serialize};

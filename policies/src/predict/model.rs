@@ -88,13 +88,10 @@ impl Model {
         nearest_centroid(&v, &self.space.clusters)
     }
 
-    /// The answer model's label of class `class`: its speech cluster, or
-    /// the "no words" label for waiting and moving without a word.
-    pub fn answer_label(&self, class: u32, none: u32) -> u32 {
-        self.space
-            .action(class)
-            .and_then(|a| a.cluster)
-            .unwrap_or(none)
+    /// The speech cluster class `class` says (`None`: waiting, or moving
+    /// without a word).
+    pub fn cluster_of_class(&self, class: u32) -> Option<u32> {
+        self.space.action(class).and_then(|a| a.cluster)
     }
 
     /// Steps of history the core reads.

@@ -232,8 +232,9 @@ impl Runtime {
         }
         let (mut probs, attention) = self.probabilities(x)?;
         if let Some((m, scores)) = &content {
-            let none = m.none();
-            m.reweigh(&mut probs, scores, |c| self.model.answer_label(c, none));
+            m.reweigh(&mut probs, scores, |c| {
+                m.label(self.model.cluster_of_class(c))
+            });
         }
         // Facts are not repeated about the same product where the robot
         // takes the initiative. Answers are not masked: the memory holds

@@ -148,7 +148,11 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
         .copied()
         .filter(|&i| !vocabulary.suspect(texts[i]))
         .collect();
-    let pool = if allowed.is_empty() { context } else { &allowed };
+    let pool = if allowed.is_empty() {
+        context
+    } else {
+        &allowed
+    };
     let score = |i: usize| -> f64 {
         let row = &tf.rows[i];
         let dot: f64 = row.iter().map(|&(j, v)| v * sum[j]).sum();
