@@ -555,6 +555,10 @@ fn contexts(
     }
 }
 
+/// What training gives: the core, what training measured, and the
+/// decision points it held out (none for naive Bayes and the neighbour).
+type Trained = (Core, BTreeMap<String, f64>, Vec<usize>);
+
 /// Stage 4: the predictor proper, and what training measured.
 fn train(
     sessions: &[Session],
@@ -564,7 +568,7 @@ fn train(
     x: &[f32],
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(Core, BTreeMap<String, f64>, Vec<usize>), PredictError> {
+) -> Result<Trained, PredictError> {
     let mut val_idx = Vec::new();
     let dim = encoder.dim();
     let steps = cfg.predictor.steps();
