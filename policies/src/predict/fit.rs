@@ -14,10 +14,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh};
 use super::encoder::StepInput;
 use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
-use super::space::{FormationKey, SourceRef, SpeechCluster, Wording, target_formation};
+use super::space::{
+    FormationKey, ProductWording, SourceRef, SpeechCluster, Wording, target_formation,
+};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -25,7 +28,7 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
-use crate::text::typical::{Vocabulary, wording};
+use crate::text::typical::{Vocabulary, wording, wording_in};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
@@ -170,18 +173,24 @@ pub fn fit(
     let steps = cfg.predictor.steps();
     let x = encode(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
     progress(Progress::Stage("training the predictor"));
-    let (core, metrics) = train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
-    let model = Model {
+    let (core, metrics, val_idx) =
+        train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
+    let mut model = Model {
         predictor: cfg.predictor,
         yields: cfg.yields,
         yield_threshold: threshold,
         encoder: abs.encoder,
-        space: ex.space,
-        delays: ex.delays,
+        space: ex.space.clone(),
+        delays: ex.delays.clone(),
         core,
+        answer: None,
         golden: Vec::new(),
     };
     let mut metrics = metrics;
+    progress(Progress::Stage("fitting the answer model"));
+    let (answer, answer_report) = answer_stage(&sessions, &ex, &model, &x, &val_idx)?;
+    model.answer = answer;
+    metrics.extend(answer_report);
     metrics.extend(abs.report);
     bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
 }
@@ -258,6 +267,7 @@ fn abstraction(
                 on_customer: None,
                 on_yield: None,
                 fact: false,
+                by_product: Vec::new(),
             }
         })
         .collect();
@@ -419,7 +429,7 @@ fn encode(
 }
 
 /// Part of stage 2: each cluster's wording as an answer and after a
-/// yield (the typical of the members said in that context), its typical
+/// yield (see [`wording_in`]), the same at each product, its typical
 /// checked against the catalog's vocabulary, and whether it is a fact
 /// (clerks seldom say it twice in a visit).
 fn contexts(
@@ -437,6 +447,8 @@ fn contexts(
     let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
     // (cluster, after a yield) -> the members said in that context.
     let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
+    // (cluster, product, after a yield) -> the members said there.
+    let mut by_product: BTreeMap<(u32, String, bool), Vec<(usize, usize)>> = BTreeMap::new();
     for (si, (steps, dps)) in sets.iter().enumerate() {
         for dp in dps {
             let Response::Clerk { first, last, .. } = dp.response else {
@@ -450,6 +462,12 @@ fn contexts(
                     .entry((c, after_yield))
                     .or_default()
                     .push((si, ai));
+                if let Some(p) = target_formation(&sessions[si], last).target {
+                    by_product
+                        .entry((c, p, after_yield))
+                        .or_default()
+                        .push((si, ai));
+                }
             }
         }
     }
@@ -459,7 +477,7 @@ fn contexts(
             .as_ref()
             .map_or("", |s| s.text.as_str())
     };
-    let pick = |refs: &[(usize, usize)]| -> Option<Wording> {
+    let pick_all = |refs: &[(usize, usize)]| -> Option<Wording> {
         let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
         wording(&texts, &vocab).map(|k| Wording {
             text: texts[k].to_owned(),
@@ -469,8 +487,30 @@ fn contexts(
             },
         })
     };
+    // Members per cluster, for the wordings, the typical and the facts.
+    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
+    for (&r, &c) in cluster_of {
+        members[c as usize].push(r);
+    }
+    let pick = |c: u32, refs: &[(usize, usize)]| -> Option<Wording> {
+        let all = &members[c as usize];
+        let texts: Vec<&str> = all.iter().map(|&r| text(r)).collect();
+        let context: Vec<usize> = all
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| refs.contains(r))
+            .map(|(i, _)| i)
+            .collect();
+        wording_in(&texts, &context, &vocab).map(|k| Wording {
+            text: texts[k].to_owned(),
+            source: SourceRef {
+                session: sessions[all[k].0].header.session.clone(),
+                index: all[k].1,
+            },
+        })
+    };
     for ((c, after_yield), refs) in &by_context {
-        let w = pick(refs);
+        let w = pick(*c, refs);
         let k = &mut clusters[*c as usize];
         if *after_yield {
             k.on_yield = w;
@@ -478,15 +518,29 @@ fn contexts(
             k.on_customer = w;
         }
     }
-    // Members per cluster and per session, for the typical and the facts.
-    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
-    for (&r, &c) in cluster_of {
-        members[c as usize].push(r);
+    for ((c, product, after_yield), refs) in &by_product {
+        let w = pick(*c, refs);
+        let k = &mut clusters[*c as usize];
+        // Sorted by product: the map iterates in (cluster, product) order.
+        if k.by_product.last().is_none_or(|l| &l.product != product) {
+            k.by_product.push(ProductWording {
+                product: product.clone(),
+                on_customer: None,
+                on_yield: None,
+            });
+        }
+        if let Some(l) = k.by_product.last_mut() {
+            if *after_yield {
+                l.on_yield = w;
+            } else {
+                l.on_customer = w;
+            }
+        }
     }
     for (k, refs) in clusters.iter_mut().zip(&members) {
         // The core's typical stays unless it is a likely misrecognition.
         if vocab.suspect(&k.typical)
-            && let Some(w) = pick(refs)
+            && let Some(w) = pick_all(refs)
         {
             k.typical = w.text;
             k.source = w.source;
@@ -501,6 +555,10 @@ fn contexts(
     }
 }
 
+/// What training gives: the core, what training measured, and the
+/// decision points it held out (none for naive Bayes and the neighbour).
+type Trained = (Core, BTreeMap<String, f64>, Vec<usize>);
+
 /// Stage 4: the predictor proper, and what training measured.
 fn train(
     sessions: &[Session],
@@ -510,7 +568,8 @@ fn train(
     x: &[f32],
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(Core, BTreeMap<String, f64>), PredictError> {
+) -> Result<Trained, PredictError> {
+    let mut val_idx = Vec::new();
     let dim = encoder.dim();
     let steps = cfg.predictor.steps();
     let classes = ex.space.classes();
@@ -543,6 +602,7 @@ fn train(
             if let Some(acc) = best.and_then(|e| e.val_accuracy) {
                 metrics.insert("val_accuracy".into(), acc as f64);
             }
+            val_idx = report.val_idx;
             Core::Onnx(nn::onnx::export(&net))
         }
         PredictorKind::Nn => {
@@ -557,7 +617,161 @@ fn train(
             }
         }
     };
-    Ok((core, metrics))
+    Ok((core, metrics, val_idx))
+}
+
+/// Stage 4b: the answer model over the customer's words
+/// ([`super::answer`]), and how much it counts: the weight that makes
+/// the most held-out decision points (the net's validation points, which
+/// neither the net nor this model trained on) agree with what the clerk's
+/// answer said (its speech cluster, or no words: the model has no say in
+/// where to stand).
+/// Without held-out points (naive Bayes, the nearest neighbour) there is
+/// nothing to choose the weight on, and the model is left out.
+fn answer_stage(
+    sessions: &[Session],
+    ex: &Examples,
+    model: &Model,
+    x: &[f32],
+    val_idx: &[usize],
+) -> Result<(Option<AnswerModel>, BTreeMap<String, f64>), PredictError> {
+    let mut report = BTreeMap::new();
+    if val_idx.is_empty() || !matches!(model.core, Core::Onnx(_)) {
+        return Ok((None, report));
+    }
+    let clusters = ex.space.clusters.len();
+    // (example, customer text, label) for decision points after customer speech.
+    let pairs: Vec<(usize, &str, u32)> = ex
+        .examples
+        .iter()
+        .enumerate()
+        .filter_map(|(n, e)| {
+            let (steps, _) = &ex.sets[e.session];
+            let st = steps[e.dp.trigger];
+            let StepKind::Action(i) = st.kind else {
+                return None;
+            };
+            let sp = sessions[e.session].actions[i].speech.as_ref()?;
+            (st.side == actions::Side::Customer).then_some(())?;
+            let label = e
+                .action
+                .as_ref()
+                .and_then(|a| a.cluster)
+                .unwrap_or(clusters as u32);
+            Some((n, sp.text.as_str(), label))
+        })
+        .collect();
+    let held: std::collections::BTreeSet<usize> = val_idx.iter().copied().collect();
+    let fit_on = |keep: &dyn Fn(usize) -> bool, group_of: &[u32]| {
+        let v: Vec<(&str, u32)> = pairs
+            .iter()
+            .filter(|(n, _, _)| keep(*n))
+            .map(|(_, t, l)| (*t, *l))
+            .collect();
+        AnswerModel::fit(&v, group_of)
+    };
+    let centroids: Vec<&[f32]> = ex
+        .space
+        .clusters
+        .iter()
+        .map(|c| c.centroid.as_slice())
+        .collect();
+    let rt = Runtime::from_model(model.clone())?;
+    let width = model.steps() * model.encoder.dim();
+    // What a class says: its cluster, or (MAX) no words.
+    let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
+    let held_pairs: Vec<&(usize, &str, u32)> =
+        pairs.iter().filter(|(n, _, _)| held.contains(n)).collect();
+    let mut core = Vec::with_capacity(held_pairs.len());
+    for &&(n, _, _) in &held_pairs {
+        core.push(rt.probabilities(&x[n * width..(n + 1) * width])?.0);
+    }
+    // (grouping, damping, weight) -> points whose decided cluster agrees
+    // with the clerk's, and the log loss of the clerk's cluster.
+    let dims = (GROUPINGS.len(), DAMPINGS.len(), WEIGHTS.len());
+    let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
+    let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
+    let mut loss = vec![0f64; right.len()];
+    let mut points = vec![0usize; dims.0];
+    for (g, &min_cos) in GROUPINGS.iter().enumerate() {
+        let group_of = answer_groups(&centroids, min_cos);
+        let Some(probe) = fit_on(&|n| !held.contains(&n), &group_of) else {
+            continue;
+        };
+        for (&&(n, text, _), probs) in held_pairs.iter().zip(&core) {
+            if probe.scores(text).is_none() {
+                continue;
+            }
+            let truth = said(ex.labels[n]);
+            points[g] += 1;
+            for (d, &damping) in DAMPINGS.iter().enumerate() {
+                let scores = probe.scores_damped(text, damping).unwrap_or_default();
+                for (k, &w) in WEIGHTS.iter().enumerate() {
+                    let mut p = probs.clone();
+                    reweigh(&mut p, &scores, w, |c| {
+                        probe.label(model.cluster_of_class(c))
+                    });
+                    let top = p
+                        .iter()
+                        .enumerate()
+                        .fold(
+                            (0, f32::NEG_INFINITY),
+                            |b, (c, &v)| {
+                                if v > b.1 { (c, v) } else { b }
+                            },
+                        );
+                    right[cell(g, d, k)] += usize::from(said(top.0 as u32) == truth);
+                    let on_truth: f32 = p
+                        .iter()
+                        .enumerate()
+                        .filter(|(c, _)| said(*c as u32) == truth)
+                        .map(|(_, v)| v)
+                        .sum();
+                    loss[cell(g, d, k)] -= f64::from(on_truth.max(1e-9)).ln();
+                }
+            }
+        }
+    }
+    // The triple with the most answers agreeing, the lower log loss among
+    // those (with a few hundred points, counts tie across weights); weight
+    // 0 when nothing beats the core alone. Log loss alone is not the
+    // criterion: the net is overconfident on points it did not train on,
+    // so the loss favours weights too light to change a decision (measured
+    // in the closed loop, store-c, 50 visits: weight 0.1 by loss, 29.2 %;
+    // 0.5 by agreement, 43.4 %).
+    let mut best = (0, 0, 0);
+    for g in 0..dims.0 {
+        for d in 0..dims.1 {
+            for k in 0..dims.2 {
+                let (r, b) = (right[cell(g, d, k)], right[cell(best.0, best.1, best.2)]);
+                let lighter = loss[cell(g, d, k)] < loss[cell(best.0, best.1, best.2)] - 1e-9;
+                if r > b || (r == b && lighter) {
+                    best = (g, d, k);
+                }
+            }
+        }
+    }
+    let n = points[best.0].max(1) as f64;
+    let at = |k: usize| cell(best.0, best.1, k);
+    report.insert("answer_points".into(), points[best.0] as f64);
+    report.insert("answer_weight".into(), WEIGHTS[best.2] as f64);
+    report.insert("answer_damping".into(), DAMPINGS[best.1] as f64);
+    report.insert("answer_grouping".into(), GROUPINGS[best.0] as f64);
+    report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
+    report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
+    report.insert("answer_loss_before".into(), loss[at(0)] / n);
+    report.insert("answer_loss_after".into(), loss[at(best.2)] / n);
+    let group_of = answer_groups(&centroids, GROUPINGS[best.0]);
+    report.insert(
+        "answer_labels".into(),
+        group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
+    );
+    let Some(mut m) = fit_on(&|_| true, &group_of) else {
+        return Ok((None, report));
+    };
+    m.weight = WEIGHTS[best.2];
+    m.damping = DAMPINGS[best.1];
+    Ok((Some(m), report))
 }
 
 /// Stage 5: golden inputs, the manifest, and the content-hashed bytes.

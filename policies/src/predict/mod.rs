@@ -3,6 +3,7 @@
 //! predictor of table 3.1 into one model bundle, and the runtime that turns
 //! a three-step history into a decision.
 
+pub mod answer;
 pub mod compare;
 mod encoder;
 mod eval;
@@ -19,8 +20,8 @@ pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
-    ActionSpace, FormationKey, NO_ACTION, RobotAction, SourceRef, SpeechCluster, Wording,
-    target_formation,
+    ActionSpace, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef, SpeechCluster,
+    Wording, target_formation,
 };
 
 use serde::{Deserialize, Serialize};

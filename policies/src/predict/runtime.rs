@@ -4,12 +4,13 @@
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
+use super::answer::AnswerModel;
 use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
 use super::space::SourceRef;
 use super::{NO_ACTION, PredictError};
-use crate::actions::HISTORY;
+use crate::actions::{HISTORY, Side};
 use crate::nn::onnx::OnnxPredictor;
 
 /// How far a runtime may drift from the trainer's golden probabilities
@@ -53,10 +54,14 @@ pub struct Decode {
     /// Choose wait / move / which cluster first (see [`factored_choice`]);
     /// off (the default): the plain argmax over classes.
     pub factored: bool,
-    /// Never say again, after a customer yield, a fact the session has.
+    /// Never say again, after a customer yield, a fact the session has
+    /// about the same product.
     pub no_repeat: bool,
     /// Say the wording of the trigger's context; off: the typical.
     pub context_wording: bool,
+    /// The customer's words reweigh the core's probabilities (the answer
+    /// model, [`super::answer`]).
+    pub content: bool,
 }
 
 impl Default for Decode {
@@ -68,6 +73,7 @@ impl Default for Decode {
             factored: false,
             no_repeat: true,
             context_wording: true,
+            content: true,
         }
     }
 }
@@ -175,13 +181,27 @@ impl Runtime {
         memory: &Memory,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
+        let content = match history[HISTORY - 1] {
+            StepInput::Action {
+                side: Side::Customer,
+                action,
+            } if self.decode.content => self.model.answer.as_ref().and_then(|m| {
+                action
+                    .speech
+                    .as_ref()
+                    .and_then(|sp| m.scores(&sp.text))
+                    .map(|s| (m, s))
+            }),
+            _ => None,
+        };
+        // The batch-1 plan, the encoder writing straight into its input.
         if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
             let (probs, attention) =
                 p.predict_one_with(|x| self.encode_into(history, memory, x))?;
-            return Ok(self.choose(probs, attention, memory, after_yield));
+            return Ok(self.choose(probs, attention, memory, after_yield, content));
         }
         let x = self.encode_with(history, memory);
-        self.decide_full(&x, memory, after_yield)
+        self.decide_full(&x, memory, after_yield, content)
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
@@ -193,14 +213,17 @@ impl Runtime {
         &self,
         x: &[f32],
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        self.decide_full(x, &Memory::new(), false)
+        self.decide_full(x, &Memory::new(), false, None)
     }
 
+    /// `content`: the answer model and its scores for the customer's words
+    /// at a customer trigger.
     fn decide_full(
         &self,
         x: &[f32],
         memory: &Memory,
         after_yield: bool,
+        content: Option<(&AnswerModel, Vec<f32>)>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
@@ -225,20 +248,30 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
-        Ok(self.choose(probs, attention, memory, after_yield))
+        Ok(self.choose(probs, attention, memory, after_yield, content))
     }
 
-    /// The decision from the model's outputs.
+    /// The decision from the model's outputs: the answer model's reweighing
+    /// at a customer trigger, the no-repeat rule, the wording in context.
     fn choose(
         &self,
-        probs: Vec<f32>,
+        mut probs: Vec<f32>,
         attention: Option<Vec<f32>>,
         memory: &Memory,
         after_yield: bool,
+        content: Option<(&AnswerModel, Vec<f32>)>,
     ) -> (Vec<f32>, Decision) {
-        // Facts are not repeated where the robot takes the initiative; a
-        // customer who asks again is answered again (in a shop the same
-        // feature is asked of the next product, or once more).
+        if let Some((m, scores)) = &content {
+            m.reweigh(&mut probs, scores, |c| {
+                m.label(self.model.cluster_of_class(c))
+            });
+        }
+        // Facts are not repeated about the same product where the robot
+        // takes the initiative. Answers are not masked: the memory holds
+        // what the robot said, right or wrong, and masking it in answers
+        // keeps the robot from ever giving the answer it got wrong before
+        // (measured in the closed loop, store-c, 50 visits: 35.7 % with
+        // answers masked, 43.4 % without).
         let none = Memory::new();
         let memory = if self.decode.no_repeat && after_yield {
             memory
@@ -255,7 +288,14 @@ impl Runtime {
             let cluster = a
                 .cluster
                 .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
-            let wording = cluster.map(|(_, k)| k.wording(after_yield));
+            let product = a.target.target.as_deref();
+            let wording = cluster.map(|(_, k)| {
+                if self.decode.context_wording {
+                    k.wording_at(product, after_yield)
+                } else {
+                    k.wording(false)
+                }
+            });
             Chosen {
                 cluster: cluster.map(|(c, _)| c),
                 text: wording.map(|(t, _)| t.to_owned()),
@@ -314,24 +354,27 @@ pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) 
     }
 }
 
-/// Whether class `c` would say a fact the session has.
+/// Whether class `c` would say a fact the session has about the product
+/// of its target formation (clusters group one fact across products: "it
+/// weighs 302 grams" at one camera and "304 grams" at the next are one
+/// cluster, and saying it at the next camera tells something new).
 fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
-    space
-        .action(c)
-        .and_then(|a| a.cluster)
-        .is_some_and(|k| space.clusters.get(k as usize).is_some_and(|x| x.fact) && memory.said(k))
+    space.action(c).is_some_and(|a| {
+        a.cluster.is_some_and(|k| {
+            space.clusters.get(k as usize).is_some_and(|x| x.fact)
+                && memory.said_about(k, a.target.target.as_deref())
+        })
+    })
 }
 
 /// The factored decision: what to do is chosen before where to stand.
 /// The candidates are waiting, moving without a word (the total of the
 /// move-only classes) and each speech cluster (its total over target
-/// formations); the likeliest wins, then the best formation inside it. A
-/// cluster's one wording is what the robot says for it, so a fact the
-/// session has, about any product, is never said again.
+/// formations); the likeliest wins, then the best formation inside it.
 /// Speech spreads its probability over many (cluster x formation)
 /// classes while "no action" is one, so the plain argmax stays silent
 /// where speaking is the likelier kind of act. Facts the session already
-/// has are taken out first. Returns the class and its probability.
+/// has about a class's product are taken out first. Returns the class and its probability.
 pub fn factored_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) -> (u32, f32) {
     let p: Vec<f32> = probs
         .iter()

@@ -44,9 +44,62 @@ pub struct SpeechCluster {
     /// Clerks of the training data rarely say it twice in one visit: a
     /// fact, never repeated once the session has it.
     pub fact: bool,
+    /// The wordings of the members said at each product (the target of
+    /// their formation), sorted by product: one cluster holds one fact
+    /// across products ("it weighs 302 grams" at one camera, "304 grams"
+    /// at the next), so the wording said at the camera at hand names that
+    /// camera and its value, not another's.
+    pub by_product: Vec<ProductWording>,
+}
+
+/// A cluster's wordings at one product, per context as in
+/// [`SpeechCluster::on_customer`] and [`SpeechCluster::on_yield`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProductWording {
+    pub product: String,
+    pub on_customer: Option<Wording>,
+    pub on_yield: Option<Wording>,
 }
 
 impl SpeechCluster {
+    /// What to say at `product` in a context: the members' wording at that
+    /// product in that context, else the cluster's wording of that context
+    /// (the form of the trigger outweighs the product: an answer said
+    /// after a pause reads as a non sequitur), else the wording at that
+    /// product in the other context, else the typical.
+    pub fn wording_at<'a>(
+        &'a self,
+        product: Option<&str>,
+        after_yield: bool,
+    ) -> (&'a str, &'a SourceRef) {
+        let at = product.and_then(|p| {
+            self.by_product
+                .binary_search_by(|w| w.product.as_str().cmp(p))
+                .ok()
+                .map(|i| &self.by_product[i])
+        });
+        let of = |w: &'a ProductWording, yielded: bool| {
+            if yielded {
+                w.on_yield.as_ref()
+            } else {
+                w.on_customer.as_ref()
+            }
+        };
+        let context = if after_yield {
+            self.on_yield.as_ref()
+        } else {
+            self.on_customer.as_ref()
+        };
+        let pick = at
+            .and_then(|w| of(w, after_yield))
+            .or(context)
+            .or_else(|| at.and_then(|w| of(w, !after_yield)));
+        match pick {
+            Some(w) => (&w.text, &w.source),
+            None => (&self.typical, &self.source),
+        }
+    }
+
     /// What to say in a context: the wording of that trigger, else the
     /// cluster's typical.
     pub fn wording(&self, after_yield: bool) -> (&str, &SourceRef) {
