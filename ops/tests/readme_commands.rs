@@ -72,7 +72,15 @@ fn the_parser_finds_commands_and_skips_comments_and_other_blocks() {
     assert_eq!(
         readme_commands(md),
         [
-            (3, vec!["fleet".into(), "--config".into(), "a.toml".into(), "status".into()]),
+            (
+                3,
+                vec![
+                    "fleet".into(),
+                    "--config".into(),
+                    "a.toml".into(),
+                    "status".into()
+                ]
+            ),
             (5, vec!["completions".into(), "bash".into()]),
         ]
     );
