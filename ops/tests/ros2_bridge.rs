@@ -216,7 +216,12 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let deadline = Instant::now() + Duration::from_secs(20);
     let done = |g: &BTreeMap<String, Vec<Value>>, f: &[TrackFrame], r: &[RobotFeedback]| {
         ["goal", "say", "point"].iter().all(|k| g.contains_key(*k))
-            && g["say"].len() >= 2
+            // Both sentences (the point's goes to the speech topic too):
+            // each publisher is discovered on its own, so one may cross
+            // twice before the other crosses once.
+            && ["This one is the lightest.", "Over there."]
+                .iter()
+                .all(|t| g["say"].iter().any(|v| v["text"].as_str() == Some(*t)))
             && !f.is_empty()
             && r.iter()
                 .any(|x| matches!(x.event, FeedbackEvent::Pose { .. }))

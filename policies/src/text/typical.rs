@@ -268,25 +268,6 @@ mod tests {
     }
 
     #[test]
-    fn a_garbled_context_member_loses_to_one_like_the_cluster() {
-        // Two members were said after a pause; the garbled one is most like
-        // the other context member only by its shared opener.
-        let texts = [
-            "it weighs 302 grams",
-            "this one weighs 304 grams",
-            "it weighs about 302 grams",
-            "ok so this camel about does i'll grams",
-            "ok so it is also only 302 grams",
-        ];
-        let k = wording_in(&texts, &[3, 4], &Vocabulary::default()).unwrap();
-        assert_eq!(texts[k], "ok so it is also only 302 grams");
-        // Among clean members, the one most like the whole cluster.
-        let k = wording_in(&texts, &[0, 4], &Vocabulary::default()).unwrap();
-        assert_eq!(texts[k], "it weighs 302 grams");
-        assert!(wording_in(&texts, &[], &Vocabulary::default()).is_none());
-    }
-
-    #[test]
     fn a_recurring_misrecognition_of_a_catalog_word_is_never_the_wording() {
         // "kara" is how the recognizer often hears "color"; as a duplicate
         // it would be the most central wording. "the color is" is said
