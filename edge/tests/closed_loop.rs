@@ -30,7 +30,10 @@ fn the_robot_keeps_its_share_of_the_human_clerk_and_writes_judged_records() {
             run_session(&Visit::new(&store, &params, &interp, 11, i), &mut c).session
         })
         .collect();
-    let mut cfg = FitConfig::new(PredictorKind::Nb3);
+    // The thesis's predictor, as the fleet trains it (NB-3 idles as a
+    // robot: 0.147 of the human here).
+    let mut cfg = FitConfig::new(PredictorKind::Dnn3Am);
+    cfg.train.max_epochs = 60;
     cfg.customer_text.dim = Dim::Fixed(24);
     cfg.clerk_text.dim = Dim::Fixed(24);
     cfg.keywords.lsa.dim = Dim::Fixed(16);
@@ -67,11 +70,12 @@ fn the_robot_keeps_its_share_of_the_human_clerk_and_writes_judged_records() {
     );
     assert!(r > idle.behaviour_correctness(), "robot {r:.3} vs {idle:?}");
     // A regression floor, as a share of the human clerk so it can rise
-    // with the learner (issue 13): measured 0.141 (0.139 / 0.985).
+    // with the learner (issue 13): measured 0.344 (0.339 / 0.985) on this
+    // tiny model (30 visits); at real size the robot keeps 0.46.
     assert!(
-        share >= 0.13,
+        share >= 0.32,
         "the robot scores {share:.3} of the human clerk ({r:.3} / {h:.3}); \
-         it was 0.141 when this floor was set"
+         it was 0.344 when this floor was set"
     );
     // The simulator drops a goal at the landmark the robot already stands at.
     assert!(m.clerk_actions > 0 && robot.stats.actions >= m.clerk_actions);
