@@ -11,6 +11,8 @@
 //! never reads `/hri/truth`. Only `edge` and `fleet` know Zenoh; formats
 //! come from `hri-shared`.
 
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
 pub mod agent;
 pub mod brain;
 #[cfg(feature = "sim")]

@@ -6,6 +6,8 @@
 //! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
 //! from `hri-shared`.
 
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
 pub mod admin;
 pub mod budget;
 pub mod control;

@@ -5,6 +5,7 @@
 //! never disagree on scouting or retries.
 
 #![warn(missing_docs)]
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod acl;
 pub mod credentials;

@@ -1,6 +1,8 @@
 //! `hri`: the operator's command line. It parses arguments and wires the
 //! library crates together; no behaviour lives only here.
 
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
 #[macro_use]
 mod output;
 mod abstract_cmd;

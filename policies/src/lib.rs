@@ -6,6 +6,7 @@
 //! draws unseeded randomness. Time is an argument, randomness is a seeded
 //! generator passed in, so every result is reproducible in a test.
 
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
 // Numeric kernels index several arrays by the same counter; iterator
 // chains would hide the maths.
 #![allow(clippy::needless_range_loop)]

@@ -5,6 +5,7 @@
 //! reports back. See `docs/ros2.md`.
 
 #![warn(missing_docs)]
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod bridge;
 pub mod cdr;

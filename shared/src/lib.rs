@@ -8,6 +8,7 @@
 //! stays dependency-light so that every tool can read a record.
 
 #![warn(missing_docs)]
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod bundle;
 pub mod command;

@@ -10,6 +10,8 @@
 //! hash-ordered output); `truth` is written here and read only by
 //! evaluation ([`measures`]).
 
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
 pub mod asr;
 pub mod clerk;
 pub mod context;
