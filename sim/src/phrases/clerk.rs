@@ -309,8 +309,7 @@ fn own<'a, R: Rng + ?Sized>(rng: &mut R, style: &Style, templates: &[&'a str]) -
 
 /// Open-class slots filled for one turn.
 fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
-    let mut s = text.to_owned();
-    for (slot, pool) in [
+    let slots: [(&str, &[&str]); 9] = [
         ("{occasion}", lx::OCCASIONS),
         ("{activity}", lx::ACTIVITIES),
         ("{place}", lx::PLACES),
@@ -320,18 +319,14 @@ fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
         ("{buyers}", lx::BUYERS),
         ("{time}", lx::TIMES),
         ("{your}", lx::PEOPLE),
-    ] {
-        while let Some(i) = s.find(slot) {
-            let w = draw(rng, pool);
-            // The clerk speaks of the customer's people, not of their own.
-            let w = match w.strip_prefix("my ") {
-                Some(rest) if slot == "{your}" => format!("your {rest}"),
-                _ => w.to_owned(),
-            };
-            s.replace_range(i..i + slot.len(), &w);
+    ];
+    lx::fill_open(text, &slots, rng, |slot, w| {
+        // The clerk speaks of the customer's people, not of their own.
+        match w.strip_prefix("my ") {
+            Some(rest) if slot == "{your}" => format!("your {rest}"),
+            _ => w.to_owned(),
         }
-    }
-    s
+    })
 }
 
 fn value<'a>(cat: &'a Catalog, p: &str, f: &str) -> &'a str {

@@ -161,21 +161,15 @@ const WHY: &[&str] = &[
 ];
 
 fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
-    let mut s = text.to_owned();
-    for (slot, pool) in [
+    let slots: [(&str, &[&str]); 6] = [
         ("{occasion}", lx::OCCASIONS),
         ("{activity}", lx::ACTIVITIES),
         ("{place}", lx::PLACES),
         ("{subject}", lx::SUBJECTS),
         ("{people}", lx::PEOPLE),
         ("{time}", lx::TIMES),
-    ] {
-        while let Some(i) = s.find(slot) {
-            let w = draw(rng, pool);
-            s.replace_range(i..i + slot.len(), w);
-        }
-    }
-    s
+    ];
+    lx::fill_open(text, &slots, rng, |_, w| w.to_owned())
 }
 
 /// The clean text a customer says for `m`.

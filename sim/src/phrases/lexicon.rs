@@ -28,6 +28,25 @@ pub fn draw<'a, R: Rng + ?Sized>(rng: &mut R, pool: &[&'a str]) -> &'a str {
     pool[(x as usize).min(pool.len() - 1)]
 }
 
+/// `text` with every `{slot}` of `slots` replaced by a [`draw`] from its
+/// pool, slot by slot and left to right (the draw order is part of a
+/// seed's bytes); `word` may adjust a drawn word for its slot.
+pub fn fill_open<R: Rng + ?Sized>(
+    text: &str,
+    slots: &[(&str, &[&str])],
+    rng: &mut R,
+    word: impl Fn(&str, &str) -> String,
+) -> String {
+    let mut s = text.to_owned();
+    for &(slot, pool) in slots {
+        while let Some(i) = s.find(slot) {
+            let w = word(slot, draw(rng, pool));
+            s.replace_range(i..i + slot.len(), &w);
+        }
+    }
+    s
+}
+
 /// Places a customer travels to or a clerk mentions.
 pub const PLACES: &[&str] = &[
     "japan",
