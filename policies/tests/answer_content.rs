@@ -2,6 +2,8 @@
 //! clerk actions add to the decision: the answer model, the wordings per
 //! product, the no-repeat rule keyed by product and the yield threshold.
 
+mod common;
+
 use hri_policies::actions;
 use hri_policies::predict::answer::{AnswerModel, groups, reweigh};
 use hri_policies::predict::{
@@ -10,9 +12,7 @@ use hri_policies::predict::{
 };
 use hri_policies::text::Dim;
 use hri_policies::text::typical::{Vocabulary, wording_in};
-use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Action, Actor, Formation, Session, SpatialState, Speech};
-use hri_sim::SimParams;
 
 fn source(index: usize) -> SourceRef {
     SourceRef {
@@ -260,15 +260,7 @@ fn the_yield_threshold_is_the_pause_not_the_gap() {
 
 #[test]
 fn a_fitted_net_weighs_the_customers_words_on_held_out_points() {
-    let store = StoreLayout::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../configs/stores/store-a.toml"
-        )
-        .as_ref(),
-    )
-    .unwrap();
-    let train = hri_sim::run::human_sessions(&store, &SimParams::default(), 16, 3);
+    let train = common::sessions(16, 3);
     let mut cfg = FitConfig::new(PredictorKind::Dnn1);
     cfg.customer_text.dim = Dim::Fixed(16);
     cfg.clerk_text.dim = Dim::Fixed(16);

@@ -2,34 +2,16 @@
 //! hand-made action spaces and on a small model fitted on simulated
 //! sessions.
 
+mod common;
+
 use hri_policies::actions::HISTORY;
 use hri_policies::predict::{
     ActionSpace, FitConfig, FormationKey, Memory, PredictorKind, RobotAction, Runtime, SourceRef,
     SpeechCluster, Wording, factored_choice, fit, history_inputs, memory_horizon, training_set,
 };
-use hri_policies::text::Dim;
-use hri_shared::config::StoreLayout;
-use hri_shared::record::Session;
-use hri_sim::SimParams;
-
-fn sessions(n: u64, seed: u64) -> Vec<Session> {
-    let store = StoreLayout::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../configs/stores/store-a.toml"
-        )
-        .as_ref(),
-    )
-    .unwrap();
-    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
-}
 
 fn config(kind: PredictorKind) -> FitConfig {
-    let mut c = FitConfig::new(kind);
-    c.customer_text.dim = Dim::Fixed(24);
-    c.clerk_text.dim = Dim::Fixed(24);
-    c.keywords.lsa.dim = Dim::Fixed(16);
-    c
+    common::tiny(kind)
 }
 
 fn source() -> SourceRef {
@@ -145,12 +127,12 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
 
 #[test]
 fn a_fitted_model_never_repeats_a_fact_on_its_own_initiative() {
-    let train = sessions(24, 1);
+    let train = common::sessions(24, 1);
     let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
     let (_, rt) = Runtime::load(&bytes).unwrap();
     let model = rt.model();
     assert!(model.space.clusters.iter().any(|c| c.fact));
-    let test = sessions(6, 2);
+    let test = common::sessions(6, 2);
     let mut checked = 0;
     for (s, (steps, dps)) in
         test.iter()
@@ -200,7 +182,7 @@ fn a_yield_picks_the_proactive_form() {
     assert_eq!(k.wording(false).0, "14 kilograms");
     // A fitted model: every yield decision that speaks says the
     // proactive wording of its cluster where it has one.
-    let train = sessions(24, 1);
+    let train = common::sessions(24, 1);
     let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
     let (_, rt) = Runtime::load(&bytes).unwrap();
     let model = rt.model();
@@ -211,7 +193,7 @@ fn a_yield_picks_the_proactive_form() {
         .filter(|c| c.on_yield.is_some() && c.on_customer.is_some())
         .count();
     assert!(contexts > 0, "no cluster said in both contexts");
-    let test = sessions(6, 2);
+    let test = common::sessions(6, 2);
     let mut spoke = 0;
     for (s, (steps, dps)) in
         test.iter()
@@ -257,7 +239,7 @@ fn a_yield_picks_the_proactive_form() {
 
 #[test]
 fn the_clerk_speech_is_not_turned_silent() {
-    let train = sessions(24, 1);
+    let train = common::sessions(24, 1);
     let (manifest, _) = fit(&train, &config(PredictorKind::Nb1), &mut |_| {}).unwrap();
     let silent = manifest.metrics["silent_share"];
     assert!(silent < 0.05, "{silent}");

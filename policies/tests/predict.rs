@@ -2,31 +2,14 @@
 //! evaluate; refusing broken bundles. That the learner never reads truth
 //! is shown on the whole fleet path, in `tests/tests/truth_blind.rs`.
 
-use hri_policies::predict::{FitConfig, PredictError, PredictorKind, Runtime, evaluate, fit};
-use hri_policies::text::Dim;
-use hri_shared::bundle::BundleError;
-use hri_shared::config::StoreLayout;
-use hri_shared::record::Session;
-use hri_sim::SimParams;
+mod common;
 
-fn sessions(n: u64, seed: u64) -> Vec<Session> {
-    let store = StoreLayout::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../configs/stores/store-a.toml"
-        )
-        .as_ref(),
-    )
-    .unwrap();
-    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
-}
+use hri_policies::predict::{FitConfig, PredictError, PredictorKind, Runtime, evaluate, fit};
+use hri_shared::bundle::BundleError;
 
 /// Small and fast: tiny LSA, few epochs.
 fn config(kind: PredictorKind) -> FitConfig {
-    let mut c = FitConfig::new(kind);
-    c.customer_text.dim = Dim::Fixed(24);
-    c.clerk_text.dim = Dim::Fixed(24);
-    c.keywords.lsa.dim = Dim::Fixed(16);
+    let mut c = common::tiny(kind);
     c.net.hidden = vec![32];
     c.net.head_hidden = vec![32];
     // Enough steps that a tiny net learns more than "no action".
@@ -38,8 +21,8 @@ fn config(kind: PredictorKind) -> FitConfig {
 
 #[test]
 fn every_predictor_fits_loads_and_decides() {
-    let train = sessions(24, 1);
-    let test = sessions(4, 2);
+    let train = common::sessions(24, 1);
+    let test = common::sessions(4, 2);
     for kind in PredictorKind::ALL {
         let (manifest, bytes) = fit(&train, &config(kind), &mut |_| {}).unwrap();
         assert_eq!(manifest.predictor, kind.as_str());
@@ -74,7 +57,7 @@ fn every_predictor_fits_loads_and_decides() {
 
 #[test]
 fn the_same_seed_gives_the_same_bundle() {
-    let train = sessions(10, 4);
+    let train = common::sessions(10, 4);
     let (_, a) = fit(&train, &config(PredictorKind::Dnn1), &mut |_| {}).unwrap();
     let (_, b) = fit(&train, &config(PredictorKind::Dnn1), &mut |_| {}).unwrap();
     assert!(a == b);
@@ -82,7 +65,12 @@ fn the_same_seed_gives_the_same_bundle() {
 
 #[test]
 fn broken_bundles_are_refused_with_a_reason() {
-    let (_, bytes) = fit(&sessions(8, 5), &config(PredictorKind::Nb1), &mut |_| {}).unwrap();
+    let (_, bytes) = fit(
+        &common::sessions(8, 5),
+        &config(PredictorKind::Nb1),
+        &mut |_| {},
+    )
+    .unwrap();
     let err = |b: &[u8]| {
         Runtime::load(b)
             .err()
@@ -117,9 +105,14 @@ fn agreement_prefers_the_model_trained_on_more_data() {
     // Exact-action accuracy scores a model against its own action space,
     // so a model that knows fewer actions can look better; agreement does
     // not depend on the action space.
-    let held = sessions(8, 21);
+    let held = common::sessions(8, 21);
     let score = |n: u64| {
-        let (_, bytes) = fit(&sessions(n, 20), &config(PredictorKind::Nn), &mut |_| {}).unwrap();
+        let (_, bytes) = fit(
+            &common::sessions(n, 20),
+            &config(PredictorKind::Nn),
+            &mut |_| {},
+        )
+        .unwrap();
         let (_, rt) = Runtime::load(&bytes).unwrap();
         let ev = evaluate(&rt, &held).unwrap();
         let agree = ev.iter().filter(|e| e.agrees).count() as f64 / ev.len() as f64;
