@@ -4,6 +4,7 @@
 //! a three-step history into a decision.
 
 pub mod answer;
+mod answer_fit;
 pub mod compare;
 mod encoder;
 mod eval;

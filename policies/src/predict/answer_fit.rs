@@ -1,0 +1,166 @@
+//! Stage 4b of [`super::fit`]: fitting the answer model and choosing, on
+//! points neither model trained on, how much it counts.
+
+use std::collections::BTreeMap;
+
+use hri_shared::record::Session;
+
+use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh};
+use super::fit::Examples;
+use super::model::{Core, Model};
+use super::{PredictError, Runtime};
+use crate::actions::{self, StepKind};
+
+/// Stage 4b: the answer model over the customer's words
+/// ([`super::answer`]), and how much it counts: the weight that makes
+/// the most held-out decision points (the net's validation points, which
+/// neither the net nor this model trained on) agree with what the clerk's
+/// answer said (its speech cluster, or no words: the model has no say in
+/// where to stand).
+/// Without held-out points (naive Bayes, the nearest neighbour) there is
+/// nothing to choose the weight on, and the model is left out.
+pub(super) fn answer_stage(
+    sessions: &[Session],
+    ex: &Examples,
+    model: &Model,
+    x: &[f32],
+    val_idx: &[usize],
+) -> Result<(Option<AnswerModel>, BTreeMap<String, f64>), PredictError> {
+    let mut report = BTreeMap::new();
+    if val_idx.is_empty() || !matches!(model.core, Core::Onnx(_)) {
+        return Ok((None, report));
+    }
+    let clusters = ex.space.clusters.len();
+    // (example, customer text, label) for decision points after customer speech.
+    let pairs: Vec<(usize, &str, u32)> = ex
+        .examples
+        .iter()
+        .enumerate()
+        .filter_map(|(n, e)| {
+            let (steps, _) = &ex.sets[e.session];
+            let st = steps[e.dp.trigger];
+            let StepKind::Action(i) = st.kind else {
+                return None;
+            };
+            let sp = sessions[e.session].actions[i].speech.as_ref()?;
+            (st.side == actions::Side::Customer).then_some(())?;
+            let label = e
+                .action
+                .as_ref()
+                .and_then(|a| a.cluster)
+                .unwrap_or(clusters as u32);
+            Some((n, sp.text.as_str(), label))
+        })
+        .collect();
+    let held: std::collections::BTreeSet<usize> = val_idx.iter().copied().collect();
+    let fit_on = |keep: &dyn Fn(usize) -> bool, group_of: &[u32]| {
+        let v: Vec<(&str, u32)> = pairs
+            .iter()
+            .filter(|(n, _, _)| keep(*n))
+            .map(|(_, t, l)| (*t, *l))
+            .collect();
+        AnswerModel::fit(&v, group_of)
+    };
+    let centroids: Vec<&[f32]> = ex
+        .space
+        .clusters
+        .iter()
+        .map(|c| c.centroid.as_slice())
+        .collect();
+    let rt = Runtime::from_model(model.clone())?;
+    let width = model.steps() * model.encoder.dim();
+    // What a class says: its cluster, or (MAX) no words.
+    let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
+    let held_pairs: Vec<&(usize, &str, u32)> =
+        pairs.iter().filter(|(n, _, _)| held.contains(n)).collect();
+    let mut core = Vec::with_capacity(held_pairs.len());
+    for &&(n, _, _) in &held_pairs {
+        core.push(rt.probabilities(&x[n * width..(n + 1) * width])?.0);
+    }
+    // (grouping, damping, weight) -> points whose decided cluster agrees
+    // with the clerk's, and the log loss of the clerk's cluster.
+    let dims = (GROUPINGS.len(), DAMPINGS.len(), WEIGHTS.len());
+    let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
+    let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
+    let mut loss = vec![0f64; right.len()];
+    let mut points = vec![0usize; dims.0];
+    for (g, &min_cos) in GROUPINGS.iter().enumerate() {
+        let group_of = answer_groups(&centroids, min_cos);
+        let Some(probe) = fit_on(&|n| !held.contains(&n), &group_of) else {
+            continue;
+        };
+        for (&&(n, text, _), probs) in held_pairs.iter().zip(&core) {
+            if probe.scores(text).is_none() {
+                continue;
+            }
+            let truth = said(ex.labels[n]);
+            points[g] += 1;
+            for (d, &damping) in DAMPINGS.iter().enumerate() {
+                let scores = probe.scores_damped(text, damping).unwrap_or_default();
+                for (k, &w) in WEIGHTS.iter().enumerate() {
+                    let mut p = probs.clone();
+                    reweigh(&mut p, &scores, w, |c| {
+                        probe.label(model.cluster_of_class(c))
+                    });
+                    let top = p
+                        .iter()
+                        .enumerate()
+                        .fold(
+                            (0, f32::NEG_INFINITY),
+                            |b, (c, &v)| {
+                                if v > b.1 { (c, v) } else { b }
+                            },
+                        );
+                    right[cell(g, d, k)] += usize::from(said(top.0 as u32) == truth);
+                    let on_truth: f32 = p
+                        .iter()
+                        .enumerate()
+                        .filter(|(c, _)| said(*c as u32) == truth)
+                        .map(|(_, v)| v)
+                        .sum();
+                    loss[cell(g, d, k)] -= f64::from(on_truth.max(1e-9)).ln();
+                }
+            }
+        }
+    }
+    // The triple with the most answers agreeing, the lower log loss among
+    // those (with a few hundred points, counts tie across weights); weight
+    // 0 when nothing beats the core alone. Log loss alone is not the
+    // criterion: the net is overconfident on points it did not train on,
+    // so the loss favours weights too light to change a decision (measured
+    // in the closed loop, store-c, 50 visits: weight 0.1 by loss, 29.2 %;
+    // 0.5 by agreement, 43.4 %).
+    let mut best = (0, 0, 0);
+    for g in 0..dims.0 {
+        for d in 0..dims.1 {
+            for k in 0..dims.2 {
+                let (r, b) = (right[cell(g, d, k)], right[cell(best.0, best.1, best.2)]);
+                let lighter = loss[cell(g, d, k)] < loss[cell(best.0, best.1, best.2)] - 1e-9;
+                if r > b || (r == b && lighter) {
+                    best = (g, d, k);
+                }
+            }
+        }
+    }
+    let n = points[best.0].max(1) as f64;
+    let at = |k: usize| cell(best.0, best.1, k);
+    report.insert("answer_points".into(), points[best.0] as f64);
+    report.insert("answer_weight".into(), WEIGHTS[best.2] as f64);
+    report.insert("answer_damping".into(), DAMPINGS[best.1] as f64);
+    report.insert("answer_grouping".into(), GROUPINGS[best.0] as f64);
+    report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
+    report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
+    report.insert("answer_loss_before".into(), loss[at(0)] / n);
+    report.insert("answer_loss_after".into(), loss[at(best.2)] / n);
+    let group_of = answer_groups(&centroids, GROUPINGS[best.0]);
+    report.insert(
+        "answer_labels".into(),
+        group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
+    );
+    let Some(mut m) = fit_on(&|_| true, &group_of) else {
+        return Ok((None, report));
+    };
+    m.weight = WEIGHTS[best.2];
+    m.damping = DAMPINGS[best.1];
+    Ok((Some(m), report))
+}
