@@ -2,6 +2,8 @@
 //! the simulator's clerk interface, and [`run_robot`] serves many visits,
 //! writing human-robot records with the judge's verdicts.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 
 use hri_shared::config::StoreLayout;
@@ -13,11 +15,17 @@ use crate::brain::{Brain, Command, DecisionLog, Observation, Utterance};
 /// Counts of what the robot did, beyond what the judge measures.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RobotStats {
+    /// Decisions made (including to do nothing).
     pub decisions: usize,
+    /// Of those, after a customer yield.
     pub yield_decisions: usize,
+    /// Decisions that became an action (speech or movement).
     pub actions: usize,
+    /// Pointing gestures.
     pub points: usize,
+    /// Goals changed while driving (a new `GoTo`).
     pub replans: usize,
+    /// Decision points where the model failed.
     pub errors: usize,
 }
 
@@ -25,12 +33,14 @@ pub struct RobotStats {
 pub struct RobotClerk {
     brain: Brain,
     id: String,
+    /// Counts over every visit served.
     pub stats: RobotStats,
     /// Decision logs of the current visit, when kept.
     pub log: Option<Vec<DecisionLog>>,
 }
 
 impl RobotClerk {
+    /// A robot named `id` in records, deciding with `brain`.
     pub fn new(brain: Brain, id: &str) -> Self {
         Self {
             brain,
@@ -40,10 +50,12 @@ impl RobotClerk {
         }
     }
 
+    /// The robot's decision loop.
     pub fn brain(&self) -> &Brain {
         &self.brain
     }
 
+    /// The decision loop, to swap its model between visits.
     pub fn brain_mut(&mut self) -> &mut Brain {
         &mut self.brain
     }
@@ -118,10 +130,13 @@ impl Clerk for RobotClerk {
     }
 }
 
+/// A record file of the closed loop could not be written.
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {source}", path.display())]
 pub struct WriteError {
+    /// The file or folder.
     pub path: PathBuf,
+    /// Why.
     pub source: std::io::Error,
 }
 
@@ -164,10 +179,12 @@ pub fn run_robot(
 /// evaluator's view), never by the learner.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LoopStats {
+    /// Robot utterances with a known meaning.
     pub robot_utterances: usize,
     /// Robot utterances stating a fact (a feature, a comparison, an
     /// introduction) whose meaning the clerk side already said in the visit.
     pub repeated_facts: usize,
+    /// Customer actions with truth.
     pub customer_actions: usize,
     /// Customer actions judged unanswered with no robot action before the
     /// customer's next one.
@@ -178,6 +195,7 @@ pub struct LoopStats {
 const FACT_INTENTS: &[&str] = &["feature", "compare", "introduce"];
 
 impl LoopStats {
+    /// The counts of one closed-loop record (from its truth).
     pub fn of(session: &Session) -> Self {
         let mut s = LoopStats::default();
         let mut told: Vec<(&str, Option<&str>, Option<&str>)> = Vec::new();
@@ -209,6 +227,7 @@ impl LoopStats {
         s
     }
 
+    /// Adds another session's counts.
     pub fn add(&mut self, o: &LoopStats) {
         self.robot_utterances += o.robot_utterances;
         self.repeated_facts += o.repeated_facts;

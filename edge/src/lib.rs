@@ -12,6 +12,9 @@
 //! come from `hri-shared`.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
+// Each module but `log` warns on a missing doc (`#![warn(missing_docs)]`
+// at its top); once `log` is documented too, one crate-level attribute
+// replaces them.
 
 pub mod agent;
 pub mod brain;

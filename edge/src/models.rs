@@ -16,6 +16,8 @@
 //! atomically after verification, so a crash leaves a verified bundle or
 //! none; `<dir>/rollout.seq`, the highest announcement seq followed.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -37,12 +39,16 @@ const SEQ: &str = "rollout.seq";
 /// Largest bundle an edge accepts unless configured otherwise.
 pub const DEFAULT_MAX_BUNDLE_BYTES: u64 = 256 << 20;
 
+/// Where and how the model receiver follows the rollout.
 #[derive(Debug, Clone)]
 pub struct ReceiverConfig {
+    /// This robot's store id.
     pub store: String,
+    /// This robot's id.
     pub robot: String,
     /// Where the last good bundles are kept.
     pub dir: PathBuf,
+    /// How long one bundle fetch may take.
     pub fetch_timeout: Duration,
     /// How often the announcement is asked for again (a missed
     /// publication, a failed fetch).
@@ -55,6 +61,8 @@ pub struct ReceiverConfig {
 }
 
 impl ReceiverConfig {
+    /// Defaults for `store/robot`: 30 s fetches, a 10 s poll, bundles up to
+    /// [`DEFAULT_MAX_BUNDLE_BYTES`].
     pub fn new(store: &str, robot: &str, dir: &Path, trust: Trust) -> Self {
         Self {
             store: store.to_owned(),
@@ -70,7 +78,9 @@ impl ReceiverConfig {
 
 /// A verified bundle ready to decide with.
 pub struct Installed {
+    /// Its manifest (version, predictor, hashes).
     pub manifest: Manifest,
+    /// The loaded predictor.
     pub runtime: Runtime,
 }
 
@@ -82,12 +92,16 @@ impl std::fmt::Debug for Installed {
     }
 }
 
+/// What the receiver has done, for the status queryable and tests.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReceiverStatus {
+    /// The version installed, `None` before the first.
     pub version: Option<String>,
     /// The version the fleet wants this robot to run.
     pub desired: Option<String>,
+    /// Bundles installed since start.
     pub installs: u64,
+    /// The last failure (fetch, verification, signature), `None` before any and after an install.
     pub last_error: Option<String>,
     /// Announcements not followed: undecodable, unsigned, mis-signed, or
     /// older than the highest seq followed (a replay).
@@ -98,27 +112,57 @@ pub struct ReceiverStatus {
     pub seq: Option<u64>,
 }
 
+/// Why a bundle was not installed; the robot keeps the model it has.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
+    /// The local bundle folder could not be read or written.
     #[error("bundle store {path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// The bundle does not load as a predictor.
     #[error("bundle does not verify: {0}")]
     Verify(#[from] hri_policies::predict::PredictError),
+    /// The learner sent another version than the one asked for.
     #[error("asked for {wanted}, the bundle says {found}")]
-    WrongVersion { wanted: String, found: String },
+    WrongVersion {
+        /// The version asked for.
+        wanted: String,
+        /// The version the bundle's manifest names.
+        found: String,
+    },
+    /// The fetch query failed or got no answer.
     #[error("fetching {key}: {message}")]
-    Fetch { key: String, message: String },
+    Fetch {
+        /// The model key queried.
+        key: String,
+        /// Zenoh's reason, or that nothing answered.
+        message: String,
+    },
+    /// The container is damaged or its signature is not trusted.
     #[error(transparent)]
     Bundle(#[from] bundle::BundleError),
     #[error(
         "the bundle is {found} bytes, more than the {max} this edge accepts (edge.limits.bundle_bytes)"
     )]
-    TooLarge { found: u64, max: u64 },
+    /// Larger than the configured limit (refused unread).
+    TooLarge {
+        /// The reply's size, bytes.
+        found: u64,
+        /// The configured limit, bytes.
+        max: u64,
+    },
+    /// An older version without a rollback announcement (a replayed announcement).
     #[error("refusing to go from {running} back to {wanted}: the announcement is not a rollback")]
-    Downgrade { running: String, wanted: String },
+    Downgrade {
+        /// The version installed.
+        running: String,
+        /// The older version announced.
+        wanted: String,
+    },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ModelError + '_ {
@@ -250,6 +294,7 @@ fn read_seq(dir: &Path) -> Option<u64> {
         .ok()
 }
 
+/// The running receiver task; [`ModelReceiver::stop`] ends it.
 pub struct ModelReceiver {
     stop: watch::Sender<bool>,
     status: watch::Receiver<ReceiverStatus>,
@@ -276,10 +321,12 @@ impl ModelReceiver {
         Self { stop, status, task }
     }
 
+    /// What it has done so far.
     pub fn status(&self) -> ReceiverStatus {
         self.status.borrow().clone()
     }
 
+    /// Stops the task and waits for it (a fetch in flight is dropped).
     pub async fn stop(self) {
         let _ = self.stop.send(true);
         let _ = self.task.await;

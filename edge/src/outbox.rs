@@ -9,6 +9,8 @@
 //! to `<dir>/rejected/<seq>.rec` with the reason beside it in
 //! `<seq>.reason.txt`, for a person to look at.
 
+#![warn(missing_docs)]
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -23,13 +25,18 @@ use tokio::sync::Notify;
 const EXT: &str = "rec";
 const REJECTED: &str = "rejected";
 
+/// Why the outbox could not queue or drop a record; the path says where.
 #[derive(Debug, thiserror::Error)]
 pub enum OutboxError {
+    /// A file or folder of the outbox could not be read, written or synced.
     #[error("outbox {}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// The record's ids do not make a key.
     #[error("cannot make a record key: {0}")]
     Key(#[from] hri_shared::ids::IdError),
 }
@@ -44,16 +51,22 @@ fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> OutboxError + '_ {
 /// An entry waiting to be sent.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pending {
+    /// Its position in the queue (the file name); lowest first.
     pub seq: u64,
+    /// The record key it is sent on.
     pub key: String,
+    /// The exact bytes to send (the enveloped record).
     pub payload: Vec<u8>,
 }
 
 /// A rejected entry and the learner's reason.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RejectedEntry {
+    /// Its position in the queue when rejected.
     pub seq: u64,
+    /// The record key it was sent on.
     pub key: String,
+    /// The learner's reason.
     pub reason: String,
 }
 
@@ -113,6 +126,7 @@ impl Outbox {
         self.inner.state.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The outbox folder.
     pub fn dir(&self) -> &Path {
         &self.inner.dir
     }

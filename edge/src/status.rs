@@ -3,6 +3,8 @@
 //! answering [`RobotStatus`] JSON. The decision loop and the uplink update
 //! a shared [`StatusBoard`]; the rollout reads it to judge canaries.
 
+#![warn(missing_docs)]
+
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -57,6 +59,7 @@ pub struct StatusBoard {
 }
 
 impl StatusBoard {
+    /// A board for `store/robot`, mode `starting` until set.
     pub fn new(store: &str, robot: &str) -> Arc<Self> {
         Arc::new(Self {
             store: store.to_owned(),
@@ -72,27 +75,33 @@ impl StatusBoard {
         self.labels.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Collect, serve, or a phase name.
     pub fn set_mode(&self, mode: &str) {
         self.labels().0 = mode.to_owned();
     }
 
+    /// The installed model, `None` for none.
     pub fn set_model_version(&self, v: Option<&str>) {
         self.labels().1 = v.map(str::to_owned);
     }
 
+    /// Records queued; also the outbox-depth gauge.
     pub fn set_outbox_depth(&self, depth: usize) {
         self.labels().2 = Some(depth);
         metrics::gauge!(crate::metrics::OUTBOX_DEPTH).set(depth as f64);
     }
 
+    /// Counts one decision.
     pub fn decided(&self) {
         self.decisions.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// Counts one failed decision.
     pub fn failed(&self) {
         self.errors.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// The status as the queryable answers it.
     pub fn snapshot(&self) -> RobotStatus {
         let l = self.labels();
         RobotStatus {
@@ -115,14 +124,19 @@ pub struct StatusServer {
     task: JoinHandle<()>,
 }
 
+/// The liveliness token or the status queryable could not be declared.
 #[derive(Debug, thiserror::Error)]
 #[error("declaring {key}: {message}")]
 pub struct StatusError {
+    /// The key (or which key could not be made).
     pub key: String,
+    /// Zenoh's reason.
     pub message: String,
 }
 
 impl StatusServer {
+    /// Declares the liveliness token and the status queryable of `board`'s robot;
+    /// both stay until [`StatusServer::stop`].
     pub async fn start(
         session: &zenoh::Session,
         keys: &Keys,
@@ -164,6 +178,7 @@ impl StatusServer {
         Ok(Self { stop, task })
     }
 
+    /// Withdraws the token and the queryable.
     pub async fn stop(self) {
         let _ = self.stop.send(true);
         let _ = self.task.await;

@@ -7,6 +7,8 @@
 //! and the backlog drains in order when the learner returns. Zenoh itself
 //! reconnects the link in the background.
 
+#![warn(missing_docs)]
+
 use std::time::Duration;
 
 use hri_shared::envelope;
@@ -19,12 +21,14 @@ use crate::outbox::Outbox;
 /// Extra wait beyond the query timeout for Zenoh's own timeout reply.
 const GRACE: Duration = Duration::from_millis(500);
 
+/// How the uplink sends and retries.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UplinkConfig {
     /// How long the learner has to store and answer one record.
     pub query_timeout: Duration,
     /// First wait after a failed attempt; doubles up to `backoff_max`.
     pub backoff_min: Duration,
+    /// Longest wait between attempts.
     pub backoff_max: Duration,
 }
 
@@ -43,13 +47,17 @@ impl Default for UplinkConfig {
 pub struct UplinkStatus {
     /// Records waiting in the outbox.
     pub depth: usize,
+    /// Records the learner stored.
     pub stored: u64,
+    /// Records it already had.
     pub duplicates: u64,
+    /// Records it refused (moved to `rejected/`).
     pub rejected: u64,
     /// Attempts that got no verdict (no learner, timeout, learner error).
     pub failures: u64,
     /// Whether the last attempt reached a learner.
     pub reachable: bool,
+    /// The last attempt's error, `None` after a verdict.
     pub last_error: Option<String>,
 }
 
@@ -58,19 +66,29 @@ pub struct UplinkStatus {
 pub enum UplinkEvent {
     /// The learner has the record (`Stored` or `Duplicate`); it left the outbox.
     Acked {
+        /// The record's outbox sequence number.
         seq: u64,
+        /// The record key it was sent on.
         key: String,
+        /// The learner's verdict.
         reply: IngestReply,
     },
+    /// The learner refused the record (`reason`); it moved to `rejected/`.
     Rejected {
+        /// The record's outbox sequence number.
         seq: u64,
+        /// The record key it was sent on.
         key: String,
+        /// The learner's reason; the record moved to `rejected/`.
         reason: String,
     },
     /// No verdict; the record stays and is retried after `retry_in`.
     Failed {
+        /// The record's outbox sequence number.
         seq: u64,
+        /// Why no verdict came.
         error: String,
+        /// The backoff before the next attempt.
         retry_in: Duration,
     },
 }
@@ -78,14 +96,19 @@ pub enum UplinkEvent {
 /// Why one send got no verdict.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SendError {
+    /// No queryable matched the key (no learner reachable).
     #[error("no learner answers on this key")]
     NoLearner,
+    /// No answer within the query timeout.
     #[error("the learner did not answer within {0:?}")]
     Timeout(Duration),
+    /// The learner answered with an error reply (it could not store the record); retried.
     #[error("the learner could not store the record: {0}")]
     LearnerError(String),
+    /// The reply is not an `IngestReply` envelope.
     #[error("the learner's reply cannot be read: {0}")]
     BadReply(String),
+    /// The query could not be sent.
     #[error("zenoh: {0}")]
     Zenoh(String),
 }
@@ -131,6 +154,7 @@ pub struct Backoff {
 }
 
 impl Backoff {
+    /// Waits from `min`, doubling to at most `max` (raised to `min` if below).
     pub fn new(min: Duration, max: Duration) -> Self {
         Self {
             min,
@@ -146,6 +170,7 @@ impl Backoff {
         w
     }
 
+    /// Back to `min`, after a success.
     pub fn reset(&mut self) {
         self.next = self.min;
     }
@@ -199,10 +224,12 @@ impl Uplink {
         s
     }
 
+    /// Follows the status as it changes.
     pub fn watch_status(&self) -> watch::Receiver<UplinkStatus> {
         self.status.clone()
     }
 
+    /// A new receiver of attempt events from now on.
     pub fn subscribe(&self) -> broadcast::Receiver<UplinkEvent> {
         self.events.subscribe()
     }

@@ -13,11 +13,13 @@ use serde::{Deserialize, Serialize};
 use crate::rollout::Stage;
 use crate::train::RunRecord;
 
+/// The verbs the admin queryable answers, in the order `hri fleet --help` lists them.
 pub const VERBS: &[&str] = &["status", "train-now", "rollout", "rollback"];
 
 /// Body of a `rollout` query.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RolloutRequest {
+    /// The registry version to roll out (`v7`).
     pub version: String,
     /// Canaries for this rollout; `None`: the configured ones. An empty
     /// list skips the trial, so it is refused unless `force` is set.
@@ -61,48 +63,69 @@ pub fn check_canaries(list: &[String]) -> Result<(), String> {
     Ok(())
 }
 
+/// One robot in `hri fleet status`: what the store holds of it and what it reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotRow {
+    /// The shop's store id.
     pub store: String,
+    /// The robot id within the store.
     pub robot: String,
     /// Sessions of this robot in the session store.
     pub sessions: usize,
+    /// Its liveliness token was seen by the probe.
     pub alive: bool,
+    /// Its status queryable's answer, `None` when it did not answer in time.
     pub status: Option<RobotStatus>,
 }
 
+/// The reply of the `status` verb: the learner's state and every robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FleetStatus {
+    /// The version every non-canary robot runs, `None` before the first promotion.
     pub production: Option<String>,
+    /// Stable, or a canary trial in progress.
     pub stage: Stage,
     /// Versions in the registry, ascending.
     pub versions: Vec<String>,
     /// Training sessions stored since the last run started.
     pub pending_sessions: usize,
+    /// A training run is in progress.
     pub training: bool,
+    /// The most recent run's record, `None` before the first run.
     pub last_run: Option<RunRecord>,
+    /// Robots known from stored sessions, liveliness or status, ordered by store and robot.
     pub robots: Vec<RobotRow>,
 }
 
+/// The learner's answer to any verb, as JSON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdminReply {
+    /// What happened, for a person.
     pub message: String,
+    /// Set by `status`.
     #[serde(default)]
     pub status: Option<FleetStatus>,
+    /// Set by `train-now`: the run's record.
     #[serde(default)]
     pub run: Option<RunRecord>,
 }
 
+/// Why an admin call failed, to tell the operator what to check.
 #[derive(Debug, thiserror::Error)]
 pub enum AdminError {
+    /// Not one of [`VERBS`].
     #[error("unknown admin verb {0:?}")]
     Verb(String),
+    /// The query could not be sent.
     #[error("zenoh: {0}")]
     Zenoh(String),
+    /// Nothing answered within the timeout on this key.
     #[error("no learner answered on {0} (is `hri fleet` running and reachable?)")]
     NoAnswer(String),
+    /// The learner answered with an error reply (its reason).
     #[error("the learner refused: {0}")]
     Refused(String),
+    /// The reply was not an [`AdminReply`].
     #[error("unreadable reply: {0}")]
     Reply(String),
 }

@@ -7,6 +7,7 @@
 
 use std::sync::{Arc, Condvar, Mutex};
 
+/// The shared byte cap; [`Budget::acquire`] hands out [`Permit`]s.
 #[derive(Debug)]
 pub struct Budget {
     cap: u64,
@@ -22,6 +23,7 @@ pub struct Permit {
 }
 
 impl Budget {
+    /// A budget of `cap` bytes (at least 1, so one query always passes).
     pub fn new(cap: u64) -> Arc<Self> {
         Arc::new(Self {
             cap: cap.max(1),
@@ -45,6 +47,7 @@ impl Budget {
         }
     }
 
+    /// Bytes held by live permits now (for the in-flight gauge).
     pub fn used(&self) -> u64 {
         *self.used.lock().unwrap_or_else(|p| p.into_inner())
     }

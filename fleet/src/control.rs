@@ -28,32 +28,51 @@ const TICK: Duration = Duration::from_millis(200);
 /// How long one robot has to answer a probe.
 const PROBE_TIMEOUT: Duration = Duration::from_millis(800);
 
+/// Where the control loop sends one command's result; `Err` is the reason given to the operator.
 pub type Reply<T> = oneshot::Sender<Result<T, String>>;
 
+/// An operator command for the control loop, which alone changes the rollout state.
 pub enum Command {
+    /// Train now (after a run in progress) and reply with the run's record.
     TrainNow(Reply<RunRecord>),
+    /// Put `version` on trial on `canary` (`None`: the configured canaries).
     Rollout {
+        /// The registry version (`v7`).
         version: String,
+        /// Canaries as `store/robot`; `None`: the configured ones.
         canary: Option<Vec<String>>,
+        /// The control loop's answer, for the operator.
         reply: Reply<String>,
     },
+    /// Return production to the previous version.
     Rollback(Reply<String>),
 }
 
 /// What the queryables read.
 #[derive(Debug, Default)]
 pub struct Snapshot {
+    /// The rollout as last changed.
     pub state: RolloutState,
+    /// Training sessions stored since the last run started.
     pub pending: usize,
+    /// A run is in progress.
     pub training: bool,
+    /// The most recent run's record.
     pub last_run: Option<RunRecord>,
 }
 
+/// What the control loop and the queryables share: the registry, the sessions, the
+/// current announcement and a snapshot for status.
 pub struct Shared {
+    /// The key layout under the fleet's prefix.
     pub keys: Keys,
+    /// The promoted bundles.
     pub registry: Registry,
+    /// The stored sessions (for per-robot counts).
     pub store: Arc<SessionStore>,
+    /// The announcement the registry queryable serves and the rollout publisher sends.
     pub rollout: watch::Sender<Rollout>,
+    /// Read by the queryables, written by the control loop.
     pub snapshot: Mutex<Snapshot>,
     /// Signs announcements (bundles are signed by the registry). Without
     /// it announcements go out with an empty signature, which no edge
@@ -110,11 +129,17 @@ impl Shared {
     }
 }
 
+/// The control loop's own state; [`Control::run`] drives it until stopped.
 pub struct Control {
+    /// For probing robots and publishing announcements.
     pub session: zenoh::Session,
+    /// Shared with the queryables.
     pub shared: Arc<Shared>,
+    /// What to train and how to judge.
     pub cfg: LearnConfig,
+    /// Injected so tests move time by hand.
     pub clock: Arc<dyn Clock>,
+    /// The authoritative rollout state (saved to `rollout.json` on every change).
     pub state: RolloutState,
 }
 

@@ -23,6 +23,7 @@ pub const METRIC: &str = "agreement";
 /// Held-out agreement of one model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Score {
+    /// The registry version scored, `None` for a candidate not yet stored.
     pub version: Option<String>,
     /// Decision points judged (with a production model: those both models
     /// were judged on).
@@ -37,6 +38,7 @@ pub struct Score {
 }
 
 impl Score {
+    /// A score with `agreement` computed (0 with no points).
     pub fn new(version: Option<String>, agreeing: usize, points: usize) -> Self {
         let agreement = if points == 0 {
             0.0
@@ -55,8 +57,11 @@ impl Score {
 /// The gate's settings (`[gate]` of `fleet.toml`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GateRule {
+    /// Margin of agreement the candidate may lose before it is held back (with a significant test).
     pub max_drop: f64,
+    /// Paired points needed before a candidate may replace production.
     pub min_points: usize,
+    /// Significance level of McNemar's test.
     pub alpha: f64,
 }
 
@@ -89,17 +94,21 @@ pub enum ProductionTraining {
 /// Everything the gate decided on, in the run record (`gate`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GateReport {
+    /// The metric's name ([`METRIC`]).
     pub metric: String,
+    /// The settings the decision used.
     pub rule: GateRule,
     /// Held-out sessions both models were scored on.
     pub sessions: Vec<String>,
     /// Held-out sessions left out because production trained (or may have
     /// trained) on them.
     pub excluded: Vec<String>,
+    /// How the sessions production trained on were found.
     pub production_training: ProductionTraining,
     /// McNemar over the paired points: `b` where only the candidate
     /// agrees, `c` where only production does.
     pub test: Option<McNemar>,
+    /// The candidate went to the registry and rollout.
     pub promoted: bool,
 }
 

@@ -27,31 +27,48 @@ const MAX_REASONS: usize = 5;
 /// What happened to one query, for logs and the `hri fleet` console.
 #[derive(Debug, Clone, PartialEq)]
 pub enum IngestEvent {
+    /// Written durably and acknowledged.
     Stored(SessionEntry),
+    /// Already stored (the same record from the same robot); acknowledged, nothing written.
     Duplicate {
+        /// The record key.
         key: String,
     },
     /// A different record under a stored session id, kept aside.
     Conflict {
+        /// The record key.
         key: String,
+        /// How it differs, with where the new copy is kept.
         reason: String,
     },
+    /// Not a valid record for its key; the reason went back to the edge.
     Rejected {
+        /// The record key.
         key: String,
+        /// What is wrong, sent back to the edge.
         reason: String,
     },
     /// Not judged: the store failed. The edge got an error reply and will
     /// send the record again.
     Failed {
+        /// The record key.
         key: String,
+        /// The store's error.
         error: String,
     },
 }
 
+/// Ingest could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum IngestError {
+    /// Zenoh refused the queryable on `key`.
     #[error("cannot declare the ingest queryable on {key}: {message}")]
-    Declare { key: String, message: String },
+    Declare {
+        /// The key expression.
+        key: String,
+        /// Zenoh's reason.
+        message: String,
+    },
 }
 
 /// Checks one query: the key is a record key, the payload a valid

@@ -26,14 +26,19 @@ const EVENT_BUFFER: usize = 4096;
 /// What the learner needs to run; `From<&FleetConfig>` for the real thing.
 #[derive(Debug, Clone)]
 pub struct LearnerConfig {
+    /// The key prefix shared with every edge (`hri`).
     pub prefix: String,
+    /// Where sessions, models, runs and `rollout.json` live.
     pub data_dir: PathBuf,
+    /// Where to listen (or connect, behind a router).
     pub zenoh: ZenohEndpoints,
     /// Peer (listening for edges, the default) or client of a site
     /// router. Zenoh 1.x with gossip off does not route between two peers
     /// through a router, so a learner behind a router is its client.
     pub mode: ZenohMode,
+    /// What to train, when, and how to judge and roll out.
     pub learn: LearnConfig,
+    /// The clock of the schedule and the rollout windows; injected so tests move time by hand.
     pub clock: Arc<dyn Clock>,
     /// The learner's key: signs every bundle it registers and every
     /// rollout announcement. Without one, edges follow nothing it sends.
@@ -57,28 +62,40 @@ impl From<&FleetConfig> for LearnerConfig {
     }
 }
 
+/// Why the learner could not start or a command failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LearnerError {
+    /// The key prefix is not a valid id chunk.
     #[error("key prefix: {0}")]
     Prefix(#[from] hri_shared::ids::IdError),
+    /// The session store could not be opened.
     #[error(transparent)]
     Store(#[from] StoreError),
+    /// The Zenoh settings were refused.
     #[error(transparent)]
     Config(#[from] ZenohConfigError),
+    /// Zenoh could not open a session.
     #[error("zenoh: {0}")]
     Zenoh(String),
+    /// The ingest queryable could not be declared.
     #[error(transparent)]
     Ingest(#[from] IngestError),
+    /// A blocking task panicked or was cancelled.
     #[error("learner task failed: {0}")]
     Task(String),
+    /// The model registry could not be opened.
     #[error(transparent)]
     Registry(#[from] RegistryError),
+    /// The saved rollout state could not be read.
     #[error(transparent)]
     Rollout(#[from] RolloutError),
+    /// The control loop refused a command (its reason) or is stopping.
     #[error("{0}")]
     Command(String),
 }
 
+/// A running learner: ingest, the registry and admin queryables, and the control
+/// loop, each a task; stopped by [`Learner::stop`].
 pub struct Learner {
     session: zenoh::Session,
     store: Arc<SessionStore>,
@@ -176,14 +193,17 @@ impl Learner {
         ))
     }
 
+    /// The session store, shared with ingest (for tests and `hri fleet sessions`).
     pub fn store(&self) -> &Arc<SessionStore> {
         &self.store
     }
 
+    /// A new receiver of ingest events from now on (events before it are missed).
     pub fn subscribe(&self) -> broadcast::Receiver<IngestEvent> {
         self.events.subscribe()
     }
 
+    /// The model registry, for reading stored bundles.
     pub fn registry(&self) -> &Registry {
         &self.shared.registry
     }
@@ -241,6 +261,7 @@ impl Learner {
         .await
     }
 
+    /// Returns production to the previous version; the reply says which.
     pub async fn rollback(&self) -> Result<String, LearnerError> {
         self.ask(Command::Rollback).await
     }

@@ -6,6 +6,7 @@
 //! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
 //! from `hri-shared`.
 
+#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod admin;

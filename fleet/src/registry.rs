@@ -12,22 +12,31 @@ use hri_shared::signing::Signer;
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::durable;
 
+/// Why the registry could not read or store a bundle.
 #[derive(Debug, thiserror::Error)]
 pub enum RegistryError {
+    /// The models folder or a bundle file could not be read or written.
     #[error("model registry {path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// No such version (or not a version name like `v7`).
     #[error("no model version {0:?} in the registry")]
     Unknown(String),
+    /// The bundle could not be signed.
     #[error("model {version}: {source}")]
     Bundle {
+        /// The version being stored.
         version: String,
+        /// Why signing failed.
         source: bundle::BundleError,
     },
 }
 
+/// The promoted bundles, one file `<data_dir>/models/v<N>.hri` per version.
 #[derive(Debug, Clone)]
 pub struct Registry {
     data_dir: PathBuf,
@@ -44,6 +53,7 @@ pub fn version_number(v: &str) -> Option<u64> {
 }
 
 impl Registry {
+    /// Opens (creating if needed) the registry below `data_dir`.
     pub fn open(data_dir: &Path) -> Result<Self, RegistryError> {
         let dir = data_dir.join("models");
         durable::create_dir_all_durable(&dir).map_err(|source| RegistryError::Io {
@@ -68,6 +78,7 @@ impl Registry {
         &self.data_dir
     }
 
+    /// Where version `version`'s bundle is (whether or not it exists).
     pub fn path(&self, version: &str) -> PathBuf {
         self.dir.join(format!("{version}.hri"))
     }
@@ -95,6 +106,7 @@ impl Registry {
         Ok(format!("v{}", last + 1))
     }
 
+    /// A bundle is stored under `version`.
     pub fn contains(&self, version: &str) -> bool {
         version_number(version).is_some() && self.path(version).is_file()
     }
@@ -117,6 +129,7 @@ impl Registry {
         durable::write_atomic(&path, bytes).map_err(|source| RegistryError::Io { path, source })
     }
 
+    /// The stored bytes of `version` (signed, as edges fetch them).
     pub fn get(&self, version: &str) -> Result<Vec<u8>, RegistryError> {
         if version_number(version).is_none() {
             return Err(RegistryError::Unknown(version.to_owned()));

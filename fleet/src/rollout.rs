@@ -18,39 +18,53 @@ use hri_shared::status::RobotStatus;
 use hri_shared::wire::Rollout;
 use serde::{Deserialize, Serialize};
 
+/// Where a rollout is: everyone on production, or a version on trial on the canaries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "stage", rename_all = "kebab-case")]
 pub enum Stage {
+    /// Every robot runs production.
     #[default]
     Stable,
+    /// A version on trial on the canaries; everyone else keeps production.
     Canary {
+        /// The version on trial.
         version: String,
+        /// The robots trying it, each `store/robot`.
         canaries: Vec<String>,
+        /// When the trial began, Unix seconds.
         started_at: f64,
+        /// Since when every canary has been healthy together, Unix seconds; `None`
+        /// while any is not.
         healthy_since: Option<f64>,
         /// Each canary's error count when it first reported the version.
         baseline_errors: BTreeMap<String, u64>,
     },
 }
 
+/// The learner's rollout, saved as `<data_dir>/rollout.json` and restored on start.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RolloutState {
+    /// Sequence number of the last announcement; edges ignore one not above what they have seen.
     pub seq: u64,
     /// The highest version number ever put on trial or in production:
     /// an announcement that sends anyone below it is a rollback.
     #[serde(default)]
     pub newest: u64,
+    /// The version every non-canary robot runs, `None` before the first promotion.
     pub production: Option<String>,
     /// Earlier production versions, the most recent last: what a rollback
     /// returns to.
     pub history: Vec<String>,
+    /// Stable or on trial.
     pub stage: Stage,
 }
 
 /// One canary as seen by a check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Health {
+    /// Its liveliness token is up.
     pub alive: bool,
+    /// Its status answer, `None` when it did not answer.
     pub status: Option<RobotStatus>,
 }
 
@@ -59,23 +73,36 @@ pub struct Health {
 pub enum Change {
     /// The canaries run the version; everyone gets it.
     Completed {
+        /// The version everyone now runs.
         version: String,
     },
+    /// A canary was unhealthy (`reason`); the canaries go back to production.
     Failed {
+        /// The version taken off trial.
         version: String,
+        /// Which canary failed and how.
         reason: String,
     },
 }
 
+/// Why a rollout command or the state file failed.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum RolloutError {
+    /// Rollback with no earlier production version.
     #[error("nothing to roll back to: no earlier production version")]
     NothingToRollBack,
+    /// `rollout.json` could not be read, parsed or written.
     #[error("reading or writing the rollout state {path}: {message}")]
-    File { path: String, message: String },
+    File {
+        /// The state file.
+        path: String,
+        /// What failed.
+        message: String,
+    },
 }
 
 impl RolloutState {
+    /// The saved state; a missing file is a fresh (stable, empty) state.
     pub fn load(path: &Path) -> Result<Self, RolloutError> {
         let err = |message: String| RolloutError::File {
             path: path.display().to_string(),
@@ -88,6 +115,7 @@ impl RolloutState {
         }
     }
 
+    /// Writes the state atomically (a crash leaves the old file or the new).
     pub fn save(&self, path: &Path) -> Result<(), RolloutError> {
         let json = hri_shared::encode::json_pretty(self);
         durable::write_atomic(path, &json).map_err(|e| RolloutError::File {

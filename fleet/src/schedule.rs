@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Seconds since the Unix epoch, UTC.
 pub trait Clock: Send + Sync + std::fmt::Debug {
+    /// Now, Unix seconds.
     fn now(&self) -> f64;
 }
 
@@ -29,17 +30,20 @@ impl Clock for SystemClock {
 pub struct ManualClock(Arc<AtomicU64>);
 
 impl ManualClock {
+    /// A clock reading `secs` (Unix seconds).
     pub fn at(secs: f64) -> Self {
         let c = Self::default();
         c.set(secs);
         c
     }
 
+    /// Moves the clock to `secs` (negative readings clamp to 0).
     pub fn set(&self, secs: f64) {
         self.0
             .store((secs.max(0.0) * 1000.0) as u64, Ordering::SeqCst);
     }
 
+    /// Moves the clock forward by `secs`.
     pub fn advance(&self, secs: f64) {
         self.set(self.now() + secs);
     }
@@ -55,8 +59,11 @@ impl Clock for ManualClock {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Trigger {
+    /// `every_sessions` new training sessions arrived.
     Sessions,
+    /// A configured time of day passed.
     Schedule,
+    /// The operator asked (`hri fleet train-now`).
     Command,
 }
 
@@ -83,6 +90,8 @@ pub struct Schedule {
 }
 
 impl Schedule {
+    /// A schedule firing after `every_sessions` sessions (0: never) and at the
+    /// minutes after midnight UTC in `at`, counting from clock reading `now`.
     pub fn new(every_sessions: usize, mut at: Vec<u32>, now: f64) -> Self {
         at.sort_unstable();
         at.dedup();
@@ -94,6 +103,7 @@ impl Schedule {
         }
     }
 
+    /// Training sessions stored since the last run started.
     pub fn pending(&self) -> usize {
         self.pending
     }

@@ -25,19 +25,25 @@ use crate::sessions::{SessionEntry, SessionFilter, SessionStore};
 /// fit settings open so tests can shrink them.
 #[derive(Debug, Clone)]
 pub struct LearnConfig {
+    /// How the abstraction and predictor are fitted.
     pub fit: FitConfig,
+    /// Retrain after this many new training sessions (0: never on count).
     pub every_sessions: usize,
     /// Minutes after midnight UTC.
     pub at: Vec<u32>,
+    /// Also train on robot-served sessions (off: the robot would learn from itself).
     pub include_robot_sessions: bool,
     /// Train on the most recent this many sessions (0: all).
     pub window: usize,
     /// Share of the stable held-out partition (`compare::held_out`).
     pub holdout: f64,
+    /// Seed of the fit and of the held-out split.
     pub seed: u64,
+    /// The promotion gate's settings.
     pub gate: GateRule,
     /// `store/robot` of the canaries.
     pub canary: Vec<String>,
+    /// Seconds every canary must stay healthy before everyone gets the version.
     pub window_secs: f64,
     /// How often canaries are checked during a staged rollout.
     pub check_every: std::time::Duration,
@@ -96,12 +102,16 @@ impl From<&FleetConfig> for LearnConfig {
     }
 }
 
+/// What a run trained and judged on (`data` of the run record).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunData {
     /// Sessions the run considered (after the window).
     pub sessions: usize,
+    /// Of those, trained on.
     pub train_sessions: usize,
+    /// Of those, held out for the gate.
     pub held_out: usize,
+    /// Store ids the sessions came from, sorted.
     pub stores: Vec<String>,
     /// Training sessions in the store before the window: what the
     /// schedule's "new sessions since the last run" counts from. Absent in
@@ -114,21 +124,29 @@ pub struct RunData {
     pub trained_on: Option<Vec<String>>,
 }
 
+/// A run's settings (`parameters` of the run record), so a run can be repeated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunParams {
+    /// The predictor's name (`nb-1` ... `dnn-3-am`).
     pub predictor: String,
+    /// Share of the stable held-out partition.
     pub holdout: f64,
+    /// Seed of the fit.
     pub seed: u64,
+    /// The gate's margin.
     pub max_drop: f64,
     /// The gate's other settings; absent before format 2.
     #[serde(default)]
     pub min_points: Option<usize>,
+    /// The gate's significance level; absent before format 2.
     #[serde(default)]
     pub alpha: Option<f64>,
+    /// Robot-served sessions were trained on.
     pub include_robot_sessions: bool,
     /// Most recent sessions trained on (0: all); absent in older records.
     #[serde(default)]
     pub window: usize,
+    /// The fit settings.
     pub fit: FitConfig,
 }
 
@@ -139,17 +157,27 @@ pub struct RunRecord {
     /// [`RUN_RECORD_FORMAT`]; records without it are format 1.
     #[serde(default = "format_1")]
     pub format: u32,
+    /// `run-NNNNN`, also the file name.
     pub id: String,
+    /// Why it ran.
     pub trigger: Trigger,
+    /// Unix seconds.
     pub started_at: f64,
+    /// Wall time of the whole run, seconds.
     pub duration_secs: f64,
+    /// The sessions used.
     pub data: RunData,
+    /// The settings used.
     pub parameters: RunParams,
+    /// The candidate's held-out score, `None` when the run failed before scoring.
     pub candidate: Option<Score>,
+    /// Production's score on the same points, `None` without a production model.
     pub production: Option<Score>,
+    /// The candidate was stored and rolled out.
     pub promoted: bool,
     /// The registry version of the promoted candidate.
     pub version: Option<String>,
+    /// The gate's (or the failure's) reason, for a person.
     pub reason: String,
     /// What the gate compared and decided; absent before format 2.
     #[serde(default)]
@@ -165,19 +193,32 @@ fn format_1() -> u32 {
     1
 }
 
+/// Why a training run failed; written as its run record's reason.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
+    /// The session store failed.
     #[error("session store: {0}")]
     Store(#[from] crate::sessions::StoreError),
+    /// A stored session file could not be read.
     #[error("reading {path}: {message}")]
-    Read { path: PathBuf, message: String },
+    Read {
+        /// The session file.
+        path: PathBuf,
+        /// Why it could not be read or parsed.
+        message: String,
+    },
+    /// Fitting or evaluating the model failed.
     #[error("model: {0}")]
     Predict(#[from] predict::PredictError),
+    /// The registry could not store the candidate.
     #[error(transparent)]
     Registry(#[from] crate::registry::RegistryError),
+    /// The run record could not be written.
     #[error("writing the run record {path}: {source}")]
     Record {
+        /// The run record's path.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
 }

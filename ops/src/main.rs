@@ -2,6 +2,10 @@
 //! library crates together; no behaviour lives only here.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
+// The argument structs' doc comments are clap's `--help` text, written for
+// a terminal: `[edge]` is a TOML table and `<time>` a placeholder, not
+// rustdoc links or HTML; rewriting them for rustdoc would change the help.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 #[macro_use]
 mod output;

@@ -10,6 +10,9 @@
 // Numeric kernels index several arrays by the same counter; iterator
 // chains would hide the maths.
 #![allow(clippy::needless_range_loop)]
+// abstraction, deictic, knn, motion, nn and stats warn on a missing doc
+// (`#![warn(missing_docs)]` at their top); once actions, bayes, predict
+// and text are documented too, one crate-level attribute replaces them.
 
 pub mod abstraction;
 pub mod actions;

@@ -3,6 +3,8 @@
 //! paired test, which the learner's gate uses because its two models are
 //! judged on the same decision points.
 
+#![warn(missing_docs)]
+
 /// A share with its 95 % Wilson score interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Proportion {
@@ -77,13 +79,16 @@ pub fn chi_squared(a: Proportion, b: Proportion) -> (f64, f64) {
 /// second wrong, `c` the other way round.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct McNemar {
+    /// Points where only the first model is right.
     pub b: usize,
+    /// Points where only the second model is right.
     pub c: usize,
     /// Exact two-sided binomial test (`b + c` below [`MCNEMAR_EXACT_BELOW`]),
     /// else the chi-squared statistic with continuity correction.
     pub exact: bool,
     /// The chi-squared statistic (0 for the exact test).
     pub statistic: f64,
+    /// Two-sided p-value.
     pub p_value: f64,
 }
 

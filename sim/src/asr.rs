@@ -183,13 +183,18 @@ pub use hri_shared::record::word_errors;
 /// Word and utterance accuracy over (clean, recognized) pairs, as in table 2.6.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct AsrAccuracy {
+    /// Reference words over all pairs (the denominator of word accuracy).
     pub words: usize,
+    /// Word errors (substitutions, insertions, deletions) against the reference.
     pub errors: usize,
+    /// Utterances compared.
     pub utterances: usize,
+    /// Utterances with at least one word error.
     pub wrong_utterances: usize,
 }
 
 impl AsrAccuracy {
+    /// Counts one utterance: `clean` is what was said, `recognized` what came back.
     pub fn add(&mut self, clean: &str, recognized: &str) {
         let (r, h) = (words(clean), words(recognized));
         let e = word_errors(&r, &h);
@@ -199,10 +204,12 @@ impl AsrAccuracy {
         self.wrong_utterances += usize::from(e > 0);
     }
 
+    /// 1 - errors / words; 1.0 before any word is counted.
     pub fn word_accuracy(&self) -> f64 {
         1.0 - self.errors as f64 / self.words.max(1) as f64
     }
 
+    /// Share of utterances recognized without a word error; 1.0 before any.
     pub fn utterance_accuracy(&self) -> f64 {
         1.0 - self.wrong_utterances as f64 / self.utterances.max(1) as f64
     }

@@ -12,7 +12,9 @@ pub use crate::walk::Pose;
 pub struct Heard {
     /// The recognizer's hypothesis.
     pub text: String,
+    /// When the customer started speaking, simulated seconds (the record's clock).
     pub t_start: f64,
+    /// When the utterance ended; a clerk hears it only from then.
     pub t_end: f64,
     /// The true meaning; only given to a clerk that [`Clerk::hears_truth`].
     pub meaning: Option<Meaning>,
@@ -22,7 +24,9 @@ pub struct Heard {
 /// human clerk sees where people go).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
+    /// Where the customer stands or walks to.
     pub customer: SpatialState,
+    /// Where the clerk itself stands or walks to.
     pub clerk: SpatialState,
     /// The meaning of a customer walk (enter, walk, leave) begun this tick.
     pub customer_moved: Option<Meaning>,
@@ -31,30 +35,43 @@ pub struct Scene {
 /// What a clerk perceives at one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Perception<'a> {
+    /// Now, simulated seconds on the record's clock.
     pub t: f64,
     /// Customer utterances that ended since the previous tick.
     pub heard: &'a [Heard],
     /// The tracked customer, `None` while nobody is in the shop.
     pub customer: Option<Pose>,
+    /// The clerk's own pose (odometry, so exact), store frame, metres and radians.
     pub me: Pose,
     /// Still saying the previous utterance (a new one is then ignored).
     pub speaking: bool,
     /// The customer is speaking now (voice activity, no words yet).
     pub customer_speaking: bool,
+    /// Still walking to the previous goal.
     pub moving: bool,
+    /// The true scene, `None` unless the clerk [`Clerk::sees_truth`].
     pub scene: Option<&'a Scene>,
 }
 
 /// Where to go.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {
+    /// A landmark of the store layout, by id; the walker stands where the layout
+    /// says the role stands.
     Landmark(String),
-    Point { x: f64, y: f64 },
+    /// A point on the floor, store frame, metres (a robot's proxemics goal).
+    Point {
+        /// Metres along the store's width.
+        x: f64,
+        /// Metres along its depth.
+        y: f64,
+    },
 }
 
 /// An utterance to speak.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Say {
+    /// The words, as the customer will hear them.
     pub text: String,
     /// What it means, when the speaker knows (a simulated human); a robot
     /// leaves it `None` and the simulator interprets the text.
@@ -66,11 +83,14 @@ pub struct Say {
 /// What a clerk does at one tick: say, go, both (speaks, then walks) or nothing.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Decision {
+    /// An utterance to begin now, `None` to stay silent.
     pub say: Option<Say>,
+    /// A walk to begin (after the utterance, if both), `None` to stay.
     pub go: Option<Goal>,
 }
 
 impl Decision {
+    /// Neither speak nor move: the answer of a clerk that waits.
     pub fn nothing() -> Self {
         Self::default()
     }
@@ -96,6 +116,7 @@ pub trait Clerk {
     }
     /// A new visit begins (the clerk is at the service counter).
     fn reset(&mut self) {}
+    /// The clerk's decision at one tick, from what it perceives.
     fn tick(&mut self, p: &Perception<'_>) -> Decision;
 }
 

@@ -16,17 +16,28 @@ pub struct Context {
     pub customer_place: Option<String>,
     /// The camera at hand: the customer's display, else the last one discussed.
     pub product: Option<String>,
+    /// The customer has talked with the clerk beyond greetings (a walk or a
+    /// backchannel does not count).
     pub engaged: bool,
+    /// The clerk greeted or offered help.
     pub greeted: bool,
+    /// Cameras the clerk has presented.
     pub introduced: BTreeSet<String>,
+    /// Cameras the clerk has invited the customer to try.
     pub invited: BTreeSet<String>,
     /// (product, feature) pairs already stated.
     pub discussed: BTreeSet<(String, String)>,
+    /// The feature the customer said they look for, `None` until they say it.
     pub need: Option<String>,
+    /// The clerk asked what the customer looks for.
     pub asked_need: bool,
+    /// The feature the clerk is confirming as the need, `None` once any other action follows.
     pub confirming: Option<String>,
+    /// The customer asked to be left alone.
     pub left_alone: bool,
+    /// The clerk said goodbye.
     pub farewell: bool,
+    /// The customer said goodbye or walked out.
     pub gone: bool,
     /// The camera the clerk just introduced, where the customer may follow.
     pub guided: Option<String>,
@@ -46,6 +57,7 @@ impl Context {
         }
     }
 
+    /// A customer acted with meaning `m`: it becomes the open request.
     pub fn on_customer(&mut self, m: &Meaning) {
         // Following the clerk to the camera being introduced answers the
         // clerk; it asks for nothing new.

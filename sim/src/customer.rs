@@ -16,6 +16,8 @@ use crate::meaning::{clerk as k, customer as c, meaning};
 use crate::params::SimParams;
 use crate::world::is_display;
 
+/// The thesis's customer scenarios (need-based, curious, window-shopping)
+/// and a quiet one; each asks, walks and answers differently.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
@@ -32,11 +34,13 @@ pub enum Kind {
 /// What the customer perceives at one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CustomerObs<'a> {
+    /// Now, simulated seconds.
     pub t: f64,
     /// A clerk utterance (or silent move) that ended this tick: its meaning
     /// (`None` when it could not be understood) and whether it answered
     /// the customer's open request.
     pub clerk_act: Option<(Option<&'a Meaning>, bool)>,
+    /// The clerk is speaking now (some customers wait for it to finish).
     pub clerk_speaking: bool,
     /// Still saying something.
     pub speaking: bool,
@@ -44,13 +48,16 @@ pub struct CustomerObs<'a> {
     pub clerk_near: bool,
     /// Standing at this landmark (`None` while walking).
     pub at: Option<&'a str>,
+    /// Reached the landmark walked to this tick.
     pub arrived: bool,
 }
 
 /// What the customer does: say something, walk somewhere, or both (says, then walks).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CustomerAct {
+    /// An utterance to begin now, `None` for none.
     pub say: Option<Meaning>,
+    /// A landmark id to walk to (after the utterance, if both), `None` to stay.
     pub go: Option<String>,
     /// The meaning of a walk without words (enter, walk, leave).
     pub walk_meaning: Option<Meaning>,
@@ -64,10 +71,15 @@ enum Next {
     Check,
 }
 
+/// One simulated customer: a kind, a questioning budget and a plan of what to do
+/// next, driven by [`Customer::tick`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Customer {
+    /// How this customer behaves.
     pub kind: Kind,
+    /// Knows cameras: asks with feature names rather than plain words.
     pub advanced: bool,
+    /// The feature they look for, `None` when they have no particular need.
     pub need: Option<String>,
     questions: usize,
     displays: Vec<String>,
@@ -84,6 +96,7 @@ pub struct Customer {
 }
 
 impl Customer {
+    /// A new customer drawn from the mix of [`SimParams::kind_weights`].
     pub fn sample<R: Rng + ?Sized>(store: &StoreLayout, p: &SimParams, rng: &mut R) -> Self {
         let w = p.kind_weights;
         let total: f64 = w.iter().sum::<f64>().max(f64::MIN_POSITIVE);
@@ -133,6 +146,7 @@ impl Customer {
         }
     }
 
+    /// Decided to leave: the visit ends when they reach the door.
     pub fn is_leaving(&self) -> bool {
         self.leaving
     }
@@ -146,6 +160,7 @@ impl Customer {
         self.next = Some((t + rng.random_range(lo..hi), n));
     }
 
+    /// The customer's action at one tick, from what it perceives.
     pub fn tick<R: Rng + ?Sized>(
         &mut self,
         o: &CustomerObs<'_>,

@@ -34,6 +34,7 @@ struct Plan {
 pub struct HumanClerk {
     store: Arc<StoreLayout>,
     params: SimParams,
+    /// How this demonstrator speaks and how proactive it is.
     pub style: Style,
     rng: ChaCha8Rng,
     ctx: Context,
@@ -48,6 +49,8 @@ pub struct HumanClerk {
 }
 
 impl HumanClerk {
+    /// A clerk with its own random stream (`seed`), so two demonstrators in one run
+    /// never share draws.
     pub fn new(store: &StoreLayout, params: &SimParams, style: Style, seed: u64) -> Self {
         Self {
             store: Arc::new(store.clone()),

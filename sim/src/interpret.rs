@@ -75,6 +75,8 @@ fn count(toks: &[String], list: &[&str]) -> usize {
 }
 
 impl Interpreter {
+    /// An interpreter for the catalog's products and features (the cue words and
+    /// value words it reads intents from).
     pub fn new(cat: &Catalog) -> Self {
         // A value word names a feature when no other feature's values use it.
         let mut users: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();

@@ -15,6 +15,7 @@ use crate::meaning::{any_matches, clerk, customer, meaning, wait_ok};
 /// The verdict on one decision point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Judged {
+    /// The prediction was acceptable in its context.
     pub correct: bool,
     /// After a yield or a backchannel (the clerk had to take initiative),
     /// rather than after a question or request.
@@ -30,6 +31,8 @@ pub struct Judge {
 }
 
 impl Judge {
+    /// A judge that knows the true meanings of `reference`'s clerk utterances (by
+    /// session id and action index).
     pub fn new(catalog: &Catalog, reference: &[Session]) -> Self {
         let mut sources = BTreeMap::new();
         for s in reference {

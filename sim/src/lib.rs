@@ -10,6 +10,7 @@
 //! hash-ordered output); `truth` is written here and read only by
 //! evaluation ([`measures`]).
 
+#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod asr;

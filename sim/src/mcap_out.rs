@@ -18,28 +18,43 @@ use crate::walk::{Pose, normal};
 /// True positions at one tracker frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
+    /// Simulated seconds on the record's clock.
     pub t: f64,
+    /// The customer's true pose, `None` while outside the shop.
     pub customer: Option<Pose>,
+    /// The clerk's (or robot's) true pose; it is always in the shop.
     pub clerk: Pose,
 }
 
+/// One recognized utterance as the speech channel carries it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeechMsg {
+    /// Start of speech, simulated seconds.
     pub t_start: f64,
+    /// End of speech; the message is written at this time.
     pub t_end: f64,
+    /// The speaker's role name (`customer`, `shopkeeper` or `robot`).
     pub role: &'static str,
+    /// The recognizer's hypothesis (noisy).
     pub text: String,
 }
 
+/// The simulator's truth of one action, for evaluation only (`/hri/truth`, never
+/// read by the agent).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TruthMsg {
+    /// When the action happened, simulated seconds.
     pub t: f64,
+    /// The actor's role name, as in [`SpeechMsg::role`].
     pub role: &'static str,
+    /// What the action meant.
     pub meaning: Meaning,
+    /// The words actually said, before recognition noise.
     pub clean: String,
 }
 
 impl TruthMsg {
+    /// A truth message that owns copies of the meaning and the clean text.
     pub fn new(t: f64, role: &'static str, m: &Meaning, clean: &str) -> Self {
         Self {
             t,
@@ -53,15 +68,26 @@ impl TruthMsg {
 /// What the shop's sensors saw during one visit, before tracker noise.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SensorLog {
+    /// The session id, as in the visit's record.
     pub session: String,
+    /// The store id.
     pub store: String,
+    /// The customer's entry, simulated seconds.
     pub begin: f64,
+    /// The customer's exit.
     pub end: f64,
+    /// The clerk's role name (`shopkeeper` for a human, `robot` in the closed loop).
     pub clerk_role: &'static str,
+    /// With `index`, selects the random stream of the tracker noise, so a log is
+    /// written identically twice.
     pub seed: u64,
+    /// The visit's index in its run.
     pub index: u64,
+    /// True poses at each tracker frame, in time order.
     pub frames: Vec<Frame>,
+    /// Recognized utterances, in order of their end.
     pub speech: Vec<SpeechMsg>,
+    /// Truth of each action, in time order.
     pub truth: Vec<TruthMsg>,
 }
 

@@ -14,13 +14,21 @@ use crate::meaning::{any_matches, wait_ok};
 /// Counts over one or many sessions.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Measures {
+    /// Customer actions the clerk had to answer.
     pub customer_actions: usize,
+    /// Of those, answered acceptably.
     pub customer_ok: usize,
+    /// Customer yields (silence past the threshold after a clerk action).
     pub yields: usize,
+    /// Of those, followed by an acceptable proactive clerk action.
     pub yields_ok: usize,
+    /// Clerk actions judged.
     pub clerk_actions: usize,
+    /// Of those, acceptable.
     pub clerk_ok: usize,
+    /// Customer utterances interpreted from the recognized text.
     pub asr_utterances: usize,
+    /// Of those, interpreted as their true meaning.
     pub asr_ok: usize,
 }
 
@@ -29,6 +37,7 @@ fn share(a: usize, b: usize) -> f64 {
 }
 
 impl Measures {
+    /// Adds another visit's (or run's) counts, so measures sum over sessions.
     pub fn add(&mut self, o: &Measures) {
         self.customer_actions += o.customer_actions;
         self.customer_ok += o.customer_ok;
@@ -40,6 +49,8 @@ impl Measures {
         self.asr_ok += o.asr_ok;
     }
 
+    /// Acceptable answers to customer actions and yields over all of them (table
+    /// 3.2); 0 when there were none.
     pub fn behaviour_correctness(&self) -> f64 {
         share(
             self.customer_ok + self.yields_ok,
@@ -47,10 +58,12 @@ impl Measures {
         )
     }
 
+    /// Acceptable proactive actions over yields; 0 when there were none.
     pub fn proactivity(&self) -> f64 {
         share(self.yields_ok, self.yields)
     }
 
+    /// Correctly interpreted recognized utterances over all; 0 when there were none.
     pub fn asr_correctness(&self) -> f64 {
         share(self.asr_ok, self.asr_utterances)
     }
@@ -69,14 +82,17 @@ enum YieldState {
 /// meanings and the clerk's (interpreted) meanings, and fills verdicts.
 #[derive(Debug, Clone)]
 pub struct Judge {
+    /// The interaction history the verdicts are judged against.
     pub ctx: Context,
     open: Option<(usize, Vec<Meaning>)>,
     state: YieldState,
     yield_after: f64,
+    /// What the verdicts so far add up to.
     pub measures: Measures,
 }
 
 impl Judge {
+    /// A judge that counts a yield after `yield_after` seconds of customer silence.
     pub fn new(yield_after: f64) -> Self {
         Self {
             ctx: Context::default(),

@@ -75,6 +75,7 @@ impl AsrParams {
 /// The people tracker: 20 Hz frames with position noise, dropouts and id swaps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackerParams {
+    /// Frames per second.
     pub hz: f64,
     /// Standard deviation of the position noise, metres.
     pub noise: f64,
@@ -101,14 +102,19 @@ impl Default for TrackerParams {
 /// Everything else: people, timing, and the mix of customers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimParams {
+    /// Recognizer noise.
     pub asr: AsrParams,
+    /// Tracker noise.
     pub tracker: TrackerParams,
     /// Simulation step, seconds of simulated time.
     pub dt: f64,
     /// Walking speed: mean and spread (m/s), clamped to `walk_speed_range`.
     pub walk_speed: f64,
+    /// Spread of walking speed, m/s.
     pub walk_speed_sd: f64,
+    /// Slowest and fastest walking speed, m/s.
     pub walk_speed_range: (f64, f64),
+    /// The robot's walking speed, m/s (fixed: a robot does not vary).
     pub robot_speed: f64,
     /// Words per second when speaking.
     pub speech_rate: f64,

@@ -9,11 +9,17 @@ use crate::world::{formation, target_formation};
 
 /// What an action says and means.
 pub struct ActionSpec<'a> {
+    /// Simulated seconds.
     pub t: f64,
+    /// Who acted.
     pub actor: Actor,
+    /// The recognized text, `None` for a silent action.
     pub text: Option<String>,
+    /// The words said, before noise (kept in truth).
     pub clean: Option<String>,
+    /// The action starts a walk.
     pub moved: bool,
+    /// The true meaning, `None` where none is known (a robot's uninterpreted speech).
     pub meaning: Option<&'a Meaning>,
 }
 

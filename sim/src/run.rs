@@ -14,15 +14,25 @@ use crate::params::SimParams;
 use crate::phrases::Style;
 use crate::session::{SessionOutput, Visit, run_session};
 
+/// Writing a run's output failed; the path says which file.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// A record file or folder could not be written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// A sensor log could not be written.
     #[error("{}: {source}", path.display())]
-    Log { path: PathBuf, source: LogError },
+    Log {
+        /// The log file.
+        path: PathBuf,
+        /// Why it could not be written.
+        source: LogError,
+    },
 }
 
 /// The simulated human clerk serving visit `index` (demonstrators rotate).

@@ -30,8 +30,11 @@ pub const EPOCH: f64 = 1_750_000_000.0;
 /// One finished visit.
 #[derive(Debug, Clone)]
 pub struct SessionOutput {
+    /// The visit's record, with truth on every action.
     pub session: Session,
+    /// The sensor log, `None` unless the visit asked for one.
     pub log: Option<SensorLog>,
+    /// The judge's counts (verdicts on the clerk's actions).
     pub measures: Measures,
 }
 
@@ -60,10 +63,15 @@ fn speed(p: &SimParams, rng: &mut ChaCha8Rng) -> f64 {
 /// coder of robot speech, and which visit of which seed it is.
 #[derive(Clone, Copy)]
 pub struct Visit<'a> {
+    /// The shop: layout and catalog.
     pub store: &'a StoreLayout,
+    /// Rates of noise, walking and talk.
     pub params: &'a SimParams,
+    /// The coder that reads a robot's speech (a human clerk's meaning is known).
     pub interpreter: &'a Interpreter,
+    /// The run's seed; with `index` it selects the visit's random streams.
     pub seed: u64,
+    /// Which visit of the run: its session id and its start time derive from it.
     pub index: u64,
     /// Also keep the sensor log.
     pub logs: bool,

@@ -25,6 +25,7 @@ struct Leg {
 /// One person or robot moving between landmarks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Walker {
+    /// Where the body is now, store frame, metres and radians.
     pub pose: Pose,
     /// The landmark last stood at.
     pub last: String,
@@ -38,6 +39,7 @@ pub struct Walker {
 const TURN_RATE: f64 = 1.6;
 
 impl Walker {
+    /// A walker standing at landmark `at`, at `pose`.
     pub fn new(at: &str, pose: Pose) -> Self {
         Self {
             pose,
@@ -48,10 +50,12 @@ impl Walker {
         }
     }
 
+    /// On the way to a landmark (not standing or pausing at one).
     pub fn is_moving(&self) -> bool {
         self.leg.is_some()
     }
 
+    /// The landmark walked to, `None` while standing.
     pub fn goal(&self) -> Option<&str> {
         self.leg.as_ref().map(|l| l.to.as_str())
     }

@@ -13,10 +13,13 @@ pub use hri_shared::config::{DOOR, SERVICE_COUNTER};
 /// Who stands where at a landmark: the customer at it, the clerk beside.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
+    /// In front of a counter, near a display's own point.
     Customer,
+    /// Behind a counter, beside a display (0.7 m to its side).
     Clerk,
 }
 
+/// Whether landmark `id` is a product display (an unknown id is not).
 pub fn is_display(store: &StoreLayout, id: &str) -> bool {
     store
         .landmark(id)

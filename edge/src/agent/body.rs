@@ -15,6 +15,8 @@ pub const DEFAULT_SPEED: f64 = 0.7;
 /// Within this distance of its goal the robot counts as arrived, m.
 const ARRIVED: f64 = 0.05;
 
+/// The robot's body as the agent tracks it: pose (store frame, m, rad), goal, and
+/// until when it speaks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     pose: Pose,
@@ -47,6 +49,7 @@ impl Body {
         }
     }
 
+    /// Where the robot is now (tracked, reported or dead-reckoned).
     pub fn pose(&self) -> Pose {
         self.pose
     }
@@ -116,10 +119,12 @@ impl Body {
         };
     }
 
+    /// Driving to a goal not yet reached.
     pub fn moving(&self) -> bool {
         self.goal.is_some()
     }
 
+    /// Still saying the last utterance at `t` (seconds, the sensor clock).
     pub fn speaking(&self, t: f64) -> bool {
         t < self.speaking_until
     }
@@ -136,12 +141,14 @@ impl Body {
         end
     }
 
+    /// Drives to `goal`; a goal within the arrival distance is already reached and ignored.
     pub fn go_to(&mut self, goal: Pose) {
         if goal.pos().dist(self.pose.pos()) > ARRIVED {
             self.goal = Some(goal);
         }
     }
 
+    /// The position driven to, `None` when standing.
     pub fn goal(&self) -> Option<Point> {
         self.goal.map(|g| g.pos())
     }

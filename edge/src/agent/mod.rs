@@ -12,6 +12,8 @@
 //! robot as it acted (its own pose and words), a human-robot session for
 //! the fleet's monitoring.
 
+#![warn(missing_docs)]
+
 pub mod body;
 pub mod recover;
 pub mod run;
@@ -34,9 +36,13 @@ use body::Body;
 
 /// Everything the agent is set up with.
 pub struct AgentSetup {
+    /// The shop's layout and catalog.
     pub store: StoreLayout,
+    /// This robot's id within the store (the key's robot chunk).
     pub robot: String,
+    /// Collect records from human clerks, or serve with a model.
     pub mode: EdgeMode,
+    /// How the robot decides (history kind, delays, proxemics).
     pub brain: BrainConfig,
     /// Needed for records; without it the agent serves but uploads nothing.
     pub calibration: Option<StoreCalibration>,
@@ -52,17 +58,25 @@ pub struct AgentSetup {
 /// Counts over the agent's life, for its status and the console.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct AgentStats {
+    /// Sanitized sensor messages taken.
     pub messages: u64,
     /// Messages outside any visit (no `begin` seen), not acted on.
     pub outside_visit: u64,
+    /// Visits begun.
     pub visits: u64,
+    /// Records built and handed out for the outbox.
     pub records: u64,
     /// Visits whose record could not be built (no calibration, no track).
     pub record_failures: u64,
+    /// Decisions the brain made (including decisions to do nothing).
     pub decisions: u64,
+    /// `hri.cmd/1` commands produced.
     pub commands: u64,
+    /// Decision points where the model failed; the robot waited instead.
     pub predict_errors: u64,
+    /// Visit-log writes that failed (the rest of that visit goes unlogged).
     pub log_errors: u64,
+    /// Models installed after the first (between two messages).
     pub swaps: u64,
     /// Visit logs found unfinished at start (the agent died mid-visit),
     /// rebuilt from their complete chunks; each such visit is dropped
@@ -75,7 +89,9 @@ pub struct AgentStats {
 /// What one message produced.
 #[derive(Debug, Default)]
 pub struct Produced {
+    /// Commands for the robot, in order.
     pub commands: Vec<RobotCommand>,
+    /// The decisions behind them, for the visit log and the monitor.
     pub decisions: Vec<DecisionLog>,
     /// A finished visit's record, for the outbox.
     pub record: Option<Session>,
@@ -95,6 +111,9 @@ struct Visit {
     last_t: f64,
 }
 
+/// The synchronous core of a shop's agent: one sanitized message in, commands,
+/// decision logs and at a visit's end its record out, so a model can only change
+/// between two messages.
 pub struct Agent {
     setup: AgentSetup,
     brain: Option<Brain>,
@@ -106,6 +125,7 @@ pub struct Agent {
     seq: u64,
     warned_no_calibration: bool,
     log_chunks: ChunkPolicy,
+    /// Counts since the agent started.
     pub stats: AgentStats,
 }
 
@@ -160,10 +180,12 @@ impl Agent {
         a
     }
 
+    /// Collect or serve, as set up.
     pub fn mode(&self) -> EdgeMode {
         self.setup.mode
     }
 
+    /// This robot's id.
     pub fn robot(&self) -> &str {
         &self.setup.robot
     }
@@ -175,10 +197,12 @@ impl Agent {
         self
     }
 
+    /// The shop it serves.
     pub fn store(&self) -> &StoreLayout {
         &self.setup.store
     }
 
+    /// The installed model's version, `None` while collecting without one.
     pub fn model_version(&self) -> Option<&str> {
         self.model_version.as_deref()
     }

@@ -35,12 +35,14 @@ pub enum LogOutcome {
     Failed(String),
 }
 
+/// One unfinished visit log found at start and what became of it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LogRecovery {
     /// The `.part` file found.
     pub part: PathBuf,
     /// The finished log's path.
     pub log: PathBuf,
+    /// Renamed, rebuilt or left.
     pub outcome: LogOutcome,
 }
 

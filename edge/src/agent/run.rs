@@ -26,11 +26,14 @@ use crate::uplink::{Uplink, UplinkConfig, UplinkStatus};
 pub struct Wiring {
     /// `None`: offline; commands go nowhere, records stay in the outbox.
     pub session: Option<zenoh::Session>,
+    /// The key layout under the fleet's prefix.
     pub keys: Keys,
+    /// The durable queue of finished records; `None` keeps no records.
     pub outbox: Option<Outbox>,
     /// Where the model receiver keeps the last good bundles; `None`: no
     /// receiver (a fixed model).
     pub models_dir: Option<PathBuf>,
+    /// How records are sent and retried.
     pub uplink: UplinkConfig,
     /// How often the receiver asks for the rollout when it missed one.
     pub model_poll: Duration,
@@ -48,7 +51,9 @@ pub struct Wiring {
 /// not in either).
 #[derive(Debug, Clone, Default)]
 pub struct Latencies {
+    /// Message taken to decisions made, one sample per message that decided.
     pub decide_us: Vec<u32>,
+    /// Message taken to its commands published.
     pub command_us: Vec<u32>,
 }
 
@@ -65,18 +70,26 @@ impl Latencies {
     }
 }
 
+/// What a finished agent run did, for the console and `--json`.
 #[derive(Debug)]
 pub struct AgentReport {
+    /// The agent core's counts.
     pub stats: AgentStats,
     /// Sensor messages accepted and skipped (malformed), over all sources.
     pub accepted: u64,
+    /// Sensor messages the sanitizer skipped (malformed), by any source.
     pub skipped: u64,
     /// How the last source ended.
     pub end: Option<SourceEnd>,
+    /// The uplink's last status, `None` when offline.
     pub uplink: Option<UplinkStatus>,
+    /// Records still queued at the end, `None` without an outbox.
     pub outbox_depth: Option<usize>,
+    /// The model installed at the end.
     pub model_version: Option<String>,
+    /// Processing times.
     pub latencies: Latencies,
+    /// The visit logs written, in order.
     pub logs: Vec<PathBuf>,
     /// Visit logs found unfinished at start and what was kept of each.
     pub recovered: Vec<super::recover::LogRecovery>,

@@ -9,23 +9,29 @@ use hri_shared::record::Action;
 /// One step of the live history.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
+    /// Who acted (or yielded).
     pub side: Side,
     /// Position of the action in this visit (0-based), or for a yield of
     /// the action it follows.
     pub index: Option<usize>,
+    /// An action or a yield.
     pub kind: Kind,
 }
 
+/// What a step is: what training saw, an action or a derived yield.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kind {
+    /// An action built live, as a record would hold it.
     Action(Box<Action>),
     /// The side let the turn pass after `after` (the other side's action).
     Yield {
+        /// The action passed over, `None` at the visit's start.
         after: Option<Box<Action>>,
     },
 }
 
 impl Step {
+    /// The step's action, `None` for a yield.
     pub fn action(&self) -> Option<&Action> {
         match &self.kind {
             Kind::Action(a) => Some(a),
@@ -33,6 +39,7 @@ impl Step {
         }
     }
 
+    /// The step as the predictor's encoder reads it.
     pub fn input(&self) -> StepInput<'_> {
         match &self.kind {
             Kind::Action(a) => StepInput::Action {
@@ -46,6 +53,7 @@ impl Step {
         }
     }
 
+    /// The step's recognized utterance, `None` for a yield or a silent action.
     pub fn text(&self) -> Option<&str> {
         self.action()
             .and_then(|a| a.speech.as_ref())
@@ -71,6 +79,7 @@ fn other(s: Side) -> Side {
 }
 
 impl History {
+    /// An empty history; `yields` derives yield steps (a ch. 3 model) or keeps raw actions (ch. 2).
     pub fn new(yields: bool) -> Self {
         Self {
             steps: Vec::new(),
@@ -79,10 +88,12 @@ impl History {
         }
     }
 
+    /// The kept steps, oldest first (at most [`HISTORY`]).
     pub fn steps(&self) -> &[Step] {
         &self.steps
     }
 
+    /// Actions pushed in this visit (yields not counted).
     pub fn actions(&self) -> usize {
         self.actions
     }

@@ -5,6 +5,8 @@
 //! Time is an argument of every call: the live agent and the closed-loop
 //! simulator drive the same code with their clocks.
 
+#![warn(missing_docs)]
+
 mod act;
 pub mod command;
 pub mod history;
@@ -36,9 +38,13 @@ pub struct BrainConfig {
     /// Decide on customer yields (when the model was trained with them);
     /// `false` is the ch. 3.6 "without yields" baseline.
     pub yields: bool,
+    /// How the customer's walking and stopping is read from the track.
     pub track: TrackParams,
+    /// Distances of the formations the robot drives to.
     pub proxemics: ProxemicsParams,
+    /// How the current formation is read from both positions.
     pub formation: FormationParams,
+    /// The pointing model's parameters (ch. 4).
     pub deictic: deictic::Params,
     /// Seconds between goal re-plans while driving (fig. 2.12).
     pub replan_every: f64,
@@ -84,18 +90,22 @@ impl Default for BrainConfig {
 /// A customer utterance as the recognizer delivered it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Utterance {
+    /// The recognizer's hypothesis.
     pub text: String,
+    /// When the utterance ended, seconds on the sensor clock.
     pub t_end: f64,
 }
 
 /// What the robot perceives at one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Observation<'a> {
+    /// Now, seconds on the sensor clock.
     pub t: f64,
     /// Customer utterances that ended since the last tick.
     pub heard: &'a [Utterance],
     /// The tracked customer, `None` while nobody is there.
     pub customer: Option<motion::Pose>,
+    /// The robot's own pose, map frame (m, rad).
     pub me: motion::Pose,
     /// The robot is driving.
     pub moving: bool,
@@ -111,19 +121,25 @@ pub struct Observation<'a> {
 /// What one tick produced.
 #[derive(Debug, Default)]
 pub struct Output {
+    /// Commands for the robot's body, in order.
     pub commands: Vec<Command>,
+    /// Decisions made this tick, for the log.
     pub decisions: Vec<DecisionLog>,
     /// The robot acted this tick: the index of its action in the visit
     /// (`None` when the commands are only a re-planned goal).
     pub acted: Option<usize>,
+    /// Decision points where the model failed; the robot did nothing there.
     pub errors: Vec<PredictError>,
 }
 
 /// A decision waiting for its delay.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pending {
+    /// When to act, seconds on the sensor clock.
     pub due: f64,
+    /// The robot action decided on.
     pub chosen: Chosen,
+    /// What prompted the decision.
     pub trigger: Trigger,
     /// History length when decided: a walk merged into the triggering
     /// utterance re-decides only while nothing else happened.
@@ -139,6 +155,10 @@ struct Drive {
     started: bool,
 }
 
+/// The robot's decision loop: live abstraction of the customer's actions, the
+/// model's decisions at customer actions and yields, the learned delay, and the
+/// goals and gestures that carry a decision out. A model swap keeps the visit's
+/// history.
 pub struct Brain {
     world: World,
     cfg: BrainConfig,
@@ -192,18 +212,22 @@ impl Brain {
         }
     }
 
+    /// The model deciding now.
     pub fn runtime(&self) -> &Runtime {
         &self.runtime
     }
 
+    /// The loop's tunables.
     pub fn config(&self) -> &BrainConfig {
         &self.cfg
     }
 
+    /// The visit's history as the model sees it.
     pub fn history(&self) -> &History {
         &self.history
     }
 
+    /// The decision waiting for its delay, `None` when nothing is due.
     pub fn pending(&self) -> Option<&Pending> {
         self.pending.as_ref()
     }
@@ -213,6 +237,7 @@ impl Brain {
         &self.memory
     }
 
+    /// The model generation: 0 for the first, +1 per swap.
     pub fn generation(&self) -> u32 {
         self.generation
     }

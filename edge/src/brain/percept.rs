@@ -38,9 +38,11 @@ impl Default for TrackParams {
 /// What changed in a person's state at one update.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Change {
+    /// Still walking, or still standing.
     None,
     /// Walking began (the moment a customer "moved" action happens).
     StartedMoving,
+    /// Walking ended: slow for the settle time.
     Stopped,
 }
 
@@ -56,6 +58,8 @@ pub struct PersonTrack {
 }
 
 impl PersonTrack {
+    /// A track with no samples; with `estimator`, moving targets come from learned
+    /// trajectories, else from the walking direction.
     pub fn new(params: TrackParams, estimator: Option<TargetEstimator>) -> Self {
         Self {
             params,
@@ -67,6 +71,7 @@ impl PersonTrack {
         }
     }
 
+    /// Walking, by the hysteresis of the moving and stopped speeds.
     pub fn is_moving(&self) -> bool {
         self.moving
     }
@@ -126,6 +131,7 @@ impl PersonTrack {
         }
     }
 
+    /// The last position, `None` before any sample.
     pub fn position(&self) -> Option<Point> {
         self.recent.back().map(TrackSample::pos)
     }
@@ -158,6 +164,7 @@ impl PersonTrack {
     }
 }
 
+/// The id of the landmark nearest `p`, `None` with no landmarks.
 pub fn nearest(landmarks: &[Landmark], p: Point) -> Option<String> {
     motion::types::nearest_landmark(landmarks, p).map(|l| l.id.clone())
 }

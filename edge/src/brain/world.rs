@@ -7,16 +7,22 @@ use hri_shared::config::StoreLayout;
 /// A product on display, with the words that name it in an utterance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Product {
+    /// The catalog id.
     pub id: String,
     /// How the robot names it when pointing ("Nikon").
     pub label: String,
+    /// Lower-case words of its names, to find it mentioned in an utterance.
     pub words: Vec<String>,
+    /// Where it is displayed (its landmark), store frame, m.
     pub pos: Point,
 }
 
+/// The store as the brain sees it, built once per layout.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct World {
+    /// Every landmark of the layout, in the motion module's types.
     pub landmarks: Vec<Landmark>,
+    /// Products on display (a product without a landmark is left out: it cannot be pointed at).
     pub products: Vec<Product>,
     /// The floor's width and depth, m; `None` leaves goals unclamped.
     pub size: Option<(f64, f64)>,
@@ -34,6 +40,7 @@ pub fn words(text: &str) -> Vec<String> {
 }
 
 impl World {
+    /// The world of a store layout.
     pub fn from_store(store: &StoreLayout) -> Self {
         let landmarks: Vec<Landmark> = hri_policies::abstraction::landmarks_of(store);
         let products = store

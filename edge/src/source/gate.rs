@@ -10,6 +10,8 @@ use super::{SourceCounters, SourceOptions};
 const WARN_FIRST: u64 = 10;
 const WARN_EVERY: u64 = 1000;
 
+/// One source's sanitizer and counters: every message a source delivers passes
+/// [`Gate::bytes`] or [`Gate::message`].
 pub struct Gate {
     sanitizer: Sanitizer,
     counters: SourceCounters,
@@ -19,6 +21,7 @@ pub struct Gate {
 }
 
 impl Gate {
+    /// A gate for a source named `source` in log lines.
     pub fn new(opts: &SourceOptions, counters: SourceCounters, source: &'static str) -> Self {
         Self {
             sanitizer: Sanitizer::new(opts.limits),
@@ -28,6 +31,7 @@ impl Gate {
         }
     }
 
+    /// Accepted and skipped counts so far.
     pub fn stats(&self) -> SensorStats {
         *self.sanitizer.stats()
     }

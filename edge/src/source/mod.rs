@@ -1,7 +1,10 @@
 //! Where the agent's sensor messages come from: a replayed MCAP log, live
 //! Zenoh keys, or messages built in process (the simulator). Every source
-//! passes its input through one [`Sanitizer`] and delivers only accepted
+//! passes its input through one
+//! [`Sanitizer`](hri_shared::sensor::Sanitizer) and delivers only accepted
 //! messages into a tokio mpsc channel, in arrival (or log-time) order.
+
+#![warn(missing_docs)]
 
 mod gate;
 pub mod replay;
@@ -28,7 +31,10 @@ pub enum Pacing {
     Fast,
     /// At recorded speed times `speed` (2.0: twice as fast), on tokio's
     /// clock, so a test with paused time runs instantly and exactly.
-    RealTime { speed: f64 },
+    RealTime {
+        /// Multiplier of the recorded pace; positive.
+        speed: f64,
+    },
 }
 
 impl Pacing {
@@ -55,6 +61,7 @@ impl Pacing {
 /// What every source is configured with.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SourceOptions {
+    /// Bounds the sanitizer holds each message to.
     pub limits: Limits,
     /// Deliver `/hri/truth` too (evaluation tools); an agent never does.
     pub include_truth: bool,
@@ -66,6 +73,7 @@ pub struct SourceOptions {
 pub struct SourceCounters(Arc<Mutex<SensorStats>>);
 
 impl SourceCounters {
+    /// The counts as last published by the source.
     pub fn snapshot(&self) -> SensorStats {
         // A poisoned lock still holds valid counters: they are plain integers.
         *self.0.lock().unwrap_or_else(|p| p.into_inner())
@@ -90,14 +98,22 @@ pub enum SourceEnd {
 /// A source failed to start.
 #[derive(Debug, thiserror::Error)]
 pub enum SourceError {
+    /// A replay speed of zero, negative or not a number.
     #[error("replay speed must be a positive number, got {speed}")]
-    BadSpeed { speed: f64 },
+    BadSpeed {
+        /// The speed given.
+        speed: f64,
+    },
+    /// The sensor log could not be read.
     #[error(transparent)]
     Log(#[from] crate::log::LogError),
+    /// The store or prefix does not make a key.
     #[error("bad key: {0}")]
     Key(#[from] hri_shared::ids::IdError),
+    /// The live subscription could not be declared.
     #[error("zenoh: {0}")]
     Zenoh(zenoh::Error),
+    /// The Zenoh session could not be opened.
     #[error(transparent)]
     Open(#[from] hri_net::OpenError),
 }
@@ -107,13 +123,16 @@ pub type SourceResult = Result<(SourceEnd, SensorStats), SourceError>;
 
 /// One of the sources; the agent's live loop only sees the channel.
 pub enum Source {
+    /// An MCAP sensor log.
     Replay(ReplaySource),
+    /// The shop's live Zenoh keys.
     Live(LiveSource),
     /// Typed messages from the in-process simulator.
     Memory(MemorySource),
 }
 
 impl Source {
+    /// The source's counters, readable while it runs.
     pub fn counters(&self) -> SourceCounters {
         match self {
             Source::Replay(s) => s.counters(),

@@ -32,6 +32,7 @@ impl ReplaySource {
         Ok(Self::new(contents, pacing, opts))
     }
 
+    /// A replay of a log already read.
     pub fn new(contents: LogContents, pacing: Pacing, opts: SourceOptions) -> Self {
         Self {
             entries: contents.entries,
@@ -41,10 +42,13 @@ impl ReplaySource {
         }
     }
 
+    /// The counters, readable while it runs.
     pub fn counters(&self) -> SourceCounters {
         self.counters.clone()
     }
 
+    /// Sends every message through the gate at the pacing's speed; ends when the
+    /// log does or the receiver is dropped.
     pub async fn run(self, tx: mpsc::Sender<SensorMessage>) -> (SourceEnd, SensorStats) {
         let mut gate = Gate::new(&self.opts, self.counters.clone(), "replay");
         let mut pacer = Pacer::new(self.pacing);
@@ -83,6 +87,7 @@ pub struct MemorySource {
 }
 
 impl MemorySource {
+    /// A source of `messages` in time order.
     pub fn new(
         messages: impl IntoIterator<Item = SensorMessage, IntoIter: Send + 'static>,
         pacing: Pacing,
@@ -96,10 +101,13 @@ impl MemorySource {
         }
     }
 
+    /// The counters, readable while it runs.
     pub fn counters(&self) -> SourceCounters {
         self.counters.clone()
     }
 
+    /// Sends every message through the gate at the pacing's speed; ends when the
+    /// iterator does or the receiver is dropped.
     pub async fn run(self, tx: mpsc::Sender<SensorMessage>) -> (SourceEnd, SensorStats) {
         let mut gate = Gate::new(&self.opts, self.counters.clone(), "memory");
         let mut pacer = Pacer::new(self.pacing);

@@ -12,10 +12,13 @@ use hri_sim::{Interpreter, SimParams, mcap_out::write_mcap, run::human_session};
 use super::{Pacing, ReplaySource, Source, SourceOptions};
 use crate::log::{LogContents, parse_log};
 
+/// A simulated visit's log could not be made.
 #[derive(Debug, thiserror::Error)]
 #[error("simulated visit {index}: {message}")]
 pub struct SimSourceError {
+    /// Which visit of the run.
     pub index: u64,
+    /// What failed.
     pub message: String,
 }
 

@@ -39,6 +39,7 @@ impl LiveSource {
         })
     }
 
+    /// The counters, readable while it runs.
     pub fn counters(&self) -> SourceCounters {
         self.counters.clone()
     }

@@ -34,7 +34,9 @@ const FLUSHERS: usize = 8;
 /// its whole text.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JournalEntry {
+    /// Relative to the sessions folder.
     pub path: PathBuf,
+    /// The file's JSONL text, exactly as written.
     pub text: String,
 }
 

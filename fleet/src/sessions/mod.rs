@@ -26,14 +26,19 @@ pub use layout::relative_path;
 /// What the index knows about one stored session.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SessionEntry {
+    /// The session id (the index's key).
     pub session: String,
     /// Relative to the sessions folder ([`SessionStore::sessions_dir`]).
     pub path: PathBuf,
+    /// The shop's store id, from the record's header.
     pub store: String,
     /// The robot (edge) that sent it: the key's robot chunk.
     pub robot: String,
+    /// Human clerk or robot (the learner trains on human sessions unless configured otherwise).
     pub source: Source,
+    /// The visit's start, record seconds (the training window orders by it).
     pub started: f64,
+    /// Actions in the record.
     pub actions: u64,
     /// Seconds since the Unix epoch (for rebuilt entries: the file's mtime).
     pub ingested_at: f64,
@@ -42,12 +47,16 @@ pub struct SessionEntry {
 /// Which sessions [`SessionStore::list`] returns; `None` matches all.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SessionFilter {
+    /// Only this shop.
     pub store: Option<String>,
+    /// Only this robot.
     pub robot: Option<String>,
+    /// Only human or only robot sessions.
     pub source: Option<Source>,
 }
 
 impl SessionFilter {
+    /// Whether `e` passes every set condition.
     pub fn matches(&self, e: &SessionEntry) -> bool {
         self.store.as_ref().is_none_or(|s| *s == e.store)
             && self.robot.as_ref().is_none_or(|r| *r == e.robot)
@@ -58,13 +67,16 @@ impl SessionFilter {
 /// A record to store and the robot that sent it.
 #[derive(Debug, Clone)]
 pub struct Incoming {
+    /// The robot chunk of the record's key.
     pub robot: String,
+    /// The record itself.
     pub session: Session,
 }
 
 /// The outcome for one record of a batch.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PutOutcome {
+    /// Written; the entry as indexed.
     Stored(SessionEntry),
     /// The same record from the same robot was already stored (or came
     /// earlier in the same batch); nothing was written.
@@ -73,7 +85,9 @@ pub enum PutOutcome {
     /// session id: the stored one is untouched, this one is kept at
     /// `kept` (below `<data_dir>/conflicts/`) for the operator.
     Conflict {
+        /// Where the second record is kept.
         kept: PathBuf,
+        /// How the two differ, for the edge and the operator.
         reason: String,
     },
 }
@@ -93,17 +107,28 @@ pub struct Recovery {
     pub replayed: journal::Replayed,
 }
 
+/// Why the session store failed; the path or session says where.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
+    /// A file or folder of the store could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// The redb index failed (it is rebuilt from the files on the next open).
     #[error("session index: {0}")]
     Index(String),
+    /// The record's ids cannot name a file (a bad store, robot or session chunk).
     #[error("session {session:?} cannot be stored: {reason}")]
-    BadIds { session: String, reason: String },
+    BadIds {
+        /// The record's session id.
+        session: String,
+        /// Which id is wrong and why.
+        reason: String,
+    },
 }
 
 fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
@@ -113,6 +138,9 @@ fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
     }
 }
 
+/// The learner's session store: one JSONL file per session (the truth), a
+/// group-commit journal, and a redb index rebuilt from the files when behind
+/// (`docs/session-journal.md`).
 pub struct SessionStore {
     root: PathBuf,
     /// Second, different records under a stored id; never indexed.
@@ -159,6 +187,7 @@ impl SessionStore {
         &self.recovery
     }
 
+    /// The folder the session files live in; [`SessionEntry::path`] is relative to it.
     pub fn sessions_dir(&self) -> &Path {
         &self.root
     }
@@ -345,6 +374,7 @@ impl SessionStore {
         Ok(PutOutcome::Conflict { kept, reason })
     }
 
+    /// Stores one record (a batch of one): durable when this returns.
     pub fn put(&self, robot: &str, session: &Session) -> Result<PutOutcome, StoreError> {
         let item = Incoming {
             robot: robot.to_owned(),
@@ -354,6 +384,7 @@ impl SessionStore {
         Ok(out.pop().unwrap_or(PutOutcome::Duplicate))
     }
 
+    /// The index entry of `session`, `None` when not stored.
     pub fn get(&self, session: &str) -> Result<Option<SessionEntry>, StoreError> {
         self.index.get(session)
     }
@@ -365,10 +396,12 @@ impl SessionStore {
         Ok(all)
     }
 
+    /// Sessions stored.
     pub fn len(&self) -> Result<u64, StoreError> {
         self.index.len()
     }
 
+    /// No session stored yet.
     pub fn is_empty(&self) -> Result<bool, StoreError> {
         Ok(self.len()? == 0)
     }

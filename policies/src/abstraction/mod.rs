@@ -8,6 +8,8 @@
 //!
 //! Pure: the caller reads the MCAP files and writes the records.
 
+#![warn(missing_docs)]
+
 mod convert;
 mod input;
 mod report;

@@ -6,6 +6,8 @@
 //! from a generator the caller seeds; the file format is hri-shared's
 //! `deictic` module, this module only converts to and from it.
 
+#![warn(missing_docs)]
+
 pub mod crowd;
 pub mod curves;
 pub mod geometry;

@@ -4,12 +4,14 @@
 //! dropouts) into per-role stopping locations (k-means, named by the nearest
 //! landmark so records stay layout-independent) and typical trajectories
 //! (k-medoids under DTW). Online, [`TargetEstimator`] matches a customer's
-//! trajectory so far against those typical trajectories. [`formation`] and
+//! trajectory so far against those typical trajectories. [`formation()`] and
 //! [`target_formation_by_lookahead`] name the spatial formation of a pair;
 //! [`robot_goal`] turns a target formation back into a pose (ch. 2.4.4.4).
 //!
 //! Everything here is pure: time comes from the samples, randomness from the
 //! caller's generator.
+
+#![warn(missing_docs)]
 
 pub mod calibration;
 pub mod dtw;

@@ -5,11 +5,16 @@ use serde::{Deserialize, Serialize};
 
 use super::arch::Net;
 
+/// Adam's settings and its moment estimates, one per parameter tensor in [`Net::tensors`] order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Adam {
+    /// Step size.
     pub lr: f32,
+    /// Decay of the first moment (mean) estimate.
     pub beta1: f32,
+    /// Decay of the second moment (uncentred variance) estimate.
     pub beta2: f32,
+    /// Added to the root of the second moment so a step never divides by zero.
     pub eps: f32,
     t: u32,
     m: Vec<Vec<f32>>,

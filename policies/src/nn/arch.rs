@@ -34,6 +34,7 @@ pub struct NetConfig {
     /// Hidden layers of the classifier after the trunk (`g` in eq. 3.4.2),
     /// before the output layer.
     pub head_hidden: Vec<usize>,
+    /// Nonlinearity after every hidden layer.
     pub activation: Activation,
     /// DNN-3-AM only: feed the classifier `[sum_t a_t h_t ; h_{t-1}]`
     /// instead of the context vector alone. The convex combination of
@@ -60,13 +61,18 @@ impl Default for NetConfig {
 /// A network with its parameters; serializable into a model bundle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Net {
+    /// Which of the three networks.
     pub arch: Arch,
     /// Width of one step's joint state vector.
     pub input_dim: usize,
     /// Steps in each input sample (DNN-1 reads only the last).
     pub steps: usize,
+    /// Output classes (the robot action space's size).
     pub classes: usize,
+    /// Nonlinearity after every hidden layer.
     pub activation: Activation,
+    /// Hidden layers, applied to each step (DNN-3-AM, shared weights), the
+    /// last step (DNN-1) or all steps concatenated (DNN-3).
     pub trunk: Vec<Dense>,
     /// The attention scorer `w . h_t + b` (DNN-3-AM only): `hidden x 1`.
     pub attention: Option<Dense>,
@@ -82,7 +88,9 @@ pub struct Net {
 /// the attention over the steps (`batch x steps`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Forward {
+    /// Row-major `batch x classes`; each row sums to 1.
     pub probs: Vec<f32>,
+    /// Row-major `batch x steps`, oldest step first; `None` for the nets without attention.
     pub attention: Option<Vec<f32>>,
 }
 
@@ -208,6 +216,7 @@ impl Net {
             .collect()
     }
 
+    /// The tensors of [`Net::tensors`], in the same order, for the optimizer to update.
     pub fn tensors_mut(&mut self) -> Vec<&mut Vec<f32>> {
         let Net {
             trunk,

@@ -9,8 +9,10 @@ use super::tensor::{T, gemm};
 /// Nonlinearity between dense layers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Activation {
+    /// `max(0, x)`.
     #[default]
     Relu,
+    /// `tanh(x)`, bounded outputs.
     Tanh,
 }
 
@@ -48,15 +50,19 @@ impl Activation {
 /// ONNX `Gemm` takes without a transpose).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Dense {
+    /// Input width.
     pub input: usize,
+    /// Output width.
     pub output: usize,
+    /// Weights, `input x output` row-major.
     pub w: Vec<f32>,
+    /// Biases, `output`.
     pub b: Vec<f32>,
 }
 
 impl Dense {
     /// Glorot & Bengio's normalized initialization (the thesis' "normalized
-    /// initiation" [53]): `w ~ U(-l, l)`, `l = sqrt(6 / (in + out))`, `b = 0`.
+    /// initiation" \[53\]): `w ~ U(-l, l)`, `l = sqrt(6 / (in + out))`, `b = 0`.
     pub fn glorot(input: usize, output: usize, rng: &mut impl Rng) -> Dense {
         let limit = (6.0 / (input + output) as f32).sqrt();
         let w = (0..input * output)

@@ -17,6 +17,8 @@
 //! Architecture invariant: like the rest of the crate, no I/O, no clock, and
 //! every random draw comes from a seeded generator the caller passes in.
 
+#![warn(missing_docs)]
+
 mod adam;
 mod arch;
 mod grads;
@@ -39,22 +41,40 @@ pub use train::{Dataset, EpochReport, TrainConfig, TrainReport, train, train_ste
 /// Everything that can go wrong building, training or running a net.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum NnError {
+    /// The layer sizes, activation or training settings do not make a net.
     #[error("invalid network or training configuration: {0}")]
     Config(String),
+    /// An input or parameter tensor has the wrong number of values.
     #[error("{what} has {got} values, expected {expected}")]
     Shape {
+        /// Which input or parameter.
         what: &'static str,
+        /// Values it should have.
         expected: usize,
+        /// Values it has.
         got: usize,
     },
+    /// An input or parameter is not finite.
     #[error("{0} contains NaN or infinity")]
     NonFinite(&'static str),
+    /// A training label outside the net's classes.
     #[error("label {label} is not below the {classes} classes")]
-    Label { label: u32, classes: usize },
+    Label {
+        /// The label found.
+        label: u32,
+        /// Classes of the net.
+        classes: usize,
+    },
+    /// Nothing to train on.
     #[error("no training samples")]
     Empty,
+    /// The loss became NaN or infinite; the net is unusable.
     #[error("training diverged (non-finite loss) in epoch {epoch}")]
-    Diverged { epoch: usize },
+    Diverged {
+        /// The 1-based epoch.
+        epoch: usize,
+    },
+    /// Building, loading or running the ONNX graph failed.
     #[error("ONNX model: {0}")]
     Onnx(String),
 }

@@ -16,17 +16,23 @@ use super::tensor::argmax;
 /// of sample `i`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Dataset {
+    /// Inputs, `len x steps x dim` row-major.
     pub x: Vec<f32>,
+    /// Class of each sample.
     pub y: Vec<u32>,
+    /// History steps per sample.
     pub steps: usize,
+    /// Width of one step's vector.
     pub dim: usize,
 }
 
 impl Dataset {
+    /// Samples.
     pub fn len(&self) -> usize {
         self.y.len()
     }
 
+    /// No samples.
     pub fn is_empty(&self) -> bool {
         self.y.is_empty()
     }
@@ -42,10 +48,14 @@ impl Dataset {
     }
 }
 
+/// Mini-batch training with early stopping on the validation loss.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
+    /// Adam's step size.
     pub lr: f32,
+    /// Samples per mini-batch.
     pub batch: usize,
+    /// Upper bound on epochs.
     pub max_epochs: usize,
     /// Epochs without a better validation loss before stopping; 0 never stops
     /// early.
@@ -75,20 +85,28 @@ impl Default for TrainConfig {
 pub struct EpochReport {
     /// 1-based.
     pub epoch: usize,
+    /// The configured bound, for progress display.
     pub max_epochs: usize,
     /// Mean mini-batch loss over the epoch.
     pub train_loss: f32,
+    /// Mean cross-entropy on the validation samples, `None` without any.
     pub val_loss: Option<f32>,
+    /// Share of validation samples classified right, `None` without any.
     pub val_accuracy: Option<f32>,
 }
 
+/// What a training run did: per-epoch figures and where it stopped.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainReport {
+    /// Every epoch run, in order.
     pub epochs: Vec<EpochReport>,
     /// Epoch whose weights the net holds after training.
     pub best_epoch: usize,
+    /// Patience ran out before `max_epochs`.
     pub stopped_early: bool,
+    /// Samples trained on.
     pub train_samples: usize,
+    /// Samples held out for validation.
     pub val_samples: usize,
     /// The samples held out for validation (never trained on), so a later
     /// stage can be tuned on points the net has not seen.

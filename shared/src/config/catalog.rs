@@ -70,7 +70,7 @@ pub struct Product {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Catalog {
-    /// `[[feature]]`, at least [`MIN_FEATURES`].
+    /// `[[feature]]`, at least `MIN_FEATURES` (10).
     #[serde(rename = "feature")]
     pub features: Vec<FeatureDef>,
     /// `[[product]]`, at least one.

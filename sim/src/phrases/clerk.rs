@@ -18,9 +18,11 @@ use crate::meaning::clerk as k;
 /// A demonstrator's way of speaking and acting.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Style {
+    /// A short name, written in records as the demonstrator.
     pub id: String,
     /// Acts on yields quickly; a passive clerk waits longer and sometimes not at all.
     pub proactive: bool,
+    /// Opens some answers with "certainly", "of course".
     pub formal: bool,
     /// Chance of adding one or two more facts to a feature statement.
     pub long: f64,

@@ -113,14 +113,17 @@ impl OnnxPredictor {
         })
     }
 
+    /// History steps the graph takes per sample.
     pub fn steps(&self) -> usize {
         self.steps
     }
 
+    /// Width of one step's joint state vector.
     pub fn dim(&self) -> usize {
         self.dim
     }
 
+    /// Output classes.
     pub fn classes(&self) -> usize {
         self.classes
     }
