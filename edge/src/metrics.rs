@@ -24,6 +24,71 @@ pub const UPLINK_REPLIES: &str = "hri_edge_uplink_replies_total";
 pub const COMMANDS: &str = "hri_edge_commands_total";
 /// Model bundles installed from the fleet.
 pub const MODELS_INSTALLED: &str = "hri_edge_models_installed_total";
+/// What the edge refused on security grounds (a bundle or announcement
+/// not signed by a pinned key, a downgrade, a replay), by `reason`.
+pub const SECURITY_REFUSALS: &str = "hri_edge_security_refusals_total";
+
+/// Why the edge refused a bundle or an announcement: the `reason` label
+/// of [`SECURITY_REFUSALS`] (docs/metrics.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refusal {
+    /// No signature where one is required.
+    Unsigned,
+    /// Signed by a key this edge does not pin.
+    UnknownSigner,
+    /// A signature that does not verify: forged or altered.
+    BadSignature,
+    /// Not a well-formed bundle or announcement (bad container, hash, envelope).
+    Malformed,
+    /// A bundle larger than `edge.limits.bundle_bytes`.
+    TooLarge,
+    /// An older version without a signed rollback.
+    Downgrade,
+    /// An announcement older than the highest one followed.
+    Replayed,
+    /// A signed bundle that is not the version asked for.
+    WrongVersion,
+}
+
+impl Refusal {
+    /// The label value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Refusal::Unsigned => "unsigned",
+            Refusal::UnknownSigner => "unknown_signer",
+            Refusal::BadSignature => "bad_signature",
+            Refusal::Malformed => "malformed",
+            Refusal::TooLarge => "too_large",
+            Refusal::Downgrade => "downgrade",
+            Refusal::Replayed => "replayed",
+            Refusal::WrongVersion => "wrong_version",
+        }
+    }
+
+    /// The reason of a signature check that failed.
+    pub fn from_sign(e: &hri_shared::signing::SignError) -> Self {
+        use hri_shared::signing::SignError as S;
+        match e {
+            S::Unsigned(_) => Refusal::Unsigned,
+            S::UnknownSigner { .. } => Refusal::UnknownSigner,
+            S::BadSignature { .. } => Refusal::BadSignature,
+            _ => Refusal::Malformed,
+        }
+    }
+
+    /// The reason of a bundle that did not verify.
+    pub fn from_bundle(e: &hri_shared::bundle::BundleError) -> Self {
+        match e {
+            hri_shared::bundle::BundleError::Signature { source, .. } => Self::from_sign(source),
+            _ => Refusal::Malformed,
+        }
+    }
+}
+
+/// One refusal on security grounds; the caller logs it with its reason.
+pub fn refused(r: Refusal) {
+    metrics::counter!(SECURITY_REFUSALS, "reason" => r.as_str()).increment(1);
+}
 
 /// HELP lines for the exposition; call once after installing a recorder.
 pub fn describe() {
@@ -41,6 +106,10 @@ pub fn describe() {
     describe_counter!(UPLINK_REPLIES, "Learner verdicts on uploaded records.");
     describe_counter!(COMMANDS, "Robot commands published, by verb.");
     describe_counter!(MODELS_INSTALLED, "Model bundles installed from the fleet.");
+    describe_counter!(
+        SECURITY_REFUSALS,
+        "Bundles and rollout announcements refused on security grounds, by reason."
+    );
 }
 
 /// `n` decisions made `seconds` after their message arrived.

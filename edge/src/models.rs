@@ -19,6 +19,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use crate::metrics::{self, Refusal, refused};
 use hri_policies::predict::Runtime;
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::durable;
@@ -128,16 +129,26 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ModelError + '_ {
     }
 }
 
-/// The last good bundle in `dir`, verified; the previous one if the
-/// current no longer verifies; `None` with neither.
-pub fn load_last_good(dir: &Path) -> Option<Installed> {
+/// The last good bundle in `dir`, verified as a fetched one is (signed by
+/// a key in `trust`, then hash and golden inputs); the previous one if the
+/// current does not verify; `None` with neither. A bundle on disk is no
+/// more trusted than one on the network: whoever can write the edge's
+/// data folder (a restored backup, a copied folder, an old install signed
+/// by a key since unpinned) must not choose the model it starts with.
+pub fn load_last_good(dir: &Path, trust: &Trust) -> Option<Installed> {
     for name in [CURRENT, PREVIOUS] {
-        let Ok(bytes) = std::fs::read(dir.join(name)) else {
+        let path = dir.join(name);
+        let Ok(bytes) = std::fs::read(&path) else {
             continue;
         };
+        if let Err(e) = bundle::verify(&bytes, trust) {
+            tracing::warn!("refused the installed bundle {}: {e}", path.display());
+            metrics::refused(Refusal::from_bundle(&e));
+            continue;
+        }
         match Runtime::load(&bytes) {
             Ok((manifest, runtime)) => return Some(Installed { manifest, runtime }),
-            Err(e) => tracing::warn!("{} does not verify: {e}", dir.join(name).display()),
+            Err(e) => tracing::warn!("{} does not verify: {e}", path.display()),
         }
     }
     None
@@ -215,6 +226,11 @@ pub async fn fetch(
             }
         };
         if bytes.len() as u64 > max_bytes {
+            tracing::warn!(
+                "refused a reply to {key}: {} bytes, more than {max_bytes}",
+                bytes.len()
+            );
+            metrics::refused(Refusal::TooLarge);
             refused.push(
                 ModelError::TooLarge {
                     found: bytes.len() as u64,
@@ -227,9 +243,14 @@ pub async fn fetch(
         let bytes = bytes.to_bytes().into_owned();
         match bundle::verify(&bytes, trust) {
             Ok((m, _)) if m.version == version => return Ok(bytes),
-            Ok((m, _)) => refused.push(format!("a reply holds {}", m.version)),
+            Ok((m, _)) => {
+                tracing::warn!("refused a reply to {key}: it holds {}", m.version);
+                metrics::refused(Refusal::WrongVersion);
+                refused.push(format!("a reply holds {}", m.version))
+            }
             Err(e) => {
                 tracing::warn!("refused a reply to {key}: {e}");
+                metrics::refused(Refusal::from_bundle(&e));
                 refused.push(e.to_string());
             }
         }
@@ -321,6 +342,7 @@ async fn follow(
         let Some(ann) = ann else { continue };
         if last_seq.is_some_and(|l| ann.seq < l) {
             tracing::warn!("ignored a replayed rollout announcement (seq {})", ann.seq);
+            refused(Refusal::Replayed);
             status.send_modify(|s| s.ignored += 1);
             continue;
         }
@@ -349,6 +371,7 @@ async fn follow(
                 wanted: want.clone(),
             };
             tracing::warn!("{e}");
+            refused(Refusal::Downgrade);
             status.send_modify(|s| s.last_error = Some(e.to_string()));
             continue;
         }
@@ -388,12 +411,17 @@ fn accept(
     status: &watch::Sender<ReceiverStatus>,
 ) -> Option<Rollout> {
     let res = envelope::decode::<SignedRollout>(bytes)
-        .map_err(|e| e.to_string())
-        .and_then(|s| s.verify(prefix, trust).cloned().map_err(|e| e.to_string()));
+        .map_err(|e| (Refusal::Malformed, e.to_string()))
+        .and_then(|s| {
+            s.verify(prefix, trust)
+                .cloned()
+                .map_err(|e| (Refusal::from_sign(&e), e.to_string()))
+        });
     match res {
         Ok(r) => Some(r),
-        Err(e) => {
-            tracing::warn!("ignored a rollout announcement: {e}");
+        Err((reason, e)) => {
+            tracing::warn!("ignored a rollout announcement ({}): {e}", reason.as_str());
+            refused(reason);
             status.send_modify(|s| {
                 s.last_error = Some(format!("rollout announcement: {e}"));
                 s.ignored += 1;

@@ -57,6 +57,23 @@ pub enum IngestError {
 /// Checks one query: the key is a record key, the payload a valid
 /// record, and the key's store, robot and session agree with its header.
 /// `Err` is the rejection reason sent back.
+/// The security reason of a refusal [`judge`] gave, for the
+/// `hri_fleet_security_refusals_total` counter; `None` for a malformed or
+/// invalid record (counted as `refused` ingest only).
+pub fn security_kind(reason: &str) -> Option<&'static str> {
+    if reason.starts_with(MISMATCH) {
+        Some("not_the_senders")
+    } else if reason.contains("(limits.record_bytes)") {
+        Some("too_large")
+    } else if reason.contains("(limits.actions)") {
+        Some("too_many_actions")
+    } else {
+        None
+    }
+}
+
+const MISMATCH: &str = "key/header mismatch";
+
 pub fn judge(
     keys: &Keys,
     key: &str,
@@ -95,7 +112,7 @@ pub fn judge(
     let h = &session.header;
     let mismatch = |what: &str, key_has: &str, header_has: &str| {
         Err(format!(
-            "key/header mismatch: the key names {what} {key_has:?}, the header {header_has:?}"
+            "{MISMATCH}: the key names {what} {key_has:?}, the header {header_has:?}"
         ))
     };
     if h.store != k.store {
@@ -216,6 +233,9 @@ async fn handle_batch(
             }
             Err(reason) => {
                 tracing::warn!("rejected {key}: {reason}");
+                if let Some(kind) = security_kind(&reason) {
+                    crate::metrics::security_refused(kind);
+                }
                 let reply = IngestReply::Rejected {
                     reason: reason.clone(),
                 };
@@ -348,5 +368,12 @@ mod tests {
         };
         let reason = super::judge(&keys, &key, Some(&payload), &few).unwrap_err();
         assert!(reason.contains("limits.actions"), "{reason}");
+        assert_eq!(security_kind(&reason), Some("too_many_actions"));
+        let big = super::judge(&keys, &key, Some(&payload), &small).unwrap_err();
+        assert_eq!(security_kind(&big), Some("too_large"));
+        let other = judge(&keys, &other, Some(&envelope::encode(&s))).unwrap_err();
+        assert_eq!(security_kind(&other), Some("not_the_senders"));
+        let garbage = judge(&keys, &key, Some(b"garbage")).unwrap_err();
+        assert_eq!(security_kind(&garbage), None);
     }
 }

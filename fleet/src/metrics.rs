@@ -28,6 +28,13 @@ pub const TRIAL: &str = "hri_fleet_rollout_trial_version";
 pub const CANARIES: &str = "hri_fleet_rollout_canaries";
 /// The sequence number of the last announcement.
 pub const SEQ: &str = "hri_fleet_rollout_seq";
+/// What the learner refused on security grounds, by `reason`:
+/// `not_the_senders` (a record whose header names another store, robot or
+/// session than its key, i.e. than the sender's identity), `too_large`
+/// (`limits.record_bytes`), `too_many_actions` (`limits.actions`),
+/// `status_not_its_robot` (a status answering for another robot than its
+/// key's).
+pub const SECURITY_REFUSALS: &str = "hri_fleet_security_refusals_total";
 
 /// HELP lines for the exposition; call once after installing a recorder.
 pub fn describe() {
@@ -52,6 +59,15 @@ pub fn describe() {
     describe_gauge!(TRIAL, "Number of the version on trial (0: stable).");
     describe_gauge!(CANARIES, "Robots the version on trial runs on.");
     describe_gauge!(SEQ, "Sequence number of the last rollout announcement.");
+    describe_counter!(
+        SECURITY_REFUSALS,
+        "Records and statuses refused on security grounds, by reason."
+    );
+}
+
+/// One refusal on security grounds; the caller logs it with its reason.
+pub fn security_refused(reason: &'static str) {
+    metrics::counter!(SECURITY_REFUSALS, "reason" => reason).increment(1);
 }
 
 /// One ingest answer.

@@ -51,13 +51,20 @@ pub async fn statuses(
     };
     let mut out = Vec::new();
     while let Ok(r) = replies.recv_async().await {
-        if let Ok(s) = r.result()
-            && let Ok(st) = serde_json::from_slice::<RobotStatus>(&s.payload().to_bytes())
-            && s.key_expr()
-                .as_str()
-                .ends_with(&format!("/{}/{}/status", st.store, st.robot))
-        {
+        let Ok(s) = r.result() else { continue };
+        let Ok(st) = serde_json::from_slice::<RobotStatus>(&s.payload().to_bytes()) else {
+            continue;
+        };
+        let key = s.key_expr().as_str();
+        if key.ends_with(&format!("/{}/{}/status", st.store, st.robot)) {
             out.push(st);
+        } else {
+            tracing::warn!(
+                "refused a status on {key}: it speaks for {}/{}",
+                st.store,
+                st.robot
+            );
+            crate::metrics::security_refused("status_not_its_robot");
         }
     }
     out

@@ -26,6 +26,8 @@ pub enum RegistryError {
         version: String,
         source: bundle::BundleError,
     },
+    #[error("re-signing needs the learner's signing key (signing_key in the fleet config)")]
+    NoSigner,
 }
 
 #[derive(Debug, Clone)]
@@ -128,6 +130,38 @@ impl Registry {
         })
     }
 
+    /// After a key rotation: every stored bundle signed anew with the
+    /// registry's (new) key, so a rollback to it installs on edges that
+    /// pin only the new key. Each must first verify with a key of
+    /// `previous` (the keys pinned before the rotation): a file altered on
+    /// the learner's disk is refused, not laundered by a fresh signature.
+    /// Returns the versions re-signed; the first refusal stops it, naming
+    /// the version, with the ones before it already re-signed (running it
+    /// again is harmless: a bundle already signed by the new key passes
+    /// when `previous` pins it too).
+    pub fn resign_all(
+        &self,
+        previous: &hri_shared::signing::Trust,
+    ) -> Result<Vec<String>, RegistryError> {
+        let signer = self.signer.as_ref().ok_or(RegistryError::NoSigner)?;
+        let mut done = Vec::new();
+        for n in self.versions()? {
+            let version = format!("v{n}");
+            let bytes = self.get(&version)?;
+            let err = |source| RegistryError::Bundle {
+                version: version.clone(),
+                source,
+            };
+            bundle::verify(&bytes, previous).map_err(err)?;
+            let signed = bundle::sign(&bytes, signer).map_err(err)?;
+            let path = self.path(&version);
+            durable::write_atomic(&path, &signed)
+                .map_err(|source| RegistryError::Io { path, source })?;
+            done.push(version);
+        }
+        Ok(done)
+    }
+
     /// The manifest of a stored version, for listings.
     pub fn manifest(&self, version: &str) -> Option<Manifest> {
         bundle::manifest(&self.get(version).ok()?).ok()
@@ -155,5 +189,52 @@ mod tests {
         assert!(r.contains("v1") && !r.contains("v3"));
         assert_eq!(version_number("v01"), None);
         assert_eq!(version_number("v0"), None);
+    }
+
+    #[test]
+    fn resigning_moves_every_bundle_to_the_new_key_and_refuses_altered_ones() {
+        use hri_shared::signing::Trust;
+        let dir = tempfile::tempdir().unwrap();
+        let (old, new) = (Signer::from_seed([1; 32]), Signer::from_seed([2; 32]));
+        let manifest = Manifest {
+            version: "v1".into(),
+            predictor: "nb-1".into(),
+            body_schema: 1,
+            body_sha256: String::new(),
+            body_len: 0,
+            sessions: 1,
+            stores: vec!["store-a".into()],
+            decision_points: 1,
+            classes: 2,
+            seed: 1,
+            metrics: Default::default(),
+            run: None,
+            data_sha256: None,
+        };
+        let plain = bundle::encode(&manifest, b"body");
+        let old_key = old.public();
+        let r = Registry::open(dir.path())
+            .unwrap()
+            .with_signer(Some(Arc::new(old)));
+        r.put("v1", &plain).unwrap();
+        r.put("v2", &plain).unwrap();
+        let (old_only, new_only) = (Trust::new(vec![old_key]), Trust::new(vec![new.public()]));
+        assert!(bundle::verify(&r.get("v1").unwrap(), &new_only).is_err());
+        let rotated = r.clone().with_signer(Some(Arc::new(new)));
+        assert_eq!(rotated.resign_all(&old_only).unwrap(), ["v1", "v2"]);
+        for v in ["v1", "v2"] {
+            let b = rotated.get(v).unwrap();
+            assert!(bundle::verify(&b, &new_only).is_ok(), "{v}");
+            assert!(bundle::verify(&b, &old_only).is_err(), "{v}");
+        }
+        // A bundle changed on disk (here: not signed by a previous key) is
+        // refused, by version.
+        std::fs::write(r.path("v3"), &plain).unwrap();
+        let e = rotated.resign_all(&new_only).unwrap_err().to_string();
+        assert!(e.contains("v3") && e.contains("not signed"), "{e}");
+        assert!(matches!(
+            Registry::open(dir.path()).unwrap().resign_all(&old_only),
+            Err(RegistryError::NoSigner)
+        ));
     }
 }

@@ -38,6 +38,9 @@ pub struct FleetIdentities {
     pub operators: Vec<String>,
     /// Store ids, each also the username of that shop's agents and bridges.
     pub stores: Vec<String>,
+    /// Links are mutual TLS: a subject then also needs the certificate
+    /// whose common name is its username (both must match).
+    pub tls: bool,
 }
 
 impl FleetIdentities {
@@ -49,7 +52,14 @@ impl FleetIdentities {
             learner: "learner".to_owned(),
             operators: vec!["operator".to_owned()],
             stores: stores.iter().map(|s| (*s).to_owned()).collect(),
+            tls: false,
         }
+    }
+
+    /// The same identities over mutual TLS ([`Self::tls`]).
+    pub fn with_tls(mut self, tls: bool) -> Self {
+        self.tls = tls;
+        self
     }
 
     /// The `access_control` object of the router's Zenoh config.
@@ -70,9 +80,10 @@ impl FleetIdentities {
                 &[format!("{p}/fleet/admin/*")],
             ),
         ];
+        let tls = self.tls;
         let mut subjects = vec![
-            subject("learner", std::slice::from_ref(&self.learner)),
-            subject("operators", &self.operators),
+            subject("learner", std::slice::from_ref(&self.learner), tls),
+            subject("operators", &self.operators, tls),
         ];
         let mut policies = vec![
             policy("learner", &["learner"], &["learner"]),
@@ -84,7 +95,7 @@ impl FleetIdentities {
         ];
         if !self.stores.is_empty() {
             rules.extend(shop_common_rules(p));
-            subjects.push(subject("shops", &self.stores));
+            subjects.push(subject("shops", &self.stores, tls));
             policies.push(policy(
                 "shops",
                 &["shop-in-fleet", "shop-out-fleet", "shop-out-learner"],
@@ -92,7 +103,7 @@ impl FleetIdentities {
             ));
         }
         for s in &self.stores {
-            let (r, sub, pol) = store_entries(p, s);
+            let (r, sub, pol) = store_entries(p, s, tls);
             rules.extend(r);
             subjects.push(sub);
             policies.push(pol);
@@ -144,14 +155,14 @@ fn shop_common_rules(p: &str) -> Vec<Value> {
 }
 
 /// One shop's own entries: everything under `<p>/<store>/**`, both ways,
-/// for the username `store`. `hri keys new-site` prints these for a new
-/// shop.
-pub fn store_entries(prefix: &str, store: &str) -> (Vec<Value>, Value, Value) {
+/// for the username `store` (and with `tls`, the certificate named
+/// `store`). `hri keys new-site` prints these for a new shop.
+pub fn store_entries(prefix: &str, store: &str, tls: bool) -> (Vec<Value>, Value, Value) {
     let own = [format!("{prefix}/{store}/**")];
     let id = format!("shop-{store}");
     let rule_id = format!("{id}-own");
     let rules = vec![rule(&rule_id, "ingress_egress", ALL, &own)];
-    let sub = subject(&id, &[store.to_owned()]);
+    let sub = subject(&id, &[store.to_owned()], tls);
     let pol = policy(&id, &[&rule_id], &[&id]);
     (rules, sub, pol)
 }
@@ -171,8 +182,13 @@ fn rule(id: &str, flows: &str, messages: &[&str], keys: &[String]) -> Value {
     })
 }
 
-fn subject(id: &str, usernames: &[String]) -> Value {
-    json!({ "id": id, "usernames": usernames })
+/// Zenoh matches a subject when every property it lists matches the link,
+/// so with `tls` a link needs both the name's password and its certificate.
+fn subject(id: &str, usernames: &[String], tls: bool) -> Value {
+    match tls {
+        true => json!({ "id": id, "usernames": usernames, "cert_common_names": usernames }),
+        false => json!({ "id": id, "usernames": usernames }),
+    }
 }
 
 fn policy(id: &str, rules: &[&str], subjects: &[&str]) -> Value {
@@ -210,7 +226,7 @@ mod tests {
         );
         let text = std::fs::read_to_string(path).unwrap();
         let body: Value = serde_json::from_str(text.split_once('\n').unwrap().1).unwrap();
-        let ids = FleetIdentities::demo("hri", &["store-a", "store-b", "store-c"]);
+        let ids = FleetIdentities::demo("hri", &["store-a", "store-b", "store-c"]).with_tls(true);
         assert_eq!(
             body["access_control"],
             ids.access_control(),

@@ -10,6 +10,7 @@
 pub mod acl;
 pub mod credentials;
 pub mod site;
+pub mod tls;
 
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 
@@ -41,7 +42,7 @@ pub fn zenoh_config(
             .map_err(|e| err(e.to_string()));
     };
     let mut cfg = zenoh::Config::from_file(file).map_err(|e| err(e.to_string()))?;
-    resolve_dictionary(&mut cfg, file).map_err(err)?;
+    resolve_paths(&mut cfg, file).map_err(err)?;
     for (key, value) in zenoh_settings(endpoints, mode) {
         let empty_list = value.as_array().is_some_and(Vec::is_empty);
         if empty_list && key.ends_with("/endpoints") {
@@ -53,33 +54,47 @@ pub fn zenoh_config(
     Ok(cfg)
 }
 
-/// Zenoh reads a router's `dictionary_file` relative to the process's
-/// working directory; `hri` reads it relative to the config file, like
-/// every other path in its configuration, so a shipped config works from
-/// any directory.
-fn resolve_dictionary(cfg: &mut zenoh::Config, file: &std::path::Path) -> Result<(), String> {
-    const KEY: &str = "transport/auth/usrpwd/dictionary_file";
-    let value = cfg.get_json(KEY).map_err(|e| format!("{KEY}: {e}"))?;
-    let Ok(Some(path)) = serde_json::from_str::<Option<String>>(&value) else {
-        return Ok(());
-    };
-    let path = std::path::Path::new(&path);
-    if path.is_absolute() {
-        return Ok(());
+/// The file paths a Zenoh config may hold: the router's user/password
+/// dictionary and the TLS certificates and keys.
+const PATH_KEYS: &[&str] = &[
+    "transport/auth/usrpwd/dictionary_file",
+    "transport/link/tls/root_ca_certificate",
+    "transport/link/tls/listen_certificate",
+    "transport/link/tls/listen_private_key",
+    "transport/link/tls/connect_certificate",
+    "transport/link/tls/connect_private_key",
+];
+
+/// Zenoh reads the files a config names relative to the process's working
+/// directory; `hri` reads them relative to the config file, like every
+/// other path in its configuration, so a shipped config works from any
+/// directory. A named file that is not there is an error here, naming the
+/// setting, rather than a link that silently never comes up.
+fn resolve_paths(cfg: &mut zenoh::Config, file: &std::path::Path) -> Result<(), String> {
+    for key in PATH_KEYS {
+        let value = cfg.get_json(key).map_err(|e| format!("{key}: {e}"))?;
+        let Ok(Some(path)) = serde_json::from_str::<Option<String>>(&value) else {
+            continue;
+        };
+        let path = std::path::Path::new(&path);
+        let full = match path.is_absolute() {
+            true => path.to_owned(),
+            false => file
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(path),
+        };
+        if !full.is_file() {
+            return Err(format!(
+                "{key}: expected a file at {}, which is not a file",
+                full.display()
+            ));
+        }
+        let full = serde_json::Value::from(full.to_string_lossy().into_owned());
+        cfg.insert_json5(key, &full.to_string())
+            .map_err(|e| format!("{key}: {e}"))?;
     }
-    let full = file
-        .parent()
-        .unwrap_or(std::path::Path::new("."))
-        .join(path);
-    if !full.is_file() {
-        return Err(format!(
-            "{KEY}: expected the user:password file at {}, which is not a file",
-            full.display()
-        ));
-    }
-    let full = serde_json::Value::from(full.to_string_lossy().into_owned());
-    cfg.insert_json5(KEY, &full.to_string())
-        .map_err(|e| format!("{KEY}: {e}"))
+    Ok(())
 }
 
 /// A session could not be configured or opened.

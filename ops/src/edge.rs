@@ -119,8 +119,15 @@ fn load_model(path: &Path) -> Result<(String, Runtime)> {
 }
 
 /// The last good bundle kept on disk, else the configured file.
-fn starting_model(models: &Path, fallback: Option<&Path>) -> Result<Option<(String, Runtime)>> {
-    if let Some(i) = load_last_good(models) {
+/// The installed one is verified against the pinned learner keys, as a
+/// fetched one is; the configured file is the operator's own choice (a
+/// model `hri train` wrote, unsigned) and is only checked for integrity.
+fn starting_model(
+    models: &Path,
+    trust: &Trust,
+    fallback: Option<&Path>,
+) -> Result<Option<(String, Runtime)>> {
+    if let Some(i) = load_last_good(models, trust) {
         return Ok(Some((i.manifest.version, i.runtime)));
     }
     fallback.map(load_model).transpose()
@@ -177,8 +184,9 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
         );
     }
     let models_dir = dir.join("models");
+    let trust = Trust::load(&cfg.learner_keys).context("edge.learner_keys")?;
     let model = if cfg.mode == EdgeMode::Serve {
-        starting_model(&models_dir, cfg.model.as_deref())?
+        starting_model(&models_dir, &trust, cfg.model.as_deref())?
     } else {
         None
     };
@@ -205,7 +213,6 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
         record_id_seed: None,
     };
     let keys = Keys::new(&cfg.prefix)?;
-    let trust = Trust::load(&cfg.learner_keys).context("edge.learner_keys")?;
     if trust.is_empty() {
         eprintln!(
             "warning: no edge.learner_keys in {}: models from the fleet will be refused",
@@ -289,6 +296,7 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
                 outbox.clone(),
                 log_dir.clone(),
                 models_dir.clone(),
+                trust.clone(),
             ));
         }
         let wiring = Wiring {
@@ -334,7 +342,13 @@ async fn twin(cfg: &EdgeConfig, keys: &Keys, store: &str) -> Result<Option<Strin
 
 /// A long-running agent says what it has done so far, from what is on
 /// disk: visit logs, the outbox, the installed model.
-async fn progress(every: Duration, outbox: Outbox, logs: Option<PathBuf>, models: PathBuf) {
+async fn progress(
+    every: Duration,
+    outbox: Outbox,
+    logs: Option<PathBuf>,
+    models: PathBuf,
+    trust: Trust,
+) {
     let mut tick = tokio::time::interval(every);
     tick.tick().await;
     loop {
@@ -342,7 +356,8 @@ async fn progress(every: Duration, outbox: Outbox, logs: Option<PathBuf>, models
         let visits = logs.as_deref().map_or("-".to_owned(), |d| {
             mcap_files(&[d.to_owned()]).map_or("-".to_owned(), |f| f.len().to_string())
         });
-        let model = load_last_good(&models).map_or("none".to_owned(), |i| i.manifest.version);
+        let model =
+            load_last_good(&models, &trust).map_or("none".to_owned(), |i| i.manifest.version);
         println!(
             "progress: visit logs {visits}, records waiting in the outbox {}, model {model}",
             outbox.depth()

@@ -75,6 +75,16 @@ enum FleetCommand {
     },
     /// End a trial, or return everyone to the previous production version.
     Rollback(Remote),
+    /// After rotating the learner's key (docs/bundle.md, "Keys"): sign
+    /// every registered bundle anew with the config's `signing_key`, so a
+    /// rollback to one installs on edges that pin only the new key. Each
+    /// must verify with a `--previous-key` first. Run it with the learner
+    /// stopped.
+    Resign {
+        /// A public key pinned before the rotation (`learner.pub`); repeatable.
+        #[arg(long = "previous-key", required = true)]
+        previous_key: Vec<PathBuf>,
+    },
 }
 
 /// Which sessions `fleet sessions --source` lists.
@@ -148,7 +158,33 @@ pub fn run(args: &FleetArgs) -> Result<ExitCode> {
             remote(&cfg, r, "rollout", Some(serde_json::to_value(req)?))
         }
         Some(FleetCommand::Rollback(r)) => remote(&cfg, r, "rollback", None),
+        Some(FleetCommand::Resign { previous_key }) => resign(&cfg, previous_key),
     }
+}
+
+fn resign(cfg: &FleetConfig, previous: &[PathBuf]) -> Result<ExitCode> {
+    let Some(key) = &cfg.signing_key else {
+        anyhow::bail!("re-signing needs signing_key in the fleet config: the new key's secret");
+    };
+    let signer = hri_shared::signing::Signer::load(key).context("signing_key")?;
+    let trust = hri_shared::signing::Trust::load(previous).context("--previous-key")?;
+    let public = signer.public();
+    let reg = hri_fleet::registry::Registry::open(&cfg.data_dir)?
+        .with_signer(Some(std::sync::Arc::new(signer)));
+    let done = reg.resign_all(&trust)?;
+    if crate::output::json() {
+        crate::output::print_json(
+            "hri.cli.fleet-resign/1",
+            &serde_json::json!({ "key": public.to_string(), "resigned": done }),
+        );
+    } else {
+        println!(
+            "re-signed {} bundle(s) with key {public}: {}",
+            done.len(),
+            done.join(", ")
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn remote(

@@ -33,20 +33,26 @@ pub enum KeysCommand {
         stores: Vec<String>,
         #[arg(long, default_value = "var/secure")]
         out: PathBuf,
-        /// Where the router listens and everyone connects.
-        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        /// Where the router listens and everyone connects; `tls/` (the
+        /// default) also makes the fleet's CA and a certificate per
+        /// identity (mutual TLS), `tcp/` user/password only.
+        #[arg(long, default_value = "tls/127.0.0.1:7448")]
         router: String,
         #[arg(long, default_value = "hri")]
         prefix: String,
     },
     /// One new shop's identity: `<out>/<store>.json5` with a fresh
-    /// password, and the lines to add to the router's files.
+    /// password (and with a `tls/` router, the shop's certificate signed
+    /// by the fleet CA), and the lines to add to the router's files.
     NewSite {
         store: String,
         #[arg(long, default_value = "var/secure")]
         out: PathBuf,
-        #[arg(long, default_value = "tcp/127.0.0.1:7448")]
+        #[arg(long, default_value = "tls/127.0.0.1:7448")]
         router: String,
+        /// The folder of the fleet CA (`ca.cert.pem`, `ca.key.pem`); `--out` by default.
+        #[arg(long)]
+        ca: Option<PathBuf>,
         #[arg(long, default_value = "hri")]
         prefix: String,
     },
@@ -79,6 +85,12 @@ pub fn run(c: KeysCommand) -> Result<ExitCode> {
                 f.learner.display(),
                 f.operator.display()
             );
+            if let Some(ca) = &f.ca {
+                println!(
+                    "fleet CA {} (its key ca.key.pem beside it issues new sites: keep it off the shops)",
+                    ca.display()
+                );
+            }
             for (s, p) in &f.stores {
                 println!("{s}: {}", p.display());
             }
@@ -88,9 +100,14 @@ pub fn run(c: KeysCommand) -> Result<ExitCode> {
             store,
             out,
             router,
+            ca,
             prefix,
         } => {
-            print!("{}", crate::site::new_site(&out, &prefix, &store, &router)?);
+            let ca = ca.unwrap_or_else(|| out.clone());
+            print!(
+                "{}",
+                crate::site::new_site(&out, &prefix, &store, &router, &ca)?
+            );
             Ok(ExitCode::SUCCESS)
         }
     }

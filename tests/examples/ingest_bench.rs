@@ -9,12 +9,13 @@
 //! with no network at all; that is the ceiling of a store that flushes
 //! every record on its own, which the learner's did before group commit.
 //!
-//! `cargo run -p hri-tests --example ingest_bench -- [edges] [records per edge] [actions per record] [--link direct|router|secured] [--compare]`
+//! `cargo run -p hri-tests --example ingest_bench -- [edges] [records per edge] [actions per record] [--link direct|router|secured|tls] [--compare]`
 //!
 //! `--link`: edges straight to the learner (default), or through a site
-//! router, open or secured (identities and access control as
-//! `configs/secure/` ships them). `--compare`: router, then secured, in
-//! the same run, and the ratio.
+//! router, open, secured (user/password identities and access control
+//! over TCP) or secured over mutual TLS (as `configs/secure/` ships it).
+//! `--compare`: router, secured, then TLS, in the same run, and the
+//! ratios: what access control costs, and what TLS costs on top.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -35,11 +36,14 @@ async fn main() {
     let rate = if args.iter().any(|a| a == "--compare") {
         let open = run(Link::Router, edges, per_edge, actions).await;
         let secured = run(Link::Secured, edges, per_edge, actions).await;
+        let tls = run(Link::Tls, edges, per_edge, actions).await;
         println!(
-            "secured / open router: {:.2} x the actions/s",
-            secured / open
+            "secured / open router: {:.2} x the actions/s; TLS / secured: {:.2} x; TLS / open: {:.2} x",
+            secured / open,
+            tls / secured,
+            tls / open
         );
-        secured
+        tls
     } else {
         run(Link::from_args(&args), edges, per_edge, actions).await
     };

@@ -4,11 +4,11 @@
 //! install it on disk. Prints the time from the announcement until the
 //! first, median and last edge has it installed.
 //!
-//! `cargo run -p hri-tests --example rollout_bench -- [edges] [sessions to fit on] [--link direct|router|secured] [--compare]`
+//! `cargo run -p hri-tests --example rollout_bench -- [edges] [sessions to fit on] [--link direct|router|secured|tls] [--compare]`
 //!
 //! `--link` and `--compare` as in `ingest_bench`: `--compare` measures
-//! through an open router, then a secured one, in the same run, with the
-//! same bundle.
+//! through an open router, a secured one, then a secured one over mutual
+//! TLS, in the same run, with the same bundle.
 
 use std::time::{Duration, Instant};
 
@@ -46,9 +46,12 @@ async fn main() {
     if args.iter().any(|a| a == "--compare") {
         let open = run(Link::Router, edges, &bytes).await;
         let secured = run(Link::Secured, edges, &bytes).await;
+        let tls = run(Link::Tls, edges, &bytes).await;
         println!(
-            "secured / open router: {:.2} x the time to the last edge",
-            secured / open
+            "time to the last edge: secured / open router {:.2} x; TLS / secured {:.2} x; TLS / open {:.2} x",
+            secured / open,
+            tls / secured,
+            tls / open
         );
     } else {
         run(Link::from_args(&args), edges, &bytes).await;

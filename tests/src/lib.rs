@@ -22,6 +22,11 @@ pub fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
+/// A TLS endpoint on loopback (the certificates' name is `127.0.0.1`).
+pub fn tls_endpoint(port: u16) -> String {
+    format!("tls/127.0.0.1:{port}")
+}
+
 /// A learner listening on `port`, keeping its data in `data_dir`, with a
 /// fresh signing key ([`trust_of`] is what its edges pin).
 pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
@@ -150,12 +155,15 @@ pub enum Link {
     /// Through a site router, anyone admitted.
     Router,
     /// Through a site router with user/password identities and the
-    /// fleet's access control, as `configs/secure/` ships it.
+    /// fleet's access control, over plain TCP.
     Secured,
+    /// [`Link::Secured`] over mutual TLS with the fleet's certificates, as
+    /// `configs/secure/` ships it.
+    Tls,
 }
 
 impl Link {
-    /// `--link direct|router|secured` among `args` (default `direct`).
+    /// `--link direct|router|secured|tls` among `args` (default `direct`).
     pub fn from_args(args: &[String]) -> Link {
         match args
             .iter()
@@ -166,7 +174,10 @@ impl Link {
             None | Some("direct") => Link::Direct,
             Some("router") => Link::Router,
             Some("secured") => Link::Secured,
-            Some(other) => panic!("--link: expected direct, router or secured, found {other:?}"),
+            Some("tls") => Link::Tls,
+            Some(other) => {
+                panic!("--link: expected direct, router, secured or tls, found {other:?}")
+            }
         }
     }
 }
@@ -176,6 +187,7 @@ impl Link {
 pub struct Meeting {
     link: Link,
     port: u16,
+    endpoint: String,
     files: Option<hri_net::site::FleetFiles>,
     /// The router's session, kept open for the run.
     pub router: Option<zenoh::Session>,
@@ -186,8 +198,12 @@ impl Meeting {
     /// when secured (files under `dir`).
     pub async fn start(link: Link, dir: &Path, stores: &[&str]) -> Meeting {
         let port = free_port();
-        let files = (link == Link::Secured).then(|| {
-            hri_net::site::write_fleet(&dir.join("secure"), "hri", stores, &endpoint(port))
+        let ep = match link {
+            Link::Tls => tls_endpoint(port),
+            _ => endpoint(port),
+        };
+        let files = matches!(link, Link::Secured | Link::Tls).then(|| {
+            hri_net::site::write_fleet(&dir.join("secure"), "hri", stores, &ep)
                 .expect("the fleet's identities")
         });
         let router = match link {
@@ -195,7 +211,7 @@ impl Meeting {
             _ => Some(
                 hri_net::open_router_with(&ZenohEndpoints {
                     config: files.as_ref().map(|f| f.router.clone()),
-                    ..ZenohEndpoints::listening(&[endpoint(port)])
+                    ..ZenohEndpoints::listening(std::slice::from_ref(&ep))
                 })
                 .await
                 .expect("the router"),
@@ -204,6 +220,7 @@ impl Meeting {
         Meeting {
             link,
             port,
+            endpoint: ep,
             files,
             router,
         }
@@ -215,7 +232,7 @@ impl Meeting {
         if self.link != Link::Direct {
             c.zenoh = ZenohEndpoints {
                 config: self.files.as_ref().map(|f| f.learner.clone()),
-                ..ZenohEndpoints::connecting(&[endpoint(self.port)])
+                ..ZenohEndpoints::connecting(std::slice::from_ref(&self.endpoint))
             };
             c.mode = ZenohMode::Client;
         }
@@ -232,7 +249,7 @@ impl Meeting {
         });
         let e = ZenohEndpoints {
             config,
-            ..ZenohEndpoints::connecting(&[endpoint(self.port)])
+            ..ZenohEndpoints::connecting(std::slice::from_ref(&self.endpoint))
         };
         hri_net::open(&e).await.expect("an edge session")
     }

@@ -1,6 +1,7 @@
-//! The fleet secured as shipped (`configs/secure/`: the router's
-//! user/password dictionary and access control, one identity file per
-//! process), attacked over real Zenoh on loopback: a shop cannot write
+//! The fleet secured as shipped (`configs/secure/`: mutual TLS with the
+//! fleet CA's certificates, the router's user/password dictionary and
+//! access control, one identity file per process), attacked over real
+//! Zenoh on loopback (`tls/127.0.0.1:PORT`): a shop cannot write
 //! another shop's records; an anonymous client or a shop cannot call
 //! admin, announce a rollout or answer a model fetch; a spoofed canary
 //! (liveliness token and status for another shop's robot) is not seen by
@@ -32,7 +33,7 @@ fn shipped(name: &str) -> PathBuf {
 async fn router(port: u16) -> zenoh::Session {
     let e = ZenohEndpoints {
         config: Some(shipped("router.json5")),
-        ..ZenohEndpoints::listening(&[endpoint(port)])
+        ..ZenohEndpoints::listening(&[tls_endpoint(port)])
     };
     hri_net::open_router_with(&e)
         .await
@@ -43,7 +44,7 @@ async fn router(port: u16) -> zenoh::Session {
 fn as_identity(who: Option<&str>, port: u16) -> ZenohEndpoints {
     ZenohEndpoints {
         config: who.map(|w| shipped(&format!("{w}.json5"))),
-        ..ZenohEndpoints::connecting(&[endpoint(port)])
+        ..ZenohEndpoints::connecting(&[tls_endpoint(port)])
     }
 }
 
@@ -368,9 +369,10 @@ async fn the_official_python_client_is_refused_too() {
     let creds = &b["transport"]["auth"]["usrpwd"];
     let args = [
         script.to_owned(),
-        endpoint(port),
+        tls_endpoint(port),
         creds["user"].as_str().unwrap().to_owned(),
         creds["password"].as_str().unwrap().to_owned(),
+        shipped("").to_string_lossy().into_owned(),
     ];
     let out = tokio::task::spawn_blocking(move || {
         std::process::Command::new("python3").args(args).output()

@@ -59,7 +59,7 @@ async fn robot(port: u16, name: &str, dir: &std::path::Path, trust: Trust) -> Ro
     let keys = Keys::default();
     let board = StatusBoard::new("store-a", name);
     board.set_mode("serving");
-    let last = load_last_good(dir);
+    let last = load_last_good(dir, &trust);
     board.set_model_version(last.as_ref().map(|i| i.manifest.version.as_str()));
     let server = StatusServer::start(&session, &keys, Arc::clone(&board))
         .await
@@ -187,7 +187,7 @@ async fn retrain_register_canary_everyone_and_rollback() {
 
     // A late joiner asks for the announcement and the bundle; the kept
     // bundle verifies.
-    assert!(load_last_good(&dir.path().join("r1")).is_some());
+    assert!(load_last_good(&dir.path().join("r1"), &trust_of(&cfg)).is_some());
 
     clock.advance(31.0);
     assert!(wait_until(LIMIT, || runs(&r2).as_deref() == Some("v1")).await);

@@ -63,7 +63,7 @@ pub struct DemoArgs {
     canary_window: u64,
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// No identities: a router without authentication or access control
+    /// No identities: a router on plain TCP without authentication or access control
     /// (the demo is secured by default, `docs/security.md`).
     #[arg(long)]
     insecure: bool,
@@ -138,9 +138,15 @@ pub fn run_demo(mut a: DemoArgs) -> Result<ExitCode> {
 
 async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>> {
     let port = free_port()?;
-    let ep = format!("tcp/127.0.0.1:{port}");
+    // Secured, every link is mutual TLS: the router shows its certificate
+    // and admits only certificates of the demo's own CA.
+    let ep = match a.insecure {
+        true => format!("tcp/127.0.0.1:{port}"),
+        false => format!("tls/127.0.0.1:{port}"),
+    };
     // Identities of the demo's own, as `hri keys new-fleet` makes them:
-    // the router admits only these users and binds each to its keys.
+    // the router admits only these users and certificates and binds each
+    // to its keys.
     let secure = match a.insecure {
         true => None,
         false => Some(crate::site::write_fleet(
@@ -159,7 +165,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         .with_context(|| format!("starting the embedded router on {ep}"))?;
     match &secure {
         Some(f) => say!(
-            "router listening on {ep}, with user/password and access control ({})",
+            "router listening on {ep}, with mutual TLS, user/password and access control ({})",
             f.router.display()
         ),
         None => say!("router listening on {ep}, insecure: anyone may connect"),
@@ -256,7 +262,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     let sp = spinner("waiting for every shop to install it");
     for s in &shops {
         let models = s.dir.join("models");
-        while load_last_good(&models).is_none_or(|i| i.manifest.version != version) {
+        while load_last_good(&models, &trust).is_none_or(|i| i.manifest.version != version) {
             tokio::time::sleep(Duration::from_millis(300)).await;
         }
     }
@@ -269,7 +275,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
     );
     let mut rows = Vec::new();
     for (k, s) in shops.iter().enumerate() {
-        let m = serve_shop(a, s, &keys, k as u64, out).await?;
+        let m = serve_shop(a, s, &keys, &trust, k as u64, out).await?;
         rows.push(Row {
             store: s.store.store.clone(),
             name: s.store.name.clone(),

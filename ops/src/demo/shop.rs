@@ -119,10 +119,11 @@ pub(super) async fn serve_shop(
     a: &DemoArgs,
     s: &Shop,
     keys: &Keys,
+    trust: &hri_shared::signing::Trust,
     k: u64,
     out: &Path,
 ) -> Result<Measures> {
-    let inst = load_last_good(&s.dir.join("models")).context("no installed model")?;
+    let inst = load_last_good(&s.dir.join("models"), trust).context("no installed model")?;
     let store = s.store.clone();
     let outbox = s.outbox.clone();
     let keys = keys.clone();
