@@ -4,8 +4,17 @@ Zenoh JSON5 config file that carries credentials (user/password, TLS).
 The flags are applied over the file, as `[zenoh] config` works in hri."""
 
 import json
+import os
 
 import zenoh
+
+# The files a config may name; hri reads them relative to the config file
+# (Zenoh itself: relative to the working directory), and so does this.
+PATH_KEYS = [
+    "transport/link/tls/root_ca_certificate",
+    "transport/link/tls/connect_certificate",
+    "transport/link/tls/connect_private_key",
+]
 
 
 def add_arguments(parser):
@@ -19,6 +28,12 @@ def add_arguments(parser):
 
 def open_session(args):
     conf = zenoh.Config.from_file(args.config) if args.config else zenoh.Config()
+    if args.config:
+        folder = os.path.dirname(os.path.abspath(args.config))
+        for key in PATH_KEYS:
+            path = json.loads(conf.get_json(key))
+            if path and not os.path.isabs(path):
+                conf.insert_json5(key, json.dumps(os.path.join(folder, path)))
     conf.insert_json5("mode", json.dumps("peer"))
     if args.connect:
         conf.insert_json5("connect/endpoints", json.dumps(args.connect))
