@@ -43,7 +43,8 @@ pub struct SimArgs {
     /// the factored choice on (it is off by default), the others turn off:
     /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
-    /// the customer's words left to the core alone.
+    /// the customer's words left to the core alone, the answer's wording
+    /// not retrieved by what was asked.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -56,6 +57,7 @@ pub enum Ablation {
     KeepPending,
     CapDelay,
     Content,
+    Retrieval,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -109,6 +111,7 @@ fn robot(
         no_repeat: off(Ablation::NoRepeat),
         context_wording: off(Ablation::ContextWording),
         content: off(Ablation::Content),
+        retrieval: off(Ablation::Retrieval),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

@@ -40,6 +40,7 @@ fn cluster(typical: &str) -> SpeechCluster {
         on_yield: None,
         fact: true,
         by_product: Vec::new(),
+        answers: Vec::new(),
     }
 }
 

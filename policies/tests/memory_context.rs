@@ -33,6 +33,7 @@ fn cluster(typical: &str, fact: bool) -> SpeechCluster {
         on_yield: None,
         fact,
         by_product: Vec::new(),
+        answers: Vec::new(),
     }
 }
 

@@ -18,6 +18,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::retrieval::Retrieval;
 use crate::text::ngram::ngrams;
 use crate::text::tokenize::stems;
 
@@ -54,6 +55,20 @@ pub struct AnswerModel {
     pub weight: f32,
     /// See [`DAMPINGS`] (chosen with the weight).
     pub damping: f32,
+    /// The nearest past customer utterances' replies, over the same
+    /// labels (see [`super::retrieval`]).
+    pub retrieval: Option<Retrieval>,
+    /// Which of the two gives the scores (chosen with the weight).
+    pub expert: Expert,
+}
+
+/// Where an answer model's scores come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Expert {
+    /// The naive Bayes likelihood of the customer's terms.
+    Bayes,
+    /// The vote of the nearest past customer utterances.
+    Retrieval,
 }
 
 /// The terms of an utterance: content-word stems and their pairs.
@@ -96,6 +111,7 @@ impl AnswerModel {
         if terms.is_empty() {
             return None;
         }
+        let retrieval = Retrieval::fit(&docs, labels);
         let v = terms.len();
         let mut counts = vec![0f32; labels * v];
         for (ts, l) in &docs {
@@ -118,6 +134,8 @@ impl AnswerModel {
             log_like: counts,
             weight: 0.0,
             damping: 1.0,
+            retrieval,
+            expert: Expert::Bayes,
         })
     }
 
@@ -137,7 +155,16 @@ impl AnswerModel {
     /// damped by the model's [`AnswerModel::damping`] and shifted so the
     /// best label has 0; `None` when no term is known.
     pub fn scores(&self, text: &str) -> Option<Vec<f32>> {
-        self.scores_damped(text, self.damping)
+        self.scores_of(self.expert, text, self.damping)
+    }
+
+    /// The scores of one expert (for choosing one); `damping` is the naive
+    /// Bayes's.
+    pub fn scores_of(&self, expert: Expert, text: &str, damping: f32) -> Option<Vec<f32>> {
+        match expert {
+            Expert::Bayes => self.scores_damped(text, damping),
+            Expert::Retrieval => self.retrieval.as_ref()?.scores(text),
+        }
     }
 
     /// [`AnswerModel::scores`] with an explicit damping (for choosing one).

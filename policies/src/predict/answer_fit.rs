@@ -5,11 +5,14 @@ use std::collections::BTreeMap;
 
 use hri_shared::record::Session;
 
-use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh};
+use super::answer::{
+    AnswerModel, DAMPINGS, Expert, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh,
+};
 use super::fit::Examples;
 use super::model::{Core, Model};
-use super::{PredictError, Runtime};
-use crate::actions::{self, StepKind};
+use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
+use crate::actions::{self, Response, StepKind};
+use crate::text::typical::Vocabulary;
 
 /// Stage 4b: the answer model over the customer's words
 /// ([`super::answer`]), and how much it counts: the weight that makes
@@ -77,9 +80,15 @@ pub(super) fn answer_stage(
     for &&(n, _, _) in &held_pairs {
         core.push(rt.probabilities(&x[n * width..(n + 1) * width])?.0);
     }
-    // (grouping, damping, weight) -> points whose decided cluster agrees
+    // The scorers tried: the naive Bayes at each damping, the retrieval.
+    let scorers: Vec<(Expert, f32)> = DAMPINGS
+        .iter()
+        .map(|&d| (Expert::Bayes, d))
+        .chain([(Expert::Retrieval, 1.0)])
+        .collect();
+    // (grouping, scorer, weight) -> points whose decided cluster agrees
     // with the clerk's, and the log loss of the clerk's cluster.
-    let dims = (GROUPINGS.len(), DAMPINGS.len(), WEIGHTS.len());
+    let dims = (GROUPINGS.len(), scorers.len(), WEIGHTS.len());
     let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
     let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
     let mut loss = vec![0f64; right.len()];
@@ -95,8 +104,8 @@ pub(super) fn answer_stage(
             }
             let truth = said(ex.labels[n]);
             points[g] += 1;
-            for (d, &damping) in DAMPINGS.iter().enumerate() {
-                let scores = probe.scores_damped(text, damping).unwrap_or_default();
+            for (d, &(expert, damping)) in scorers.iter().enumerate() {
+                let scores = probe.scores_of(expert, text, damping).unwrap_or_default();
                 for (k, &w) in WEIGHTS.iter().enumerate() {
                     let mut p = probs.clone();
                     reweigh(&mut p, &scores, w, |c| {
@@ -146,7 +155,11 @@ pub(super) fn answer_stage(
     let at = |k: usize| cell(best.0, best.1, k);
     report.insert("answer_points".into(), points[best.0] as f64);
     report.insert("answer_weight".into(), WEIGHTS[best.2] as f64);
-    report.insert("answer_damping".into(), DAMPINGS[best.1] as f64);
+    report.insert("answer_damping".into(), scorers[best.1].1 as f64);
+    report.insert(
+        "answer_retrieval".into(),
+        f64::from(u8::from(scorers[best.1].0 == Expert::Retrieval)),
+    );
     report.insert("answer_grouping".into(), GROUPINGS[best.0] as f64);
     report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
     report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
@@ -161,6 +174,81 @@ pub(super) fn answer_stage(
         return Ok((None, report));
     };
     m.weight = WEIGHTS[best.2];
-    m.damping = DAMPINGS[best.1];
+    m.damping = scorers[best.1].1;
+    m.expert = scorers[best.1].0;
     Ok((Some(m), report))
+}
+
+/// Stage 4c: every cluster's answers with the customer utterance each
+/// answered, in the answer model's retrieval space (see
+/// [`super::SpeechCluster::answer_like`]). A wording with a likely
+/// misrecognition of a catalog word is left out. Nothing without a
+/// retrieval.
+pub(super) fn answer_wordings(
+    sessions: &[Session],
+    ex: &Examples,
+    model: &mut Model,
+    vocabulary: &[String],
+) {
+    let Some(retrieval) = model.answer.as_ref().and_then(|m| m.retrieval.as_ref()) else {
+        return;
+    };
+    let corpus: Vec<&str> = sessions
+        .iter()
+        .flat_map(|s| &s.actions)
+        .filter(|a| a.actor.is_clerk())
+        .filter_map(|a| a.speech.as_ref().map(|s| s.text.as_str()))
+        .collect();
+    let vocab = Vocabulary::new(vocabulary.iter().cloned(), &corpus);
+    let mut answers: Vec<Vec<AnswerWording>> = vec![Vec::new(); model.space.clusters.len()];
+    for e in &ex.examples {
+        let Some(RobotAction {
+            cluster: Some(c),
+            target,
+        }) = &e.action
+        else {
+            continue;
+        };
+        let (steps, _) = &ex.sets[e.session];
+        let st = steps[e.dp.trigger];
+        let (StepKind::Action(i), actions::Side::Customer) = (st.kind, st.side) else {
+            continue;
+        };
+        let Response::Clerk { first, last, .. } = e.dp.response else {
+            continue;
+        };
+        let s = &sessions[e.session];
+        let Some(asked) = s.actions[i].speech.as_ref() else {
+            continue;
+        };
+        let Some((ai, said)) = (first..=last).find_map(|j| {
+            let a = &s.actions[j];
+            a.speech
+                .as_ref()
+                .filter(|_| a.actor.is_clerk())
+                .map(|sp| (j, sp.text.as_str()))
+        }) else {
+            continue;
+        };
+        let asked = retrieval.query(&asked.text);
+        if asked.is_empty() || vocab.suspect(said) {
+            continue;
+        }
+        if let Some(list) = answers.get_mut(*c as usize) {
+            list.push(AnswerWording {
+                wording: Wording {
+                    text: said.to_owned(),
+                    source: SourceRef {
+                        session: s.header.session.clone(),
+                        index: ai,
+                    },
+                },
+                product: target.target.clone(),
+                asked,
+            });
+        }
+    }
+    for (k, a) in model.space.clusters.iter_mut().zip(answers) {
+        k.answers = a;
+    }
 }

@@ -190,6 +190,7 @@ pub fn fit(
     let (answer, answer_report) =
         super::answer_fit::answer_stage(&sessions, &ex, &model, &x, &val_idx)?;
     model.answer = answer;
+    super::answer_fit::answer_wordings(&sessions, &ex, &mut model, &cfg.vocabulary);
     metrics.extend(answer_report);
     metrics.extend(abs.report);
     bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
@@ -268,6 +269,7 @@ fn abstraction(
                 on_yield: None,
                 fact: false,
                 by_product: Vec::new(),
+                answers: Vec::new(),
             }
         })
         .collect();

@@ -11,6 +11,7 @@ mod eval;
 mod fit;
 mod memory;
 mod model;
+pub mod retrieval;
 mod runtime;
 mod space;
 
@@ -21,8 +22,8 @@ pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
-    ActionSpace, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef, SpeechCluster,
-    Wording, target_formation,
+    ActionSpace, AnswerWording, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef,
+    SpeechCluster, Wording, target_formation,
 };
 
 use serde::{Deserialize, Serialize};

@@ -13,8 +13,9 @@ use crate::knn::KdTree;
 
 /// Bump when the postcard layout of [`Model`] changes (2: clusters carry
 /// a centroid, context wordings and the fact flag; the encoder a memory
-/// slot; 3: the answer model over the customer's words).
-pub const BODY_SCHEMA: u16 = 3;
+/// slot; 3: the answer model over the customer's words; 4: the answer
+/// model's retrieval and which expert it uses).
+pub const BODY_SCHEMA: u16 = 4;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -62,6 +62,10 @@ pub struct Decode {
     /// The customer's words reweigh the core's probabilities (the answer
     /// model, [`super::answer`]).
     pub content: bool,
+    /// An answer is said in the wording of the member that answered the
+    /// nearest past customer utterance
+    /// ([`super::SpeechCluster::answer_like`]); off: the context's.
+    pub retrieval: bool,
 }
 
 impl Default for Decode {
@@ -74,6 +78,7 @@ impl Default for Decode {
             no_repeat: true,
             context_wording: true,
             content: true,
+            retrieval: true,
         }
     }
 }
@@ -194,14 +199,32 @@ impl Runtime {
             }),
             _ => None,
         };
+        let asked = match history[HISTORY - 1] {
+            StepInput::Action {
+                side: Side::Customer,
+                action,
+            } if self.decode.retrieval => self
+                .model
+                .answer
+                .as_ref()
+                .and_then(|m| m.retrieval.as_ref())
+                .zip(action.speech.as_ref())
+                .map(|(r, sp)| r.query(&sp.text)),
+            _ => None,
+        };
+        let cue = Cue {
+            after_yield,
+            content,
+            asked,
+        };
         // The batch-1 plan, the encoder writing straight into its input.
         if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
             let (probs, attention) =
                 p.predict_one_with(|x| self.encode_into(history, memory, x))?;
-            return Ok(self.choose(probs, attention, memory, after_yield, content));
+            return Ok(self.choose(probs, attention, memory, cue));
         }
         let x = self.encode_with(history, memory);
-        self.decide_full(&x, memory, after_yield, content)
+        self.decide_full(&x, memory, cue)
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
@@ -213,17 +236,22 @@ impl Runtime {
         &self,
         x: &[f32],
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        self.decide_full(x, &Memory::new(), false, None)
+        self.decide_full(
+            x,
+            &Memory::new(),
+            Cue {
+                after_yield: false,
+                content: None,
+                asked: None,
+            },
+        )
     }
 
-    /// `content`: the answer model and its scores for the customer's words
-    /// at a customer trigger.
     fn decide_full(
         &self,
         x: &[f32],
         memory: &Memory,
-        after_yield: bool,
-        content: Option<(&AnswerModel, Vec<f32>)>,
+        cue: Cue<'_>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
@@ -248,7 +276,7 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
-        Ok(self.choose(probs, attention, memory, after_yield, content))
+        Ok(self.choose(probs, attention, memory, cue))
     }
 
     /// The decision from the model's outputs: the answer model's reweighing
@@ -258,9 +286,13 @@ impl Runtime {
         mut probs: Vec<f32>,
         attention: Option<Vec<f32>>,
         memory: &Memory,
-        after_yield: bool,
-        content: Option<(&AnswerModel, Vec<f32>)>,
+        cue: Cue<'_>,
     ) -> (Vec<f32>, Decision) {
+        let Cue {
+            after_yield,
+            content,
+            asked,
+        } = cue;
         if let Some((m, scores)) = &content {
             m.reweigh(&mut probs, scores, |c| {
                 m.label(self.model.cluster_of_class(c))
@@ -290,7 +322,13 @@ impl Runtime {
                 .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
             let product = a.target.target.as_deref();
             let wording = cluster.map(|(_, k)| {
-                if self.decode.context_wording {
+                let retrieved = asked
+                    .as_deref()
+                    .and_then(|q| k.answer_like(product, q))
+                    .map(|w| (w.text.as_str(), &w.source));
+                if let Some(w) = retrieved {
+                    w
+                } else if self.decode.context_wording {
                     k.wording_at(product, after_yield)
                 } else {
                     k.wording(false)
@@ -337,6 +375,15 @@ impl Runtime {
         }
         Ok(())
     }
+}
+
+/// What the trigger tells the decode beyond the probabilities: whether it
+/// is a yield, the answer model with its scores for the customer's words,
+/// and those words as a retrieval vector.
+struct Cue<'a> {
+    after_yield: bool,
+    content: Option<(&'a AnswerModel, Vec<f32>)>,
+    asked: Option<Vec<(u32, f32)>>,
 }
 
 /// The argmax over classes, facts the session has taken out.

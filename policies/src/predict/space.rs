@@ -50,6 +50,21 @@ pub struct SpeechCluster {
     /// at the next), so the wording said at the camera at hand names that
     /// camera and its value, not another's.
     pub by_product: Vec<ProductWording>,
+    /// Every member said as an answer, with what it answered: the answer
+    /// whose customer utterance is nearest the one heard is said (see
+    /// [`SpeechCluster::answer_like`]).
+    pub answers: Vec<AnswerWording>,
+}
+
+/// A member said in answer to a customer utterance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnswerWording {
+    pub wording: Wording,
+    /// The product of the reply's target formation.
+    pub product: Option<String>,
+    /// The customer utterance it answered, as the answer model's
+    /// retrieval vector (sorted `(term, weight)`, unit length).
+    pub asked: Vec<(u32, f32)>,
 }
 
 /// A cluster's wordings at one product, per context as in
@@ -98,6 +113,37 @@ impl SpeechCluster {
             Some(w) => (&w.text, &w.source),
             None => (&self.typical, &self.source),
         }
+    }
+
+    /// The member that answered the customer utterance most like `asked`
+    /// (a retrieval vector) at `product`, when one did at all (a cosine
+    /// above 0): a cluster holds one fact in its answer and its comparison
+    /// forms, and in the forms several clerks give it, and which one fits
+    /// is what the customer asked ("how is the screen" or "how is its
+    /// screen next to the nikon"). Members at another product are used
+    /// when none was said at this one.
+    pub fn answer_like(&self, product: Option<&str>, asked: &[(u32, f32)]) -> Option<&Wording> {
+        let at: Vec<&AnswerWording> = self
+            .answers
+            .iter()
+            .filter(|a| a.product.as_deref() == product)
+            .collect();
+        let pool: Vec<&AnswerWording> = if at.is_empty() {
+            self.answers.iter().collect()
+        } else {
+            at
+        };
+        pool.into_iter()
+            .map(|a| (super::retrieval::dot(&a.asked, asked), a))
+            .filter(|(s, _)| *s > 0.0)
+            .fold(
+                None,
+                |best: Option<(f32, &AnswerWording)>, (s, a)| match best {
+                    Some((b, _)) if b >= s => best,
+                    _ => Some((s, a)),
+                },
+            )
+            .map(|(_, a)| &a.wording)
     }
 
     /// What to say in a context: the wording of that trigger, else the
