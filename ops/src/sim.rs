@@ -39,8 +39,10 @@ pub struct SimArgs {
     /// Never act on customer yields (the ch. 3.6 baseline).
     #[arg(long)]
     no_yield: bool,
-    /// Ablations of the decision (with `--clerk robot`): `factored` turns
-    /// the factored choice on (it is off by default), the others turn off:
+    /// Ablations of the decision (with `--clerk robot`): `factored` and
+    /// `introduce-first` turn the factored choice and presenting a
+    /// product before describing it on a yield on (both off by default),
+    /// the others turn off:
     /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
@@ -58,6 +60,7 @@ pub enum Ablation {
     CapDelay,
     Content,
     Retrieval,
+    IntroduceFirst,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -112,6 +115,7 @@ fn robot(
         context_wording: off(Ablation::ContextWording),
         content: off(Ablation::Content),
         retrieval: off(Ablation::Retrieval),
+        introduce_first: a.ablate.contains(&Ablation::IntroduceFirst),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

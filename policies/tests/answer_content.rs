@@ -6,9 +6,10 @@ mod common;
 
 use hri_policies::actions;
 use hri_policies::predict::answer::{AnswerModel, groups, reweigh};
+use hri_policies::predict::retrieval::Retrieval;
 use hri_policies::predict::{
-    ActionSpace, FitConfig, FormationKey, Memory, PredictorKind, ProductWording, RobotAction,
-    SourceRef, SpeechCluster, Wording, fit, plain_choice,
+    ActionSpace, AnswerWording, FitConfig, FormationKey, Memory, PredictorKind, ProductWording,
+    RobotAction, SourceRef, SpeechCluster, Wording, fit, plain_choice,
 };
 use hri_policies::text::Dim;
 use hri_policies::text::typical::{Vocabulary, wording_in};
@@ -41,6 +42,7 @@ fn cluster(typical: &str) -> SpeechCluster {
         fact: true,
         by_product: Vec::new(),
         answers: Vec::new(),
+        opens: 1.0,
     }
 }
 
@@ -280,4 +282,100 @@ fn a_fitted_net_weighs_the_customers_words_on_held_out_points() {
     let (_, nb) = fit(&train, &FitConfig::new(PredictorKind::Nb1), &mut |_| {}).unwrap();
     let (_, rt) = hri_policies::predict::Runtime::load(&nb).unwrap();
     assert!(rt.model().answer.is_none());
+}
+
+/// Replies: 0 battery answers, 1 battery comparisons, 2 lens answers;
+/// the chatter ("pictures of markets", "trip to italy") comes before
+/// every kind of reply.
+fn retrieval_examples() -> Vec<(Vec<String>, usize)> {
+    [
+        (
+            "i take pictures of markets how long does the battery last",
+            0,
+        ),
+        ("for a trip to italy what about the battery", 0),
+        ("the battery is it good i take pictures of birds", 0),
+        ("how does the battery compare to the nikon", 1),
+        (
+            "for a trip to italy how is the battery compared to the nikon",
+            1,
+        ),
+        ("and the nikon how is its battery compared to this", 1),
+        ("i take pictures of markets what lens does it have", 2),
+        ("for a trip to italy what about the lens", 2),
+        ("the lens is it good i take pictures of birds", 2),
+    ]
+    .iter()
+    .map(|(t, l)| (hri_policies::predict::answer::terms(t), *l))
+    .collect()
+}
+
+#[test]
+fn a_word_said_before_every_kind_of_reply_weighs_less_than_the_feature() {
+    let r = Retrieval::fit(&retrieval_examples(), 3).unwrap();
+    let (battery, italy) = (r.term_weight("batteri"), r.term_weight("itali"));
+    assert!(battery > 2.0 * italy, "battery {battery}, italy {italy}");
+    // Unseen chatter, the feature word decides.
+    let s = r
+        .scores("we go to norway in june what about the lens")
+        .unwrap();
+    assert_eq!(argmax(&s), 2, "{s:?}");
+}
+
+#[test]
+fn a_plain_question_retrieves_the_answer_and_a_comparison_the_comparison() {
+    let r = Retrieval::fit(&retrieval_examples(), 3).unwrap();
+    let plain = r.scores("what about the battery").unwrap();
+    assert_eq!(argmax(&plain), 0, "{plain:?}");
+    let versus = r
+        .scores("is the battery better compared to the nikon")
+        .unwrap();
+    assert_eq!(argmax(&versus), 1, "{versus:?}");
+    // One cluster holding both forms: the wording is the member that
+    // answered the nearest question.
+    let mut k = cluster("the battery lasts about 235 shots");
+    for (i, (text, l)) in [
+        (
+            "i take pictures of markets how long does the battery last",
+            0,
+        ),
+        ("how does the battery compare to the nikon", 1),
+    ]
+    .iter()
+    .enumerate()
+    {
+        k.answers.push(AnswerWording {
+            wording: Wording {
+                text: if *l == 0 {
+                    "it lasts about 235 shots".into()
+                } else {
+                    "235 shots here against 250 on the nikon".into()
+                },
+                source: source(i),
+            },
+            product: Some("canon".into()),
+            asked: r.query(text),
+        });
+    }
+    let q = r.query("tell me how the battery compares with the nikon");
+    let w = k.answer_like(Some("canon"), &q).unwrap();
+    assert_eq!(w.text, "235 shots here against 250 on the nikon");
+    let q = r.query("how long is the battery good for");
+    let w = k.answer_like(Some("canon"), &q).unwrap();
+    assert_eq!(w.text, "it lasts about 235 shots");
+    // Nothing in common with any question asked: no retrieved wording.
+    assert!(
+        k.answer_like(Some("canon"), &r.query("lens lens"))
+            .is_none()
+    );
+}
+
+fn argmax(s: &[f32]) -> usize {
+    s.iter()
+        .enumerate()
+        .fold(
+            (0, f32::NEG_INFINITY),
+            |b, (i, &v)| if v > b.1 { (i, v) } else { b },
+        )
+        .0
 }

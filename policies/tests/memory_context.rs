@@ -34,6 +34,7 @@ fn cluster(typical: &str, fact: bool) -> SpeechCluster {
         fact,
         by_product: Vec::new(),
         answers: Vec::new(),
+        opens: 1.0,
     }
 }
 
@@ -245,4 +246,44 @@ fn the_clerk_speech_is_not_turned_silent() {
     let silent = manifest.metrics["silent_share"];
     assert!(silent < 0.05, "{silent}");
     assert!(manifest.metrics["speakable_clusters"] > 5.0);
+}
+
+#[test]
+fn a_paraphrase_of_a_long_reply_lands_in_a_speakable_cluster() {
+    let train = common::sessions(24, 1);
+    let (_, bytes) = fit(&train, &config(PredictorKind::Nb1), &mut |_| {}).unwrap();
+    let (_, rt) = Runtime::load(&bytes).unwrap();
+    let model = rt.model();
+    // The longest clerk replies of other visits, said another way: the
+    // halves swapped and every third word left out.
+    let mut long: Vec<String> = common::sessions(8, 2)
+        .iter()
+        .flat_map(|s| &s.actions)
+        .filter(|a| a.actor.is_clerk())
+        .filter_map(|a| a.speech.as_ref().map(|s| s.text.clone()))
+        .filter(|t| t.split_whitespace().count() >= 12)
+        .collect();
+    long.sort_by_key(|t| std::cmp::Reverse(t.split_whitespace().count()));
+    long.dedup();
+    long.truncate(20);
+    assert!(long.len() >= 10, "{} long replies", long.len());
+    let mut speakable = 0;
+    for t in &long {
+        let w: Vec<&str> = t.split_whitespace().collect();
+        let (a, b) = w.split_at(w.len() / 2);
+        let said: Vec<&str> = b
+            .iter()
+            .chain(a)
+            .enumerate()
+            .filter(|(i, _)| i % 3 != 2)
+            .map(|(_, w)| *w)
+            .collect();
+        let c = model.cluster_of_text(&said.join(" "));
+        speakable += usize::from(c.is_some_and(|c| model.space.clusters[c as usize].speakable));
+    }
+    assert!(
+        speakable * 10 >= long.len() * 9,
+        "{speakable} of {}",
+        long.len()
+    );
 }

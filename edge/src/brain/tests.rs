@@ -77,8 +77,12 @@ impl Script {
             yields,
             ..BrainConfig::default()
         };
+        Self::with(runtime(bytes), cfg)
+    }
+
+    fn with(rt: Runtime, cfg: BrainConfig) -> Self {
         let mut s = Script {
-            brain: Brain::new(runtime(bytes), World::from_store(&store()), cfg, None),
+            brain: Brain::new(rt, World::from_store(&store()), cfg, None),
             t: 100.0,
             speaking_until: 0.0,
             said: Vec::new(),
@@ -323,4 +327,70 @@ fn the_delay_is_capped_near_the_yield_threshold() {
         let due = d.due.expect("due");
         assert!(due - d.t <= cap + 1e-9, "waits {} > {cap}", due - d.t);
     }
+}
+
+#[test]
+fn a_pending_answer_survives_a_backchannel() {
+    let (am, _) = bundles();
+    // The delay scripted: every answer waits 5 s, uncapped, time enough
+    // for the customer to say something before it is due.
+    let scripted = || {
+        let mut m = runtime(am).model().clone();
+        m.delays.per_class.clear();
+        m.delays.fallback = 5.0;
+        Runtime::from_model(m).expect("runtime")
+    };
+    let keep = BrainConfig {
+        cap_delay: false,
+        ..BrainConfig::default()
+    };
+    let mut others: Vec<String> = sessions(30, 11)
+        .iter()
+        .flat_map(|s| s.actions.iter())
+        .filter(|a| a.actor == Actor::Customer)
+        .filter_map(|a| a.speech.as_ref().map(|s| s.text.clone()))
+        .collect();
+    others.sort();
+    others.dedup();
+    for (q, _) in answered(am, 10) {
+        for b in &others {
+            let mut s = Script::with(scripted(), keep);
+            s.hear(&q);
+            let Some(first) = s.brain.pending().cloned() else {
+                continue;
+            };
+            if first.due - s.t < 1.5 {
+                continue;
+            }
+            s.run(0.5);
+            s.hear(b);
+            let log = s.decisions.last().cloned().expect("logged");
+            if log.due.is_some() {
+                // The robot would answer this one: a newer decision to act
+                // replaces the pending one (the test above).
+                continue;
+            }
+            assert_eq!(s.brain.pending(), Some(&first), "after {b:?}");
+            s.run(first.due - s.t + 0.5);
+            assert_eq!(s.said.len(), 1, "{:?}", s.said);
+            assert!((s.said[0].0 - first.due).abs() < 2.0 * DT);
+            if let Some(t) = &first.chosen.text {
+                assert_eq!(&s.said[0].1, t);
+            }
+            // The ablation: the same utterance drops the answer owed.
+            let drop = BrainConfig {
+                keep_pending: false,
+                ..keep
+            };
+            let mut s = Script::with(scripted(), drop);
+            s.hear(&q);
+            s.run(0.5);
+            s.hear(b);
+            assert!(s.brain.pending().is_none());
+            s.run(first.due - s.t + 0.5);
+            assert!(s.said.is_empty(), "{:?}", s.said);
+            return;
+        }
+    }
+    panic!("no customer utterance after which the model does nothing");
 }

@@ -270,6 +270,7 @@ fn abstraction(
                 fact: false,
                 by_product: Vec::new(),
                 answers: Vec::new(),
+                opens: 1.0,
             }
         })
         .collect();
@@ -538,6 +539,24 @@ fn contexts(
                 l.on_customer = w;
             }
         }
+    }
+    // Which members were the first clerk utterance at their product in
+    // their visit (cluster_of iterates in (session, action) order).
+    let mut seen: std::collections::BTreeSet<(usize, String)> = Default::default();
+    let mut opened = vec![(0usize, 0usize); clusters.len()];
+    for (&(si, ai), &c) in cluster_of {
+        if let Some(p) = target_formation(&sessions[si], ai).target {
+            let o = &mut opened[c as usize];
+            o.1 += 1;
+            o.0 += usize::from(seen.insert((si, p)));
+        }
+    }
+    for (k, (first, at)) in clusters.iter_mut().zip(opened) {
+        k.opens = if at == 0 {
+            1.0
+        } else {
+            first as f32 / at as f32
+        };
     }
     for (k, refs) in clusters.iter_mut().zip(&members) {
         // The core's typical stays unless it is a likely misrecognition.

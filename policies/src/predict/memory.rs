@@ -50,6 +50,13 @@ impl Memory {
         self.said.contains(&(c, product.map(str::to_owned)))
     }
 
+    /// Whether a cluster that `keep` accepts was said about `product`.
+    pub fn said_at(&self, product: &str, keep: impl Fn(u32) -> bool) -> bool {
+        self.said
+            .iter()
+            .any(|(c, p)| p.as_deref() == Some(product) && keep(*c))
+    }
+
     pub fn is_empty(&self) -> bool {
         self.said.is_empty()
     }

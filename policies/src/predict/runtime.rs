@@ -66,6 +66,10 @@ pub struct Decode {
     /// nearest past customer utterance
     /// ([`super::SpeechCluster::answer_like`]); off: the context's.
     pub retrieval: bool,
+    /// After a customer yield, a product the visit has said nothing about
+    /// is presented before it is described
+    /// ([`super::SpeechCluster::opens`]).
+    pub introduce_first: bool,
 }
 
 impl Default for Decode {
@@ -79,6 +83,10 @@ impl Default for Decode {
             context_wording: true,
             content: true,
             retrieval: true,
+            // Off: in the closed loop (store-c, 100 visits, seed 5) it
+            // took the yields that describe an unpresented camera from 134
+            // to 104 but moved nothing overall (51.5 % on, 51.3 % off).
+            introduce_first: false,
         }
     }
 }
@@ -304,6 +312,19 @@ impl Runtime {
         // keeps the robot from ever giving the answer it got wrong before
         // (measured in the closed loop, store-c, 50 visits: 35.7 % with
         // answers masked, 43.4 % without).
+        // On its own initiative the robot presents a product before it
+        // describes it (a description of a camera nobody named is a non
+        // sequitur to the customer looking at it).
+        let mut open = None;
+        if after_yield && self.decode.introduce_first {
+            let mut p = probs.clone();
+            for (c, v) in p.iter_mut().enumerate() {
+                if unintroduced(&self.model.space, c as u32, memory) {
+                    *v = 0.0;
+                }
+            }
+            open = Some(p);
+        }
         let none = Memory::new();
         let memory = if self.decode.no_repeat && after_yield {
             memory
@@ -311,10 +332,11 @@ impl Runtime {
             &none
         };
         let after_yield = after_yield && self.decode.context_wording;
+        let ps = open.as_deref().unwrap_or(&probs);
         let (class, probability) = if self.decode.factored {
-            factored_choice(&self.model.space, &probs, memory)
+            factored_choice(&self.model.space, ps, memory)
         } else {
-            plain_choice(&self.model.space, &probs, memory)
+            plain_choice(&self.model.space, ps, memory)
         };
         let chosen = self.model.space.action(class).map(|a| {
             let cluster = a
@@ -399,6 +421,27 @@ pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) 
     } else {
         (NO_ACTION, 0.0)
     }
+}
+
+/// A cluster said first at a product at least this share of the times
+/// presents it (see [`super::SpeechCluster::opens`]).
+pub const OPENER: f32 = 0.5;
+
+/// Whether class `c` would describe a product nothing in the session has
+/// presented (no cluster that comes first at a product was said about
+/// it), in a cluster that seldom comes first.
+fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
+    let opens = |k: u32| {
+        space
+            .clusters
+            .get(k as usize)
+            .is_some_and(|x| x.opens >= OPENER)
+    };
+    space.action(c).is_some_and(|a| {
+        let product = a.target.target.as_deref();
+        a.cluster
+            .is_some_and(|k| !opens(k) && product.is_some_and(|p| !memory.said_at(p, opens)))
+    })
 }
 
 /// Whether class `c` would say a fact the session has about the product

@@ -54,6 +54,12 @@ pub struct SpeechCluster {
     /// whose customer utterance is nearest the one heard is said (see
     /// [`SpeechCluster::answer_like`]).
     pub answers: Vec<AnswerWording>,
+    /// The share of its members (said at a product) that were the first
+    /// thing the clerk said at that product in the visit: clerks present a
+    /// product before they describe it, so a cluster that seldom comes
+    /// first is not said, on the robot's own initiative, about a product
+    /// the visit has said nothing about.
+    pub opens: f32,
 }
 
 /// A member said in answer to a customer utterance.
