@@ -334,63 +334,69 @@ fn a_pending_answer_survives_a_backchannel() {
     let (am, _) = bundles();
     // The delay scripted: every answer waits 5 s, uncapped, time enough
     // for the customer to say something before it is due.
-    let scripted = || {
+    let model = {
         let mut m = runtime(am).model().clone();
         m.delays.per_class.clear();
         m.delays.fallback = 5.0;
+        m
+    };
+    // And what the robot makes of the backchannel: a model whose every
+    // neighbour waited (the tiny model answers everything).
+    let silent = || {
+        let mut m = model.clone();
+        let w = m.steps() * m.encoder.dim();
+        m.core = hri_policies::predict::Core::Knn {
+            tree: hri_policies::knn::KdTree::build(&vec![0.0; w], w),
+            responses: vec![hri_policies::predict::KnnResponse {
+                text: None,
+                source: None,
+                target: None,
+                delay: 0.0,
+            }],
+        };
+        m.answer = None;
         Runtime::from_model(m).expect("runtime")
     };
     let keep = BrainConfig {
         cap_delay: false,
         ..BrainConfig::default()
     };
-    let mut others: Vec<String> = sessions(30, 11)
-        .iter()
-        .flat_map(|s| s.actions.iter())
-        .filter(|a| a.actor == Actor::Customer)
-        .filter_map(|a| a.speech.as_ref().map(|s| s.text.clone()))
-        .collect();
-    others.sort();
-    others.dedup();
-    for (q, _) in answered(am, 10) {
-        for b in &others {
-            let mut s = Script::with(scripted(), keep);
-            s.hear(&q);
-            let Some(first) = s.brain.pending().cloned() else {
-                continue;
-            };
-            if first.due - s.t < 1.5 {
-                continue;
-            }
-            s.run(0.5);
-            s.hear(b);
-            let log = s.decisions.last().cloned().expect("logged");
-            if log.due.is_some() {
-                // The robot would answer this one: a newer decision to act
-                // replaces the pending one (the test above).
-                continue;
-            }
-            assert_eq!(s.brain.pending(), Some(&first), "after {b:?}");
-            s.run(first.due - s.t + 0.5);
-            assert_eq!(s.said.len(), 1, "{:?}", s.said);
-            assert!((s.said[0].0 - first.due).abs() < 2.0 * DT);
-            if let Some(t) = &first.chosen.text {
-                assert_eq!(&s.said[0].1, t);
-            }
-            // The ablation: the same utterance drops the answer owed.
-            let drop = BrainConfig {
-                keep_pending: false,
-                ..keep
-            };
-            let mut s = Script::with(scripted(), drop);
-            s.hear(&q);
-            s.run(0.5);
-            s.hear(b);
-            assert!(s.brain.pending().is_none());
-            s.run(first.due - s.t + 0.5);
-            assert!(s.said.is_empty(), "{:?}", s.said);
-            return;
-        }
+    // A question answered with a short utterance (a long one is said at
+    // once: the delay runs to the end of the answer).
+    let (q, _) = answered(am, 20)
+        .into_iter()
+        .find(|(_, d)| {
+            d.text
+                .as_ref()
+                .is_none_or(|t| t.split_whitespace().count() < 10)
+        })
+        .expect("a question answered briefly");
+    let serve = |cfg: BrainConfig| {
+        let mut s = Script::with(Runtime::from_model(model.clone()).expect("runtime"), cfg);
+        s.hear(&q);
+        let first = s.brain.pending().cloned().expect("an answer pending");
+        assert!(first.due - s.t > 1.0, "due in {}", first.due - s.t);
+        s.run(0.5);
+        s.brain.swap_model(silent());
+        s.hear("uh huh");
+        let log = s.decisions.last().cloned().expect("logged");
+        assert_eq!(log.class, NO_ACTION, "{log:?}");
+        (s, first)
+    };
+    let (mut s, first) = serve(keep);
+    assert_eq!(s.brain.pending(), Some(&first));
+    s.run(first.due - s.t + 0.5);
+    assert_eq!(s.said.len(), 1, "{:?}", s.said);
+    assert!((s.said[0].0 - first.due).abs() < 2.0 * DT);
+    if let Some(t) = &first.chosen.text {
+        assert_eq!(&s.said[0].1, t);
     }
-    panic!("no customer utterance after which the model does nothing");
+    // The ablation: the same backchannel drops the answer owed.
+    let (mut s, first) = serve(BrainConfig {
+        keep_pending: false,
+        ..keep
+    });
+    assert!(s.brain.pending().is_none());
+    s.run(first.due - s.t + 0.5);
+    assert!(s.said.is_empty(), "{:?}", s.said);
 }
