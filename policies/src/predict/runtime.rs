@@ -62,6 +62,14 @@ pub struct Decode {
     /// The customer's words reweigh the core's probabilities (the answer
     /// model, [`super::answer`]).
     pub content: bool,
+    /// An answer is said in the wording of the member that answered the
+    /// nearest past customer utterance
+    /// ([`super::SpeechCluster::answer_like`]); off: the context's.
+    pub retrieval: bool,
+    /// After a customer yield, a product the visit has said nothing about
+    /// is presented before it is described
+    /// ([`super::SpeechCluster::opens`]).
+    pub introduce_first: bool,
 }
 
 impl Default for Decode {
@@ -74,6 +82,11 @@ impl Default for Decode {
             no_repeat: true,
             context_wording: true,
             content: true,
+            retrieval: true,
+            // Off: in the closed loop (store-c, 100 visits, seed 5) it
+            // took the yields that describe an unpresented camera from 134
+            // to 104 but moved nothing overall (51.5 % on, 51.3 % off).
+            introduce_first: false,
         }
     }
 }
@@ -194,14 +207,32 @@ impl Runtime {
             }),
             _ => None,
         };
+        let asked = match history[HISTORY - 1] {
+            StepInput::Action {
+                side: Side::Customer,
+                action,
+            } if self.decode.retrieval => self
+                .model
+                .answer
+                .as_ref()
+                .and_then(|m| m.retrieval.as_ref())
+                .zip(action.speech.as_ref())
+                .map(|(r, sp)| r.query(&sp.text)),
+            _ => None,
+        };
+        let cue = Cue {
+            after_yield,
+            content,
+            asked,
+        };
         // The batch-1 plan, the encoder writing straight into its input.
         if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
             let (probs, attention) =
                 p.predict_one_with(|x| self.encode_into(history, memory, x))?;
-            return Ok(self.choose(probs, attention, memory, after_yield, content));
+            return Ok(self.choose(probs, attention, memory, cue));
         }
         let x = self.encode_with(history, memory);
-        self.decide_full(&x, memory, after_yield, content)
+        self.decide_full(&x, memory, cue)
     }
 
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
@@ -213,17 +244,22 @@ impl Runtime {
         &self,
         x: &[f32],
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        self.decide_full(x, &Memory::new(), false, None)
+        self.decide_full(
+            x,
+            &Memory::new(),
+            Cue {
+                after_yield: false,
+                content: None,
+                asked: None,
+            },
+        )
     }
 
-    /// `content`: the answer model and its scores for the customer's words
-    /// at a customer trigger.
     fn decide_full(
         &self,
         x: &[f32],
         memory: &Memory,
-        after_yield: bool,
-        content: Option<(&AnswerModel, Vec<f32>)>,
+        cue: Cue<'_>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         if let Core::Knn { tree, responses } = &self.model.core {
             let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
@@ -248,7 +284,7 @@ impl Runtime {
             ));
         }
         let (probs, attention) = self.probabilities(x)?;
-        Ok(self.choose(probs, attention, memory, after_yield, content))
+        Ok(self.choose(probs, attention, memory, cue))
     }
 
     /// The decision from the model's outputs: the answer model's reweighing
@@ -258,9 +294,13 @@ impl Runtime {
         mut probs: Vec<f32>,
         attention: Option<Vec<f32>>,
         memory: &Memory,
-        after_yield: bool,
-        content: Option<(&AnswerModel, Vec<f32>)>,
+        cue: Cue<'_>,
     ) -> (Vec<f32>, Decision) {
+        let Cue {
+            after_yield,
+            content,
+            asked,
+        } = cue;
         if let Some((m, scores)) = &content {
             m.reweigh(&mut probs, scores, |c| {
                 m.label(self.model.cluster_of_class(c))
@@ -272,6 +312,19 @@ impl Runtime {
         // keeps the robot from ever giving the answer it got wrong before
         // (measured in the closed loop, store-c, 50 visits: 35.7 % with
         // answers masked, 43.4 % without).
+        // On its own initiative the robot presents a product before it
+        // describes it (a description of a camera nobody named is a non
+        // sequitur to the customer looking at it).
+        let mut open = None;
+        if after_yield && self.decode.introduce_first {
+            let mut p = probs.clone();
+            for (c, v) in p.iter_mut().enumerate() {
+                if unintroduced(&self.model.space, c as u32, memory) {
+                    *v = 0.0;
+                }
+            }
+            open = Some(p);
+        }
         let none = Memory::new();
         let memory = if self.decode.no_repeat && after_yield {
             memory
@@ -279,10 +332,11 @@ impl Runtime {
             &none
         };
         let after_yield = after_yield && self.decode.context_wording;
+        let ps = open.as_deref().unwrap_or(&probs);
         let (class, probability) = if self.decode.factored {
-            factored_choice(&self.model.space, &probs, memory)
+            factored_choice(&self.model.space, ps, memory)
         } else {
-            plain_choice(&self.model.space, &probs, memory)
+            plain_choice(&self.model.space, ps, memory)
         };
         let chosen = self.model.space.action(class).map(|a| {
             let cluster = a
@@ -290,7 +344,13 @@ impl Runtime {
                 .and_then(|c| self.model.space.clusters.get(c as usize).map(|k| (c, k)));
             let product = a.target.target.as_deref();
             let wording = cluster.map(|(_, k)| {
-                if self.decode.context_wording {
+                let retrieved = asked
+                    .as_deref()
+                    .and_then(|q| k.answer_like(product, q))
+                    .map(|w| (w.text.as_str(), &w.source));
+                if let Some(w) = retrieved {
+                    w
+                } else if self.decode.context_wording {
                     k.wording_at(product, after_yield)
                 } else {
                     k.wording(false)
@@ -339,6 +399,15 @@ impl Runtime {
     }
 }
 
+/// What the trigger tells the decode beyond the probabilities: whether it
+/// is a yield, the answer model with its scores for the customer's words,
+/// and those words as a retrieval vector.
+struct Cue<'a> {
+    after_yield: bool,
+    content: Option<(&'a AnswerModel, Vec<f32>)>,
+    asked: Option<Vec<(u32, f32)>>,
+}
+
 /// The argmax over classes, facts the session has taken out.
 pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) -> (u32, f32) {
     let mut best = (NO_ACTION, f32::NEG_INFINITY);
@@ -352,6 +421,27 @@ pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) 
     } else {
         (NO_ACTION, 0.0)
     }
+}
+
+/// A cluster said first at a product at least this share of the times
+/// presents it (see [`super::SpeechCluster::opens`]).
+pub const OPENER: f32 = 0.5;
+
+/// Whether class `c` would describe a product nothing in the session has
+/// presented (no cluster that comes first at a product was said about
+/// it), in a cluster that seldom comes first.
+fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
+    let opens = |k: u32| {
+        space
+            .clusters
+            .get(k as usize)
+            .is_some_and(|x| x.opens >= OPENER)
+    };
+    space.action(c).is_some_and(|a| {
+        let product = a.target.target.as_deref();
+        a.cluster
+            .is_some_and(|k| !opens(k) && product.is_some_and(|p| !memory.said_at(p, opens)))
+    })
 }
 
 /// Whether class `c` would say a fact the session has about the product
