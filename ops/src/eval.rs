@@ -5,13 +5,12 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
-use hri_policies::predict::compare::{self, Comparison};
+use hri_policies::predict::compare::table::{self, Figure, Paired, Table};
 use hri_policies::predict::{PredictorKind, Runtime, evaluate};
 use hri_policies::stats::Proportion;
 use hri_shared::config::Catalog;
-use hri_shared::record::Session;
 use hri_sim::judge::Judge;
 
 use crate::learn::{FitArgs, FitProgress, load_sessions};
@@ -22,7 +21,8 @@ pub struct EvalArgs {
     /// The bundle to evaluate (not with --compare).
     #[arg(long, required_unless_present = "compare")]
     model: Option<PathBuf>,
-    /// Held-out sessions (with --compare: all sessions, split by --test-share).
+    /// Held-out sessions (with --compare: all sessions, dealt into --splits
+    /// folds by visit).
     #[arg(long, required = true, num_args = 1..)]
     sessions: Vec<PathBuf>,
     /// Where the JSON lines go, `-` for stdout (with --compare: a folder
@@ -39,14 +39,20 @@ pub struct EvalArgs {
     /// Train and judge every predictor on the same held-out points.
     #[arg(long)]
     compare: bool,
-    #[arg(long, default_value_t = 0.2)]
-    test_share: f64,
+    /// Splits of the cross-validation by visit (with --compare): each
+    /// fold of the sessions is held out once (docs/evaluation.md).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(2..))]
+    splits: u64,
+    /// Held-out C-S-C decision points judged per split (the thesis: 500).
     #[arg(long, default_value_t = 500)]
     points: usize,
-    /// Seed of the train/test split (default: --seed). Fixing it while
-    /// varying --seed separates the nets' training noise from the split's.
+    /// Seed of the folds (default: --seed). Fixing it while varying --seed
+    /// separates the nets' training noise from the split's.
     #[arg(long)]
     split_seed: Option<u64>,
+    /// The rows to compare (default: every predictor), e.g. nb-1,dnn-3-am.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    predictors: Vec<crate::learn::Predictor>,
     #[command(flatten)]
     fit: FitArgs,
 }
@@ -172,61 +178,103 @@ fn pct(p: &Proportion) -> String {
 
 fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
     let all = load_sessions(&a.sessions, true)?;
-    if all.len() < 2 {
-        bail!("--compare needs at least two sessions to hold some out");
+    if all.len() < a.splits as usize {
+        return Err(crate::output::InputError(format!(
+            "--compare needs at least one human-clerk session per split: {} sessions for --splits {}",
+            all.len(),
+            a.splits
+        ))
+        .into());
     }
-    let (tr, te) = compare::split(all.len(), a.test_share, a.split_seed.unwrap_or(a.fit.seed));
-    let train: Vec<Session> = tr.iter().map(|&i| all[i].clone()).collect();
-    let test: Vec<Session> = te.iter().map(|&i| all[i].clone()).collect();
-    let judge = Judge::new(catalog, &train);
+    // A prediction's source is a training utterance of its own split, so
+    // one judge that knows every session reads each one as the split's
+    // own would.
+    let judge = Judge::new(catalog, &all);
     let mut base = a.fit.config()?;
     base.vocabulary = crate::learn::catalog_vocabulary(&a.catalog)?;
-    let mut bars: Vec<(PredictorKind, FitProgress)> = Vec::new();
-    let cmp = compare::compare(
-        &train,
-        &test,
-        &PredictorKind::ALL,
+    let predictors: Vec<PredictorKind> = if a.predictors.is_empty() {
+        PredictorKind::ALL.to_vec()
+    } else {
+        a.predictors.iter().map(|p| p.0).collect()
+    };
+    let seed = a.split_seed.unwrap_or(a.fit.seed);
+    let k = a.splits as usize;
+    let started = std::time::Instant::now();
+    let mut bar: Option<(usize, PredictorKind, FitProgress, std::time::Instant)> = None;
+    let done = |b: &(usize, PredictorKind, FitProgress, std::time::Instant)| {
+        b.2.finish();
+        eprintln!(
+            "split {}/{k}: {} trained and judged in {:.0} s ({:.0} s so far)",
+            b.0 + 1,
+            b.1.as_str(),
+            b.3.elapsed().as_secs_f64(),
+            started.elapsed().as_secs_f64()
+        );
+    };
+    let cmp = table::cross_validate(
+        &all,
+        k,
+        seed,
+        &predictors,
         &base,
         a.points,
         &|line, s| judge.judge(line, s).map(|j| (j.correct, j.proactive)),
-        &mut |k, p| {
-            if bars.last().is_none_or(|(last, _)| *last != k) {
-                if let Some((_, b)) = bars.last() {
-                    b.finish();
+        &mut |f, kind, p| {
+            if bar.as_ref().is_none_or(|b| (b.0, b.1) != (f, kind)) {
+                if let Some(b) = &bar {
+                    done(b);
                 }
-                eprintln!("training {}", k.as_str());
-                bars.push((k, FitProgress::new(k.as_str())));
+                eprintln!("split {}/{k}: training {}", f + 1, kind.as_str());
+                bar = Some((
+                    f,
+                    kind,
+                    FitProgress::new(kind.as_str()),
+                    std::time::Instant::now(),
+                ));
             }
-            if let Some((_, b)) = bars.last() {
-                b.update(p);
+            if let Some(b) = &bar {
+                b.2.update(p);
             }
         },
     )?;
-    if let Some((_, b)) = bars.last() {
-        b.finish();
+    if let Some(b) = &bar {
+        done(b);
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let table = cmp.to_markdown();
+    let doc = compare_json(&cmp);
     std::fs::write(a.out.join("table-3-1.md"), &table)?;
+    let mut file = serde_json::Map::new();
+    file.insert("format".into(), COMPARE_FORMAT.into());
+    if let serde_json::Value::Object(m) = &doc {
+        file.extend(m.clone());
+    }
+    std::fs::write(
+        a.out.join("table-3-1.json"),
+        serde_json::to_string_pretty(&file)? + "\n",
+    )?;
     std::fs::write(a.out.join("training-curves.svg"), curves(&cmp))?;
     std::fs::write(a.out.join("attention.svg"), attention(&cmp))?;
     std::fs::write(a.out.join("attention-heatmap.svg"), heatmap(&cmp))?;
     if crate::output::json() {
-        crate::output::print_json("hri.cli.eval-compare/1", &compare_json(&cmp));
+        crate::output::print_json(COMPARE_FORMAT, &doc);
     } else {
         print!("{table}");
     }
     say!(
-        "\nwritten to {} (table-3-1.md, training-curves.svg, attention.svg, attention-heatmap.svg)",
+        "\nwritten to {} (table-3-1.md, table-3-1.json, training-curves.svg, attention.svg, attention-heatmap.svg)",
         a.out.display()
     );
     Ok(ExitCode::SUCCESS)
 }
 
-/// Validation accuracy per epoch of every net.
-fn curves(cmp: &Comparison) -> String {
-    let series = cmp
-        .rows
+/// The name and version of the table's JSON (docs/evaluation.md).
+const COMPARE_FORMAT: &str = "hri.cli.eval-compare/2";
+
+/// Validation accuracy per epoch of every net, in the first split.
+fn curves(cmp: &Table) -> String {
+    let rows = cmp.splits.first().map_or(&[][..], |s| s.rows.as_slice());
+    let series = rows
         .iter()
         .filter(|r| !r.curve.is_empty())
         .map(|r| {
@@ -248,9 +296,9 @@ fn curves(cmp: &Comparison) -> String {
     chart.to_svg()
 }
 
-/// Mean attention per history step at reactive and proactive points
-/// (fig. 3.8 as lines over t-3, t-2, t-1).
-fn attention(cmp: &Comparison) -> String {
+/// Mean attention per history step at reactive and proactive points over
+/// every split (fig. 3.8 as lines over t-3, t-2, t-1).
+fn attention(cmp: &Table) -> String {
     let mut series = Vec::new();
     for r in &cmp.rows {
         if let Some((re, pro)) = r.attention {
@@ -275,13 +323,16 @@ fn attention(cmp: &Comparison) -> String {
     chart.to_svg()
 }
 
-/// Fig. 3.8: one row per judged decision point, one cell per history step
-/// (t-3, t-2, t-1), darker for more attention; proactive rows marked.
-fn heatmap(cmp: &Comparison) -> String {
+/// Fig. 3.8: one row per judged decision point of the first split, one
+/// cell per history step (t-3, t-2, t-1), darker for more attention;
+/// proactive rows marked.
+fn heatmap(cmp: &Table) -> String {
     use std::fmt::Write as _;
     let rows: Vec<_> = cmp
-        .rows
+        .splits
         .iter()
+        .take(1)
+        .flat_map(|s| s.rows.iter())
         .flat_map(|r| r.attention_rows.iter())
         .collect();
     let (cell_w, cell_h, left, top) = (60.0, 12.0, 90.0, 40.0);
@@ -319,32 +370,53 @@ fn heatmap(cmp: &Comparison) -> String {
     s
 }
 
-/// Table 3.1 as JSON: one object per predictor (docs/commands.md).
-fn compare_json(cmp: &Comparison) -> serde_json::Value {
+/// Table 3.1 as JSON (`hri.cli.eval-compare/2`, docs/evaluation.md).
+fn compare_json(cmp: &Table) -> serde_json::Value {
+    use serde_json::json;
     let share = |p: &Proportion| {
-        serde_json::json!({"share": p.share, "low": p.low, "high": p.high,
-                           "successes": p.successes, "trials": p.trials})
+        json!({"share": p.share, "low": p.low, "high": p.high,
+               "successes": p.successes, "trials": p.trials})
+    };
+    let figure = |f: &Figure| {
+        json!({"mean": f.mean.mean, "sd": f.mean.sd, "low": f.mean.low, "high": f.mean.high,
+               "per_split": f.per_split, "pooled": share(&f.pooled)})
+    };
+    let paired = |p: &Paired| {
+        json!({"against": p.against.as_str(),
+               "difference": {"mean": p.difference.mean, "low": p.difference.low,
+                              "high": p.difference.high},
+               "t_p_value": p.t_p_value,
+               "mcnemar": {"won": p.mcnemar.b, "lost": p.mcnemar.c, "exact": p.mcnemar.exact,
+                           "statistic": p.mcnemar.statistic, "p_value": p.mcnemar.p_value}})
     };
     let rows: Vec<serde_json::Value> = cmp
         .rows
         .iter()
         .map(|r| {
-            serde_json::json!({
+            json!({
                 "predictor": r.predictor.as_str(),
-                "behaviour_correctness": share(&r.correct),
-                "reactive": share(&r.reactive),
-                "proactive": share(&r.proactive),
-                "exact": share(&r.exact),
-                "versus_nb1": r.versus_nb1.map(|(chi2, p)| serde_json::json!({"chi2": chi2, "p_value": p})),
+                "behaviour_correctness": figure(&r.correct),
+                "reactive": figure(&r.reactive),
+                "proactive": figure(&r.proactive),
+                "exact": figure(&r.exact),
+                "versus_nb1": r.versus_nb1.as_ref().map(paired),
                 "classes": r.classes,
-                "epochs": r.curve.len(),
+                "epochs": r.epochs,
             })
         })
         .collect();
-    serde_json::json!({
-        "points": cmp.points,
-        "train_sessions": cmp.train_sessions,
-        "test_sessions": cmp.test_sessions,
+    let splits: Vec<serde_json::Value> = cmp
+        .splits
+        .iter()
+        .map(|s| {
+            json!({"points": s.points, "train_sessions": s.train_sessions,
+                        "test_sessions": s.test_sessions})
+        })
+        .collect();
+    json!({
+        "split_seed": cmp.seed,
+        "splits": splits,
         "rows": rows,
+        "best": cmp.best.as_ref().map(|(k, p)| json!({"predictor": k.as_str(), "paired": paired(p)})),
     })
 }

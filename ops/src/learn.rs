@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
+use hri_policies::bayes::ScaleCriterion;
 use hri_policies::predict::{FitConfig, PredictorKind, Progress};
 use hri_policies::text::Dim;
 use hri_shared::record::{self, Session, Source};
@@ -15,13 +16,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 #[derive(Clone, Copy)]
 pub struct Predictor(pub PredictorKind);
 
-const PREDICTORS: [Predictor; 6] = [
+const PREDICTORS: [Predictor; 7] = [
     Predictor(PredictorKind::ALL[0]),
     Predictor(PredictorKind::ALL[1]),
     Predictor(PredictorKind::ALL[2]),
     Predictor(PredictorKind::ALL[3]),
     Predictor(PredictorKind::ALL[4]),
     Predictor(PredictorKind::ALL[5]),
+    Predictor(PredictorKind::ALL[6]),
 ];
 
 impl clap::ValueEnum for Predictor {
@@ -52,6 +54,24 @@ pub struct FitArgs {
     /// The version name written into the bundle's manifest.
     #[arg(long, default_value = "dev")]
     pub version: String,
+    /// What chooses naive Bayes's evidence scale on held-out visits:
+    /// act-rate (act as often as the clerks), balanced (tell acting from
+    /// waiting best) or exact (exact-class accuracy, the first criterion,
+    /// which idles).
+    #[arg(long, value_enum, default_value = "act-rate")]
+    pub nb_criterion: NbCriterion,
+    /// Validate the nets on single decision points of the training visits
+    /// (the first way) rather than on whole held-out visits.
+    #[arg(long)]
+    pub val_by_point: bool,
+}
+
+/// [`ScaleCriterion`] as a command-line choice.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum NbCriterion {
+    ActRate,
+    Balanced,
+    Exact,
 }
 
 impl FitArgs {
@@ -63,6 +83,12 @@ impl FitArgs {
         cfg.train.max_epochs = self.max_epochs;
         cfg.seed = self.seed;
         cfg.version = self.version.clone();
+        cfg.train.val_by_group = !self.val_by_point;
+        cfg.nb.criterion = match self.nb_criterion {
+            NbCriterion::ActRate => ScaleCriterion::ActRate,
+            NbCriterion::Balanced => ScaleCriterion::Balanced,
+            NbCriterion::Exact => ScaleCriterion::Exact,
+        };
         Ok(cfg)
     }
 }

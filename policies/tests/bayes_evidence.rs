@@ -137,3 +137,65 @@ fn held_out_rows_scale_up_evidence_that_averaging_understates() {
     assert!(accuracy(&scaled) > 0.95, "{}", accuracy(&scaled));
     assert!(accuracy(&flat) < accuracy(&scaled));
 }
+
+/// The clerk acts at 60 % of the points, choosing among 20 actions that
+/// no feature tells apart; 40 weak indicators in one feature say whether
+/// the clerk acts (each on with 0.7 where the clerk acts, 0.3 where not).
+fn acting_votes(n: usize, rng: &mut ChaCha8Rng) -> (Vec<f32>, Vec<u32>) {
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    for _ in 0..n {
+        let acts = rng.random_bool(0.6);
+        let label = if acts { rng.random_range(1..=20u32) } else { 0 };
+        let p = if acts { 0.7 } else { 0.3 };
+        x.extend((0..40).map(|_| if rng.random_bool(p) { 1.0 } else { 0.0 }));
+        y.push(label);
+    }
+    (x, y)
+}
+
+#[test]
+fn the_evidence_scale_chosen_by_exact_accuracy_idles_and_by_act_rate_acts_like_the_clerk() {
+    use hri_policies::bayes::ScaleCriterion;
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let (x, y) = acting_votes(3000, &mut rng);
+    let (tx, ty) = acting_votes(1000, &mut rng);
+    let fit = |criterion| {
+        let cfg = NbConfig {
+            groups: vec![Range { start: 0, end: 40 }],
+            criterion,
+            ..NbConfig::default()
+        };
+        NaiveBayes::fit(&x, 40, &y, 21, &cfg).unwrap()
+    };
+    // (share of points given an action, share of the clerk's actions
+    // acted on, share of the clerk's waits acted on)
+    let rates = |nb: &NaiveBayes| {
+        let (mut acts, mut on_acted, mut on_waited) = (0, 0, 0);
+        for (i, &l) in ty.iter().enumerate() {
+            let a = argmax(&nb.predict_proba(&tx[i * 40..(i + 1) * 40])) != 0;
+            acts += usize::from(a);
+            on_acted += usize::from(a && l != 0);
+            on_waited += usize::from(a && l == 0);
+        }
+        let acted = ty.iter().filter(|&&l| l != 0).count();
+        (
+            acts as f64 / ty.len() as f64,
+            on_acted as f64 / acted as f64,
+            on_waited as f64 / (ty.len() - acted) as f64,
+        )
+    };
+    // Exactly right is "no action" at 40 % of the points and a guessed
+    // action at 60 % / 20 = 3 %: exact accuracy keeps the robot silent.
+    let exact = rates(&fit(ScaleCriterion::Exact));
+    assert!(exact.0 < 0.05, "exact: {exact:?}");
+    // Acting as often as the clerk: acting where the votes say so.
+    let act = rates(&fit(ScaleCriterion::ActRate));
+    assert!((act.0 - 0.6).abs() < 0.1, "act rate: {act:?}");
+    assert!(act.1 > 0.8 && act.2 < 0.3, "act rate: {act:?}");
+    let balanced = rates(&fit(ScaleCriterion::Balanced));
+    assert!(
+        balanced.1 > 0.8 && balanced.2 < 0.3,
+        "balanced: {balanced:?}"
+    );
+}

@@ -12,7 +12,8 @@
 //! terms of `v_i`; an all-zero utterance has none), a feature's weight is
 //! shared out over its dimensions so that a 300-dimensional utterance
 //! counts as one feature rather than 300, and one overall evidence scale
-//! is chosen on held-out training rows (see [`scale`]).
+//! is chosen on held-out training rows (see [`scale`]: by default so that
+//! the model acts as often as the clerks did there).
 
 mod discretize;
 mod gain;
@@ -24,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 pub use discretize::Coder;
 pub use gain::gain_ratio;
+pub use scale::ScaleCriterion;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NbConfig {
@@ -39,6 +41,9 @@ pub struct NbConfig {
     /// session order, so these are whole sessions) held out to choose the
     /// evidence scale. 0 keeps the scale at 1.
     pub holdout: f64,
+    /// What the scale is chosen by (class 0 must be "no action").
+    #[serde(default)]
+    pub criterion: ScaleCriterion,
 }
 
 impl Default for NbConfig {
@@ -48,6 +53,7 @@ impl Default for NbConfig {
             alpha: 1.0,
             groups: Vec::new(),
             holdout: 0.2,
+            criterion: ScaleCriterion::default(),
         }
     }
 }
@@ -123,7 +129,12 @@ impl NaiveBayes {
         let held = scale::held_out(n, cfg.holdout);
         let s = if held > 0 {
             let probe = Self::build(&x[..(n - held) * dim], dim, &y[..n - held], classes, cfg);
-            scale::choose(&probe, &x[(n - held) * dim..], &y[n - held..])
+            scale::choose(
+                &probe,
+                &x[(n - held) * dim..],
+                &y[n - held..],
+                cfg.criterion,
+            )
         } else {
             1.0
         };

@@ -20,6 +20,14 @@ pub struct Dataset {
     pub y: Vec<u32>,
     pub steps: usize,
     pub dim: usize,
+    /// The group of each sample (its visit), or empty. With groups the
+    /// validation split takes whole groups: the decision points of one
+    /// visit share its customer and products, and consecutive points share
+    /// history steps, so a net validated on points of visits it trains on
+    /// is rewarded for memorizing visits (the longer its history, the
+    /// more), and early stopping lets it.
+    #[serde(default)]
+    pub groups: Vec<usize>,
 }
 
 impl Dataset {
@@ -55,6 +63,14 @@ pub struct TrainConfig {
     pub val_share: f32,
     /// Seeds the split and the mini-batch order.
     pub seed: u64,
+    /// Hold out whole visits for validation where the data names them
+    /// ([`Dataset::groups`]); off: single decision points, as before.
+    #[serde(default = "yes")]
+    pub val_by_group: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for TrainConfig {
@@ -66,6 +82,7 @@ impl Default for TrainConfig {
             patience: 10,
             val_share: 0.1,
             seed: 0,
+            val_by_group: true,
         }
     }
 }
@@ -108,10 +125,14 @@ pub fn train(
     check_dataset(net, data)?;
     let n = data.len();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.shuffle(&mut rng);
     let n_val = (n as f64 * cfg.val_share as f64).floor() as usize;
-    let (val_idx, train_idx) = order.split_at(n_val);
+    let groups = if cfg.val_by_group {
+        &data.groups[..]
+    } else {
+        &[]
+    };
+    let (order, n_val) = validation_order(n, groups, n_val, &mut rng);
+    let (val_idx, train_idx) = order.split_at(n_val.min(order.len()));
     if train_idx.is_empty() {
         return Err(NnError::Config(format!(
             "val_share {} leaves no training sample",
@@ -173,6 +194,39 @@ pub fn train(
         report.best_epoch = epoch;
     }
     Ok(report)
+}
+
+/// The samples in an order whose first ones are the validation split,
+/// and how many those are: a seeded shuffle of the samples and `n_val`,
+/// or with `groups` a seeded shuffle of the groups, each group's samples
+/// together, and the first group boundary at or after `n_val` (short of
+/// all samples, so that something is left to train on).
+fn validation_order(
+    n: usize,
+    groups: &[usize],
+    n_val: usize,
+    rng: &mut ChaCha8Rng,
+) -> (Vec<usize>, usize) {
+    if groups.is_empty() || n_val == 0 {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.shuffle(rng);
+        return (order, n_val);
+    }
+    let mut members: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (i, &g) in groups.iter().enumerate() {
+        members.entry(g).or_default().push(i);
+    }
+    let mut keys: Vec<usize> = members.keys().copied().collect();
+    keys.shuffle(rng);
+    let mut order = Vec::with_capacity(n);
+    let mut cut = None;
+    for k in keys {
+        order.extend(&members[&k]);
+        if cut.is_none() && order.len() >= n_val && order.len() < n {
+            cut = Some(order.len());
+        }
+    }
+    (order, cut.unwrap_or(n_val))
 }
 
 /// One mini-batch update (forward, backward, Adam); returns the batch's
@@ -262,5 +316,12 @@ fn check_dataset(net: &Net, data: &Dataset) -> Result<(), NnError> {
         )));
     }
     net.check_input(&data.x, data.len())?;
+    if !data.groups.is_empty() && data.groups.len() != data.len() {
+        return Err(NnError::Shape {
+            what: "groups",
+            expected: data.len(),
+            got: data.groups.len(),
+        });
+    }
     check_labels(net, &data.y, data.len())
 }

@@ -32,6 +32,7 @@ fn first_step_task(n: usize, seed: u64) -> Dataset {
         y,
         steps: STEPS,
         dim: DIM,
+        groups: Vec::new(),
     }
 }
 
@@ -81,6 +82,7 @@ fn quick() -> TrainConfig {
         patience: 8,
         val_share: 0.2,
         seed: 3,
+        ..TrainConfig::default()
     }
 }
 
@@ -260,6 +262,7 @@ fn bad_data_and_config_are_typed_errors() {
         y: vec![],
         steps: STEPS,
         dim: DIM,
+        groups: Vec::new(),
     };
     assert_eq!(go(&empty, &quick()), Err(NnError::Empty));
     let short = Dataset {
@@ -372,4 +375,48 @@ fn context_with_last_is_checked_against_the_head() {
     assert!(!dnn3.context_with_last);
     dnn3.context_with_last = true;
     assert!(matches!(dnn3.validate(), Err(NnError::Config(_))));
+}
+
+#[test]
+fn validation_by_group_holds_out_whole_groups() {
+    let mut data = first_step_task(300, 11);
+    // 30 visits of 10 points each.
+    data.groups = (0..300).map(|i| i / 10).collect();
+    let cfg = TrainConfig {
+        max_epochs: 2,
+        val_share: 0.15,
+        ..TrainConfig::default()
+    };
+    let mut net = Net::new(
+        Arch::Dnn1,
+        DIM,
+        STEPS,
+        SIGNAL,
+        &small_cfg(),
+        &mut ChaCha8Rng::seed_from_u64(7),
+    )
+    .unwrap();
+    let report = train(&mut net, &data, &cfg, &mut |_| {}).unwrap();
+    let held: std::collections::BTreeSet<usize> =
+        report.val_idx.iter().map(|&i| data.groups[i]).collect();
+    // 45 points asked for, whole visits given: 5 visits, 50 points.
+    assert_eq!(report.val_idx.len(), 50);
+    assert_eq!(held.len(), 5);
+    for g in &held {
+        let members = (0..300).filter(|&i| data.groups[i] == *g).count();
+        let in_val = report
+            .val_idx
+            .iter()
+            .filter(|&&i| data.groups[i] == *g)
+            .count();
+        assert_eq!(members, in_val, "visit {g} is split");
+    }
+    assert_eq!(report.train_samples, 250);
+    // A group list of the wrong length is refused.
+    data.groups.pop();
+    let mut net2 = net.clone();
+    assert!(matches!(
+        train(&mut net2, &data, &cfg, &mut |_| {}),
+        Err(NnError::Shape { what: "groups", .. })
+    ));
 }

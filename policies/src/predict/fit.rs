@@ -592,6 +592,8 @@ fn train(
                 y: ex.labels.clone(),
                 steps,
                 dim,
+                // Validation by visit: see `nn::Dataset::groups`.
+                groups: ex.examples.iter().map(|e| e.session).collect(),
             };
             let mut tc = cfg.train.clone();
             tc.seed = cfg.seed;
@@ -615,6 +617,14 @@ fn train(
                 tree: KdTree::build(x, dim),
                 responses,
             }
+        }
+        PredictorKind::Retrieval => {
+            let responses = ex
+                .examples
+                .iter()
+                .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
+                .collect();
+            Core::Retrieval(super::Retrieval::fit(x, dim, encoder, responses))
         }
     };
     Ok((core, metrics, val_idx))
@@ -716,7 +726,7 @@ fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnRespons
 /// Up to eight training inputs with the probabilities this build's runtime
 /// gives them; the edge checks its runtime against them on load.
 fn golden(model: &Model, x: &[f32], width: usize) -> Result<Vec<Golden>, PredictError> {
-    if matches!(model.core, Core::Knn { .. }) {
+    if matches!(model.core, Core::Knn { .. } | Core::Retrieval(_)) {
         return Ok(Vec::new());
     }
     let rt = Runtime::from_model(model.clone())?;

@@ -11,6 +11,7 @@ mod eval;
 mod fit;
 mod memory;
 mod model;
+mod retrieval;
 mod runtime;
 mod space;
 
@@ -19,6 +20,7 @@ pub use eval::{Evaluated, evaluate};
 pub use fit::{FitConfig, Progress, fit, history_inputs, memory_horizon, training_set};
 pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
+pub use retrieval::Retrieval;
 pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
     ActionSpace, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef, SpeechCluster,
@@ -38,16 +40,21 @@ pub enum PredictorKind {
     /// Nearest neighbour over raw features, replaying the matched clerk
     /// action verbatim (ch. 2.5.1, "without abstraction").
     Nn,
+    /// The nearest training context, slot by slot (the customer's words,
+    /// spatial state, memory), replaying that clerk's next action
+    /// ([`Retrieval`]).
+    Retrieval,
 }
 
 impl PredictorKind {
-    pub const ALL: [PredictorKind; 6] = [
+    pub const ALL: [PredictorKind; 7] = [
         PredictorKind::Nb1,
         PredictorKind::Nb3,
         PredictorKind::Dnn1,
         PredictorKind::Dnn3,
         PredictorKind::Dnn3Am,
         PredictorKind::Nn,
+        PredictorKind::Retrieval,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -58,6 +65,7 @@ impl PredictorKind {
             PredictorKind::Dnn3 => "dnn-3",
             PredictorKind::Dnn3Am => "dnn-3-am",
             PredictorKind::Nn => "nn",
+            PredictorKind::Retrieval => "retrieval",
         }
     }
 
@@ -68,7 +76,10 @@ impl PredictorKind {
     /// History steps the predictor reads (the last ones of the three).
     pub fn steps(self) -> usize {
         match self {
-            PredictorKind::Nb1 | PredictorKind::Dnn1 | PredictorKind::Nn => 1,
+            PredictorKind::Nb1
+            | PredictorKind::Dnn1
+            | PredictorKind::Nn
+            | PredictorKind::Retrieval => 1,
             _ => crate::actions::HISTORY,
         }
     }

@@ -6,15 +6,16 @@ use serde::{Deserialize, Serialize};
 
 use super::answer::AnswerModel;
 use super::space::{FormationKey, SourceRef};
-use super::{ActionSpace, Encoder, PredictError, PredictorKind};
+use super::{ActionSpace, Encoder, PredictError, PredictorKind, Retrieval};
 use crate::actions::DelayTable;
 use crate::bayes::NaiveBayes;
 use crate::knn::KdTree;
 
 /// Bump when the postcard layout of [`Model`] changes (2: clusters carry
 /// a centroid, context wordings and the fact flag; the encoder a memory
-/// slot; 3: the answer model over the customer's words).
-pub const BODY_SCHEMA: u16 = 3;
+/// slot; 3: the answer model over the customer's words; 4: the retrieval
+/// core).
+pub const BODY_SCHEMA: u16 = 4;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -26,6 +27,7 @@ pub enum Core {
         tree: KdTree,
         responses: Vec<KnnResponse>,
     },
+    Retrieval(Retrieval),
 }
 
 /// A training example's clerk response, replayed verbatim by the

@@ -225,8 +225,14 @@ impl Runtime {
         after_yield: bool,
         content: Option<(&AnswerModel, Vec<f32>)>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
-        if let Core::Knn { tree, responses } = &self.model.core {
-            let r = tree.nearest(x).and_then(|(i, _)| responses.get(i));
+        let replayed = match &self.model.core {
+            Core::Knn { tree, responses } => {
+                Some(tree.nearest(x).and_then(|(i, _)| responses.get(i)))
+            }
+            Core::Retrieval(r) => Some(r.nearest(x)),
+            _ => None,
+        };
+        if let Some(r) = replayed {
             let chosen = r.and_then(|r| {
                 r.target.as_ref().map(|t| Chosen {
                     cluster: None,

@@ -1,6 +1,10 @@
 //! Table 3.1: every predictor trained on the same sessions and judged on
 //! the same held-out C-S-C decision points, with intervals and a test
-//! against NB-1.
+//! against NB-1; one split here, the splits of a cross-validation by
+//! visit in [`splits`], the table over them in [`table`].
+
+pub mod splits;
+pub mod table;
 
 use hri_shared::eval::{EvalLine, Trigger};
 use hri_shared::record::Session;
@@ -35,6 +39,9 @@ pub struct Row {
     /// Attention of the first judged points (up to 40), oldest step first,
     /// with whether each was proactive: the rows of a fig. 3.8 heatmap.
     pub attention_rows: Vec<([f32; HISTORY], bool)>,
+    /// (correct, proactive) of every judged point, in the split's point
+    /// order, the same points for every row: what paired tests pair.
+    pub verdicts: Vec<(bool, bool)>,
 }
 
 /// Acting or not against what the clerk did, and how often acting was
@@ -101,6 +108,7 @@ pub fn compare(
 ) -> Result<Comparison, PredictError> {
     let mut rows: Vec<Row> = Vec::new();
     let mut chosen: Option<Vec<usize>> = None;
+    let mut keys: Option<Vec<(usize, usize, Trigger)>> = None;
     for &kind in predictors {
         let mut cfg = base.clone();
         cfg.predictor = kind;
@@ -114,6 +122,17 @@ pub fn compare(
         let (_, rt) = Runtime::load(&bytes)?;
         let evaluated = evaluate(&rt, test)?;
         let pick = chosen.get_or_insert_with(|| sample(&evaluated, points, base.seed));
+        if let Some(first) = keys.as_ref() {
+            if *first != point_keys(&evaluated, pick) {
+                return Err(PredictError::NoData(format!(
+                    "{} reads other decision points than {}: the rows could not be paired",
+                    kind.as_str(),
+                    predictors[0].as_str()
+                )));
+            }
+        } else {
+            keys = Some(point_keys(&evaluated, pick));
+        }
         let mut row = score(kind, &evaluated, pick, test, judge);
         row.curve = curve;
         row.classes = manifest.classes;
@@ -136,6 +155,17 @@ pub fn compare(
         train_sessions: train.len(),
         test_sessions: test.len(),
     })
+}
+
+/// (session, index, trigger) of the picked points: the same for every
+/// predictor as long as they read turns the same way.
+fn point_keys(evaluated: &[Evaluated], pick: &[usize]) -> Vec<(usize, usize, Trigger)> {
+    pick.iter()
+        .map(|&i| {
+            let e = &evaluated[i];
+            (e.session, e.line.index, e.line.trigger)
+        })
+        .collect()
 }
 
 /// Points whose history is complete (C-S-C), a seeded sample of them.
@@ -162,6 +192,7 @@ fn score(
     let mut has_attention = false;
     let mut confusion = Confusion::default();
     let mut attention_rows = Vec::new();
+    let mut verdicts = Vec::new();
     for &i in pick {
         let e = &ev[i];
         exact += usize::from(e.exact);
@@ -178,6 +209,7 @@ fn score(
             (false, false, _) => &mut confusion.none_none,
         };
         *cell += 1;
+        verdicts.push((correct, proactive));
         n += 1;
         c += usize::from(correct);
         if proactive {
@@ -223,93 +255,7 @@ fn score(
         classes: 0,
         confusion,
         attention_rows,
-    }
-}
-
-impl Comparison {
-    /// The table as Markdown, thesis figures beside ours.
-    pub fn to_markdown(&self) -> String {
-        use std::fmt::Write;
-        let thesis = |k: PredictorKind| match k {
-            PredictorKind::Nb1 => "56.2 %",
-            PredictorKind::Nb3 => "39.0 %",
-            PredictorKind::Dnn1 => "60.2 %",
-            PredictorKind::Dnn3 => "61.8 %",
-            PredictorKind::Dnn3Am => "62.4 %",
-            PredictorKind::Nn => "-",
-        };
-        let pct = |p: &Proportion| {
-            format!(
-                "{:.1} % [{:.1}, {:.1}]",
-                100.0 * p.share,
-                100.0 * p.low,
-                100.0 * p.high
-            )
-        };
-        let mut t = String::new();
-        let _ = writeln!(
-            t,
-            "Behaviour correctness on {} held-out C-S-C decision points ({} training, {} test sessions); 95 % Wilson intervals.\n",
-            self.points, self.train_sessions, self.test_sessions
-        );
-        let _ = writeln!(
-            t,
-            "| predictor | correct | reactive | proactive | exact action | vs NB-1 (chi2, p) | classes | thesis |"
-        );
-        let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
-        for r in &self.rows {
-            let vs = r
-                .versus_nb1
-                .map_or("-".to_owned(), |(x, p)| format!("{x:.2}, {p:.3}"));
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} (n={}) | {} (n={}) | {:.1} % | {} | {} | {} |",
-                r.predictor.as_str(),
-                pct(&r.correct),
-                pct(&r.reactive),
-                r.reactive.trials,
-                pct(&r.proactive),
-                r.proactive.trials,
-                100.0 * r.exact.share,
-                vs,
-                r.classes,
-                thesis(r.predictor)
-            );
-        }
-        let _ = writeln!(
-            t,
-            "\nWhere the errors are (predicted / clerk did; `ok` = judged acceptable):\n\n| predictor | act / act ok | act / act wrong | act / nothing | nothing / act ok | nothing / act wrong | nothing / nothing |\n|---|---|---|---|---|---|---|"
-        );
-        for r in &self.rows {
-            let c = r.confusion;
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} | {} | {} | {} | {} |",
-                r.predictor.as_str(),
-                c.act_act_ok,
-                c.act_act_wrong,
-                c.act_none,
-                c.none_act_ok,
-                c.none_act_wrong,
-                c.none_none
-            );
-        }
-        for r in &self.rows {
-            if let Some((re, pro)) = r.attention {
-                let _ = writeln!(
-                    t,
-                    "\nMean attention of {} over (t-3, t-2, t-1): reactive {:.2} / {:.2} / {:.2}, proactive {:.2} / {:.2} / {:.2}",
-                    r.predictor.as_str(),
-                    re[0],
-                    re[1],
-                    re[2],
-                    pro[0],
-                    pro[1],
-                    pro[2]
-                );
-            }
-        }
-        t
+        verdicts,
     }
 }
 
