@@ -168,6 +168,7 @@ fn early_stopping_keeps_the_best_validation_epoch() {
         patience: 3,
         val_share: 0.3,
         seed: 1,
+        ..TrainConfig::default()
     };
     let mut net = Net::new(
         Arch::Dnn3,
