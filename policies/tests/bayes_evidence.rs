@@ -139,16 +139,19 @@ fn held_out_rows_scale_up_evidence_that_averaging_understates() {
 }
 
 /// The clerk acts at 60 % of the points, choosing among 20 actions that
-/// no feature tells apart; 40 weak indicators in one feature say whether
-/// the clerk acts (each on with 0.7 where the clerk acts, 0.3 where not).
+/// no feature tells apart; 10 weak indicators in one feature say whether
+/// the clerk acts (each on with 0.65 where the clerk acts, 0.35 where
+/// not), so acting and waiting overlap.
+const VOTES: usize = 10;
+
 fn acting_votes(n: usize, rng: &mut ChaCha8Rng) -> (Vec<f32>, Vec<u32>) {
     let mut x = Vec::new();
     let mut y = Vec::new();
     for _ in 0..n {
         let acts = rng.random_bool(0.6);
         let label = if acts { rng.random_range(1..=20u32) } else { 0 };
-        let p = if acts { 0.7 } else { 0.3 };
-        x.extend((0..40).map(|_| if rng.random_bool(p) { 1.0 } else { 0.0 }));
+        let p = if acts { 0.65 } else { 0.35 };
+        x.extend((0..VOTES).map(|_| if rng.random_bool(p) { 1.0 } else { 0.0 }));
         y.push(label);
     }
     (x, y)
@@ -162,18 +165,21 @@ fn the_evidence_scale_chosen_by_exact_accuracy_idles_and_by_act_rate_acts_like_t
     let (tx, ty) = acting_votes(1000, &mut rng);
     let fit = |criterion| {
         let cfg = NbConfig {
-            groups: vec![Range { start: 0, end: 40 }],
+            groups: vec![Range {
+                start: 0,
+                end: VOTES,
+            }],
             criterion,
             ..NbConfig::default()
         };
-        NaiveBayes::fit(&x, 40, &y, 21, &cfg).unwrap()
+        NaiveBayes::fit(&x, VOTES, &y, 21, &cfg).unwrap()
     };
     // (share of points given an action, share of the clerk's actions
     // acted on, share of the clerk's waits acted on)
     let rates = |nb: &NaiveBayes| {
         let (mut acts, mut on_acted, mut on_waited) = (0, 0, 0);
         for (i, &l) in ty.iter().enumerate() {
-            let a = argmax(&nb.predict_proba(&tx[i * 40..(i + 1) * 40])) != 0;
+            let a = argmax(&nb.predict_proba(&tx[i * VOTES..(i + 1) * VOTES])) != 0;
             acts += usize::from(a);
             on_acted += usize::from(a && l != 0);
             on_waited += usize::from(a && l == 0);
