@@ -71,9 +71,6 @@ pub enum IngestError {
     },
 }
 
-/// Checks one query: the key is a record key, the payload a valid
-/// record, and the key's store, robot and session agree with its header.
-/// `Err` is the rejection reason sent back.
 /// The security reason of a refusal [`judge`] gave, for the
 /// `hri_fleet_security_refusals_total` counter; `None` for a malformed or
 /// invalid record (counted as `refused` ingest only).
@@ -91,6 +88,9 @@ pub fn security_kind(reason: &str) -> Option<&'static str> {
 
 const MISMATCH: &str = "key/header mismatch";
 
+/// Checks one query: the key is a record key, the payload a valid
+/// record, and the key's store, robot and session agree with its header.
+/// `Err` is the rejection reason sent back.
 pub fn judge(
     keys: &Keys,
     key: &str,

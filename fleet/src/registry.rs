@@ -34,6 +34,7 @@ pub enum RegistryError {
         /// Why signing failed.
         source: bundle::BundleError,
     },
+    /// `resign` was asked of a learner that cannot sign.
     #[error("re-signing needs the learner's signing key (signing_key in the fleet config)")]
     NoSigner,
 }

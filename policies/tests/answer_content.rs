@@ -5,8 +5,8 @@
 mod common;
 
 use hri_policies::actions;
+use hri_policies::predict::AnswerRetrieval;
 use hri_policies::predict::answer::{AnswerModel, groups, reweigh};
-use hri_policies::predict::retrieval::Retrieval;
 use hri_policies::predict::{
     ActionSpace, AnswerWording, FitConfig, FormationKey, Memory, PredictorKind, ProductWording,
     RobotAction, SourceRef, SpeechCluster, Wording, fit, plain_choice,
@@ -312,7 +312,7 @@ fn retrieval_examples() -> Vec<(Vec<String>, usize)> {
 
 #[test]
 fn a_word_said_before_every_kind_of_reply_weighs_less_than_the_feature() {
-    let r = Retrieval::fit(&retrieval_examples(), 3).unwrap();
+    let r = AnswerRetrieval::fit(&retrieval_examples(), 3).unwrap();
     let (battery, italy) = (r.term_weight("batteri"), r.term_weight("itali"));
     assert!(battery > 2.0 * italy, "battery {battery}, italy {italy}");
     // Unseen chatter, the feature word decides.
@@ -324,7 +324,7 @@ fn a_word_said_before_every_kind_of_reply_weighs_less_than_the_feature() {
 
 #[test]
 fn a_plain_question_retrieves_the_answer_and_a_comparison_the_comparison() {
-    let r = Retrieval::fit(&retrieval_examples(), 3).unwrap();
+    let r = AnswerRetrieval::fit(&retrieval_examples(), 3).unwrap();
     let plain = r.scores("what about the battery").unwrap();
     assert_eq!(argmax(&plain), 0, "{plain:?}");
     let versus = r

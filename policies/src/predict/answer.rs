@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::retrieval::Retrieval;
+use super::answer_retrieval::AnswerRetrieval;
 use crate::text::ngram::ngrams;
 use crate::text::tokenize::stems;
 
@@ -56,8 +56,8 @@ pub struct AnswerModel {
     /// See [`DAMPINGS`] (chosen with the weight).
     pub damping: f32,
     /// The nearest past customer utterances' replies, over the same
-    /// labels (see [`super::retrieval`]).
-    pub retrieval: Option<Retrieval>,
+    /// labels (see [`super::answer_retrieval`]).
+    pub retrieval: Option<AnswerRetrieval>,
     /// Which of the two gives the scores (chosen with the weight).
     pub expert: Expert,
 }
@@ -111,7 +111,7 @@ impl AnswerModel {
         if terms.is_empty() {
             return None;
         }
-        let retrieval = Retrieval::fit(&docs, labels);
+        let retrieval = AnswerRetrieval::fit(&docs, labels);
         let v = terms.len();
         let mut counts = vec![0f32; labels * v];
         for (ts, l) in &docs {

@@ -140,7 +140,7 @@ impl SpeechCluster {
             at
         };
         pool.into_iter()
-            .map(|a| (super::retrieval::dot(&a.asked, asked), a))
+            .map(|a| (super::answer_retrieval::dot(&a.asked, asked), a))
             .filter(|(s, _)| *s > 0.0)
             .fold(
                 None,
