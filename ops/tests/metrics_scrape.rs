@@ -193,7 +193,12 @@ fn learner_and_edge_metrics_count_what_happened() {
     stop(edge);
 
     // A serving robot with that model: its decisions and their latency.
+    // Its own installed bundle was tampered with on disk: refused at
+    // start (counted), and the given model serves.
     let model = data.join("store-a/robot-1/models/current.hri");
+    let own = data.join("store-a/robot-2/models");
+    std::fs::create_dir_all(&own).unwrap();
+    std::fs::write(own.join("current.hri"), b"forged on disk").unwrap();
     let serve_metrics = format!("127.0.0.1:{}", free_port());
     let (server, _s) = common::spawn_lines(
         &[
@@ -240,6 +245,14 @@ fn learner_and_edge_metrics_count_what_happened() {
     };
     stop(server);
     stop(learner);
+    assert_eq!(
+        value(
+            &served,
+            "hri_edge_security_refusals_total",
+            &[("reason", "malformed")]
+        ),
+        1.0
+    );
     let decisions = value(&served, "hri_edge_decisions_total", &[("robot", "robot-2")]);
     let timed = value(&served, "hri_edge_decision_seconds_count", &[]);
     assert!(decisions > 0.0, "no decision in two served visits");
