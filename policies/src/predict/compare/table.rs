@@ -12,6 +12,9 @@ use crate::actions::HISTORY;
 use crate::predict::{FitConfig, PredictError, PredictorKind, Progress};
 use crate::stats::{McNemar, MeanInterval, Proportion, mcnemar, mean_interval, paired_t};
 
+/// Mean attention per history step at reactive and at proactive points.
+pub type Attention = ([f64; HISTORY], [f64; HISTORY]);
+
 /// One share of one row: per split, their mean, and the pooled points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
@@ -63,7 +66,7 @@ pub struct RowSummary {
     pub confusion: Confusion,
     /// Mean attention (oldest step first) at reactive and proactive
     /// points, averaged over splits, for attention models.
-    pub attention: Option<([f64; HISTORY], [f64; HISTORY])>,
+    pub attention: Option<Attention>,
 }
 
 pub struct Table {
@@ -148,7 +151,7 @@ pub fn summarize(splits: Vec<Comparison>, seed: u64) -> Table {
             let att: Vec<_> = rs.iter().filter_map(|r| r.attention).collect();
             let attention = (!att.is_empty()).then(|| {
                 let n = att.len() as f64;
-                let avg = |pick: fn(&([f64; HISTORY], [f64; HISTORY])) -> [f64; HISTORY]| {
+                let avg = |pick: fn(&Attention) -> [f64; HISTORY]| {
                     std::array::from_fn(|s| att.iter().map(|a| pick(a)[s]).sum::<f64>() / n)
                 };
                 (avg(|a| a.0), avg(|a| a.1))
