@@ -13,7 +13,7 @@ use crate::predict::{FitConfig, PredictError, PredictorKind, Progress};
 use crate::stats::{McNemar, MeanInterval, Proportion, mcnemar, mean_interval, paired_t};
 
 /// Mean attention per history step at reactive and at proactive points.
-type Attention = ([f64; HISTORY], [f64; HISTORY]);
+pub type Attention = ([f64; HISTORY], [f64; HISTORY]);
 
 /// One share of one row: per split, their mean, and the pooled points.
 #[derive(Debug, Clone, PartialEq)]
