@@ -22,7 +22,7 @@ use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
 use hri_shared::config::{EdgeMode, StoreLayout};
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{Role, TrackedPerson};
-use hri_sim::run::human_sessions;
+use hri_sim::human_sessions;
 use hri_sim::{Interpreter, SimParams};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -9,7 +9,7 @@ use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
 use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{Actor, Session, Source, read_session};
-use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, Visit, run::human_clerk, run_session};
+use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, Visit, human_clerk, run_session};
 
 fn store() -> StoreLayout {
     let p = concat!(

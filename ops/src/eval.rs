@@ -12,7 +12,7 @@ use hri_policies::predict::{PredictorKind, Runtime, evaluate};
 use hri_policies::stats::Proportion;
 use hri_shared::config::Catalog;
 use hri_shared::record::Session;
-use hri_sim::judge::Judge;
+use hri_sim::Judge;
 
 use crate::learn::{FitArgs, FitProgress, load_sessions};
 use crate::svg::{LineChart, Series};

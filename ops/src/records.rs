@@ -8,7 +8,7 @@ use clap::Subcommand;
 use hri_shared::config::Catalog;
 use hri_shared::record::{self, Actor, Meaning, RecordError, RecordStats, Session};
 use hri_sim::Interpreter;
-use hri_sim::interpret::same_meaning;
+use hri_sim::same_meaning;
 use serde_json::{Value, json};
 
 #[derive(Subcommand)]

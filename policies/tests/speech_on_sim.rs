@@ -21,7 +21,7 @@ fn typical_utterances_carry_their_clusters_meaning() {
         .as_ref(),
     )
     .unwrap();
-    let sessions = hri_sim::run::human_sessions(&store, &SimParams::default(), 40, 31);
+    let sessions = hri_sim::human_sessions(&store, &SimParams::default(), 40, 31);
     let (mut texts, mut labels) = (Vec::new(), Vec::new());
     for a in sessions
         .iter()

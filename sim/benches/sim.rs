@@ -5,8 +5,8 @@ use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hri_shared::config::StoreLayout;
-use hri_sim::mcap_out::write_mcap;
-use hri_sim::run::human_session;
+use hri_sim::human_session;
+use hri_sim::write_mcap;
 use hri_sim::{Interpreter, SimParams};
 
 fn bench(c: &mut Criterion) {

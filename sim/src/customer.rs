@@ -151,11 +151,6 @@ impl Customer {
         self.leaving
     }
 
-    /// The open request, if the customer still waits for an answer.
-    pub fn awaiting(&self) -> Option<&Meaning> {
-        self.awaiting.as_ref().map(|a| &a.0)
-    }
-
     fn plan<R: Rng + ?Sized>(&mut self, t: f64, lo: f64, hi: f64, n: Next, rng: &mut R) {
         self.next = Some((t + rng.random_range(lo..hi), n));
     }

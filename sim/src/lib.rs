@@ -8,33 +8,40 @@
 //!
 //! Architecture invariant: deterministic for a seed (no clocks, no
 //! hash-ordered output); `truth` is written here and read only by
-//! evaluation ([`measures`]).
+//! evaluation ([`Measures`], [`Judge`]).
 
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
-pub mod asr;
-pub mod clerk;
-pub mod context;
-pub mod customer;
-pub mod human;
-pub mod interpret;
-pub mod judge;
-pub mod mcap_out;
+// Private modules, one path per item (the ripgrep crates' shape): the
+// types and functions users need are re-exported here. `meaning` and
+// `phrases` stay public: they are namespaces of intent names and word
+// lists, read as `meaning::clerk::GREET`, `phrases::lexicon`.
+mod asr;
+mod clerk;
+mod context;
+mod customer;
+mod human;
+mod interpret;
+mod judge;
+mod mcap_out;
 pub mod meaning;
-pub mod measures;
-pub mod params;
+mod measures;
+mod params;
 pub mod phrases;
-pub mod record_out;
-pub mod run;
-pub mod session;
-pub mod walk;
-pub mod world;
+mod record_out;
+mod run;
+mod session;
+mod walk;
+mod world;
 
+pub use asr::{AsrAccuracy, nonsense_chance, recognize};
 pub use clerk::{Clerk, Decision, Goal, Heard, IdleClerk, Perception, Say, Scene};
 pub use human::HumanClerk;
-pub use interpret::Interpreter;
+pub use interpret::{Interpreter, same_meaning};
+pub use judge::{Judge, Judged};
+pub use mcap_out::{Frame, LogError, SensorLog, SpeechMsg, TruthMsg, write_mcap};
 pub use measures::Measures;
 pub use params::{AsrParams, SimParams, TrackerParams};
-pub use run::{SimError, generate};
-pub use session::{SessionOutput, SessionRun, Visit, run_session};
+pub use run::{SimError, generate, human_clerk, human_session, human_sessions};
+pub use session::{EPOCH, SessionOutput, SessionRun, Visit, run_session};

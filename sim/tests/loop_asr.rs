@@ -5,15 +5,15 @@ use std::path::Path;
 
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Actor};
-use hri_sim::asr::{AsrAccuracy, nonsense_chance, recognize};
-use hri_sim::mcap_out::write_mcap;
 use hri_sim::meaning::matches;
 use hri_sim::phrases::words;
-use hri_sim::run::{human_clerk, human_session};
+use hri_sim::write_mcap;
+use hri_sim::{AsrAccuracy, nonsense_chance, recognize};
 use hri_sim::{
     AsrParams, Clerk, Decision, Heard, Interpreter, Measures, Perception, SimParams, Visit,
     run_session,
 };
+use hri_sim::{human_clerk, human_session};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

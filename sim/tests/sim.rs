@@ -5,7 +5,7 @@ use std::path::Path;
 
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Actor, RecordStats, Session, Source};
-use hri_sim::run::human_session;
+use hri_sim::human_session;
 use hri_sim::{IdleClerk, Interpreter, Measures, SimParams, Visit, run_session};
 
 fn store(name: &str) -> StoreLayout {

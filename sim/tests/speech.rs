@@ -8,9 +8,9 @@ use std::path::Path;
 
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Actor, Meaning, RecordStats, Session};
-use hri_sim::interpret::same_meaning;
+use hri_sim::human_sessions;
 use hri_sim::phrases::{lexicon, words};
-use hri_sim::run::human_sessions;
+use hri_sim::same_meaning;
 use hri_sim::{Interpreter, SimParams};
 
 fn store(name: &str) -> StoreLayout {

@@ -34,7 +34,7 @@ use hri_shared::config::{StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;
 use hri_shared::signing::{Signer, Trust};
-use hri_sim::{SimParams, run::human_sessions};
+use hri_sim::{SimParams, human_sessions};
 use hri_tests::{fast_uplink, free_port, jsonl_files, wait_until};
 use tokio::sync::mpsc;
 

@@ -17,7 +17,7 @@ use hri_fleet::learner::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;
-use hri_sim::{SimParams, run::human_sessions};
+use hri_sim::{SimParams, human_sessions};
 use hri_tests::{Link, Meeting};
 use tokio::sync::mpsc;
 

@@ -15,7 +15,7 @@ use hri_fleet::sessions::SessionStore;
 use hri_fleet::train::{LearnConfig, run};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_shared::config::StoreLayout;
-use hri_sim::{SimParams, run::human_sessions};
+use hri_sim::{SimParams, human_sessions};
 
 fn rss_mb(field: &str) -> f64 {
     std::fs::read_to_string("/proc/self/status")

@@ -134,7 +134,7 @@ fn tiny_bundle() -> Vec<u8> {
         "/../configs/stores/store-a.toml"
     );
     let store = hri_shared::config::StoreLayout::load(path.as_ref()).unwrap();
-    let sessions = hri_sim::run::human_sessions(&store, &hri_sim::SimParams::default(), 10, 5);
+    let sessions = hri_sim::human_sessions(&store, &hri_sim::SimParams::default(), 10, 5);
     let mut c = FitConfig::new(PredictorKind::Nb1);
     c.customer_text.dim = Dim::Fixed(8);
     c.clerk_text.dim = Dim::Fixed(8);

@@ -25,7 +25,7 @@ use hri_shared::keys::Keys;
 use hri_shared::record::Session;
 use hri_shared::sensor::SensorMessage;
 use hri_shared::wire::IngestReply;
-use hri_sim::{Interpreter, SimParams, run::human_sessions};
+use hri_sim::{Interpreter, SimParams, human_sessions};
 use hri_tests::*;
 use rand::SeedableRng;
 use tokio::sync::watch;

@@ -34,7 +34,7 @@ fn sessions(n: u64, seed: u64) -> Vec<Session> {
         "/../configs/stores/store-a.toml"
     );
     let store = StoreLayout::load(path.as_ref()).unwrap();
-    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
+    hri_sim::human_sessions(&store, &SimParams::default(), n, seed)
 }
 
 fn tiny_fit() -> FitConfig {

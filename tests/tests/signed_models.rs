@@ -32,7 +32,7 @@ fn bundle_bytes(version: &str, seed: u64) -> Vec<u8> {
         "/../configs/stores/store-a.toml"
     );
     let store = StoreLayout::load(path.as_ref()).unwrap();
-    let sessions = hri_sim::run::human_sessions(&store, &SimParams::default(), 12, seed);
+    let sessions = hri_sim::human_sessions(&store, &SimParams::default(), 12, seed);
     let mut c = FitConfig::new(PredictorKind::Nb1);
     c.customer_text.dim = Dim::Fixed(16);
     c.clerk_text.dim = Dim::Fixed(16);

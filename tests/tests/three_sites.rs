@@ -17,7 +17,7 @@ use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::{StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;
-use hri_sim::{SimParams, run::human_sessions};
+use hri_sim::{SimParams, human_sessions};
 use hri_tests::{endpoint, free_port, learner_config, registry_of, trust_of, wait_until};
 use tokio::sync::mpsc;
 

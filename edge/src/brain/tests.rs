@@ -22,7 +22,7 @@ pub(crate) fn store() -> StoreLayout {
 
 pub(crate) fn sessions(n: u64, seed: u64) -> Vec<Session> {
     let store = store();
-    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
+    hri_sim::human_sessions(&store, &SimParams::default(), n, seed)
 }
 
 /// Small and fast: tiny LSA, few epochs.

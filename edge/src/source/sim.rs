@@ -7,7 +7,7 @@ use std::io::Cursor;
 use std::ops::Range;
 
 use hri_shared::config::StoreLayout;
-use hri_sim::{Interpreter, SimParams, mcap_out::write_mcap, run::human_session};
+use hri_sim::{Interpreter, SimParams, human_session, write_mcap};
 
 use super::{Pacing, ReplaySource, Source, SourceOptions};
 use crate::log::{LogContents, parse_log};

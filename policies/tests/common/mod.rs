@@ -14,7 +14,7 @@ pub fn sessions(n: u64, seed: u64) -> Vec<Session> {
         "/../configs/stores/store-a.toml"
     );
     let store = StoreLayout::load(path.as_ref()).unwrap();
-    hri_sim::run::human_sessions(&store, &SimParams::default(), n, seed)
+    hri_sim::human_sessions(&store, &SimParams::default(), n, seed)
 }
 
 /// `kind` with tiny text spaces (24-dimensional LSA, 16 for keywords).
