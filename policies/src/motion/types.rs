@@ -73,6 +73,15 @@ pub struct Segment {
 }
 
 /// A named semantic place of a store layout (spec: lowercase snake_case id).
+///
+/// Not the layout's own [`hri_shared::config::Landmark`], on purpose: this
+/// is the calibration file's form (`docs/calibration.md`: `pos` as one
+/// point, no `facing`, unknown fields accepted), while the store file's
+/// `[[landmark]]` rejects unknown keys and has `x`, `y` and `facing`.
+/// Making them one type would change `hri.motion-calibration/1` (a /2 and
+/// a reader of both) and either loosen the store file's key check or keep
+/// a second type for the file after all; `abstraction::landmarks_of` is
+/// the one conversion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Landmark {
     /// snake_case id; a display's is its product's.
