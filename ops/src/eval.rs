@@ -11,7 +11,7 @@ use hri_policies::predict::compare::table::{self, Figure, Paired, Table};
 use hri_policies::predict::{PredictorKind, Runtime, evaluate};
 use hri_policies::stats::Proportion;
 use hri_shared::config::Catalog;
-use hri_sim::judge::Judge;
+use hri_sim::Judge;
 
 use crate::learn::{FitArgs, FitProgress, load_sessions};
 use crate::svg::{LineChart, Series};
