@@ -25,6 +25,9 @@ pub const COMMANDS: &str = "hri_edge_commands_total";
 /// Model bundles installed from the fleet.
 pub const MODELS_INSTALLED: &str = "hri_edge_models_installed_total";
 
+/// Messages the live Foxglove view could not take (its queue was full).
+pub const LIVE_DROPPED: &str = "hri_edge_foxglove_dropped_total";
+
 /// HELP lines for the exposition; call once after installing a recorder.
 pub fn describe() {
     use metrics::{describe_counter, describe_gauge, describe_histogram};
@@ -41,6 +44,10 @@ pub fn describe() {
     describe_counter!(UPLINK_REPLIES, "Learner verdicts on uploaded records.");
     describe_counter!(COMMANDS, "Robot commands published, by verb.");
     describe_counter!(MODELS_INSTALLED, "Model bundles installed from the fleet.");
+    describe_counter!(
+        LIVE_DROPPED,
+        "Messages the live Foxglove view dropped because its viewer fell behind."
+    );
 }
 
 /// `n` decisions made `seconds` after their message arrived.

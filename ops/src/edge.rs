@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::Ordering::Relaxed;
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
@@ -11,6 +12,7 @@ use clap::{Args, ValueEnum};
 use hri_edge::agent::run::{AgentReport, Latencies, Wiring, run};
 use hri_edge::agent::{Agent, AgentSetup};
 use hri_edge::brain::BrainConfig;
+use hri_edge::log::live::LiveView;
 use hri_edge::models::load_last_good;
 use hri_edge::outbox::Outbox;
 use hri_edge::source::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
@@ -99,6 +101,11 @@ pub struct EdgeArgs {
     /// the store file's `[edge] metrics`.
     #[arg(long, value_name = "ADDR")]
     metrics: Option<std::net::SocketAddr>,
+    /// Serve the visit logs live to Foxglove on this address (host:port;
+    /// in Foxglove: Open connection, Foxglove WebSocket, ws://ADDR);
+    /// overrides the store file's `[edge] foxglove_ws`.
+    #[arg(long, value_name = "ADDR")]
+    foxglove_ws: Option<std::net::SocketAddr>,
 }
 
 /// The store's motion calibration named in `[edge]`, if any.
@@ -165,6 +172,13 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
         ];
         crate::metrics::serve(addr, &labels)?;
     }
+    let foxglove_ws = a.foxglove_ws.or(cfg.foxglove_ws);
+    if foxglove_ws.is_some() && !cfg.session_logs {
+        bail!(
+            "{}: the live Foxglove view shows the visit logs, and [edge] session_logs = false writes none",
+            a.config.display()
+        );
+    }
     if (a.source == SourceKind::Live || a.keep_running) && a.offline {
         bail!("--source live and --keep-running need Zenoh; drop --offline");
     }
@@ -222,11 +236,24 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
             .map_or("none (waiting for a rollout)", |m| m.0.as_str()),
         dir.display()
     );
-    let agent = Agent::new(setup, model);
+    let mut agent = Agent::new(setup, model);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("starting the async runtime")?;
+    let live = match foxglove_ws {
+        Some(addr) => {
+            let name = format!("hri edge {}/{}", store.store, cfg.robot);
+            let view = rt.block_on(LiveView::start(addr, &name))?;
+            eprintln!(
+                "Foxglove live view on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+                view.addr()
+            );
+            agent = agent.with_live_view(view.feed());
+            Some(view)
+        }
+        None => None,
+    };
     let report = rt.block_on(async {
         let session = if a.offline {
             None
@@ -304,6 +331,15 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
         };
         Ok::<AgentReport, anyhow::Error>(run(agent, sources, wiring, stop).await)
     })?;
+    if let Some(view) = live {
+        let c = view.feed();
+        let (sent, dropped) = (
+            c.counters().sent.load(Relaxed),
+            c.counters().dropped.load(Relaxed),
+        );
+        println!("live view: messages sent {sent}, dropped (viewer behind) {dropped}");
+        rt.block_on(view.stop());
+    }
     print_report(&report, log_dir.as_deref());
     Ok(ExitCode::SUCCESS)
 }

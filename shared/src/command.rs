@@ -31,7 +31,7 @@ use crate::deictic::Pointing;
 pub const COMMAND_FORMAT: &str = "hri.cmd/1";
 
 /// What the body is told to do; `verb` in the JSON and in the key.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "verb", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CommandBody {
     /// Speak a sentence.
@@ -78,7 +78,7 @@ impl CommandBody {
 }
 
 /// One `hri.cmd/1` message (`docs/commands.md`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct RobotCommand {
     /// Always [`COMMAND_FORMAT`]; checked by [`RobotCommand::from_json`].
     pub format: String,

@@ -115,7 +115,19 @@ pub enum Conversation {
 }
 
 /// The three pointing gestures, least conspicuous first.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Pointing {
     /// Gaze only (cone half-angle `theta_gaze`, 90 degrees by default).

@@ -21,6 +21,7 @@ pub mod eval;
 pub mod feedback;
 pub mod geometry;
 pub mod ids;
+pub mod json_schema;
 pub mod keys;
 pub mod record;
 pub mod sensor;

@@ -29,6 +29,7 @@ use hri_shared::record::Session;
 use hri_shared::sensor::{Role, SensorMessage, SessionEvent, SessionEventKind, TrackedPerson};
 
 use crate::brain::{Brain, BrainConfig, DecisionLog, Utterance, World};
+use crate::log::live::LiveFeed;
 use crate::log::{ChunkPolicy, VisitLog};
 use body::Body;
 
@@ -106,6 +107,7 @@ pub struct Agent {
     seq: u64,
     warned_no_calibration: bool,
     log_chunks: ChunkPolicy,
+    live: Option<LiveFeed>,
     pub stats: AgentStats,
 }
 
@@ -151,6 +153,7 @@ impl Agent {
             seq: 0,
             warned_no_calibration: false,
             log_chunks: ChunkPolicy::SHORT,
+            live: None,
             stats: AgentStats::default(),
             setup,
         };
@@ -172,6 +175,13 @@ impl Agent {
     /// what a crash can lose of a visit's log is its open chunk.
     pub fn with_log_chunks(mut self, policy: ChunkPolicy) -> Self {
         self.log_chunks = policy;
+        self
+    }
+
+    /// Every visit log's messages also go to a live Foxglove view
+    /// (`hri edge --foxglove-ws`), never waiting for it.
+    pub fn with_live_view(mut self, feed: LiveFeed) -> Self {
+        self.live = Some(feed);
         self
     }
 
@@ -311,12 +321,13 @@ impl Agent {
         let mcap = self.setup.log_dir.as_ref().and_then(|dir| {
             // Session ids may hold '/' (store/day/n): one flat file each.
             let path = dir.join(format!("{}.mcap", e.session.replace('/', "_")));
-            match VisitLog::create_with(
+            match VisitLog::create_live(
                 &path,
                 &self.setup.store,
                 &self.setup.robot,
                 e.t,
                 self.log_chunks,
+                self.live.clone(),
             ) {
                 Ok(l) => Some(l),
                 Err(err) => {

@@ -3,6 +3,7 @@
 
 use hri_policies::deictic::Behaviour;
 use hri_shared::record::Formation;
+use schemars::JsonSchema;
 use serde::Serialize;
 
 /// One command to the robot's body.
@@ -29,7 +30,7 @@ pub enum Command {
 }
 
 /// What made the brain decide.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Trigger {
     Customer,
@@ -37,7 +38,7 @@ pub enum Trigger {
 }
 
 /// One history step as logged.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct LoggedStep {
     /// "customer" or "clerk"; `None` for padding.
     pub side: Option<&'static str>,
@@ -48,7 +49,7 @@ pub struct LoggedStep {
 }
 
 /// One decision, for the log and the monitor.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct DecisionLog {
     pub t: f64,
     pub trigger: Trigger,

@@ -1,7 +1,9 @@
 //! Sensor logs on disk: reading an MCAP file into time-ordered raw
 //! entries; writing one is `hri_shared::sensor::SensorLogWriter`.
 
+pub mod channels;
 pub mod foxglove;
+pub mod live;
 pub mod publish;
 pub mod recover;
 pub mod summary;

@@ -2,7 +2,9 @@
 //! spec's channels, so the file replays like any sensor log), every
 //! decision with its history, probabilities and attention, every command,
 //! the abstracted record actions, and Foxglove views of all of it (people
-//! and robot as a scene, speech and decisions as log lines).
+//! and robot as a scene, speech and decisions as log lines). The same
+//! messages go to the live Foxglove view when one is attached
+//! ([`super::live`]).
 //!
 //! Crash safety: the file is written as `<name>.mcap.part` in short,
 //! fsynced chunks ([`ChunkPolicy`]) and renamed to `<name>.mcap` only when
@@ -16,28 +18,16 @@ use std::path::{Path, PathBuf};
 use hri_shared::command::{CommandBody, RobotCommand};
 use hri_shared::config::{LandmarkKind, StoreLayout};
 use hri_shared::record::Action;
-use hri_shared::sensor::{self, Role, SensorMessage, Topic};
-use serde_json::json;
+use hri_shared::sensor::{self, Role, SensorMessage};
 
+use super::channels::{self, Ch};
 use super::foxglove::{self, Level, Marker};
+use super::live::LiveFeed;
 use super::{ChunkPolicy, JsonMcapWriter, LogError, SyncedFile};
 use crate::brain::DecisionLog;
 use hri_shared::durable;
 
-pub const DECISION_TOPIC: &str = "/hri/decision";
-pub const COMMAND_TOPIC: &str = "/hri/command";
-pub const ACTION_TOPIC: &str = "/hri/action";
-pub const SCENE_TOPIC: &str = "/foxglove/scene";
-pub const LOG_TOPIC: &str = "/foxglove/log";
-
-struct Channels {
-    sensors: [u16; 4],
-    decision: u16,
-    command: u16,
-    action: u16,
-    scene: u16,
-    log: u16,
-}
+pub use super::channels::{ACTION_TOPIC, COMMAND_TOPIC, DECISION_TOPIC, LOG_TOPIC, SCENE_TOPIC};
 
 /// Suffix of a visit log being written (or cut short by a crash).
 pub const PART_SUFFIX: &str = ".part";
@@ -54,7 +44,9 @@ pub fn part_path(path: &Path) -> PathBuf {
 pub struct VisitLog {
     /// `None` once closed.
     w: Option<JsonMcapWriter<SyncedFile>>,
-    ch: Channels,
+    /// MCAP channel ids, indexed by [`Ch`].
+    ids: [u16; channels::COUNT],
+    live: Option<LiveFeed>,
     /// The final name; the file is at [`part_path`] until closed.
     path: PathBuf,
     robot: String,
@@ -69,10 +61,6 @@ pub const SCENE_EVERY: f64 = 0.2;
 
 fn ns(t: f64) -> Result<u64, LogError> {
     sensor::seconds_to_ns(t).ok_or(LogError::BadTime { t })
-}
-
-fn loose(title: &str) -> serde_json::Value {
-    json!({"title": title, "type": "object"})
 }
 
 fn rgba(role: Role) -> [f64; 4] {
@@ -98,6 +86,18 @@ impl VisitLog {
         t: f64,
         policy: ChunkPolicy,
     ) -> Result<Self, LogError> {
+        Self::create_live(path, store, robot, t, policy, None)
+    }
+
+    /// As [`Self::create_with`], every message also offered to `live`.
+    pub fn create_live(
+        path: &Path,
+        store: &StoreLayout,
+        robot: &str,
+        t: f64,
+        policy: ChunkPolicy,
+        live: Option<LiveFeed>,
+    ) -> Result<Self, LogError> {
         let part = part_path(path);
         let file = File::create(&part).map_err(|source| LogError::Io {
             path: part.clone(),
@@ -112,29 +112,14 @@ impl VisitLog {
             })?;
         }
         let mut w = JsonMcapWriter::with_policy(SyncedFile::new(file), policy)?;
-        let mut sensors = [0; 4];
-        for (slot, topic) in sensors.iter_mut().zip(Topic::ALL) {
-            *slot = w.add_channel(
-                topic.name(),
-                topic.schema_name(),
-                &sensor::schema_json(topic),
-            )?;
+        let mut ids = [0; channels::COUNT];
+        for (slot, c) in ids.iter_mut().zip(channels::all()) {
+            *slot = w.add_channel(c.topic, c.schema_name, &c.schema)?;
         }
-        let ch = Channels {
-            sensors,
-            decision: w.add_channel(DECISION_TOPIC, "hri.Decision", &loose("A decision"))?,
-            command: w.add_channel(COMMAND_TOPIC, "hri.Command", &loose("hri.cmd/1"))?,
-            action: w.add_channel(ACTION_TOPIC, "hri.Action", &loose("A record action"))?,
-            scene: w.add_channel(
-                SCENE_TOPIC,
-                foxglove::SCENE_SCHEMA,
-                &foxglove::scene_schema(),
-            )?,
-            log: w.add_channel(LOG_TOPIC, foxglove::LOG_SCHEMA, &foxglove::log_schema())?,
-        };
         let mut v = Self {
             w: Some(w),
-            ch,
+            ids,
+            live,
             path: path.to_owned(),
             robot: robot.to_owned(),
             last_scene: f64::NEG_INFINITY,
@@ -153,7 +138,7 @@ impl VisitLog {
                 person: false,
             })
             .collect();
-        v.json(v.ch.scene, t, &foxglove::scene(t, &furniture, 0.0))?;
+        v.json(Ch::Scene, t, &foxglove::scene(t, &furniture, 0.0))?;
         // Schemas, channels and furniture on disk before the first frame.
         v.flush_chunk()?;
         Ok(v)
@@ -176,14 +161,23 @@ impl VisitLog {
         &self.path
     }
 
-    fn json(&mut self, ch: u16, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
+    /// One message to the file and, when attached, the live view.
+    fn emit(&mut self, ch: Ch, ns: u64, bytes: &[u8]) -> Result<(), LogError> {
+        let id = self.ids[ch as usize];
+        self.writer()?.write(id, ns, bytes)?;
+        if let Some(l) = &self.live {
+            l.offer(ch, ns, bytes);
+        }
+        Ok(())
+    }
+
+    fn json(&mut self, ch: Ch, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
         let bytes = serde_json::to_vec(v)?;
-        let ns = ns(t)?;
-        Ok(self.writer()?.write(ch, ns, &bytes)?)
+        self.emit(ch, ns(t)?, &bytes)
     }
 
     fn line(&mut self, t: f64, level: Level, name: &str, msg: &str) -> Result<(), LogError> {
-        self.json(self.ch.log, t, &foxglove::log(t, level, name, msg))
+        self.json(Ch::Log, t, &foxglove::log(t, level, name, msg))
     }
 
     /// A sensor message as received, plus its Foxglove view. `robot` is
@@ -194,8 +188,7 @@ impl VisitLog {
         robot: Option<(f64, f64, f64)>,
     ) -> Result<(), LogError> {
         let t = m.time();
-        let (ch, ns) = (self.ch.sensors[m.topic() as usize], ns(t)?);
-        self.writer()?.write(ch, ns, &m.to_json())?;
+        self.emit(Ch::of(m.topic()), ns(t)?, &m.to_json())?;
         match m {
             SensorMessage::Tracks(f) if f.t - self.last_scene >= SCENE_EVERY => {
                 self.last_scene = f.t;
@@ -225,7 +218,7 @@ impl VisitLog {
                 }
                 // Entities outlive a scene a little so they do not flicker.
                 self.json(
-                    self.ch.scene,
+                    Ch::Scene,
                     t,
                     &foxglove::scene(t, &people, 1.5 * SCENE_EVERY),
                 )
@@ -244,7 +237,7 @@ impl VisitLog {
     }
 
     pub fn decision(&mut self, d: &DecisionLog) -> Result<(), LogError> {
-        self.json(self.ch.decision, d.t, &serde_json::to_value(d)?)?;
+        self.json(Ch::Decision, d.t, &serde_json::to_value(d)?)?;
         let what = match (&d.text, &d.target) {
             (Some(t), _) => format!("say {t:?}"),
             (None, Some(f)) => {
@@ -269,7 +262,7 @@ impl VisitLog {
     }
 
     pub fn command(&mut self, c: &RobotCommand) -> Result<(), LogError> {
-        self.json(self.ch.command, c.t, &serde_json::to_value(c)?)?;
+        self.json(Ch::Command, c.t, &serde_json::to_value(c)?)?;
         let msg = match &c.body {
             CommandBody::Say { text } => format!("say {text:?}"),
             CommandBody::GoTo { x, y, replan, .. } => {
@@ -296,7 +289,7 @@ impl VisitLog {
 
     /// An action of the visit's record (written when the record is made).
     pub fn action(&mut self, a: &Action) -> Result<(), LogError> {
-        self.json(self.ch.action, a.t, &serde_json::to_value(a)?)
+        self.json(Ch::Action, a.t, &serde_json::to_value(a)?)
     }
 
     pub fn warn(&mut self, t: f64, msg: &str) -> Result<(), LogError> {

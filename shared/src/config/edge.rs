@@ -76,6 +76,10 @@ pub struct EdgeConfig {
     /// so an agent opens no port it was not asked to.
     #[serde(default)]
     pub metrics: Option<std::net::SocketAddr>,
+    /// Where to serve the live Foxglove view of the visit logs
+    /// (`host:port`, Foxglove WebSocket protocol); none: no view.
+    #[serde(default)]
+    pub foxglove_ws: Option<std::net::SocketAddr>,
 }
 
 /// Sizes an edge accepts from the network.
@@ -134,6 +138,7 @@ impl Default for EdgeConfig {
             learner_keys: Vec::new(),
             limits: EdgeLimits::default(),
             metrics: None,
+            foxglove_ws: None,
         }
     }
 }

@@ -71,7 +71,19 @@ pub struct SessionHeader {
 }
 
 /// Who acted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Actor {
     /// The customer.
@@ -99,7 +111,7 @@ impl Actor {
 }
 
 /// A recognized utterance that ended at the action's time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Speech {
     /// The recognizer's hypothesis, errors included.
     pub text: String,
@@ -110,7 +122,7 @@ pub struct Speech {
 
 /// Where a participant is: stopped `at` a landmark, or moving `from` one
 /// `to` another (`to` unknown while the estimate is not yet confident).
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SpatialState {
     /// The landmark where the participant stands; `None` while moving.
     pub at: Option<String>,
@@ -154,7 +166,19 @@ impl SpatialState {
 }
 
 /// The kind of spatial formation of customer and clerk.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum FormationKind {
     /// Both at the same product.
@@ -194,7 +218,7 @@ impl FormationKind {
 }
 
 /// A formation and its target (the product for `present_object`).
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Formation {
     /// Which formation.
     pub kind: FormationKind,
@@ -238,7 +262,9 @@ impl Formation {
 
 /// One (intent, topic, product) meaning: what an utterance means, used by
 /// simulators and evaluators, never by the learner.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct Meaning {
     /// The speech act, in the simulator's vocabulary.
     pub intent: String,
@@ -252,7 +278,7 @@ pub struct Meaning {
 
 /// The closed-loop simulator's judgement of an action, so anyone can
 /// recount the online figures from the record alone.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Verdict {
     /// Customer action: it was answered acceptably. Robot action: it was an
     /// acceptable response.
@@ -264,7 +290,7 @@ pub struct Verdict {
 
 /// Ground truth a simulator attaches to an action. Architecture invariant:
 /// nothing reads this except evaluation.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Truth {
     /// What the speaker meant to do.
     #[serde(default)]
@@ -288,7 +314,7 @@ pub struct Truth {
 }
 
 /// One action line.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Action {
     /// Seconds, the header's epoch; within `[started, ended]`, never decreasing.
     pub t: f64,

@@ -222,11 +222,16 @@ impl<W: Write + Seek> JsonMcapWriter<W> {
     pub fn with_policy(out: W, policy: ChunkPolicy) -> Result<Self, McapLogError> {
         // The crate's own size limit stays off: it would close a chunk
         // without flushing it. `flush_chunk` does both.
-        let w = mcap::WriteOptions::new()
+        let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(None)
             .library(concat!("hri/", env!("CARGO_PKG_VERSION")))
             .create(out)?;
+        // Before any chunk, so a reader finds the version first.
+        w.write_metadata(&mcap::records::Metadata {
+            name: super::LOG_METADATA.to_owned(),
+            metadata: [("version".to_owned(), super::LOG_VERSION.to_string())].into(),
+        })?;
         Ok(Self {
             w,
             sequence: 0,

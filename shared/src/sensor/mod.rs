@@ -1,4 +1,4 @@
-//! The sensor log, version 1 (`docs/sensor-log.md`): the typed messages an
+//! The sensor log, version 2 (`docs/sensor-log.md`): the typed messages an
 //! edge agent reads from its shop's tracker and speech recognizer, their
 //! topics, JSON schemas, a lenient decoder and a stateful sanitizer.
 //!
@@ -21,6 +21,7 @@ pub use sanitize::{Limits, Sanitizer};
 pub use schema::schema_json;
 pub use stats::{SensorStats, SkipReason};
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Topic of customer entries and exits.
@@ -31,6 +32,13 @@ pub const TOPIC_TRACKS: &str = "/hri/tracks";
 pub const TOPIC_SPEECH: &str = "/hri/speech";
 /// Topic of the simulator's ground truth; the agent never reads it.
 pub const TOPIC_TRUTH: &str = "/hri/truth";
+
+/// The version of this format (`docs/sensor-log.md`, Versions), written
+/// as `version` in the log's [`LOG_METADATA`] record. Version 1 logs have
+/// no such record.
+pub const LOG_VERSION: u32 = 2;
+/// Name of the MCAP metadata record that carries [`LOG_VERSION`].
+pub const LOG_METADATA: &str = "hri.sensor-log";
 
 /// MCAP schema encoding of every channel.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
@@ -109,7 +117,9 @@ impl std::fmt::Display for Topic {
 }
 
 /// Who a tracked person or a speaker is, as the sensors classified them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
     /// A customer.
@@ -138,7 +148,7 @@ impl Role {
 }
 
 /// Whether a customer entered or left.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum SessionEventKind {
     /// The customer entered.
@@ -148,22 +158,25 @@ pub enum SessionEventKind {
 }
 
 /// `/hri/session`: a customer enters or leaves.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SessionEvent {
     /// Seconds.
     pub t: f64,
     /// Entry or exit.
     pub event: SessionEventKind,
     /// The visit's session id, non-empty.
+    #[schemars(length(min = 1))]
     pub session: String,
     /// The store id, non-empty.
+    #[schemars(length(min = 1))]
     pub store: String,
 }
 
 /// One person in a tracker frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TrackedPerson {
     /// The tracker's person id; it changes when the tracker swaps ids.
+    #[schemars(length(min = 1))]
     pub id: String,
     /// What the tracker takes this person for.
     pub role: Role,
@@ -176,7 +189,7 @@ pub struct TrackedPerson {
 }
 
 /// `/hri/tracks`: every tracker frame (20 Hz in the thesis).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TrackFrame {
     /// Seconds, sensor clock, of the frame.
     pub t: f64,
@@ -185,13 +198,14 @@ pub struct TrackFrame {
 }
 
 /// `/hri/speech`: one recognized utterance.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SpeechEvent {
     /// Seconds, sensor clock, of the utterance's start.
     pub t_start: f64,
     /// Seconds, sensor clock, of the utterance's end (`>= t_start`).
     pub t_end: f64,
     /// The tracker's id of the speaker.
+    #[schemars(length(min = 1))]
     pub speaker: String,
     /// What the tracker takes the speaker for.
     pub role: Role,
@@ -200,11 +214,12 @@ pub struct SpeechEvent {
 }
 
 /// `/hri/truth`: what a simulated speaker meant. Only evaluation reads it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TruthEvent {
     /// Seconds, sensor clock.
     pub t: f64,
     /// The tracker's id of the speaker.
+    #[schemars(length(min = 1))]
     pub speaker: String,
     /// The speech act, in the simulator's vocabulary.
     pub intent: String,
