@@ -90,6 +90,16 @@ pub fn run(a: Ros2Args) -> Result<ExitCode> {
             "  in:  {} (people_msgs/msg/People), {} (geometry_msgs/msg/PoseStamped), {} (std_msgs/msg/String)",
             topics.tracks, topics.robot_pose, topics.speech_done
         );
+        {
+            use hri_ros2::bridge::rep155;
+            println!(
+                "  in (REP-155): {} (hri_msgs/msg/IdsList), {} (tf2_msgs/msg/TFMessage, person_<id> in map), {} (std_msgs/msg/String), {} (hri_msgs/msg/LiveSpeech)",
+                rep155::TRACKED,
+                rep155::TF,
+                rep155::VOICE_ID,
+                rep155::SPEECH
+            );
+        }
         let every = Duration::from_secs(a.progress_every.max(1));
         let mut tick = tokio::time::interval(every);
         tick.tick().await;
@@ -98,14 +108,14 @@ pub fn run(a: Ros2Args) -> Result<ExitCode> {
                 r = tokio::signal::ctrl_c() => { r?; break }
                 _ = tick.tick(), if a.progress_every > 0 => {
                     let c = bridge.counts();
-                    println!("commands {}, tracker frames {}, feedback {}, skipped {}", c.commands, c.tracks, c.feedback, c.skipped);
+                    println!("commands {}, tracker frames {}, feedback {}, utterances {}, skipped {}", c.commands, c.tracks, c.feedback, c.speech, c.skipped);
                 }
             }
         }
         let c = bridge.stop().await;
         println!(
-            "stopped: commands {}, tracker frames {}, feedback {}, skipped {}",
-            c.commands, c.tracks, c.feedback, c.skipped
+            "stopped: commands {}, tracker frames {}, feedback {}, utterances {}, skipped {}",
+            c.commands, c.tracks, c.feedback, c.speech, c.skipped
         );
         let _ = session.close().await;
         Ok(ExitCode::SUCCESS)

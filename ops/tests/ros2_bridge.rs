@@ -2,7 +2,9 @@
 //! written with `zenoh-ros2-sdk` (PyPI; `ros2/tests/sdk_robot.py`), through
 //! a real `hri router`. The test plays the edge agent on hri's keys: its
 //! commands must reach the SDK as standard messages, and the SDK's tracker
-//! frames, pose and speech-done must come back on hri's keys.
+//! frames, pose and speech-done must come back on hri's keys, and so must
+//! the person and the speech it publishes on REP-155 topics (`hri_msgs`),
+//! as the edge's own sensor decoder reads them.
 //!
 //! Needs `python3` with `zenoh-ros2-sdk` and `eclipse-zenoh` (`.ci/run`
 //! installs them); without them the test says so and skips.
@@ -15,12 +17,16 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use hri_ros2::msgs::{People, PointStamped, PoseStamped, RosMessage, StringMsg};
+use hri_ros2::msgs::{
+    IdsList, LiveSpeech, People, PointStamped, PoseStamped, RosMessage, StringMsg, TfMessage,
+};
 use hri_shared::command::{CommandBody, RobotCommand};
 use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use hri_shared::deictic::Pointing;
 use hri_shared::feedback::{FeedbackEvent, RobotFeedback};
-use hri_shared::sensor::{Role, TrackFrame};
+use hri_shared::sensor::{
+    Role, SensorMessage, SpeechEvent, TOPIC_SPEECH, TOPIC_TRACKS, TrackFrame,
+};
 use serde_json::Value;
 
 struct Kill(Child);
@@ -104,6 +110,10 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
         .declare_subscriber("hri/store-a/robot-1/feedback")
         .await
         .unwrap();
+    let speech = session
+        .declare_subscriber("hri/store-a/sensors/speech")
+        .await
+        .unwrap();
 
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../ros2/tests/sdk_robot.py");
     let mut robot = Command::new("python3")
@@ -137,6 +147,9 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
         (PoseStamped::TYPE.name, PoseStamped::type_hash().unwrap()),
         (PointStamped::TYPE.name, PointStamped::type_hash().unwrap()),
         (People::TYPE.name, People::type_hash().unwrap()),
+        (IdsList::TYPE.name, IdsList::type_hash().unwrap()),
+        (TfMessage::TYPE.name, TfMessage::type_hash().unwrap()),
+        (LiveSpeech::TYPE.name, LiveSpeech::type_hash().unwrap()),
     ]
     .into();
     let mut got: BTreeMap<String, Vec<Value>> = BTreeMap::new();
@@ -162,8 +175,8 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     }
     assert_eq!(
         got["hash"].len(),
-        6,
-        "three subscriptions, three publishers"
+        10,
+        "three subscriptions, seven publishers"
     );
 
     let cmd_pub = |verb: &'static str| {
@@ -213,8 +226,18 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
         ),
     ];
     let (mut frames, mut reports) = (Vec::<TrackFrame>::new(), Vec::<RobotFeedback>::new());
+    let mut heard = Vec::<SpeechEvent>::new();
+    // REP-155's person, as the bridge must have assembled it from the
+    // tracked list and the TF frame, and its voice's final result.
+    let rep155_person = |f: &[TrackFrame]| f.iter().any(|f| f.people.iter().any(|p| p.id == "p-3"));
+    // Spoken from the partial result's stamp to the final's.
+    let whole = |s: &SpeechEvent| s.speaker == "p-3" && (s.t_end - s.t_start - 0.5).abs() < 1e-6;
+    let rep155_speech = |h: &[SpeechEvent]| h.iter().any(whole);
     let deadline = Instant::now() + Duration::from_secs(20);
-    let done = |g: &BTreeMap<String, Vec<Value>>, f: &[TrackFrame], r: &[RobotFeedback]| {
+    let done = |g: &BTreeMap<String, Vec<Value>>,
+                f: &[TrackFrame],
+                r: &[RobotFeedback],
+                h: &[SpeechEvent]| {
         ["goal", "say", "point"].iter().all(|k| g.contains_key(*k))
             // Both sentences (the point's goes to the speech topic too):
             // each publisher is discovered on its own, so one may cross
@@ -226,12 +249,14 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
             && r.iter()
                 .any(|x| matches!(x.event, FeedbackEvent::Pose { .. }))
             && r.iter().any(|x| x.event == FeedbackEvent::SpeechDone)
+            && rep155_person(f)
+            && rep155_speech(h)
     };
     // Discovery takes a moment: commands are resent until the robot has them.
-    while !done(&got, &frames, &reports) {
+    while !done(&got, &frames, &reports, &heard) {
         assert!(
             Instant::now() < deadline,
-            "not everything crossed the bridge: {got:?} {frames:?} {reports:?}"
+            "not everything crossed the bridge: {got:?} {frames:?} {reports:?} {heard:?}"
         );
         go.put(commands[0].to_json()).await.unwrap();
         sayp.put(commands[1].to_json()).await.unwrap();
@@ -242,9 +267,18 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
                 .or_default()
                 .push(v);
         }
+        // Through the edge's own decoder: what it would accept.
         while let Ok(Some(s)) = tracks.try_recv() {
-            let f: TrackFrame = serde_json::from_slice(&s.payload().to_bytes()).unwrap();
-            frames.push(f);
+            match hri_shared::sensor::decode(TOPIC_TRACKS, &s.payload().to_bytes()) {
+                Ok(SensorMessage::Tracks(f)) => frames.push(f),
+                other => panic!("tracks the edge refuses: {other:?}"),
+            }
+        }
+        while let Ok(Some(s)) = speech.try_recv() {
+            match hri_shared::sensor::decode(TOPIC_SPEECH, &s.payload().to_bytes()) {
+                Ok(SensorMessage::Speech(u)) => heard.push(u),
+                other => panic!("speech the edge refuses: {other:?}"),
+            }
         }
         while let Ok(Some(s)) = feedback.try_recv() {
             reports.push(RobotFeedback::from_json(&s.payload().to_bytes()).unwrap());
@@ -268,7 +302,27 @@ async fn a_ros2_robot_written_with_the_sdk_takes_commands_and_reports_back() {
     let p = &got["point"][0];
     assert_eq!((p["x"].as_f64(), p["y"].as_f64()), (Some(0.9), Some(3.0)));
 
-    let f = &frames[0];
+    let p = frames
+        .iter()
+        .flat_map(|f| &f.people)
+        .find(|p| p.id == "p-3")
+        .unwrap();
+    assert_eq!((p.role, p.x, p.y), (Role::Customer, 2.0, 1.0), "{p:?}");
+    assert!((p.theta - 1.0).abs() < 1e-9, "TF yaw: {p:?}");
+    let u = heard.iter().find(|&s| whole(s)).unwrap();
+    assert_eq!(
+        (u.role, u.text.as_str()),
+        (Role::Customer, "how much is this camera")
+    );
+    assert!(
+        u.t_end > 200.0 && (u.t_end.fract() - 0.5).abs() < 1e-6,
+        "{u:?}"
+    );
+
+    let f = frames
+        .iter()
+        .find(|f| f.people.iter().any(|p| p.id == "c-7"))
+        .unwrap();
     assert!(
         f.t > 100.0 && (f.t.fract() - 0.25).abs() < 1e-6,
         "stamp sec + nanosec: {}",

@@ -1,7 +1,9 @@
 //! The running bridge: one Zenoh session, one ROS 2 node. hri commands
 //! (`<p>/<store>/<robot>/cmd/*`) go out as standard ROS 2 messages; a
 //! people tracker's frames and the robot's pose and speech-done come in
-//! and are republished on hri's own keys (sensor tracks, feedback).
+//! and are republished on hri's own keys (sensor tracks, feedback), and so
+//! do REP-155's persons and voices (`hri_msgs`, [`crate::humans`]): tracks
+//! and utterances.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -19,7 +21,11 @@ use zenoh::qos::CongestionControl;
 
 use crate::cdr;
 use crate::graph::{Direction, Node, attachment, gid_of, topic_key};
-use crate::msgs::{People, PointStamped, PoseStamped, RosMessage, StringMsg};
+use crate::humans::Humans;
+use crate::msgs::{
+    IdsList, LiveSpeech, LiveSpeechCore, People, PointStamped, PoseStamped, RosMessage, StringMsg,
+    TfMessage,
+};
 use crate::translate::{Outgoing, command_to_ros, people_to_tracks, pose_to_feedback};
 use crate::type_hash::MissingType;
 
@@ -84,6 +90,8 @@ pub struct BridgeCounts {
     pub tracks: u64,
     /// Pose and speech-done reports republished as hri feedback.
     pub feedback: u64,
+    /// REP-155 final recognition results republished as hri speech.
+    pub speech: u64,
     /// Input that did not decode (logged with the reason).
     pub skipped: u64,
 }
@@ -93,7 +101,26 @@ struct Counters {
     commands: AtomicU64,
     tracks: AtomicU64,
     feedback: AtomicU64,
+    speech: AtomicU64,
     skipped: AtomicU64,
+}
+
+/// REP-155's topics (absolute: ROS4HRI nodes publish them at the root).
+pub mod rep155 {
+    /// `hri_msgs/msg/IdsList` of the persons tracked now.
+    pub const TRACKED: &str = "/humans/persons/tracked";
+    /// `tf2_msgs/msg/TFMessage`; persons are frames `person_<id>`.
+    pub const TF: &str = "/tf";
+    /// `std_msgs/msg/String`, for every person: its voice's id.
+    pub const VOICE_ID: &str = "/humans/persons/*/voice_id";
+    /// `hri_msgs/msg/LiveSpeech`, for every voice.
+    pub const SPEECH: &str = "/humans/voices/*/speech";
+}
+
+/// The `<id>` of a REP-155 per-person or per-voice topic in a data key
+/// `<domain>/humans/<kind>/<id>/...`.
+fn rep155_id(key: &str) -> Option<&str> {
+    key.split('/').nth(3).filter(|id| !id.is_empty())
 }
 
 /// Why the bridge could not start.
@@ -238,6 +265,26 @@ impl Bridge {
             StringMsg::type_hash()?,
         )
         .await?;
+        let persons_in = subscriber(rep155::TRACKED, IdsList::TYPE, IdsList::type_hash()?).await?;
+        let tf_in = subscriber(rep155::TF, TfMessage::TYPE, TfMessage::type_hash()?).await?;
+        // One topic per person or voice: a wildcard subscription, which
+        // no liveliness token can name (a token's topic is one chunk), so
+        // these two are not in `ros2 topic info`; their data still arrive.
+        let wildcard = async |topic: &str, ty: crate::type_hash::TypeDescription| {
+            let key = topic_key(node.domain, topic, &ty, "*");
+            session
+                .declare_subscriber(key.clone())
+                .await
+                .map_err(zerr(&key))
+        };
+        let voice_ids_in = wildcard(rep155::VOICE_ID, StringMsg::TYPE).await?;
+        let speech_in = wildcard(rep155::SPEECH, LiveSpeech::TYPE).await?;
+        let speech_key = cfg.keys.sensors(&cfg.store, "speech")?;
+        let speech_out = session
+            .declare_publisher(speech_key.clone())
+            .congestion_control(CongestionControl::Block)
+            .await
+            .map_err(zerr(&speech_key))?;
         let cmd_key = format!("{}/{}/{}/cmd/*", cfg.keys.prefix(), cfg.store, cfg.robot);
         // Checks the ids the wildcard key was built from.
         cfg.keys.cmd(&cfg.store, &cfg.robot, "say")?;
@@ -261,6 +308,7 @@ impl Bridge {
         let (stop, mut stopped) = watch::channel(false);
         let task = tokio::spawn(async move {
             let _tokens = tokens;
+            let mut humans = Humans::default();
             let skip = |what: &str, e: &dyn std::fmt::Display| {
                 tracing::warn!("skipped {what}: {e}");
                 c.skipped.fetch_add(1, Ordering::Relaxed);
@@ -297,6 +345,55 @@ impl Bridge {
                                 c.tracks.fetch_add(1, Ordering::Relaxed);
                             }
                             Err(e) => skip(s.key_expr().as_str(), &e),
+                        }
+                    }
+                    s = persons_in.recv_async() => {
+                        let Ok(s) = s else { break };
+                        match cdr::decode::<IdsList>(&s.payload().to_bytes()) {
+                            Ok(l) => {
+                                let body = SensorMessage::Tracks(humans.tracked(&l)).to_json();
+                                if let Err(e) = tracks_out.put(body).await {
+                                    tracing::warn!("tracks not republished: {e}");
+                                }
+                                c.tracks.fetch_add(1, Ordering::Relaxed);
+                            }
+                            Err(e) => skip(s.key_expr().as_str(), &e),
+                        }
+                    }
+                    s = tf_in.recv_async() => {
+                        let Ok(s) = s else { break };
+                        match cdr::decode::<TfMessage>(&s.payload().to_bytes()) {
+                            Ok(m) => {
+                                for why in humans.tf(&m) {
+                                    skip(s.key_expr().as_str(), &why);
+                                }
+                            }
+                            Err(e) => skip(s.key_expr().as_str(), &e),
+                        }
+                    }
+                    s = voice_ids_in.recv_async() => {
+                        let Ok(s) = s else { break };
+                        let key = s.key_expr().as_str();
+                        match (rep155_id(key), cdr::decode::<StringMsg>(&s.payload().to_bytes())) {
+                            (Some(person), Ok(v)) => humans.voice_id(person, &v.data),
+                            (None, _) => skip(key, &"no person id in the key"),
+                            (_, Err(e)) => skip(key, &e),
+                        }
+                    }
+                    s = speech_in.recv_async() => {
+                        let Ok(s) = s else { break };
+                        let key = s.key_expr().as_str();
+                        match (rep155_id(key), cdr::decode::<LiveSpeechCore>(&s.payload().to_bytes())) {
+                            (Some(voice), Ok(r)) => {
+                                if let Some(u) = humans.speech(voice, &r) {
+                                    if let Err(e) = speech_out.put(SensorMessage::Speech(u).to_json()).await {
+                                        tracing::warn!("speech not republished: {e}");
+                                    }
+                                    c.speech.fetch_add(1, Ordering::Relaxed);
+                                }
+                            }
+                            (None, _) => skip(key, &"no voice id in the key"),
+                            (_, Err(e)) => skip(key, &e),
                         }
                     }
                     s = pose_in.recv_async() => {
@@ -348,6 +445,7 @@ impl Bridge {
             commands: c.commands.load(Ordering::Relaxed),
             tracks: c.tracks.load(Ordering::Relaxed),
             feedback: c.feedback.load(Ordering::Relaxed),
+            speech: c.speech.load(Ordering::Relaxed),
             skipped: c.skipped.load(Ordering::Relaxed),
         }
     }

@@ -10,6 +10,7 @@
 pub mod bridge;
 pub mod cdr;
 pub mod graph;
+pub mod humans;
 pub mod msgs;
 pub mod translate;
 pub mod type_hash;

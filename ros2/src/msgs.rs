@@ -165,6 +165,87 @@ pub struct People {
     pub people: Vec<Person>,
 }
 
+/// `geometry_msgs/msg/Vector3`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Vector3 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+
+/// `geometry_msgs/msg/Transform`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    /// Where the child frame's origin is, in the parent frame.
+    pub translation: Vector3,
+    /// How the child frame is turned.
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/msg/TransformStamped`: one edge of the TF tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    /// Stamp, and the parent frame as `frame_id`.
+    pub header: Header,
+    /// The child frame (REP-155: `person_<id>` for a tracked person).
+    pub child_frame_id: String,
+    /// Parent to child.
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/msg/TFMessage`, what `/tf` carries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct TfMessage {
+    /// The transforms of one broadcast.
+    pub transforms: Vec<TransformStamped>,
+}
+
+/// `hri_msgs/msg/IdsList` (REP-155): the ids currently tracked, e.g. on
+/// `/humans/persons/tracked`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct IdsList {
+    /// When the list was made.
+    pub header: Header,
+    /// The ids.
+    pub ids: Vec<String>,
+}
+
+/// `hri_msgs/msg/LiveSpeech` (REP-155, hri_msgs 2.x for ROS 2): one
+/// recognition result of a voice, on `/humans/voices/<id>/speech`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct LiveSpeech {
+    /// When the result was produced.
+    pub header: Header,
+    /// A partial hypothesis while the voice speaks.
+    pub incremental: String,
+    /// The final hypothesis of an utterance (empty in incremental results).
+    pub r#final: String,
+    /// Confidence of `final`, 0..1.
+    pub confidence: f64,
+    /// `en_GB` style.
+    pub locale: String,
+    /// Deprecated by hri_msgs in favour of `locale`; still in the type.
+    pub language: String,
+}
+
+/// The fields every hri_msgs release's `LiveSpeech` starts with (ROS 1
+/// and early ROS 2 releases end after `confidence`): what the bridge
+/// decodes, so a publisher of either layout is understood.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct LiveSpeechCore {
+    /// As [`LiveSpeech::header`].
+    pub header: Header,
+    /// As [`LiveSpeech::incremental`].
+    pub incremental: String,
+    /// As [`LiveSpeech::final`].
+    pub r#final: String,
+    /// As [`LiveSpeech::confidence`].
+    pub confidence: f64,
+}
+
 const TIME: TypeDescription = TypeDescription {
     name: "builtin_interfaces/msg/Time",
     fields: &[("sec", F::Int32), ("nanosec", F::Uint32)],
@@ -208,6 +289,26 @@ const PERSON: TypeDescription = TypeDescription {
     ],
 };
 
+const VECTOR3: TypeDescription = TypeDescription {
+    name: "geometry_msgs/msg/Vector3",
+    fields: &[("x", F::Float64), ("y", F::Float64), ("z", F::Float64)],
+};
+const TRANSFORM: TypeDescription = TypeDescription {
+    name: "geometry_msgs/msg/Transform",
+    fields: &[
+        ("translation", F::Nested("geometry_msgs/msg/Vector3")),
+        ("rotation", F::Nested("geometry_msgs/msg/Quaternion")),
+    ],
+};
+const TRANSFORM_STAMPED: TypeDescription = TypeDescription {
+    name: "geometry_msgs/msg/TransformStamped",
+    fields: &[
+        ("header", F::Nested("std_msgs/msg/Header")),
+        ("child_frame_id", F::String),
+        ("transform", F::Nested("geometry_msgs/msg/Transform")),
+    ],
+};
+
 /// Every type description the bridge knows, for looking up references.
 pub const KNOWN: &[TypeDescription] = &[
     TIME,
@@ -220,6 +321,12 @@ pub const KNOWN: &[TypeDescription] = &[
     PoseStamped::TYPE,
     PointStamped::TYPE,
     People::TYPE,
+    VECTOR3,
+    TRANSFORM,
+    TRANSFORM_STAMPED,
+    TfMessage::TYPE,
+    IdsList::TYPE,
+    LiveSpeech::TYPE,
 ];
 
 impl RosMessage for StringMsg {
@@ -255,6 +362,40 @@ impl RosMessage for People {
         fields: &[
             ("header", F::Nested("std_msgs/msg/Header")),
             ("people", F::NestedSeq("people_msgs/msg/Person")),
+        ],
+    };
+}
+
+impl RosMessage for TfMessage {
+    const TYPE: TypeDescription = TypeDescription {
+        name: "tf2_msgs/msg/TFMessage",
+        fields: &[(
+            "transforms",
+            F::NestedSeq("geometry_msgs/msg/TransformStamped"),
+        )],
+    };
+}
+
+impl RosMessage for IdsList {
+    const TYPE: TypeDescription = TypeDescription {
+        name: "hri_msgs/msg/IdsList",
+        fields: &[
+            ("header", F::Nested("std_msgs/msg/Header")),
+            ("ids", F::StringSeq),
+        ],
+    };
+}
+
+impl RosMessage for LiveSpeech {
+    const TYPE: TypeDescription = TypeDescription {
+        name: "hri_msgs/msg/LiveSpeech",
+        fields: &[
+            ("header", F::Nested("std_msgs/msg/Header")),
+            ("incremental", F::String),
+            ("final", F::String),
+            ("confidence", F::Float64),
+            ("locale", F::String),
+            ("language", F::String),
         ],
     };
 }

@@ -1,6 +1,9 @@
 """A ROS 2 robot written with zenoh-ros2-sdk (PyPI), not with our code:
 it subscribes to the bridge's goal, say and pointing topics, publishes a
-people tracker's frames, its own pose and speech-done, and prints one JSON
+people tracker's frames, its own pose and speech-done, and, as a ROS4HRI
+(REP-155) perception stack would, a tracked person (`hri_msgs/IdsList`,
+its TF frame `person_<id>`, its voice id) and that voice's speech
+(`hri_msgs/LiveSpeech`, a partial then a final result); it prints one JSON
 line per event for the Rust test (ops/tests/ros2_bridge.rs) to check.
 
 usage: sdk_robot.py ROUTER_PORT MESSAGES_DIR SECONDS
@@ -27,6 +30,18 @@ DEFINITIONS = {
         "float64 reliability\nstring[] tagnames\nstring[] tags\n"
     ),
     "people_msgs/msg/People": "std_msgs/Header header\npeople_msgs/Person[] people\n",
+    # REP-155 (hri_msgs 2.x for ROS 2) and TF, as their packages define them.
+    "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/msg/Transform": "Vector3 translation\nQuaternion rotation\n",
+    "geometry_msgs/msg/TransformStamped": (
+        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"
+    ),
+    "tf2_msgs/msg/TFMessage": "geometry_msgs/TransformStamped[] transforms\n",
+    "hri_msgs/msg/IdsList": "std_msgs/Header header\nstring[] ids\n",
+    "hri_msgs/msg/LiveSpeech": (
+        "std_msgs/Header header\nstring incremental\nstring final\nfloat64 confidence\n"
+        "string locale\nstring language\n"
+    ),
 }
 
 
@@ -81,10 +96,16 @@ def main():
     tracks = pub("/hri/tracks", "people_msgs/msg/People")
     pose = pub("/hri/robot_pose", "geometry_msgs/msg/PoseStamped")
     done = pub("/hri/speech_done", "std_msgs/msg/String")
+    persons = pub("/humans/persons/tracked", "hri_msgs/msg/IdsList")
+    tf = pub("/tf", "tf2_msgs/msg/TFMessage")
+    voice_id = pub("/humans/persons/p-3/voice_id", "std_msgs/msg/String")
+    speech = pub("/humans/voices/v-3/speech", "hri_msgs/msg/LiveSpeech")
     T = session.store.types
     Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
     Point, Person = T["geometry_msgs/msg/Point"], T["people_msgs/msg/Person"]
     Pose, Quaternion = T["geometry_msgs/msg/Pose"], T["geometry_msgs/msg/Quaternion"]
+    Vector3, Transform = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Transform"]
+    TransformStamped = T["geometry_msgs/msg/TransformStamped"]
     say("ready")
     end = time.time() + seconds
     k = 0
@@ -100,12 +121,25 @@ def main():
         pose.publish(header=header, pose=Pose(position=Point(x=0.75, y=-1.0, z=0.0),
                                               orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)))
         done.publish(data="done")
+        # The person at (2, 1) facing 1 rad, in the map frame.
+        tf.publish(transforms=[TransformStamped(
+            header=header, child_frame_id="person_p-3",
+            transform=Transform(translation=Vector3(x=2.0, y=1.0, z=0.0),
+                                rotation=Quaternion(x=0.0, y=0.0, z=math.sin(0.5),
+                                                    w=math.cos(0.5))))])
+        persons.publish(header=header, ids=["p-3"])
+        voice_id.publish(data="v-3")
+        said = Header(stamp=Time(sec=200 + k, nanosec=0), frame_id="")
+        speech.publish(header=said, incremental="how much", final="", confidence=0.0,
+                       locale="en_GB", language="")
+        said = Header(stamp=Time(sec=200 + k, nanosec=500_000_000), frame_id="")
+        speech.publish(header=said, incremental="", final="how much is this camera",
+                       confidence=0.8, locale="en_GB", language="")
         time.sleep(0.2)
     for s in subs:
         s.close()
-    tracks.close()
-    pose.close()
-    done.close()
+    for p in (tracks, pose, done, persons, tf, voice_id, speech):
+        p.close()
     say("end")
 
 
