@@ -15,6 +15,7 @@ pub mod gate;
 pub mod ingest;
 pub mod learner;
 pub mod metrics;
+pub mod plot;
 pub mod probe;
 pub mod registry;
 pub mod rollout;

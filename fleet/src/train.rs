@@ -7,6 +7,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::{Instant, UNIX_EPOCH};
 
+use hri_policies::nn::EpochReport;
 use hri_policies::predict::{self, FitConfig, PredictorKind, Runtime, compare};
 use hri_policies::stats::McNemar;
 use hri_policies::text::Dim;
@@ -154,12 +155,18 @@ pub struct RunRecord {
     /// What the gate compared and decided; absent before format 2.
     #[serde(default)]
     pub gate: Option<GateReport>,
+    /// The candidate's training curve, one entry per epoch (the neural
+    /// predictors; empty for the others); drawn as `runs/<id>-training.svg`.
+    /// Absent before format 3.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub training_curve: Vec<EpochReport>,
 }
 
 /// Format 2 added `data.available`, `data.trained_on`, the gate's
 /// settings and `gate`, and renamed the scores' `exact`/`accuracy` to
-/// `agreeing`/`agreement` (read under either name).
-pub const RUN_RECORD_FORMAT: u32 = 2;
+/// `agreeing`/`agreement` (read under either name); format 3 added
+/// `training_curve`.
+pub const RUN_RECORD_FORMAT: u32 = 3;
 
 fn format_1() -> u32 {
     1
@@ -315,6 +322,7 @@ pub fn run(
         version: None,
         reason: String::new(),
         gate: None,
+        training_curve: Vec::new(),
     };
     let train: Vec<Session> = train.into_iter().map(|(_, s)| s).collect();
     let held_times: Vec<(String, f64)> = held
@@ -356,13 +364,61 @@ pub fn run(
             rec.reason = j.reason;
             report.test = j.test;
             report.promoted = j.promoted;
+            rec.training_curve = j.curve;
         }
         Err(e) => rec.reason = format!("training failed: {e}"),
     }
     rec.gate = Some(report);
     rec.duration_secs = t0.elapsed().as_secs_f64();
     write_record(registry.data_dir(), &rec)?;
+    write_curve(registry.data_dir(), &rec);
     Ok(rec)
+}
+
+/// The file `hri fleet runs` lists with a run: its training curve.
+pub fn curve_path(data_dir: &Path, id: &str) -> PathBuf {
+    data_dir.join("runs").join(format!("{id}-training.svg"))
+}
+
+/// Draws the run's training curve (loss and validation accuracy per
+/// epoch) beside its record. A plot that cannot be written is only
+/// logged: the record is what the learner relies on.
+fn write_curve(data_dir: &Path, rec: &RunRecord) {
+    if rec.training_curve.is_empty() {
+        return;
+    }
+    let path = curve_path(data_dir, &rec.id);
+    let svg = curve_svg(rec);
+    if let Err(e) = durable::write_atomic(&path, svg.as_bytes()) {
+        tracing::warn!("training curve {}: {e}", path.display());
+    }
+}
+
+fn curve_svg(rec: &RunRecord) -> String {
+    use crate::plot::{LineChart, Series};
+    let per_epoch = |f: &dyn Fn(&EpochReport) -> Option<f32>| -> Vec<(f64, f64)> {
+        rec.training_curve
+            .iter()
+            .filter_map(|e| f(e).map(|v| (e.epoch as f64, f64::from(v))))
+            .collect()
+    };
+    let mut chart = LineChart::new(
+        format!(
+            "{}: {} training ({} sessions)",
+            rec.id, rec.parameters.predictor, rec.data.train_sessions
+        ),
+        "epoch",
+        "loss / accuracy",
+    );
+    chart.series = [
+        Series::new("training loss", per_epoch(&|e| Some(e.train_loss))),
+        Series::new("validation loss", per_epoch(&|e| e.val_loss)),
+        Series::new("validation accuracy", per_epoch(&|e| e.val_accuracy)),
+    ]
+    .into_iter()
+    .filter(|s| !s.points.is_empty())
+    .collect();
+    chart.to_svg()
 }
 
 /// The bundle with its manifest naming the run and the hash of its
@@ -382,6 +438,7 @@ struct Judged {
     promoted: bool,
     reason: String,
     bytes: Vec<u8>,
+    curve: Vec<EpochReport>,
 }
 
 fn fit_and_judge(
@@ -392,7 +449,12 @@ fn fit_and_judge(
     production: Option<&str>,
     rule: &GateRule,
 ) -> Result<Judged, TrainError> {
-    let (_, bytes) = predict::fit(train, fit_cfg, &mut |_| {})?;
+    let mut curve = Vec::new();
+    let (_, bytes) = predict::fit(train, fit_cfg, &mut |p| {
+        if let predict::Progress::Epoch(e) = p {
+            curve.push(e.clone());
+        }
+    })?;
     let (_, rt) = Runtime::load(&bytes)?;
     let cand = predict::evaluate(&rt, compared)?;
     let prod = match production {
@@ -414,6 +476,7 @@ fn fit_and_judge(
         promoted,
         reason,
         bytes,
+        curve,
     })
 }
 

@@ -39,8 +39,10 @@ fn summary(r: &RunRecord, data_dir: &Path) -> Value {
     })
 }
 
-/// Training-curve plots written beside the run record (`runs/<id>*.svg`).
+/// Plots written beside the run record (`runs/<id>-*.svg`): the learner's
+/// training curve (`<id>-training.svg`) and any an operator put there.
 fn curves(data_dir: &Path, id: &str) -> Vec<PathBuf> {
+    let prefix = format!("{id}-");
     let Ok(rd) = std::fs::read_dir(data_dir.join("runs")) else {
         return Vec::new();
     };
@@ -50,7 +52,7 @@ fn curves(data_dir: &Path, id: &str) -> Vec<PathBuf> {
             p.extension().is_some_and(|x| x == "svg")
                 && p.file_name()
                     .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with(id))
+                    .is_some_and(|n| n.starts_with(&prefix))
         })
         .collect();
     v.sort();
