@@ -92,6 +92,9 @@ pub fn refused(r: Refusal) {
     metrics::counter!(SECURITY_REFUSALS, "reason" => r.as_str()).increment(1);
 }
 
+/// Messages the live Foxglove view could not take (its queue was full).
+pub const LIVE_DROPPED: &str = "hri_edge_foxglove_dropped_total";
+
 /// HELP lines for the exposition; call once after installing a recorder.
 pub fn describe() {
     use metrics::{describe_counter, describe_gauge, describe_histogram};
@@ -111,6 +114,10 @@ pub fn describe() {
     describe_counter!(
         SECURITY_REFUSALS,
         "Bundles and rollout announcements refused on security grounds, by reason."
+    );
+    describe_counter!(
+        LIVE_DROPPED,
+        "Messages the live Foxglove view dropped because its viewer fell behind."
     );
 }
 
