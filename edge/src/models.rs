@@ -198,6 +198,51 @@ pub fn load_last_good(dir: &Path, trust: &Trust) -> Option<Installed> {
     None
 }
 
+/// How an operator's own bundle file (`hri edge --model`, `[edge] model`)
+/// stood its check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OperatorModel {
+    /// Signed by a pinned key.
+    Signed,
+    /// Unsigned, as `hri train` writes them: the operator chose it on this
+    /// machine, so it serves (the caller warns); only its hashes are checked.
+    Unsigned,
+    /// No learner key is pinned, so a signature cannot be checked.
+    NothingPinned,
+}
+
+/// Loads an operator's bundle file. A signed one must verify against
+/// `trust`: a signature that fails means the file was altered or comes
+/// from a learner this edge does not trust, and it is refused (and
+/// counted) like a fetched one.
+pub fn load_operator_model(
+    path: &Path,
+    trust: &Trust,
+) -> Result<(Installed, OperatorModel), ModelError> {
+    use hri_shared::signing::SignError;
+    let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let how = match bundle::verify(&bytes, trust) {
+        Ok(_) => OperatorModel::Signed,
+        Err(bundle::BundleError::Signature {
+            source: SignError::Unsigned(_),
+            ..
+        }) => OperatorModel::Unsigned,
+        Err(bundle::BundleError::Signature {
+            source: SignError::NothingPinned,
+            ..
+        }) => OperatorModel::NothingPinned,
+        Err(e) => {
+            refused(Refusal::from_bundle(&e));
+            return Err(e.into());
+        }
+    };
+    let (manifest, runtime) = Runtime::load(&bytes)?;
+    Ok((Installed { manifest, runtime }, how))
+}
+
 /// The version of a kept bundle, without verifying it.
 fn kept_version(path: &Path) -> Option<String> {
     bundle::manifest(&std::fs::read(path).ok()?)

@@ -16,14 +16,18 @@ const PALETTE: [&str; 8] = [
 /// One line of a chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// The legend's label.
     pub name: String,
+    /// (x, y) in data units, in drawing order.
     pub points: Vec<(f64, f64)>,
     /// CSS colour; `None` takes the palette colour of the series' index.
     pub colour: Option<String>,
+    /// Drawn dashed, e.g. a reference beside measured lines.
     pub dashed: bool,
 }
 
 impl Series {
+    /// A solid series in its palette colour.
     pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self {
             name: name.into(),
@@ -37,11 +41,17 @@ impl Series {
 /// A line chart with axes, ticks and a legend.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LineChart {
+    /// Above the plot.
     pub title: String,
+    /// Under the x axis.
     pub x_label: String,
+    /// Beside the y axis.
     pub y_label: String,
+    /// The lines, drawn in order.
     pub series: Vec<Series>,
+    /// Of the whole image, in pixels.
     pub width: f64,
+    /// Of the whole image, in pixels.
     pub height: f64,
     /// Fixed y range; `None` fits the data. Lines beyond it are clipped.
     pub y_range: Option<(f64, f64)>,
@@ -88,6 +98,7 @@ fn usable_range(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 impl LineChart {
+    /// An empty 760x460 chart; add series, then `to_svg`.
     pub fn new(
         title: impl Into<String>,
         x_label: impl Into<String>,

@@ -13,7 +13,7 @@ use hri_edge::agent::run::{AgentReport, Latencies, Wiring, run};
 use hri_edge::agent::{Agent, AgentSetup};
 use hri_edge::brain::BrainConfig;
 use hri_edge::log::live::LiveView;
-use hri_edge::models::load_last_good;
+use hri_edge::models::{OperatorModel, load_last_good, load_operator_model};
 use hri_edge::outbox::Outbox;
 use hri_edge::source::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
 use hri_edge::uplink::UplinkConfig;
@@ -119,16 +119,29 @@ pub fn load_calibration(cfg: &EdgeConfig, store: &StoreLayout) -> Result<Option<
     Ok(Some(c))
 }
 
-fn load_model(path: &Path) -> Result<(String, Runtime)> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let (m, rt) = Runtime::load(&bytes).with_context(|| format!("loading {}", path.display()))?;
-    Ok((m.version, rt))
+/// The operator's own file, checked by [`load_operator_model`]: refused
+/// when signed by a key not pinned here or altered; served with a warning
+/// when unsigned (a model `hri train` wrote) or when nothing is pinned.
+fn load_model(path: &Path, trust: &Trust) -> Result<(String, Runtime)> {
+    let (i, how) =
+        load_operator_model(path, trust).with_context(|| format!("refusing the model {}", path.display()))?;
+    match how {
+        OperatorModel::Signed => {}
+        OperatorModel::Unsigned => tracing::warn!(
+            "serving {}: an unsigned bundle given by the operator (the fleet's are signed)",
+            path.display()
+        ),
+        OperatorModel::NothingPinned => tracing::warn!(
+            "serving {}: no edge.learner_keys pinned, so its signature is not checked",
+            path.display()
+        ),
+    }
+    Ok((i.manifest.version, i.runtime))
 }
 
 /// The last good bundle kept on disk, else the configured file.
 /// The installed one is verified against the pinned learner keys, as a
-/// fetched one is; the configured file is the operator's own choice (a
-/// model `hri train` wrote, unsigned) and is only checked for integrity.
+/// fetched one is; the configured file as [`load_model`] says.
 fn starting_model(
     models: &Path,
     trust: &Trust,
@@ -137,7 +150,7 @@ fn starting_model(
     if let Some(i) = load_last_good(models, trust) {
         return Ok(Some((i.manifest.version, i.runtime)));
     }
-    fallback.map(load_model).transpose()
+    fallback.map(|p| load_model(p, trust)).transpose()
 }
 
 pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {

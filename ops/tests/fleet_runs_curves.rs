@@ -33,7 +33,7 @@ fn a_neural_run_draws_its_training_curve_and_fleet_runs_lists_it() {
     );
     let layout = StoreLayout::load(store_file.as_ref()).unwrap();
     let store = SessionStore::open(&data).unwrap();
-    for s in hri_sim::run::human_sessions(&layout, &SimParams::default(), 16, 5) {
+    for s in hri_sim::human_sessions(&layout, &SimParams::default(), 16, 5) {
         store.put("robot-1", &s).unwrap();
     }
     let reg = Registry::open(&data).unwrap();

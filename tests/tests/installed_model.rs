@@ -3,11 +3,12 @@
 //! pinned key, or it is refused and the previous one (or none) is used.
 //! After a key rotation, `Registry::resign_all` (`hri fleet resign`)
 //! moves every registered bundle to the new key, so an edge that pins
-//! only the new key installs a rollback to any of them.
+//! only the new key installs a rollback to any of them. An operator's own
+//! file (`hri edge --model`) serves unsigned, but a signed one must verify.
 
 use std::sync::Arc;
 
-use hri_edge::models::{install, load_last_good};
+use hri_edge::models::{OperatorModel, install, load_last_good, load_operator_model};
 use hri_fleet::registry::Registry;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_policies::text::Dim;
@@ -86,5 +87,37 @@ fn after_a_key_rotation_resigned_bundles_install_with_only_the_new_key_pinned() 
     for v in ["v2", "v1"] {
         install(&edge, v, &after.get(v).unwrap(), &new_only).unwrap();
         assert_eq!(version(&edge, &new_only).as_deref(), Some(v));
+    }
+}
+
+#[test]
+fn an_operators_model_file_serves_unsigned_but_never_with_a_failing_signature() {
+    let dir = tempfile::tempdir().unwrap();
+    let (learner, other) = (Signer::from_seed([3; 32]), Signer::from_seed([4; 32]));
+    let pinned = Trust::new(vec![learner.public()]);
+    let plain = bundle_bytes("v1", 5);
+    let signed = bundle::sign(&plain, &learner).unwrap();
+    let mut altered = signed.clone();
+    // A byte of the body (just before the signature trailer) flipped.
+    let n = altered.len() - 200;
+    altered[n] ^= 0x40;
+    let cases = [
+        ("plain.hri", &plain, &pinned, Ok(OperatorModel::Unsigned)),
+        ("signed.hri", &signed, &pinned, Ok(OperatorModel::Signed)),
+        ("signed.hri", &signed, &Trust::default(), Ok(OperatorModel::NothingPinned)),
+        ("other.hri", &bundle::sign(&plain, &other).unwrap(), &pinned, Err("not pinned")),
+        ("altered.hri", &altered, &pinned, Err("")),
+    ];
+    for (name, bytes, trust, want) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        match (load_operator_model(&path, trust), want) {
+            (Ok((i, how)), Ok(w)) => {
+                assert_eq!(how, w, "{name}");
+                assert_eq!(i.manifest.version, "v1");
+            }
+            (Err(e), Err(w)) => assert!(e.to_string().contains(w), "{name}: {e}"),
+            (got, w) => panic!("{name}: got {:?}, wanted {w:?}", got.map(|g| g.1)),
+        }
     }
 }
