@@ -71,10 +71,16 @@ fn the_demo_runs_the_whole_fleet_into_one_folder_and_repeats_itself() {
     // Nothing outside the folder: the temp dir holds only `demo`.
     let entries: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
     assert_eq!(entries.len(), 1);
-    assert_eq!(
-        std::fs::read_dir(out.join("fleet/runs")).unwrap().count(),
-        2
-    );
+    // Two run records, each beside its training curve (a neural predictor).
+    let mut in_runs: Vec<String> = std::fs::read_dir(out.join("fleet/runs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    in_runs.sort();
+    let records = in_runs.iter().filter(|n| n.ends_with(".json")).count();
+    let curves = in_runs.iter().filter(|n| n.ends_with("-training.svg")).count();
+    assert_eq!((records, curves), (2, 2), "{in_runs:?}");
     for sub in ["fleet/runs", "edge/store-a/robot-1/logs", "robot/store-c"] {
         assert!(out.join(sub).is_dir(), "{sub} missing");
     }
