@@ -284,9 +284,11 @@ fn gate_config(min_points: usize) -> LearnConfig {
 fn the_gate_keeps_a_worse_candidate_out() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = gate_config(20);
-    // Production: trained on the training side of 60 sessions.
+    // Production: trained on the training side of 120 sessions (at 60 the
+    // deaf candidate below was worse on 6 points and better on 1 of 186:
+    // too few for McNemar at 0.05).
     let big = dir.path().join("big");
-    let (store, reg) = filled(&big, 60, 21);
+    let (store, reg) = filled(&big, 120, 21);
     let first = train::run(&store, &reg, &cfg, None, "run-1", Trigger::Command, 0.0).unwrap();
     assert!(first.promoted, "{}", first.reason);
     let prod = reg.get("v1").unwrap();

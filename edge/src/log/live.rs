@@ -90,6 +90,10 @@ impl LiveFeed {
 
 /// A running live view: the server and the thread that feeds it.
 pub struct LiveView {
+    /// Held for the view's life: the SDK's channels keep only a weak
+    /// reference to their context, and a dropped context clears them, so
+    /// the server would advertise nothing and drop every message.
+    _ctx: std::sync::Arc<Context>,
     server: Option<foxglove::WebSocketServerHandle>,
     feed: LiveFeed,
     addr: SocketAddr,
@@ -131,6 +135,7 @@ impl LiveView {
             .spawn(move || forward(rx, &out, &sent))
             .map_err(|e| err(e.to_string()))?;
         Ok(LiveView {
+            _ctx: ctx,
             server: Some(server),
             feed: LiveFeed {
                 tx,
