@@ -79,7 +79,10 @@ fn the_demo_runs_the_whole_fleet_into_one_folder_and_repeats_itself() {
         .collect();
     in_runs.sort();
     let records = in_runs.iter().filter(|n| n.ends_with(".json")).count();
-    let curves = in_runs.iter().filter(|n| n.ends_with("-training.svg")).count();
+    let curves = in_runs
+        .iter()
+        .filter(|n| n.ends_with("-training.svg"))
+        .count();
     assert_eq!((records, curves), (2, 2), "{in_runs:?}");
     for sub in ["fleet/runs", "edge/store-a/robot-1/logs", "robot/store-c"] {
         assert!(out.join(sub).is_dir(), "{sub} missing");

@@ -69,7 +69,11 @@ fn a_neural_run_draws_its_training_curve_and_fleet_runs_lists_it() {
     assert_eq!(recs[0].training_curve, dnn.training_curve);
 
     let config = dir.path().join("fleet.toml");
-    std::fs::write(&config, format!("data_dir = {data:?}\n[train]\npredictor = \"dnn-3-am\"\n")).unwrap();
+    std::fs::write(
+        &config,
+        format!("data_dir = {data:?}\n[train]\npredictor = \"dnn-3-am\"\n"),
+    )
+    .unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_hri"))
         .args([
             "fleet",
