@@ -10,6 +10,13 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
+// Public modules, each read as a namespace: one module per format of
+// docs/ (`record::Session`, `bundle::encode`, `envelope::decode`,
+// `keys::Keys`), and the formats share item names (`MAGIC`, `encode`,
+// `decode`, `Source`), so a flat root would have to rename them. Nothing is
+// re-exported at the root, so every item still has one path; modules with
+// parts (`record`, `sensor`, `config`) keep those parts private and
+// re-export them.
 pub mod bundle;
 pub mod command;
 pub mod config;
