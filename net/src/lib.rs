@@ -7,10 +7,17 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
-pub mod acl;
-pub mod credentials;
-pub mod site;
-pub mod tls;
+// Private modules, one path per item (the ripgrep crates' shape): what
+// the operator's tools and the tests need is re-exported here.
+mod acl;
+mod credentials;
+mod site;
+mod tls;
+
+pub use acl::{FleetIdentities, store_entries};
+pub use credentials::{Credentials, TlsFiles, router_json5};
+pub use site::{FleetFiles, is_tls, router_hosts, write_certificate, write_fleet, write_private};
+pub use tls::{CA_CERT, CA_KEY, FleetCa, Issued, TlsError, cert_file, endpoint_host, key_file};
 
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 

@@ -1,25 +1,24 @@
 //! `hri keys new-fleet` and `new-site`: the identities of a secured fleet
-//! as files (`hri_net::site`), checked store ids, and for a new shop the
+//! as files (`hri_net::write_fleet`), checked store ids, and for a new shop the
 //! lines an operator adds to the router's files (`docs/security.md`).
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use hri_net::acl::{FleetIdentities, store_entries};
-use hri_net::credentials::Credentials;
-use hri_net::credentials::TlsFiles;
-use hri_net::site::{FleetFiles, write_certificate, write_private};
-use hri_net::tls::{CA_CERT, FleetCa};
+use hri_net::{
+    CA_CERT, Credentials, FleetCa, FleetFiles, FleetIdentities, TlsFiles, store_entries,
+    write_certificate, write_private,
+};
 use hri_shared::config::ZenohMode;
 
-/// A whole secured fleet in `dir` (see `hri_net::site::write_fleet`),
+/// A whole secured fleet in `dir` (see `hri_net::write_fleet`),
 /// with every store id checked first.
 pub fn write_fleet(dir: &Path, prefix: &str, stores: &[&str], router: &str) -> Result<FleetFiles> {
     let ids = FleetIdentities::demo(prefix, stores);
     for s in stores {
         check_store(&ids, s)?;
     }
-    hri_net::site::write_fleet(dir, prefix, stores, router)
+    hri_net::write_fleet(dir, prefix, stores, router)
         .with_context(|| format!("writing the fleet's identities in {}", dir.display()))
 }
 
@@ -34,7 +33,7 @@ pub fn new_site(
     router: &str,
     ca_dir: &Path,
 ) -> Result<String> {
-    let tls = hri_net::site::is_tls(router);
+    let tls = hri_net::is_tls(router);
     let ids = FleetIdentities::demo(prefix, &[store]).with_tls(tls);
     check_store(&ids, store)?;
     let c = Credentials::generate(store).context("the OS random generator")?;

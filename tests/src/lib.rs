@@ -188,7 +188,7 @@ pub struct Meeting {
     link: Link,
     port: u16,
     endpoint: String,
-    files: Option<hri_net::site::FleetFiles>,
+    files: Option<hri_net::FleetFiles>,
     /// The router's session, kept open for the run.
     pub router: Option<zenoh::Session>,
 }
@@ -203,7 +203,7 @@ impl Meeting {
             _ => endpoint(port),
         };
         let files = matches!(link, Link::Secured | Link::Tls).then(|| {
-            hri_net::site::write_fleet(&dir.join("secure"), "hri", stores, &ep)
+            hri_net::write_fleet(&dir.join("secure"), "hri", stores, &ep)
                 .expect("the fleet's identities")
         });
         let router = match link {

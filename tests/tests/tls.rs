@@ -123,7 +123,7 @@ async fn no_link_without_a_certificate_of_the_fleets_ca() {
         .unwrap();
     // Another fleet's CA, which issued its own store-a.
     let other = dir.path().join("other");
-    hri_net::site::write_fleet(&other, "hri", &["store-a"], &tls_endpoint(port)).unwrap();
+    hri_net::write_fleet(&other, "hri", &["store-a"], &tls_endpoint(port)).unwrap();
 
     // The control: store-a as shipped gets its link and its record stored.
     let a = hri_net::open(&identity(shipped("store-a.json5"), port))
@@ -193,8 +193,7 @@ async fn a_shop_does_not_link_to_a_router_of_another_ca() {
     let port = free_port();
     // A router certified by another fleet's CA, admitting its own users.
     let other = dir.path().join("other");
-    let files =
-        hri_net::site::write_fleet(&other, "hri", &["store-a"], &tls_endpoint(port)).unwrap();
+    let files = hri_net::write_fleet(&other, "hri", &["store-a"], &tls_endpoint(port)).unwrap();
     let _router = router(files.router, port).await;
     // Its own shop links: the router is up and speaks TLS.
     let own = hri_net::open(&identity(files.stores[0].1.clone(), port))
@@ -306,7 +305,7 @@ async fn the_official_python_client_without_the_right_certificate_is_refused() {
         .await
         .unwrap();
     let other = dir.path().join("other");
-    hri_net::site::write_fleet(&other, "hri", &["store-b"], &tls_endpoint(port)).unwrap();
+    hri_net::write_fleet(&other, "hri", &["store-b"], &tls_endpoint(port)).unwrap();
     let creds = &shipped_json("store-b")["transport"]["auth"]["usrpwd"];
     let path = |p: PathBuf| p.to_string_lossy().into_owned();
     let args = [
