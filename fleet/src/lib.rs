@@ -1,7 +1,7 @@
 //! The fleet learner: ingest of session records from every shop into a
 //! durable session store, the training schedule and promotion gate, the
 //! model registry and the staged rollout, and the operator's admin
-//! commands, all plugged into [`learner::Learner`].
+//! commands, all plugged into [`Learner`].
 //!
 //! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
 //! from `hri-shared`.
@@ -9,18 +9,37 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
+// One path per item (the ripgrep crates' shape). The learner's parts
+// whose users name types (the learner, its sessions, registry, rollout,
+// schedule, control, budget, plots) are private modules re-exported here.
+// The stages read as namespaces stay public, their functions named for the
+// stage: `admin::request`, `gate::decide`, `ingest::serve`,
+// `probe::canaries`, `serve::registry`, `train::run`, and `metrics`, the
+// metric names.
 pub mod admin;
-pub mod budget;
-pub mod control;
+mod budget;
+mod control;
 pub mod gate;
 pub mod ingest;
-pub mod learner;
+mod learner;
 pub mod metrics;
-pub mod plot;
+mod plot;
 pub mod probe;
-pub mod registry;
-pub mod rollout;
-pub mod schedule;
+mod registry;
+mod rollout;
+mod schedule;
 pub mod serve;
-pub mod sessions;
+mod sessions;
 pub mod train;
+
+pub use budget::{Budget, Permit};
+pub use control::{Command, Control, Reply, Shared, Snapshot};
+pub use learner::{Learner, LearnerConfig, LearnerError};
+pub use plot::{LineChart, Series};
+pub use registry::{Registry, RegistryError, version_number};
+pub use rollout::{Change, Health, RolloutError, RolloutState, Stage};
+pub use schedule::{Clock, ManualClock, Schedule, SystemClock, Trigger, parse_time_of_day};
+pub use sessions::{
+    Incoming, JOURNAL, PutOutcome, Recovery, SessionEntry, SessionFilter, SessionStore, StoreError,
+    relative_path,
+};

@@ -16,8 +16,7 @@ use hri_shared::durable;
 use hri_shared::record::{Session, Source};
 use serde::{Deserialize, Serialize};
 
-pub use crate::gate::Score;
-use crate::gate::{self, GateReport, GateRule, ProductionTraining};
+use crate::gate::{self, GateReport, GateRule, ProductionTraining, Score};
 use crate::registry::Registry;
 use crate::schedule::{Trigger, parse_time_of_day};
 use crate::sessions::{SessionEntry, SessionFilter, SessionStore};

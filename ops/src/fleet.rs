@@ -10,11 +10,11 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use std::time::Duration;
 
+use hri_fleet::Stage;
 use hri_fleet::admin::{self, FleetStatus, RolloutRequest};
 use hri_fleet::ingest::IngestEvent;
-use hri_fleet::learner::{Learner, LearnerConfig};
-use hri_fleet::rollout::Stage;
-use hri_fleet::sessions::{SessionFilter, SessionStore};
+use hri_fleet::{Learner, LearnerConfig};
+use hri_fleet::{SessionFilter, SessionStore};
 use hri_shared::config::{FleetConfig, ZenohEndpoints};
 use hri_shared::record::Source;
 use tokio::sync::broadcast::error::RecvError;
@@ -169,8 +169,8 @@ fn resign(cfg: &FleetConfig, previous: &[PathBuf]) -> Result<ExitCode> {
     let signer = hri_shared::signing::Signer::load(key).context("signing_key")?;
     let trust = hri_shared::signing::Trust::load(previous).context("--previous-key")?;
     let public = signer.public();
-    let reg = hri_fleet::registry::Registry::open(&cfg.data_dir)?
-        .with_signer(Some(std::sync::Arc::new(signer)));
+    let reg =
+        hri_fleet::Registry::open(&cfg.data_dir)?.with_signer(Some(std::sync::Arc::new(signer)));
     let done = reg.resign_all(&trust)?;
     if crate::output::json() {
         crate::output::print_json(

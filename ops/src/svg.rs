@@ -2,4 +2,4 @@
 //! run history): the learner's own SVG writer, which also draws each
 //! run's training curve beside its run record.
 
-pub use hri_fleet::plot::{LineChart, Series};
+pub use hri_fleet::{LineChart, Series};

@@ -16,7 +16,7 @@ use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
 use hri_edge::log::{self, recovery_note};
-use hri_fleet::sessions::{SessionFilter, SessionStore};
+use hri_fleet::{SessionFilter, SessionStore};
 
 const LIMIT: Duration = Duration::from_secs(60);
 

@@ -10,7 +10,7 @@ use std::process::{Child, Command};
 use std::time::Duration;
 
 use hri_edge::uplink::{UplinkConfig, UplinkEvent};
-use hri_fleet::sessions::{SessionFilter, SessionStore};
+use hri_fleet::{SessionFilter, SessionStore};
 use hri_shared::keys::Keys;
 use hri_shared::record::{self, sample_session};
 use hri_tests::{free_port, jsonl_files, start_edge, wait_until};

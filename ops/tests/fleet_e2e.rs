@@ -11,7 +11,7 @@ use std::process::{Child, Command};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use hri_fleet::sessions::{SessionFilter, SessionStore};
+use hri_fleet::{SessionFilter, SessionStore};
 use hri_tests::free_port;
 
 const VISITS: u64 = 4;

@@ -5,9 +5,9 @@
 
 mod common;
 
-use hri_fleet::registry::Registry;
-use hri_fleet::schedule::Trigger;
-use hri_fleet::sessions::SessionStore;
+use hri_fleet::Registry;
+use hri_fleet::SessionStore;
+use hri_fleet::Trigger;
 use hri_fleet::train::{self, LearnConfig};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_policies::text::Dim;

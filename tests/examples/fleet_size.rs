@@ -170,7 +170,7 @@ async fn main() {
     fc.version = "v1".into();
     let train = human_sessions(&layout, &SimParams::default(), 20, 3);
     let (_, bytes) = fit(&train, &fc, &mut |_| {}).expect("fit");
-    hri_fleet::registry::Registry::open(&d.join("fleet"))
+    hri_fleet::Registry::open(&d.join("fleet"))
         .expect("registry")
         .with_signer(Some(std::sync::Arc::new(signer)))
         .put("v1", &bytes)

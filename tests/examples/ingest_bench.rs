@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 
 use hri_edge::outbox::Outbox;
 use hri_edge::uplink::{Uplink, UplinkEvent};
-use hri_fleet::learner::Learner;
+use hri_fleet::Learner;
 use hri_shared::keys::Keys;
 use hri_shared::record::{sample_session, write_session};
 use hri_tests::{Link, Meeting, fast_uplink, wait_until};

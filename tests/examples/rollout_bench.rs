@@ -13,7 +13,7 @@
 use std::time::{Duration, Instant};
 
 use hri_edge::models::{ModelReceiver, ReceiverConfig};
-use hri_fleet::learner::Learner;
+use hri_fleet::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;

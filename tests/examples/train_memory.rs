@@ -9,9 +9,9 @@
 
 use std::time::Instant;
 
-use hri_fleet::registry::Registry;
-use hri_fleet::schedule::Trigger;
-use hri_fleet::sessions::SessionStore;
+use hri_fleet::Registry;
+use hri_fleet::SessionStore;
+use hri_fleet::Trigger;
 use hri_fleet::train::{LearnConfig, run};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_shared::config::StoreLayout;

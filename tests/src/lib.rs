@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use hri_edge::outbox::Outbox;
 use hri_edge::uplink::{Uplink, UplinkConfig, UplinkEvent};
-use hri_fleet::learner::LearnerConfig;
+use hri_fleet::LearnerConfig;
 use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use tokio::sync::broadcast;
 
@@ -36,7 +36,7 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
         zenoh: ZenohEndpoints::listening(&[endpoint(port)]),
         mode: ZenohMode::Peer,
         learn: hri_fleet::train::LearnConfig::default(),
-        clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
+        clock: std::sync::Arc::new(hri_fleet::SystemClock),
         signer: Some(std::sync::Arc::new(
             hri_shared::signing::Signer::generate().expect("a signing key"),
         )),
@@ -51,8 +51,8 @@ pub fn trust_of(cfg: &LearnerConfig) -> hri_shared::signing::Trust {
 
 /// The learner's registry, signing as the learner does, for tests that
 /// register a bundle before it starts.
-pub fn registry_of(cfg: &LearnerConfig) -> hri_fleet::registry::Registry {
-    hri_fleet::registry::Registry::open(&cfg.data_dir)
+pub fn registry_of(cfg: &LearnerConfig) -> hri_fleet::Registry {
+    hri_fleet::Registry::open(&cfg.data_dir)
         .expect("open the registry")
         .with_signer(cfg.signer.clone())
 }

@@ -6,7 +6,7 @@
 
 use std::time::Duration;
 
-use hri_fleet::learner::Learner;
+use hri_fleet::Learner;
 use hri_shared::envelope;
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;

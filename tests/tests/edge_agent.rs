@@ -481,7 +481,7 @@ async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
     let port = free_port();
     let lc = learner_config(&dir.path().join("fleet"), port);
     registry_of(&lc).put("v2", &v2).unwrap();
-    let (learner, _ev) = hri_fleet::learner::Learner::start(&lc).await.unwrap();
+    let (learner, _ev) = hri_fleet::Learner::start(&lc).await.unwrap();
     let mut w = wiring(Some(edge_session(port).await), None, Duration::ZERO);
     w.models_dir = Some(dir.path().join("models"));
     w.trust = trust_of(&lc);

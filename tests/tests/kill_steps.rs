@@ -9,9 +9,9 @@ use std::time::Duration;
 
 use hri_edge::outbox::Outbox;
 use hri_edge::uplink::Uplink;
-use hri_fleet::learner::Learner;
-use hri_fleet::rollout::{RolloutState, Stage};
-use hri_fleet::sessions::{SessionFilter, SessionStore};
+use hri_fleet::Learner;
+use hri_fleet::{RolloutState, Stage};
+use hri_fleet::{SessionFilter, SessionStore};
 use hri_shared::durable;
 use hri_shared::keys::Keys;
 use hri_shared::record::sample_session;

@@ -9,13 +9,13 @@ use std::time::Duration;
 
 use hri_edge::models::{Installed, ModelReceiver, ReceiverConfig, load_last_good};
 use hri_edge::status::{StatusBoard, StatusServer};
+use hri_fleet::Learner;
+use hri_fleet::Registry;
+use hri_fleet::SessionStore;
+use hri_fleet::Stage;
 use hri_fleet::gate::{GateRule, ProductionTraining};
-use hri_fleet::learner::Learner;
-use hri_fleet::registry::Registry;
-use hri_fleet::rollout::Stage;
-use hri_fleet::schedule::{ManualClock, Trigger};
-use hri_fleet::sessions::SessionStore;
 use hri_fleet::train::{self, LearnConfig};
+use hri_fleet::{ManualClock, Trigger};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use hri_edge::models::{Installed, ModelReceiver, ReceiverConfig};
-use hri_fleet::learner::Learner;
+use hri_fleet::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_policies::text::Dim;
 use hri_shared::bundle;

@@ -12,7 +12,7 @@ use hri_edge::models::{ModelReceiver, ReceiverConfig};
 use hri_edge::outbox::Outbox;
 use hri_edge::uplink::{Uplink, UplinkConfig};
 use hri_fleet::ingest::IngestEvent;
-use hri_fleet::learner::{Learner, LearnerConfig};
+use hri_fleet::{Learner, LearnerConfig};
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::{StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;

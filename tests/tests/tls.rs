@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use hri_fleet::admin::{self, AdminError};
-use hri_fleet::learner::{Learner, LearnerConfig};
+use hri_fleet::{Learner, LearnerConfig};
 use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use hri_shared::envelope;
 use hri_shared::keys::Keys;

@@ -5,10 +5,10 @@
 //! record and the same bundle bytes. `fit` strips truth itself, so only
 //! the path around it can leak; this is where a leak would show.
 
+use hri_fleet::Registry;
+use hri_fleet::SessionStore;
+use hri_fleet::Trigger;
 use hri_fleet::gate::GateRule;
-use hri_fleet::registry::Registry;
-use hri_fleet::schedule::Trigger;
-use hri_fleet::sessions::SessionStore;
 use hri_fleet::train::{self, LearnConfig, RunRecord};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_policies::text::Dim;

@@ -4,8 +4,8 @@
 use std::time::Duration;
 
 use hri_edge::uplink::UplinkEvent;
-use hri_fleet::learner::Learner;
-use hri_fleet::sessions::SessionFilter;
+use hri_fleet::Learner;
+use hri_fleet::SessionFilter;
 use hri_shared::keys::Keys;
 use hri_shared::record::{Session, sample_session};
 use hri_shared::wire::IngestReply;

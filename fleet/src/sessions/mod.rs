@@ -9,7 +9,7 @@
 //! crash left it behind.
 
 mod index;
-pub mod journal;
+mod journal;
 mod layout;
 
 use std::collections::{HashMap, HashSet};

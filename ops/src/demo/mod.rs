@@ -15,11 +15,11 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use hri_edge::models::load_last_good;
+use hri_fleet::Stage;
+use hri_fleet::SystemClock;
 use hri_fleet::ingest::IngestEvent;
-use hri_fleet::learner::{Learner, LearnerConfig};
-use hri_fleet::rollout::Stage;
-use hri_fleet::schedule::SystemClock;
 use hri_fleet::train::LearnConfig;
+use hri_fleet::{Learner, LearnerConfig};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_policies::text::Dim;
 use hri_shared::config::ZenohEndpoints;
@@ -299,7 +299,7 @@ async fn demo(a: &DemoArgs, kind: PredictorKind, out: &Path) -> Result<Vec<Row>>
         let r = status.robots.iter().find(|r| r.store == row.store);
         let sessions = learner
             .store()
-            .list(&hri_fleet::sessions::SessionFilter {
+            .list(&hri_fleet::SessionFilter {
                 store: Some(row.store.clone()),
                 ..Default::default()
             })

@@ -18,7 +18,7 @@ pub(super) struct Row {
 
 /// One line of run history: what was trained, compared and decided.
 fn run_line(r: &hri_fleet::train::RunRecord) -> String {
-    let score = |s: &Option<hri_fleet::train::Score>| {
+    let score = |s: &Option<hri_fleet::gate::Score>| {
         s.as_ref().map_or("-".to_owned(), |s| {
             format!("{:.1} % ({}/{})", 100.0 * s.agreement, s.agreeing, s.points)
         })
@@ -66,7 +66,7 @@ pub(super) fn runs_chart(out: &Path) -> Option<String> {
     if runs.is_empty() {
         return None;
     }
-    let points = |pick: fn(&hri_fleet::train::RunRecord) -> Option<&hri_fleet::train::Score>| {
+    let points = |pick: fn(&hri_fleet::train::RunRecord) -> Option<&hri_fleet::gate::Score>| {
         runs.iter()
             .enumerate()
             .filter_map(|(i, r)| pick(r).map(|s| ((i + 1) as f64, 100.0 * s.agreement)))
