@@ -11,11 +11,11 @@
 
 use std::time::{Duration, Instant};
 
-use hri_edge::agent::run::{Latencies, Wiring, run};
-use hri_edge::agent::{Agent, AgentSetup};
 use hri_edge::brain::BrainConfig;
 use hri_edge::log::LogEntry;
-use hri_edge::source::{Pacing, ReplaySource, Source, SourceOptions, sim_log};
+use hri_edge::{Agent, AgentSetup};
+use hri_edge::{Latencies, Wiring, run};
+use hri_edge::{Pacing, ReplaySource, Source, SourceOptions, sim_log};
 use hri_policies::abstraction::{SessionLog, StoreCalibration};
 use hri_policies::motion::MotionConfig;
 use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
@@ -218,7 +218,7 @@ fn main() {
                 model_poll: Duration::from_secs(10),
                 drain: Duration::ZERO,
                 trust: Default::default(),
-                bundle_bytes: hri_edge::models::DEFAULT_MAX_BUNDLE_BYTES,
+                bundle_bytes: hri_edge::DEFAULT_MAX_BUNDLE_BYTES,
             },
             stop,
         )

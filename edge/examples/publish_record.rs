@@ -33,7 +33,7 @@ async fn main() -> anyhow::Result<()> {
 
     let key = Keys::new("hri")?.record(&session.header.store, &robot, &session.header.session)?;
     let zenoh = hri_net::open_peer(&[endpoint], &[]).await?;
-    let reply = hri_edge::uplink::send_once(
+    let reply = hri_edge::send_once(
         &zenoh,
         &key,
         envelope::encode(&session),

@@ -1,8 +1,8 @@
 //! Prints the robot's decision log for one closed-loop visit:
 //! `cargo run -p hri-edge --features sim --example trace -- MODEL STORE [SEED INDEX]`.
 
+use hri_edge::RobotClerk;
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::closed_loop::RobotClerk;
 use hri_policies::predict::Runtime;
 use hri_shared::config::StoreLayout;
 use hri_sim::{Interpreter, SimParams, Visit, run_session};

@@ -3,7 +3,7 @@
 //!
 //! `cargo run -p hri-edge --example write_sensor_log -- /tmp/visit.mcap`
 
-use hri_edge::log::SensorLogWriter;
+use hri_shared::sensor::SensorLogWriter;
 use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, TrackFrame, TrackedPerson,
 };

@@ -16,14 +16,40 @@
 // at its top); once `log` is documented too, one crate-level attribute
 // replaces them.
 
-pub mod agent;
+// One path per item (the ripgrep crates' shape): the agent's parts are
+// private modules re-exported here. Three stay public, read as
+// namespaces: `brain`, the decision loop, whose vocabulary (`Command`,
+// `Trigger`, `Pending`, `Product`, `Change`) is its own and would collide
+// at the root; `log`, the sensor and visit log files (`log::read_log`,
+// `log::rebuild`, `log::foxglove`); `metrics`, the metric names.
+mod agent;
 pub mod brain;
 #[cfg(feature = "sim")]
-pub mod closed_loop;
+mod closed_loop;
 pub mod log;
 pub mod metrics;
-pub mod models;
-pub mod outbox;
-pub mod source;
-pub mod status;
-pub mod uplink;
+mod models;
+mod outbox;
+mod source;
+mod status;
+mod uplink;
+
+pub use agent::{
+    Agent, AgentReport, AgentSetup, AgentStats, DROP_RULE, Latencies, LogOutcome, LogRecovery,
+    Produced, Wiring, recover_dir, run,
+};
+#[cfg(feature = "sim")]
+pub use closed_loop::{LoopStats, RobotClerk, RobotStats, WriteError, run_robot};
+pub use models::{
+    DEFAULT_MAX_BUNDLE_BYTES, Installed, ModelError, ModelReceiver, OperatorModel, ReceiverConfig,
+    ReceiverStatus, fetch, install, load_last_good, load_operator_model,
+};
+pub use outbox::{Outbox, OutboxError, Pending, RejectedEntry};
+pub use source::{
+    Gate, LiveSource, MemorySource, Pacing, ReplaySource, Source, SourceCounters, SourceEnd,
+    SourceError, SourceOptions, SourceResult,
+};
+#[cfg(feature = "sim")]
+pub use source::{SimSourceError, sim_log, sim_sources};
+pub use status::{StatusBoard, StatusError, StatusServer, already_alive};
+pub use uplink::{Backoff, SendError, Uplink, UplinkConfig, UplinkEvent, UplinkStatus, send_once};

@@ -4,7 +4,7 @@
 //! action.
 
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::closed_loop::{RobotClerk, run_robot};
+use hri_edge::{RobotClerk, run_robot};
 use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
 use hri_policies::text::Dim;
 use hri_shared::config::StoreLayout;

@@ -5,7 +5,7 @@
 use std::time::Duration;
 
 use hri_edge::log::{LogEntry, publish_log};
-use hri_edge::source::{LiveSource, Pacing, Source, SourceEnd, SourceOptions};
+use hri_edge::{LiveSource, Pacing, Source, SourceEnd, SourceOptions};
 use hri_net::peer_config;
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{
@@ -54,7 +54,7 @@ fn entry(topic: Topic, t: f64, data: Vec<u8>) -> LogEntry {
 
 /// Polls the counters until `done` holds (the source runs on its own task).
 async fn wait_for(
-    counters: &hri_edge::source::SourceCounters,
+    counters: &hri_edge::SourceCounters,
     done: impl Fn(&SensorStats) -> bool,
 ) -> SensorStats {
     timeout(Duration::from_secs(10), async {

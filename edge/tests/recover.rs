@@ -5,9 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use hri_edge::agent::recover::{LogOutcome, recover_dir};
-use hri_edge::log::{self, ChunkPolicy, VisitLog, visit::part_path};
+use hri_edge::log::{self, VisitLog, part_path};
+use hri_edge::{LogOutcome, recover_dir};
 use hri_shared::config::StoreLayout;
+use hri_shared::sensor::ChunkPolicy;
 use hri_shared::sensor::{Role, SensorMessage, TrackFrame, TrackedPerson};
 
 fn store() -> StoreLayout {
@@ -94,7 +95,7 @@ fn a_log_cut_at_any_byte_rebuilds_to_the_messages_of_its_complete_chunks() {
     }
     assert!(matches!(
         log::rebuild(b"not an mcap file", &Default::default()),
-        Err(log::recover::RecoverError::NotMcap)
+        Err(log::RecoverError::NotMcap)
     ));
 }
 

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use hri_edge::log::{self, SensorLogWriter};
-use hri_edge::source::{MemorySource, Pacing, ReplaySource, Source, SourceEnd, SourceOptions};
+use hri_edge::log;
+use hri_edge::{MemorySource, Pacing, ReplaySource, Source, SourceEnd, SourceOptions};
+use hri_shared::sensor::SensorLogWriter;
 use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SkipReason, SpeechEvent, Topic,
     TrackFrame, TrackedPerson, TruthEvent, seconds_to_ns,

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use hri_edge::source::{Pacing, ReplaySource, SourceOptions};
+use hri_edge::{Pacing, ReplaySource, SourceOptions};
 use hri_policies::abstraction::{
     AbstractParams, AbstractionReport, SessionLog, StoreCalibration, abstract_session,
 };

@@ -9,14 +9,14 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use hri_edge::agent::run::{AgentReport, Latencies, Wiring, run};
-use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::Outbox;
+use hri_edge::UplinkConfig;
 use hri_edge::brain::BrainConfig;
-use hri_edge::log::live::LiveView;
-use hri_edge::models::{OperatorModel, load_last_good, load_operator_model};
-use hri_edge::outbox::Outbox;
-use hri_edge::source::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
-use hri_edge::uplink::UplinkConfig;
+use hri_edge::log::LiveView;
+use hri_edge::{Agent, AgentSetup};
+use hri_edge::{AgentReport, Latencies, Wiring, run};
+use hri_edge::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
+use hri_edge::{OperatorModel, load_last_good, load_operator_model};
 use hri_policies::abstraction::StoreCalibration;
 use hri_policies::predict::Runtime;
 use hri_shared::config::{EdgeConfig, EdgeMode, StoreLayout, ZenohEndpoints, ZenohMode};
@@ -383,8 +383,7 @@ async fn twin(cfg: &EdgeConfig, keys: &Keys, store: &str) -> Result<Option<Strin
         return Ok(None);
     };
     let found =
-        hri_edge::status::already_alive(&session, keys, store, &cfg.robot, Duration::from_secs(3))
-            .await;
+        hri_edge::already_alive(&session, keys, store, &cfg.robot, Duration::from_secs(3)).await;
     let _ = session.close().await;
     Ok(found?)
 }

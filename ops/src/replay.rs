@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use hri_edge::log::{self, LogSummary};
-use hri_edge::source::{Pacing, ReplaySource, SourceOptions};
+use hri_edge::{Pacing, ReplaySource, SourceOptions};
 use hri_shared::sensor::SensorMessage;
 
 /// Arguments of `hri replay`.

@@ -9,8 +9,8 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Subcommand;
+use hri_edge::Pacing;
 use hri_edge::log::{self, publish_to};
-use hri_edge::source::Pacing;
 use hri_shared::keys::Keys;
 use hri_shared::sensor::Topic;
 

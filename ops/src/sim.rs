@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::closed_loop::{LoopStats, RobotClerk, run_robot};
+use hri_edge::{LoopStats, RobotClerk, run_robot};
 use hri_policies::predict::{Decode, Runtime};
 use hri_shared::config::StoreLayout;
 use hri_sim::{SimParams, generate};

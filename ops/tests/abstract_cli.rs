@@ -6,14 +6,15 @@ use std::io::Cursor;
 use std::path::Path;
 use std::process::Command;
 
-use hri_edge::log::{SensorLogWriter, parse_log};
-use hri_edge::source::{Pacing, ReplaySource, SourceOptions};
+use hri_edge::log::parse_log;
+use hri_edge::{Pacing, ReplaySource, SourceOptions};
 use hri_policies::abstraction::{
     AbstractParams, AbstractionReport, SessionLog, StoreCalibration, abstract_session,
 };
 use hri_policies::motion::MotionConfig;
 use hri_shared::config::StoreLayout;
 use hri_shared::record::{self, Session};
+use hri_shared::sensor::SensorLogWriter;
 use hri_shared::sensor::Topic;
 use hri_sim::human_session;
 use hri_sim::write_mcap;

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Command};
 use std::time::Duration;
 
-use hri_edge::uplink::{UplinkConfig, UplinkEvent};
+use hri_edge::{UplinkConfig, UplinkEvent};
 use hri_fleet::{SessionFilter, SessionStore};
 use hri_shared::keys::Keys;
 use hri_shared::record::{self, sample_session};

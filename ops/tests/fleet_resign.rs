@@ -8,7 +8,7 @@ mod common;
 
 use std::sync::Arc;
 
-use hri_edge::models::install;
+use hri_edge::install;
 use hri_fleet::Registry;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_policies::text::Dim;

@@ -7,10 +7,10 @@ use common::hri;
 use std::path::Path;
 use std::time::Duration;
 
-use hri_edge::log::SensorLogWriter;
-use hri_edge::source::{LiveSource, Source, SourceOptions};
+use hri_edge::{LiveSource, Source, SourceOptions};
 use hri_net::open_peer;
 use hri_shared::keys::Keys;
+use hri_shared::sensor::SensorLogWriter;
 use hri_shared::sensor::{
     Role, SensorMessage, SessionEvent, SessionEventKind, SpeechEvent, Topic, TrackFrame,
     TrackedPerson, TruthEvent, seconds_to_ns,

@@ -25,10 +25,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use hri_edge::models::{ModelReceiver, ReceiverConfig};
-use hri_edge::outbox::Outbox;
-use hri_edge::status::{StatusBoard, StatusServer};
-use hri_edge::uplink::Uplink;
+use hri_edge::Outbox;
+use hri_edge::Uplink;
+use hri_edge::{ModelReceiver, ReceiverConfig};
+use hri_edge::{StatusBoard, StatusServer};
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::{StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;

@@ -20,8 +20,8 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::{Uplink, UplinkEvent};
+use hri_edge::Outbox;
+use hri_edge::{Uplink, UplinkEvent};
 use hri_fleet::Learner;
 use hri_shared::keys::Keys;
 use hri_shared::record::{sample_session, write_session};

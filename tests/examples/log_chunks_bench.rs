@@ -11,9 +11,10 @@
 
 use std::path::PathBuf;
 
-use hri_edge::log::{ChunkPolicy, VisitLog};
-use hri_edge::source::sim_log;
+use hri_edge::log::VisitLog;
+use hri_edge::sim_log;
 use hri_shared::config::StoreLayout;
+use hri_shared::sensor::ChunkPolicy;
 use hri_shared::sensor::decode;
 use hri_sim::{Interpreter, SimParams};
 

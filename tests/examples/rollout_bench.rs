@@ -12,7 +12,7 @@
 
 use std::time::{Duration, Instant};
 
-use hri_edge::models::{ModelReceiver, ReceiverConfig};
+use hri_edge::{ModelReceiver, ReceiverConfig};
 use hri_fleet::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::StoreLayout;

@@ -5,8 +5,8 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::{Uplink, UplinkConfig, UplinkEvent};
+use hri_edge::Outbox;
+use hri_edge::{Uplink, UplinkConfig, UplinkEvent};
 use hri_fleet::LearnerConfig;
 use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use tokio::sync::broadcast;

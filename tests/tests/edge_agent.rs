@@ -9,11 +9,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
-use hri_edge::agent::run::{Wiring, run};
-use hri_edge::agent::{Agent, AgentSetup};
+use hri_edge::Outbox;
 use hri_edge::brain::BrainConfig;
-use hri_edge::outbox::Outbox;
-use hri_edge::source::{Pacing, ReplaySource, Source, SourceOptions, sim_log, sim_sources};
+use hri_edge::{Agent, AgentSetup};
+use hri_edge::{Pacing, ReplaySource, Source, SourceOptions, sim_log, sim_sources};
+use hri_edge::{Wiring, run};
 use hri_policies::abstraction::{SessionLog, StoreCalibration};
 use hri_policies::motion::MotionConfig;
 use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
@@ -139,7 +139,7 @@ fn wiring(session: Option<zenoh::Session>, outbox: Option<Outbox>, drain: Durati
         model_poll: Duration::from_secs(1),
         drain,
         trust: Default::default(),
-        bundle_bytes: hri_edge::models::DEFAULT_MAX_BUNDLE_BYTES,
+        bundle_bytes: hri_edge::DEFAULT_MAX_BUNDLE_BYTES,
     }
 }
 
@@ -390,7 +390,7 @@ async fn collected_records_leave_the_outbox_only_when_acknowledged() {
     let (_learner, _task) = test_learner(port, ack.clone(), offered.clone(), queries.clone()).await;
     let ob = Outbox::open(&dir.path().join("outbox")).unwrap();
     let edge = edge_session(port).await;
-    let (up, _ev) = hri_edge::uplink::Uplink::spawn(edge.clone(), ob.clone(), fast_uplink());
+    let (up, _ev) = hri_edge::Uplink::spawn(edge.clone(), ob.clone(), fast_uplink());
     assert!(wait_until(LIMIT, || queries.load(Ordering::SeqCst) >= 2).await);
     assert_eq!(ob.depth(), 3, "a record left without an acknowledgement");
     up.stop().await;
@@ -425,7 +425,7 @@ fn decided_offline(
     let mut a = agent(EdgeMode::Serve, true);
     let (mut ds, mut commands) = (Vec::new(), 0);
     let mut swapped = false;
-    let mut take = |p: hri_edge::agent::Produced, ds: &mut Vec<Decided>| {
+    let mut take = |p: hri_edge::Produced, ds: &mut Vec<Decided>| {
         commands += p.commands.len();
         ds.extend(
             p.decisions

@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use hri_edge::models::{OperatorModel, install, load_last_good, load_operator_model};
+use hri_edge::{OperatorModel, install, load_last_good, load_operator_model};
 use hri_fleet::Registry;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_policies::text::Dim;

@@ -7,8 +7,8 @@
 
 use std::time::Duration;
 
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::Uplink;
+use hri_edge::Outbox;
+use hri_edge::Uplink;
 use hri_fleet::Learner;
 use hri_fleet::{RolloutState, Stage};
 use hri_fleet::{SessionFilter, SessionStore};

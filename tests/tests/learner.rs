@@ -7,8 +7,8 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use hri_edge::models::{Installed, ModelReceiver, ReceiverConfig, load_last_good};
-use hri_edge::status::{StatusBoard, StatusServer};
+use hri_edge::{Installed, ModelReceiver, ReceiverConfig, load_last_good};
+use hri_edge::{StatusBoard, StatusServer};
 use hri_fleet::Learner;
 use hri_fleet::Registry;
 use hri_fleet::SessionStore;

@@ -10,7 +10,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use hri_edge::models::{Installed, ModelReceiver, ReceiverConfig};
+use hri_edge::{Installed, ModelReceiver, ReceiverConfig};
 use hri_fleet::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_policies::text::Dim;

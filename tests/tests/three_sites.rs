@@ -8,9 +8,9 @@
 use std::collections::BTreeMap;
 use std::time::Duration;
 
-use hri_edge::models::{ModelReceiver, ReceiverConfig};
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::{Uplink, UplinkConfig};
+use hri_edge::Outbox;
+use hri_edge::{ModelReceiver, ReceiverConfig};
+use hri_edge::{Uplink, UplinkConfig};
 use hri_fleet::ingest::IngestEvent;
 use hri_fleet::{Learner, LearnerConfig};
 use hri_policies::predict::{FitConfig, PredictorKind, fit};

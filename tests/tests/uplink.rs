@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use hri_edge::uplink::UplinkEvent;
+use hri_edge::UplinkEvent;
 use hri_fleet::Learner;
 use hri_fleet::SessionFilter;
 use hri_shared::keys::Keys;

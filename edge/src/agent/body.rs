@@ -6,7 +6,7 @@
 //! the robot itself reports (`hri.feedback/1`: its pose, its speech done),
 //! its reports replace dead-reckoning.
 
-use hri_policies::motion::{Point, Pose};
+use hri_policies::motion::Pose;
 
 /// Driving speed assumed while dead-reckoning, m/s (the thesis's robot
 /// walked at about a person's slow pace).
@@ -146,11 +146,6 @@ impl Body {
         if goal.pos().dist(self.pose.pos()) > ARRIVED {
             self.goal = Some(goal);
         }
-    }
-
-    /// The position driven to, `None` when standing.
-    pub fn goal(&self) -> Option<Point> {
-        self.goal.map(|g| g.pos())
     }
 }
 

@@ -14,9 +14,9 @@
 
 #![warn(missing_docs)]
 
-pub mod body;
-pub mod recover;
-pub mod run;
+mod body;
+mod recover;
+mod run;
 mod serve;
 mod visit;
 
@@ -31,9 +31,11 @@ use hri_shared::record::Session;
 use hri_shared::sensor::{Role, SensorMessage, SessionEvent, SessionEventKind, TrackedPerson};
 
 use crate::brain::{Brain, BrainConfig, DecisionLog, Utterance, World};
-use crate::log::live::LiveFeed;
-use crate::log::{ChunkPolicy, VisitLog};
+use crate::log::{LiveFeed, VisitLog};
 use body::Body;
+use hri_shared::sensor::ChunkPolicy;
+pub use recover::{DROP_RULE, LogOutcome, LogRecovery, recover_dir};
+pub use run::{AgentReport, Latencies, Wiring, run};
 
 /// Everything the agent is set up with.
 pub struct AgentSetup {

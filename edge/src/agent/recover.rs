@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use hri_shared::durable;
 
 use super::Agent;
-use crate::log::{self, Recovered, visit::PART_SUFFIX};
+use crate::log::{self, PART_SUFFIX, Recovered};
 
 /// What the restart did with one unfinished visit log.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -8,10 +8,10 @@
 #![warn(missing_docs)]
 
 mod act;
-pub mod command;
-pub mod history;
-pub mod percept;
-pub mod world;
+mod command;
+mod history;
+mod percept;
+mod world;
 
 #[cfg(test)]
 mod tests;

@@ -1,24 +1,28 @@
 //! Sensor logs on disk: reading an MCAP file into time-ordered raw
 //! entries; writing one is `hri_shared::sensor::SensorLogWriter`.
 
+// `channels` (the visit log's topics) and `foxglove` (its message
+// builders, `foxglove::scene`) are read as namespaces; the rest is
+// re-exported here, one path per item.
 pub mod channels;
 pub mod foxglove;
-pub mod live;
-pub mod publish;
-pub mod recover;
-pub mod summary;
-pub mod visit;
+mod live;
+mod publish;
+mod recover;
+mod summary;
+mod visit;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-pub use hri_shared::sensor::{
-    ChunkPolicy, JsonMcapWriter, McapLogError, SensorLogWriter, SyncedFile,
-};
+use hri_shared::sensor::McapLogError;
+pub use live::{LiveCounters, LiveError, LiveFeed, LiveView, QUEUE};
 pub use publish::{PublishReport, publish_log, publish_to};
-pub use recover::{Recovered, is_complete, rebuild, recovery_note};
+pub use recover::{
+    RECOVERY_METADATA, RecoverError, Recovered, is_complete, rebuild, recovery_note,
+};
 pub use summary::{LogSummary, SessionSpan};
-pub use visit::VisitLog;
+pub use visit::{PART_SUFFIX, SCENE_EVERY, VisitLog, part_path};
 
 /// Reading or writing a log failed.
 #[derive(Debug, thiserror::Error)]

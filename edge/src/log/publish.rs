@@ -9,7 +9,7 @@ use hri_shared::sensor::Topic;
 use zenoh::pubsub::Publisher;
 
 use super::LogEntry;
-use crate::source::replay::Pacer;
+use crate::source::Pacer;
 use crate::source::{Pacing, SourceError};
 use hri_net::open_peer;
 

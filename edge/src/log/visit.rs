@@ -20,14 +20,13 @@ use hri_shared::config::{LandmarkKind, StoreLayout};
 use hri_shared::record::Action;
 use hri_shared::sensor::{self, Role, SensorMessage};
 
+use super::LogError;
 use super::channels::{self, Ch};
 use super::foxglove::{self, Level, Marker};
 use super::live::LiveFeed;
-use super::{ChunkPolicy, JsonMcapWriter, LogError, SyncedFile};
 use crate::brain::DecisionLog;
 use hri_shared::durable;
-
-pub use super::channels::{ACTION_TOPIC, COMMAND_TOPIC, DECISION_TOPIC, LOG_TOPIC, SCENE_TOPIC};
+use hri_shared::sensor::{ChunkPolicy, JsonMcapWriter, SyncedFile};
 
 /// Suffix of a visit log being written (or cut short by a crash).
 pub const PART_SUFFIX: &str = ".part";

@@ -7,10 +7,10 @@
 #![warn(missing_docs)]
 
 mod gate;
-pub mod replay;
+mod replay;
 #[cfg(feature = "sim")]
-pub mod sim;
-pub mod zenoh_live;
+mod sim;
+mod zenoh_live;
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -19,6 +19,7 @@ use hri_shared::sensor::{Limits, SensorMessage, SensorStats};
 use tokio::sync::mpsc;
 
 pub use gate::Gate;
+pub(crate) use replay::Pacer;
 pub use replay::{MemorySource, ReplaySource};
 #[cfg(feature = "sim")]
 pub use sim::{SimSourceError, sim_log, sim_sources};

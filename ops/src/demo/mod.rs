@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use hri_edge::models::load_last_good;
+use hri_edge::load_last_good;
 use hri_fleet::Stage;
 use hri_fleet::SystemClock;
 use hri_fleet::ingest::IngestEvent;
