@@ -91,7 +91,7 @@ pub fn run(a: Ros2Args) -> Result<ExitCode> {
             topics.tracks, topics.robot_pose, topics.speech_done
         );
         {
-            use hri_ros2::bridge::rep155;
+            use hri_ros2::rep155;
             println!(
                 "  in (REP-155): {} (hri_msgs/msg/IdsList), {} (tf2_msgs/msg/TFMessage, person_<id> in map), {} (std_msgs/msg/String), {} (hri_msgs/msg/LiveSpeech)",
                 rep155::TRACKED,

@@ -7,15 +7,23 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
-pub mod bridge;
+// One path per item (the ripgrep crates' shape): the bridge's parts are
+// private modules re-exported here. Three stay public, read as
+// namespaces: `msgs`, the ROS message types as ROS names them
+// (`msgs::PoseStamped`); `cdr`, the payload encoding (`cdr::encode`);
+// `graph`, rmw_zenoh's key and liveliness conventions (`graph::topic_key`).
+mod bridge;
 pub mod cdr;
 pub mod graph;
-pub mod humans;
+mod humans;
 pub mod msgs;
-pub mod translate;
-pub mod type_hash;
+mod translate;
+mod type_hash;
 
-pub use bridge::{Bridge, BridgeConfig, BridgeCounts, Topics};
+pub use bridge::{Bridge, BridgeConfig, BridgeCounts, BridgeError, Topics, rep155};
+pub use humans::{Humans, PERSON_FRAME_PREFIX};
+pub use translate::{MAP_FRAME, Outgoing, command_to_ros, people_to_tracks, pose_to_feedback};
+pub use type_hash::{FieldType, MissingType, TypeDescription, type_hash};
 
 #[cfg(test)]
 mod tests;
