@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use hri_policies::deictic::curves::utility_curves;
-use hri_policies::deictic::scenario::Scenario;
-use hri_policies::deictic::{Behaviour, Objective, Params, crowd, report, scene};
+use hri_policies::deictic::Scenario;
+use hri_policies::deictic::utility_curves;
+use hri_policies::deictic::{Behaviour, Objective, Params, crowd_report, scene, to_markdown};
 use hri_shared::deictic::{Pointing, SCENE_VERSION, parse_scene};
 
 use crate::svg::{LineChart, Series};
@@ -70,8 +70,8 @@ pub fn run(args: &DeicticArgs) -> anyhow::Result<ExitCode> {
         bail!("nothing to do: give --scene FILE, --plot OUT.svg or --crowd-report");
     }
     if args.crowd_report {
-        let r = crowd::crowd_report(args.seed, args.scenes, &Params::default())?;
-        print!("{}", report::to_markdown(&r));
+        let r = crowd_report(args.seed, args.scenes, &Params::default())?;
+        print!("{}", to_markdown(&r));
     }
     let mut plot_input = (args.scenario, args.distance, Params::default());
     if let Some(path) = &args.scene {

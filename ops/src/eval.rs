@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hri_policies::predict::compare::table::{self, Figure, Paired, Table};
+use hri_policies::predict::compare::{Figure, Paired, Table, cross_validate};
 use hri_policies::predict::{PredictorKind, Runtime, evaluate};
 use hri_policies::stats::Proportion;
 use hri_shared::config::Catalog;
@@ -211,7 +211,7 @@ fn run_compare(a: &EvalArgs, catalog: &Catalog) -> Result<ExitCode> {
             started.elapsed().as_secs_f64()
         );
     };
-    let cmp = table::cross_validate(
+    let cmp = cross_validate(
         &all,
         k,
         seed,

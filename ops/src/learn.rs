@@ -117,8 +117,8 @@ pub fn catalog_vocabulary(path: &std::path::Path) -> Result<Vec<String>> {
     }
     let mut words: Vec<String> = texts
         .iter()
-        .flat_map(|t| hri_policies::text::tokenize::tokens(t))
-        .filter(|w| !hri_policies::text::stopwords::is_stop_word(w))
+        .flat_map(|t| hri_policies::text::tokens(t))
+        .filter(|w| !hri_policies::text::is_stop_word(w))
         .collect();
     words.sort();
     words.dedup();

@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_policies::deictic::crowd::{Hall, generate_scene};
-use hri_policies::deictic::scenario::Scenario;
+use hri_policies::deictic::Scenario;
+use hri_policies::deictic::{Hall, generate_scene};
 use hri_policies::deictic::{Params, Point, Pose, refer_to_product, select};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

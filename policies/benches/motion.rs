@@ -6,13 +6,13 @@ use std::collections::BTreeMap;
 use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
-use hri_policies::motion::dtw::{DtwParams, dtw, resample};
-use hri_policies::motion::kmedoids::{DistMatrix, kmedoids};
+use hri_policies::motion::shares;
 use hri_policies::motion::synth::{SynthConfig, SynthWalk, random_walk, shop_layout};
-use hri_policies::motion::target::shares;
 use hri_policies::motion::{
     Calibration, MotionConfig, Role, SegmentKind, TargetEstimator, TargetParams, segment,
 };
+use hri_policies::motion::{DistMatrix, kmedoids};
+use hri_policies::motion::{DtwParams, dtw, resample};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

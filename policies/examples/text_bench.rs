@@ -8,8 +8,8 @@
 use std::io::Write;
 use std::time::Instant;
 
+use hri_policies::text::stems;
 use hri_policies::text::synth::{SynthConfig, clerk_utterances};
-use hri_policies::text::tokenize::stems;
 use hri_policies::text::{
     ClusterConfig, Dim, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
     typical_agreement,

@@ -14,6 +14,12 @@
 // (`#![warn(missing_docs)]` at their top); once actions, bayes, predict
 // and text are documented too, one crate-level attribute replaces them.
 
+// Public modules, each a part of the method read as a namespace
+// (`text::cluster_utterances`, `motion::segment`, `deictic::select`,
+// `predict::fit`); their own parts are private and re-exported by them,
+// so every item has one path. A flat root would mix names that only the
+// namespace tells apart (`text::SynthConfig` and `motion::SynthConfig`,
+// `predict::evaluate` and `deictic::evaluate`).
 pub mod abstraction;
 pub mod actions;
 pub mod bayes;

@@ -12,7 +12,7 @@ use hri_policies::predict::{
     RobotAction, SourceRef, SpeechCluster, Wording, fit, plain_choice,
 };
 use hri_policies::text::Dim;
-use hri_policies::text::typical::{Vocabulary, wording_in};
+use hri_policies::text::{Vocabulary, wording_in};
 use hri_shared::record::{self, Action, Actor, Formation, Session, SpatialState, Speech};
 
 fn source(index: usize) -> SourceRef {

@@ -166,7 +166,7 @@ impl PersonTrack {
 
 /// The id of the landmark nearest `p`, `None` with no landmarks.
 pub fn nearest(landmarks: &[Landmark], p: Point) -> Option<String> {
-    motion::types::nearest_landmark(landmarks, p).map(|l| l.id.clone())
+    motion::nearest_landmark(landmarks, p).map(|l| l.id.clone())
 }
 
 /// The nearest landmark inside the cone of `cone` radians around the

@@ -9,7 +9,7 @@
 use hri_shared::config::StoreLayout;
 use hri_shared::record;
 
-use crate::motion::types::{Landmark, SpatialState};
+use crate::motion::{Landmark, SpatialState};
 
 /// The layout's landmarks as the motion module sees them (a position
 /// instead of the layout's coordinates and facing).

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use hri_shared::record::Actor;
 use hri_shared::sensor::{Role, SensorMessage, SessionEventKind, TrackedPerson};
 
-use crate::motion::types::{Point, TrackSample};
+use crate::motion::{Point, TrackSample};
 
 /// A recognized utterance, which becomes an action at its end.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,11 +13,11 @@ use super::convert::record_state;
 use super::input::SessionLog;
 use super::store::StoreCalibration;
 use super::tidy::tidy;
-use crate::motion::types::{Role, SpatialState};
 use crate::motion::{
     AbstractTrack, Estimate, FormationParams, FormationRule, Person, TargetEstimator, TargetParams,
     formation, target_formation_by_lookahead,
 };
+use crate::motion::{Role, SpatialState};
 
 /// Settings of [`abstract_session`]; the formation rule defaults to the
 /// simulator's reading (`WaitingFirst`).

@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use super::AbstractError;
 use super::convert::landmarks_of;
 use super::input::SessionLog;
-use crate::motion::types::{Landmark, Role};
 use crate::motion::{Calibration, MotionConfig};
+use crate::motion::{Landmark, Role};
 
 /// The `format` value this version reads and writes.
 pub const CALIBRATION_FORMAT: &str = "hri.motion-calibration/1";

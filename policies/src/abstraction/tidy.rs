@@ -6,9 +6,9 @@
 //! way; the segmentation, rightly, sees a stop, but the walk's target did
 //! not change, so the record must not show a new move.
 
-use crate::motion::calibration::RoleCalibration;
-use crate::motion::track::{AbstractTrack, StateSpan};
-use crate::motion::types::{Landmark, Point, SpatialState, nearest_landmark};
+use crate::motion::RoleCalibration;
+use crate::motion::{AbstractTrack, StateSpan};
+use crate::motion::{Landmark, Point, SpatialState, nearest_landmark};
 
 /// Rewrites `track.spans` in place; `min_stop` seconds is the shortest stop
 /// between two walks that counts.

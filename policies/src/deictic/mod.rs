@@ -8,28 +8,39 @@
 
 #![warn(missing_docs)]
 
-pub mod crowd;
-pub mod curves;
-pub mod geometry;
-pub mod model;
-pub mod params;
-pub mod product;
-pub mod report;
-pub mod scenario;
+// Private parts, one path per item (the ripgrep crates' shape), read as
+// `deictic::select`, `deictic::utility_curves`. `scene` stays a namespace:
+// the scene file's adapter (`scene::from_file`, `scene::answer`).
+mod crowd;
+mod curves;
+mod geometry;
+mod model;
+mod params;
+mod product;
+mod report;
+mod scenario;
 pub mod scene;
-pub mod speech;
+mod speech;
 
 #[cfg(test)]
 mod tests;
 
-pub use geometry::{Point, Pose};
+pub use crowd::{CrowdReport, DENSITIES, Hall, Shares, crowd_report, generate_scene, shares};
+pub use curves::{Curve, utility_curves};
+pub use geometry::{
+    MIN_REFERENT_DISTANCE, Point, Pose, angle_from_axis, bearing, environmental_distraction,
+    in_cone, referent_angle,
+};
 pub use model::{
     Behaviour, BehaviourTerms, Evaluation, Identity, Objective, Referent, Scene, Selection,
-    TrackedPerson, evaluate, select, select_by, select_object_reference,
+    TrackedPerson, UtilityTerms, evaluate, reaction_time, select, select_by,
+    select_object_reference, social_cost, utility_terms,
 };
 pub use params::Params;
 pub use product::{ProductReference, refer_to_product};
-pub use speech::{ReferenceTerm, TermSource, compose, reference_term};
+pub use report::{Trend, to_markdown, trends};
+pub use scenario::{Ratios, Scenario};
+pub use speech::{ReferenceTerm, TermSource, compose, descriptive_attribute, reference_term};
 
 /// Why a reference cannot be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -13,34 +13,39 @@
 
 #![warn(missing_docs)]
 
-pub mod calibration;
-pub mod dtw;
-pub mod formation;
-pub mod kmeans;
-pub mod kmedoids;
-pub mod metrics;
-pub mod proxemics;
-pub mod segment;
+// Private parts, one path per item (the ripgrep crates' shape), read as
+// `motion::segment`, `motion::TargetEstimator`. `synth` stays a namespace:
+// the synthetic walks of tests and benches, kept apart from the method.
+mod calibration;
+mod dtw;
+mod formation;
+mod kmeans;
+mod kmedoids;
+mod metrics;
+mod proxemics;
+mod segment;
 pub mod synth;
-pub mod target;
-pub mod track;
-pub mod types;
+mod target;
+mod track;
+mod types;
 
 pub use calibration::{
     Calibration, MotionConfig, RoleCalibration, StoppingLocation, TypicalTrajectory,
 };
-pub use dtw::DtwParams;
+pub use dtw::{DtwParams, dtw, dtw_open_end, resample};
 pub use formation::{
     FormationParams, FormationRule, Person, formation, target_formation_by_lookahead,
 };
+pub use kmeans::{KMeans, kmeans};
+pub use kmedoids::{DistMatrix, KMedoids, kmedoids};
 pub use metrics::{FormationScore, MoveTruth, target_hit_rate};
 pub use proxemics::{ProxemicsParams, robot_goal};
 pub use segment::{SegmentConfig, segment};
-pub use target::{Estimate, TargetEstimator, TargetParams};
+pub use target::{Estimate, TargetEstimator, TargetParams, shares};
 pub use track::{AbstractTrack, StateSpan};
 pub use types::{
     Formation, FormationKind, Landmark, LandmarkKind, Point, Pose, Role, Segment, SegmentKind,
-    SpatialState, TrackSample,
+    SpatialState, TrackSample, landmark_kind, nearest_landmark,
 };
 
 /// What can go wrong when fitting or using a motion calibration.

@@ -19,8 +19,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::answer_retrieval::AnswerRetrieval;
-use crate::text::ngram::ngrams;
-use crate::text::tokenize::stems;
+use crate::text::ngrams;
+use crate::text::stems;
 
 /// Additive smoothing of the word counts.
 const ALPHA: f32 = 0.5;

@@ -12,7 +12,7 @@ use super::fit::Examples;
 use super::model::{Core, Model};
 use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
 use crate::actions::{self, Response, StepKind};
-use crate::text::typical::Vocabulary;
+use crate::text::Vocabulary;
 
 /// Stage 4b: the answer model over the customer's words
 /// ([`super::answer`]), and how much it counts: the weight that makes

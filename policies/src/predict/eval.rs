@@ -13,7 +13,7 @@ use super::memory::Memory;
 use super::space::{FormationKey, RobotAction, target_formation};
 use super::{PredictError, Runtime};
 use crate::actions::{Response, StepKind};
-use crate::text::tokenize::stems;
+use crate::text::stems;
 
 /// One evaluated decision point.
 #[derive(Debug, Clone, PartialEq)]

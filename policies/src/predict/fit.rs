@@ -27,10 +27,10 @@ use crate::actions::{
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
 use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
-use crate::text::typical::{Vocabulary, wording, wording_in};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
+use crate::text::{Vocabulary, wording, wording_in};
 
 /// The thesis's measured yield threshold, used when the data has no two
 /// clerk actions in a row to measure one.

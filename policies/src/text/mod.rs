@@ -7,27 +7,39 @@
 //! cluster's typical utterance ([`typical`]); [`eval`] scores that against
 //! known meanings. Fitted models derive serde so they go into a bundle.
 
-pub mod cluster;
+// Private parts, one path per item (the ripgrep crates' shape), read as
+// `text::cluster_utterances`, `text::stems`. `synth` stays a namespace: the
+// synthetic utterances of tests and benches, kept apart from the method.
+mod cluster;
 #[cfg(test)]
 mod cluster_tests;
-pub mod cut;
-pub mod eval;
-pub mod keywords;
-pub mod linkage;
-pub mod lsa;
-pub mod micro;
-pub mod ngram;
-pub mod stopwords;
-pub mod svd;
+mod cut;
+mod eval;
+mod keywords;
+mod linkage;
+mod lsa;
+mod micro;
+mod ngram;
+mod stopwords;
+mod svd;
 pub mod synth;
-pub mod tfidf;
-pub mod tokenize;
-pub mod typical;
+mod tfidf;
+mod tokenize;
+mod typical;
 
 pub use cluster::{Cluster, ClusterConfig, Clustering, cluster_utterances};
+pub use cut::{CutConfig, dynamic_cut};
 pub use eval::{TypicalAgreement, typical_agreement};
 pub use keywords::{KeywordConfig, KeywordModel};
+pub use linkage::{Merge, average_linkage};
 pub use lsa::{Dim, TextConfig, TextModel};
+pub use micro::spherical_kmeans;
+pub use ngram::ngrams;
+pub use stopwords::is_stop_word;
+pub use svd::{Truncated, dense_matmul, full_spectrum, randomized_svd, share_dim};
+pub use tfidf::{Csr, Tfidf};
+pub use tokenize::{stems, tokens};
+pub use typical::{TfVectors, Vocabulary, tf_vectors, typical, wording, wording_in};
 
 /// What can go wrong fitting or applying the speech models.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -3,8 +3,11 @@
 //! against NB-1; one split here, the splits of a cross-validation by
 //! visit in [`splits`], the table over them in [`table`].
 
-pub mod splits;
-pub mod table;
+mod splits;
+mod table;
+
+pub use splits::{folds, split_of};
+pub use table::{Attention, Figure, Paired, RowSummary, Table, cross_validate, summarize};
 
 use hri_shared::eval::{EvalLine, Trigger};
 use hri_shared::record::Session;
