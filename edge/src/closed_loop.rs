@@ -2,8 +2,6 @@
 //! the simulator's clerk interface, and [`run_robot`] serves many visits,
 //! writing human-robot records with the judge's verdicts.
 
-#![warn(missing_docs)]
-
 use std::path::{Path, PathBuf};
 
 use hri_shared::config::StoreLayout;

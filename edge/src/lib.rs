@@ -12,10 +12,6 @@
 //! come from `hri-shared`.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
-// Each module but `log` warns on a missing doc (`#![warn(missing_docs)]`
-// at its top); once `log` is documented too, one crate-level attribute
-// replaces them.
-
 // One path per item (the ripgrep crates' shape): the agent's parts are
 // private modules re-exported here. Three stay public, read as
 // namespaces: `brain`, the decision loop, whose vocabulary (`Command`,

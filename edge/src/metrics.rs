@@ -4,8 +4,6 @@
 //! no-op, so the library never opens a port by itself. The binary installs
 //! the exporter and labels every series with the store and robot.
 
-#![warn(missing_docs)]
-
 use hri_shared::sensor::{SensorStats, SkipReason};
 
 /// Decisions made (one per decision point the predictor answered).

@@ -16,8 +16,6 @@
 //! atomically after verification, so a crash leaves a verified bundle or
 //! none; `<dir>/rollout.seq`, the highest announcement seq followed.
 
-#![warn(missing_docs)]
-
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 

@@ -9,8 +9,6 @@
 //! to `<dir>/rejected/<seq>.rec` with the reason beside it in
 //! `<seq>.reason.txt`, for a person to look at.
 
-#![warn(missing_docs)]
-
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};

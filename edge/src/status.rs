@@ -3,8 +3,6 @@
 //! answering [`RobotStatus`] JSON. The decision loop and the uplink update
 //! a shared [`StatusBoard`]; the rollout reads it to judge canaries.
 
-#![warn(missing_docs)]
-
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;

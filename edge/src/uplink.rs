@@ -7,8 +7,6 @@
 //! and the backlog drains in order when the learner returns. Zenoh itself
 //! reconnects the link in the background.
 
-#![warn(missing_docs)]
-
 use std::time::Duration;
 
 use hri_shared::envelope;

@@ -6,7 +6,6 @@
 //! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
 //! from `hri-shared`.
 
-#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 // One path per item (the ripgrep crates' shape). The learner's parts

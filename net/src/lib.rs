@@ -4,7 +4,6 @@
 //! operator's own JSON5 file. One place, so the edge and the learner can
 //! never disagree on scouting or retries.
 
-#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 // Private modules, one path per item (the ripgrep crates' shape): what

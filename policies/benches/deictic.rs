@@ -1,5 +1,8 @@
 //! One deictic selection with 50 people in view.
 
+// criterion_group! defines a public function it cannot document.
+#![allow(missing_docs)]
+
 use std::collections::BTreeMap;
 use std::hint::black_box;
 

@@ -2,6 +2,9 @@
 //!
 //! Run: `cargo bench -p hri-policies --bench motion`.
 
+// criterion_group! defines a public function it cannot document.
+#![allow(missing_docs)]
+
 use std::collections::BTreeMap;
 use std::hint::black_box;
 

@@ -5,6 +5,9 @@
 //! `cargo bench -p hri-policies --bench nn --profile dev` (the workspace
 //! builds one profile; dependencies there are opt-level 2).
 
+// criterion_group! defines a public function it cannot document.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 

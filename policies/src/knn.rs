@@ -2,8 +2,6 @@
 //! example over raw feature vectors, found with a k-d tree, whose clerk
 //! response is replayed as is.
 
-#![warn(missing_docs)]
-
 use serde::{Deserialize, Serialize};
 
 /// Leaves hold at most this many points; below it a scan beats splitting.

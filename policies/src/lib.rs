@@ -10,9 +10,6 @@
 // Numeric kernels index several arrays by the same counter; iterator
 // chains would hide the maths.
 #![allow(clippy::needless_range_loop)]
-// abstraction, deictic, knn, motion, nn and stats warn on a missing doc
-// (`#![warn(missing_docs)]` at their top); once actions, bayes, predict
-// and text are documented too, one crate-level attribute replaces them.
 
 // Public modules, each a part of the method read as a namespace
 // (`text::cluster_utterances`, `motion::segment`, `deictic::select`,

@@ -4,8 +4,6 @@
 //! judged on the same decision points; means over a few repetitions (the
 //! splits of a cross-validation) with Student's t interval.
 
-#![warn(missing_docs)]
-
 /// A share with its 95 % Wilson score interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Proportion {

@@ -4,7 +4,6 @@
 //! using `rmw_zenoh_cpp` takes hri's commands as standard messages and
 //! reports back. See `docs/ros2.md`.
 
-#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 // One path per item (the ripgrep crates' shape): the bridge's parts are

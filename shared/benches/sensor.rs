@@ -1,6 +1,9 @@
 //! Decode + sanitize throughput of tracker frames with 30 people: the
 //! agent's hottest input path (20 Hz per shop).
 
+// criterion_group! defines a public function it cannot document.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hri_shared::sensor::{
     Limits, Role, Sanitizer, SensorMessage, TOPIC_TRACKS, TrackFrame, TrackedPerson,

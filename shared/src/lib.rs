@@ -7,7 +7,6 @@
 //! wire format. It knows nothing of Zenoh sessions, models or clocks and
 //! stays dependency-light so that every tool can read a record.
 
-#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 // Public modules, each read as a namespace: one module per format of

@@ -1,5 +1,8 @@
 //! Simulated sessions per second: records only, and with MCAP sensor logs.
 
+// criterion_group! defines a public function it cannot document.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 

@@ -10,7 +10,6 @@
 //! hash-ordered output); `truth` is written here and read only by
 //! evaluation ([`Measures`], [`Judge`]).
 
-#![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 // Private modules, one path per item (the ripgrep crates' shape): the

@@ -12,8 +12,6 @@
 //! robot as it acted (its own pose and words), a human-robot session for
 //! the fleet's monitoring.
 
-#![warn(missing_docs)]
-
 mod body;
 mod recover;
 mod run;

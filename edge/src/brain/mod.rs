@@ -5,8 +5,6 @@
 //! Time is an argument of every call: the live agent and the closed-loop
 //! simulator drive the same code with their clocks.
 
-#![warn(missing_docs)]
-
 mod act;
 mod command;
 mod history;

@@ -13,24 +13,39 @@ use std::sync::OnceLock;
 use super::foxglove;
 use crate::brain::DecisionLog;
 
+/// The brain's decisions, one JSON message each, for replaying why the robot acted.
 pub const DECISION_TOPIC: &str = "/hri/decision";
+/// The `hri.cmd/1` commands sent to the robot, as sent.
 pub const COMMAND_TOPIC: &str = "/hri/command";
+/// The record's actions, written when the record is built, to check the abstraction against the
+/// sensors.
 pub const ACTION_TOPIC: &str = "/hri/action";
+/// Foxglove's 3D panel: people, robot and furniture as markers.
 pub const SCENE_TOPIC: &str = "/foxglove/scene";
+/// Foxglove's log panel: one human-readable line per event.
 pub const LOG_TOPIC: &str = "/foxglove/log";
 
 /// A channel's place in [`all`]; the sensor topics come first, in
 /// [`Topic::ALL`] order, so `Topic as usize` is a sensor's place.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ch {
+    /// `/hri/session`.
     Session,
+    /// `/hri/tracks`.
     Tracks,
+    /// `/hri/speech`.
     Speech,
+    /// `/hri/truth` (simulated visits only).
     Truth,
+    /// [`DECISION_TOPIC`].
     Decision,
+    /// [`COMMAND_TOPIC`].
     Command,
+    /// [`ACTION_TOPIC`].
     Action,
+    /// [`SCENE_TOPIC`].
     Scene,
+    /// [`LOG_TOPIC`].
     Log,
 }
 
@@ -38,6 +53,7 @@ pub enum Ch {
 pub const COUNT: usize = 9;
 
 impl Ch {
+    /// A sensor topic's channel: sensor messages are logged on their own topic.
     pub fn of(topic: Topic) -> Ch {
         match topic {
             Topic::Session => Ch::Session,
@@ -52,8 +68,11 @@ impl Ch {
 /// JSON, every schema `jsonschema`).
 #[derive(Debug, Clone)]
 pub struct ChannelSpec {
+    /// The MCAP topic, also the live view's.
     pub topic: &'static str,
+    /// The schema's name; Foxglove picks its panels by it.
     pub schema_name: &'static str,
+    /// The JSON schema every message on the channel meets.
     pub schema: Value,
 }
 

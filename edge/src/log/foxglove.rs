@@ -8,24 +8,34 @@
 
 use serde_json::{Value, json};
 
+/// The schema name Foxglove's 3D panel recognizes.
 pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
+/// The schema name Foxglove's log panel recognizes.
 pub const LOG_SCHEMA: &str = "foxglove.Log";
 
 /// Log levels of `foxglove.Log`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
+    /// Ordinary events (speech, decisions, commands).
     Info = 2,
+    /// Something went wrong in the agent; the visit goes on.
     Warning = 3,
 }
 
 /// A filled marker: what a person, the robot or a display looks like.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Marker {
+    /// Stable across frames, so Foxglove moves the marker instead of adding one.
     pub id: String,
+    /// Metres, shop frame.
     pub x: f64,
+    /// Metres, shop frame.
     pub y: f64,
+    /// Heading, radians.
     pub theta: f64,
+    /// Colour, each in 0..=1 (role colours: customer blue, clerk green, robot orange).
     pub rgba: [f64; 4],
+    /// Shown beside the marker.
     pub label: String,
     /// Cylinders for people and robots, cubes for furniture.
     pub person: bool,
@@ -139,6 +149,7 @@ fn pose_schema() -> Value {
     )
 }
 
+/// The subset of `foxglove.SceneUpdate` that [`scene`] fills, so MCAP tools can validate it.
 pub fn scene_schema() -> Value {
     let n = json!({"type": "number"});
     let rgba = object(
@@ -177,6 +188,7 @@ pub fn scene_schema() -> Value {
     s
 }
 
+/// The subset of `foxglove.Log` that [`log`] fills.
 pub fn log_schema() -> Value {
     let mut s = object(
         json!({

@@ -26,13 +26,20 @@ pub const QUEUE: usize = 4096;
 /// Starting the server failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LiveError {
+    /// The WebSocket server could not start (the port in use, say).
     #[error("Foxglove live view on {addr}: {message}")]
-    Start { addr: SocketAddr, message: String },
+    Start {
+        /// The address it was to listen on.
+        addr: SocketAddr,
+        /// The server's reason.
+        message: String,
+    },
 }
 
 /// What the view has passed on and dropped, over the agent's life.
 #[derive(Debug, Default)]
 pub struct LiveCounters {
+    /// Messages passed to the server.
     pub sent: AtomicU64,
     /// Offered while the queue was full: the viewer fell behind.
     pub dropped: AtomicU64,
@@ -83,6 +90,7 @@ impl LiveFeed {
         }
     }
 
+    /// What it has passed on and dropped so far (the status and metrics read these).
     pub fn counters(&self) -> &LiveCounters {
         &self.counters
     }

@@ -27,26 +27,45 @@ pub use visit::{PART_SUFFIX, SCENE_EVERY, VisitLog, part_path};
 /// Reading or writing a log failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
+    /// The file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The operating system's reason.
         source: std::io::Error,
     },
+    /// The file is there but is not MCAP from its first byte.
     #[error("{}: not a readable MCAP file: {source}", path.display())]
     NotMcap {
+        /// The file.
         path: PathBuf,
+        /// The reader's reason.
         source: mcap::McapError,
     },
+    /// The MCAP writer or reader failed mid-file.
     #[error("mcap: {0}")]
     Mcap(#[from] mcap::McapError),
+    /// The sensor-log writer refused a message or a chunk.
     #[error(transparent)]
     Write(#[from] McapLogError),
+    /// A message could not be turned into JSON.
     #[error("json: {0}")]
     Json(#[from] serde_json::Error),
+    /// A time the MCAP format cannot hold: log times are unsigned nanoseconds.
     #[error("message time {t} s cannot be an MCAP log time (negative, NaN or too large)")]
-    BadTime { t: f64 },
+    BadTime {
+        /// Seconds, as given.
+        t: f64,
+    },
+    /// A damaged file that could not be rebuilt.
     #[error("{}: cannot be recovered: {message}", path.display())]
-    Recover { path: PathBuf, message: String },
+    Recover {
+        /// The damaged file.
+        path: PathBuf,
+        /// Why it could not be rebuilt.
+        message: String,
+    },
 }
 
 /// Rebuilds the MCAP at `input` from its complete chunks into `output`
@@ -76,15 +95,18 @@ pub fn recover_file(
 /// One message of a log, not yet decoded.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LogEntry {
+    /// The channel's topic (from the file's channel table).
     pub topic: String,
     /// Nanoseconds.
     pub log_time: u64,
+    /// The message as written (JSON for every `hri` topic).
     pub data: Vec<u8>,
 }
 
 /// A log's messages in log-time order, and how reading ended.
 #[derive(Debug, Default)]
 pub struct LogContents {
+    /// Every readable message, sorted by log time.
     pub entries: Vec<LogEntry>,
     /// Set when the file is damaged (e.g. truncated by a crash): the
     /// messages before the damage are still in `entries`.

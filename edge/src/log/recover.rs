@@ -25,6 +25,7 @@ pub struct Recovered {
     pub bytes_kept: u64,
     /// Size of the rebuilt file.
     pub bytes_out: u64,
+    /// Messages in the kept chunks.
     pub messages: u64,
     /// Complete chunks kept.
     pub chunks: u64,
@@ -70,8 +71,10 @@ impl Recovered {
 /// Why a file cannot be recovered at all.
 #[derive(Debug, thiserror::Error)]
 pub enum RecoverError {
+    /// Nothing before the damage is MCAP: there is nothing to keep.
     #[error("not an MCAP file (no MCAP magic at byte 0)")]
     NotMcap,
+    /// The rebuilt file could not be written.
     #[error("writing the rebuilt file: {0}")]
     Write(#[from] mcap::McapError),
 }

@@ -9,9 +9,13 @@ use hri_shared::sensor::{Role, SensorMessage, SensorStats, SessionEventKind, Top
 /// One session's span; `end` is `None` while it is still open.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SessionSpan {
+    /// The session id.
     pub session: String,
+    /// The shop's store id, from the `begin` event.
     pub store: String,
+    /// Seconds, the `begin` event's time.
     pub begin: f64,
+    /// Seconds, the `end` event's time.
     pub end: Option<f64>,
 }
 
@@ -20,15 +24,20 @@ pub struct SessionSpan {
 pub struct LogSummary {
     /// Frames per person id and role, to name each id by its usual role.
     people: BTreeMap<String, BTreeMap<Role, u64>>,
+    /// Every session seen, in the order they began.
     pub sessions: Vec<SessionSpan>,
     /// Session ends without a begin.
     pub unmatched_ends: u64,
+    /// Speech events, every role.
     pub utterances: u64,
+    /// The earliest message time, seconds.
     pub first: Option<f64>,
+    /// The latest message time, seconds.
     pub last: Option<f64>,
 }
 
 impl LogSummary {
+    /// Counts one accepted message.
     pub fn add(&mut self, msg: &SensorMessage) {
         let t = msg.time();
         self.first = Some(self.first.map_or(t, |f| f.min(t)));

@@ -78,6 +78,8 @@ impl VisitLog {
         Self::create_with(path, store, robot, t, ChunkPolicy::SHORT)
     }
 
+    /// As [`Self::create`] with its own chunking: [`ChunkPolicy::SHORT`] bounds what a crash loses,
+    /// a longer one costs fewer fsyncs.
     pub fn create_with(
         path: &Path,
         store: &StoreLayout,
@@ -156,6 +158,7 @@ impl VisitLog {
         Ok(self.writer()?.flush_chunk()?)
     }
 
+    /// The final path (the file is at its `.part` until [`Self::close`]).
     pub fn path(&self) -> &Path {
         &self.path
     }
@@ -235,6 +238,7 @@ impl VisitLog {
         }
     }
 
+    /// A decision: its JSON on the decision channel and a readable line in the log panel.
     pub fn decision(&mut self, d: &DecisionLog) -> Result<(), LogError> {
         self.json(Ch::Decision, d.t, &serde_json::to_value(d)?)?;
         let what = match (&d.text, &d.target) {
@@ -260,6 +264,7 @@ impl VisitLog {
         self.line(d.t, Level::Info, "decision", &msg)
     }
 
+    /// A command sent to the robot: its JSON and a readable line.
     pub fn command(&mut self, c: &RobotCommand) -> Result<(), LogError> {
         self.json(Ch::Command, c.t, &serde_json::to_value(c)?)?;
         let msg = match &c.body {
@@ -291,6 +296,7 @@ impl VisitLog {
         self.json(Ch::Action, a.t, &serde_json::to_value(a)?)
     }
 
+    /// A warning line in the log panel (the agent carries on).
     pub fn warn(&mut self, t: f64, msg: &str) -> Result<(), LogError> {
         self.line(t, Level::Warning, "agent", msg)
     }

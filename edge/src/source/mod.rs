@@ -4,8 +4,6 @@
 //! [`Sanitizer`](hri_shared::sensor::Sanitizer) and delivers only accepted
 //! messages into a tokio mpsc channel, in arrival (or log-time) order.
 
-#![warn(missing_docs)]
-
 mod gate;
 mod replay;
 #[cfg(feature = "sim")]

@@ -8,8 +8,6 @@
 //!
 //! Pure: the caller reads the MCAP files and writes the records.
 
-#![warn(missing_docs)]
-
 mod convert;
 mod input;
 mod report;

@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 /// a class that never occurred with a measurable delay.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct DelayTable {
+    /// Mean delay per class, seconds.
     pub per_class: BTreeMap<u32, f64>,
+    /// The mean over every observation, for classes never seen.
     pub fallback: f64,
 }
 
@@ -39,6 +41,7 @@ impl DelayTable {
         }
     }
 
+    /// How long the robot waits before acting as `class` (ch. 3.4's learned delay).
     pub fn delay(&self, class: u32) -> f64 {
         self.per_class.get(&class).copied().unwrap_or(self.fallback)
     }

@@ -7,7 +7,9 @@ use super::HISTORY;
 /// Which side of the interaction a step belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Side {
+    /// The customer's steps, on which the robot decides.
     Customer,
+    /// The clerk's steps, which the robot learns to take.
     Clerk,
 }
 
@@ -18,12 +20,18 @@ pub enum StepKind {
     Action(usize),
     /// The side let the turn pass. `after` is the action it follows (the
     /// other side's last action), `None` before the first action.
-    Yield { after: Option<usize> },
+    Yield {
+        /// The other side's last action, `None` before the first.
+        after: Option<usize>,
+    },
 }
 
+/// One step of the interaction: what the predictor's history is made of.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
+    /// Whose step it is.
     pub side: Side,
+    /// An action of the record, or a yield.
     pub kind: StepKind,
     /// When the step happened; a yield happens one yield threshold after
     /// the action it follows, or at the next action if that comes sooner.
@@ -40,6 +48,7 @@ impl Step {
         }
     }
 
+    /// True for a derived yield (no action of the record behind it).
     pub fn is_yield(&self) -> bool {
         matches!(self.kind, StepKind::Yield { .. })
     }
@@ -113,8 +122,11 @@ pub enum Response {
     /// [`TurnModel::Pairs`] a run of clerk actions is merged and `last` is
     /// the run's end (its target formation is where the clerk ends up).
     Clerk {
+        /// The answering action's record index.
         first: usize,
+        /// The record index of the run's last clerk action (`first` outside [`TurnModel::Pairs`]).
         last: usize,
+        /// Seconds from the trigger to `first`: what the delay table learns.
         delay: f64,
     },
 }
@@ -128,6 +140,7 @@ pub struct DecisionPoint {
     /// Step indices, oldest first, the trigger last; `None` pads the
     /// beginning of a session.
     pub history: [Option<usize>; HISTORY],
+    /// What the clerk did next: the training label.
     pub response: Response,
 }
 

@@ -27,6 +27,7 @@ pub use discretize::Coder;
 pub use gain::gain_ratio;
 pub use scale::ScaleCriterion;
 
+/// Fitting parameters of the naive Bayes predictors (NB-1, NB-3 of table 3.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NbConfig {
     /// Bins for a continuous dimension.
@@ -58,22 +59,40 @@ impl Default for NbConfig {
     }
 }
 
+/// Why a naive Bayes model could not be fitted.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum NbError {
+    /// No examples to count.
     #[error("no training examples")]
     Empty,
+    /// The flat input is not examples x dimension.
     #[error("{x} input values for {n} examples of dimension {dim}")]
-    Shape { x: usize, n: usize, dim: usize },
+    Shape {
+        /// Input values given.
+        x: usize,
+        /// Examples.
+        n: usize,
+        /// Dimension of each.
+        dim: usize,
+    },
+    /// A label outside the class count.
     #[error("label {label} of example {index} is not below the class count {classes}")]
     Label {
+        /// The example.
         index: usize,
+        /// Its label.
         label: u32,
+        /// The class count.
         classes: usize,
     },
+    /// A feature group reaching past the input.
     #[error("group {start}..{end} lies outside the input dimension {dim}")]
     Group {
+        /// First dimension of the group.
         start: usize,
+        /// One past its last dimension.
         end: usize,
+        /// The input's dimension.
         dim: usize,
     },
 }
@@ -211,10 +230,12 @@ impl NaiveBayes {
         }
     }
 
+    /// Input dimension the model was fitted on.
     pub fn dim(&self) -> usize {
         self.dim
     }
 
+    /// Classes it predicts.
     pub fn classes(&self) -> usize {
         self.classes
     }

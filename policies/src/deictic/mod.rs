@@ -6,8 +6,6 @@
 //! from a generator the caller seeds; the file format is hri-shared's
 //! `deictic` module, this module only converts to and from it.
 
-#![warn(missing_docs)]
-
 // Private parts, one path per item (the ripgrep crates' shape), read as
 // `deictic::select`, `deictic::utility_curves`. `scene` stays a namespace:
 // the scene file's adapter (`scene::from_file`, `scene::answer`).

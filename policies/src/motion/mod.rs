@@ -11,8 +11,6 @@
 //! Everything here is pure: time comes from the samples, randomness from the
 //! caller's generator.
 
-#![warn(missing_docs)]
-
 // Private parts, one path per item (the ripgrep crates' shape), read as
 // `motion::segment`, `motion::TargetEstimator`. `synth` stays a namespace:
 // the synthetic walks of tests and benches, kept apart from the method.

@@ -17,8 +17,6 @@
 //! Architecture invariant: like the rest of the crate, no I/O, no clock, and
 //! every random draw comes from a seeded generator the caller passes in.
 
-#![warn(missing_docs)]
-
 mod adam;
 mod arch;
 mod grads;

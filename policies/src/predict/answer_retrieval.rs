@@ -32,6 +32,8 @@ pub const NEIGHBOURS: usize = 12;
 /// Prior weight (in votes) of the overall reply distribution in the vote.
 const VOTE_PRIOR: f32 = 0.5;
 
+/// The answer model's retrieval: the training replies whose customer utterances share most terms
+/// with the one heard vote on the reply.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnswerRetrieval {
     terms: BTreeMap<String, u32>,

@@ -30,17 +30,25 @@ const FLAG_PAD: usize = 3;
 /// the spatial state of the action it follows, and no speech), or padding.
 #[derive(Debug, Clone, Copy)]
 pub enum StepInput<'a> {
+    /// A real action of the record.
     Action {
+        /// Whose action.
         side: Side,
+        /// The action.
         action: &'a Action,
     },
+    /// A derived yield.
     Yield {
+        /// Who let the turn pass.
         side: Side,
+        /// The action it follows, whose spatial state it keeps.
         after: Option<&'a Action>,
     },
+    /// Before the session's first actions.
     Pad,
 }
 
+/// Turns history steps into joint state vectors, with the text models fitted on the training data.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Encoder {
     landmarks: Vec<String>,
@@ -53,6 +61,7 @@ pub struct Encoder {
 }
 
 impl Encoder {
+    /// An encoder without a session-memory slot.
     pub fn new(
         landmarks: Vec<String>,
         customer_text: TextModel,
@@ -103,18 +112,22 @@ impl Encoder {
         set.into_iter().map(str::to_owned).collect()
     }
 
+    /// The sorted landmark ids the one-hot slots stand for.
     pub fn landmarks(&self) -> &[String] {
         &self.landmarks
     }
 
+    /// The LSA space of customer utterances.
     pub fn customer_text(&self) -> &TextModel {
         &self.customer_text
     }
 
+    /// The LSA space of clerk utterances.
     pub fn clerk_text(&self) -> &TextModel {
         &self.clerk_text
     }
 
+    /// The keyword model.
     pub fn keywords(&self) -> &KeywordModel {
         &self.keywords
     }

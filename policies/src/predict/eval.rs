@@ -18,6 +18,7 @@ use crate::text::stems;
 /// One evaluated decision point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluated {
+    /// The line `hri eval` writes for it (`hri.eval/1`).
     pub line: EvalLine,
     /// Index of the session in the evaluated slice.
     pub session: usize,

@@ -36,19 +36,30 @@ use crate::text::{Vocabulary, wording, wording_in};
 /// clerk actions in a row to measure one.
 pub const DEFAULT_YIELD_THRESHOLD: f64 = 3.52;
 
+/// What to fit into one bundle: the predictor and every model it needs, all seeded.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitConfig {
+    /// Which predictor of table 3.1 to train.
     pub predictor: PredictorKind,
     /// Ch. 3 yields (default) or ch. 2 pairs.
     pub yields: bool,
+    /// The LSA space of customer utterances.
     pub customer_text: TextConfig,
+    /// The LSA space of clerk utterances (what the clusters are cut in).
     pub clerk_text: TextConfig,
+    /// The keyword half of the utterance vector.
     pub keywords: KeywordConfig,
+    /// How clerk utterances become speech clusters.
     pub cluster: ClusterConfig,
+    /// Naive Bayes settings (NB-1, NB-3).
     pub nb: NbConfig,
+    /// Network shape (DNN-1, DNN-3, DNN-3-AM).
     pub net: NetConfig,
+    /// How the network is trained (epochs, learning rate, batches).
     pub train: nn::TrainConfig,
+    /// Seeds every random draw of fitting: the same data and config give the same bundle.
     pub seed: u64,
+    /// The bundle's version, as the registry and rollout name it.
     pub version: String,
     /// Words of the shop's catalog (product and feature names, lower
     /// case): a wording that has a likely recognition error of one of them
@@ -66,6 +77,7 @@ fn default_fact_repeat_share() -> f64 {
 }
 
 impl FitConfig {
+    /// The defaults for `predictor`, as the thesis trained it.
     pub fn new(predictor: PredictorKind) -> Self {
         Self {
             predictor,
@@ -87,7 +99,9 @@ impl FitConfig {
 
 /// What fitting reports as it goes, for a progress bar.
 pub enum Progress<'a> {
+    /// A stage begins (its name).
     Stage(&'a str),
+    /// A network finished an epoch.
     Epoch(&'a EpochReport),
 }
 

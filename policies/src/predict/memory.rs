@@ -21,12 +21,14 @@ use super::space::target_formation;
 /// (the target of the action's formation, `None` when it had none).
 pub type Said = (u32, Option<String>);
 
+/// What the robot has said in this visit, so a fact is not said twice (the "M" of DNN-3-AM).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Memory {
     said: BTreeSet<Said>,
 }
 
 impl Memory {
+    /// An empty memory, as at a visit's start.
     pub fn new() -> Self {
         Self::default()
     }
@@ -57,6 +59,7 @@ impl Memory {
             .any(|(c, p)| p.as_deref() == Some(product) && keep(*c))
     }
 
+    /// True before anything was said.
     pub fn is_empty(&self) -> bool {
         self.said.is_empty()
     }

@@ -34,10 +34,16 @@ use serde::{Deserialize, Serialize};
 /// The predictors compared in ch. 3.5 (table 3.1) plus ch. 2's baseline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum PredictorKind {
+    /// Naive Bayes on the last step (ch. 3.5's NB-1).
     Nb1,
+    /// Naive Bayes on the last three steps (NB-3).
     Nb3,
+    /// A feed-forward network on the last step (DNN-1).
     Dnn1,
+    /// A feed-forward network on the last three steps (DNN-3).
     Dnn3,
+    /// DNN-3 with the attention over steps and the session memory (DNN-3-AM, the thesis' proposed
+    /// model).
     Dnn3Am,
     /// Nearest neighbour over raw features, replaying the matched clerk
     /// action verbatim (ch. 2.5.1, "without abstraction").
@@ -49,6 +55,7 @@ pub enum PredictorKind {
 }
 
 impl PredictorKind {
+    /// Every kind, in table 3.1's order.
     pub const ALL: [PredictorKind; 7] = [
         PredictorKind::Nb1,
         PredictorKind::Nb3,
@@ -59,6 +66,7 @@ impl PredictorKind {
         PredictorKind::Retrieval,
     ];
 
+    /// The name configs, bundles and evaluation lines use (`nb-1`, `dnn-3-am`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             PredictorKind::Nb1 => "nb-1",
@@ -71,6 +79,7 @@ impl PredictorKind {
         }
     }
 
+    /// The kind of an [`Self::as_str`] name.
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.as_str() == s)
     }
@@ -87,27 +96,40 @@ impl PredictorKind {
     }
 }
 
+/// Why a predictor could not be fitted, encoded or loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum PredictError {
+    /// Nothing to learn from (which part, in words).
     #[error("no training data: {0}")]
     NoData(String),
+    /// The speech models could not be fitted.
     #[error("text model: {0}")]
     Text(#[from] crate::text::TextError),
+    /// A naive Bayes model could not be fitted.
     #[error("naive Bayes: {0}")]
     Bayes(#[from] crate::bayes::NbError),
+    /// A network could not be trained, exported or run.
     #[error("network: {0}")]
     Net(#[from] crate::nn::NnError),
+    /// The bundle's container is damaged or of another format.
     #[error("model bundle: {0}")]
     Bundle(#[from] hri_shared::bundle::BundleError),
+    /// The bundle's body does not decode as a model.
     #[error("model body: {0}")]
     Body(String),
     #[error(
         "golden input {index} gives {got} where the bundle recorded {expected} (class {class})"
     )]
+    /// The loaded model does not reproduce the bundle's golden output: the runtime would decide
+    /// otherwise than the learner evaluated.
     Golden {
+        /// The golden input.
         index: usize,
+        /// The output class compared.
         class: usize,
+        /// Its probability as recorded in the bundle.
         expected: f32,
+        /// Its probability as computed now.
         got: f32,
     },
 }

@@ -21,13 +21,18 @@ pub const BODY_SCHEMA: u16 = 4;
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Core {
+    /// Naive Bayes (NB-1, NB-3).
     Bayes(NaiveBayes),
     /// An exported network, run by tract on the edge.
     Onnx(Vec<u8>),
+    /// The nearest-neighbour baseline: training contexts and what the clerk did after each.
     Knn {
+        /// The training contexts' raw features.
         tree: KdTree,
+        /// The clerk's response to each, in the tree's order.
         responses: Vec<KnnResponse>,
     },
+    /// Slot-by-slot retrieval of the nearest training context.
     Retrieval(Retrieval),
 }
 
@@ -36,9 +41,13 @@ pub enum Core {
 /// action).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KnnResponse {
+    /// What the clerk said.
     pub text: Option<String>,
+    /// Where it was said in the training data.
     pub source: Option<SourceRef>,
+    /// Where the clerk went.
     pub target: Option<FormationKey>,
+    /// Seconds the clerk took to respond.
     pub delay: f64,
 }
 
@@ -46,33 +55,46 @@ pub struct KnnResponse {
 /// can check that its runtime computes the same thing before using it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Golden {
+    /// One encoded input.
     pub x: Vec<f32>,
+    /// The class probabilities the learner computed for it.
     pub probs: Vec<f32>,
 }
 
+/// Everything a robot needs to decide, as one bundle body: the encoder, the action space, the
+/// delays and the predictor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Model {
+    /// Which predictor `core` is.
     pub predictor: PredictorKind,
     /// Whether the model was trained with derived yields (ch. 3) or on
     /// customer-clerk pairs only (ch. 2).
     pub yields: bool,
+    /// Seconds of silence after which a side is taken to yield its turn.
     pub yield_threshold: f64,
+    /// Turns a history of steps into the predictor's input.
     pub encoder: Encoder,
+    /// The classes and what each makes the robot do.
     pub space: ActionSpace,
+    /// How long to wait before each class's action.
     pub delays: DelayTable,
+    /// The predictor proper.
     pub core: Core,
     /// What the customer's words say the reply is about (see
     /// [`super::answer`]); `None` for the nearest-neighbour baseline and
     /// for data without customer speech before a reply.
     pub answer: Option<AnswerModel>,
+    /// Inputs with their expected outputs, checked when the bundle is loaded.
     pub golden: Vec<Golden>,
 }
 
 impl Model {
+    /// The bundle body (postcard, schema [`BODY_SCHEMA`]).
     pub fn to_body(&self) -> Vec<u8> {
         hri_shared::encode::postcard(self)
     }
 
+    /// Decodes a bundle body, refusing a schema this build cannot read.
     pub fn from_body(schema: u16, body: &[u8]) -> Result<Self, PredictError> {
         if schema != BODY_SCHEMA {
             return Err(PredictError::Body(format!(

@@ -23,24 +23,32 @@ const GOLDEN_TOLERANCE: f32 = 1e-4;
 pub struct Decision {
     /// 0 is "no action".
     pub class: u32,
+    /// The predictor's probability of `class`.
     pub probability: f32,
     /// Attention over the history steps, oldest first (DNN-3-AM only).
     pub attention: Option<Vec<f32>>,
+    /// What to do, `None` for "no action".
     pub chosen: Option<Chosen>,
 }
 
+/// The chosen action of a decision, worded and placed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chosen {
+    /// The speech cluster said, `None` for a move-only action.
     pub cluster: Option<u32>,
     /// What to say: the cluster's typical utterance (or, for the
     /// nearest-neighbour baseline, the matched clerk's words).
     pub text: Option<String>,
+    /// Where the words came from in the training data.
     pub source: Option<SourceRef>,
+    /// Where the robot goes (or stays) while it acts.
     pub target: Formation,
     /// Seconds to wait before acting (the delay table).
     pub delay: f64,
 }
 
+/// A bundle's model ready to decide: decoded, its network loaded in tract, its golden outputs
+/// checked.
 pub struct Runtime {
     model: Model,
     onnx: Option<OnnxPredictor>,
@@ -102,6 +110,7 @@ impl Runtime {
         Ok((manifest, rt))
     }
 
+    /// A runtime for a model already decoded (its golden outputs not checked).
     pub fn from_model(model: Model) -> Result<Runtime, PredictError> {
         let onnx = match &model.core {
             Core::Onnx(bytes) => Some(OnnxPredictor::load(bytes)?),
@@ -119,10 +128,12 @@ impl Runtime {
         self.decode = decode;
     }
 
+    /// How decisions are decoded now.
     pub fn decode(&self) -> Decode {
         self.decode
     }
 
+    /// The model it decides with.
     pub fn model(&self) -> &Model {
         &self.model
     }
@@ -235,6 +246,7 @@ impl Runtime {
         self.decide_full(&x, memory, cue)
     }
 
+    /// The decision for an input already encoded, with no memory.
     pub fn decide_encoded(&self, x: &[f32]) -> Result<Decision, PredictError> {
         Ok(self.decide_with_probabilities(x)?.1)
     }

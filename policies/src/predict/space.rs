@@ -8,14 +8,18 @@ use serde::{Deserialize, Serialize};
 /// data, so an evaluator can look up what it meant.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SourceRef {
+    /// The training session's id.
     pub session: String,
+    /// The action's index in that session's record.
     pub index: usize,
 }
 
 /// A wording the robot can say, with the clerk action it came from.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Wording {
+    /// The words to say.
     pub text: String,
+    /// The clerk action they were said in.
     pub source: SourceRef,
 }
 
@@ -24,7 +28,9 @@ pub struct Wording {
 pub struct SpeechCluster {
     /// The cluster's typical utterance over all its members.
     pub typical: String,
+    /// The clerk action of the typical utterance.
     pub source: SourceRef,
+    /// Members (clerk utterances) in the cluster.
     pub size: usize,
     /// Mean pairwise cosine of the members' meaning vectors.
     pub coherence: f32,
@@ -40,6 +46,7 @@ pub struct SpeechCluster {
     /// answer ("14 kilograms") and proactively ("it is also only 14
     /// kilograms"); `None` where the cluster was never said so.
     pub on_customer: Option<Wording>,
+    /// The typical of the members said after a customer yield.
     pub on_yield: Option<Wording>,
     /// Clerks of the training data rarely say it twice in one visit: a
     /// fact, never repeated once the session has it.
@@ -65,6 +72,7 @@ pub struct SpeechCluster {
 /// A member said in answer to a customer utterance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnswerWording {
+    /// What was said.
     pub wording: Wording,
     /// The product of the reply's target formation.
     pub product: Option<String>,
@@ -77,8 +85,11 @@ pub struct AnswerWording {
 /// [`SpeechCluster::on_customer`] and [`SpeechCluster::on_yield`].
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ProductWording {
+    /// The product's id in the catalog.
     pub product: String,
+    /// Said there in answer to a customer's action.
     pub on_customer: Option<Wording>,
+    /// Said there after a customer yield.
     pub on_yield: Option<Wording>,
 }
 
@@ -172,13 +183,16 @@ impl SpeechCluster {
 pub struct RobotAction {
     /// Index into [`ActionSpace::clusters`], `None` for a move-only action.
     pub cluster: Option<u32>,
+    /// Where the robot goes (or stays) while it acts.
     pub target: FormationKey,
 }
 
 /// A target formation in an orderable form.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct FormationKey {
+    /// The formation kind's name in the record (`present_object`, ...).
     pub kind: String,
+    /// The landmark or product it is formed at, if any.
     pub target: Option<String>,
 }
 
@@ -192,6 +206,7 @@ impl From<&Formation> for FormationKey {
 }
 
 impl FormationKey {
+    /// The record's formation for this key (an unknown kind reads as none).
     pub fn to_formation(&self) -> Formation {
         use hri_shared::record::FormationKind;
         let kind = FormationKind::ALL
@@ -208,17 +223,22 @@ impl FormationKey {
 /// Classes: 0 is "no action", class `c > 0` is `actions[c - 1]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct ActionSpace {
+    /// The speech clusters robot actions speak from.
     pub clusters: Vec<SpeechCluster>,
+    /// The robot actions, sorted; class `c > 0` is `actions[c - 1]`.
     pub actions: Vec<RobotAction>,
 }
 
+/// The class of doing nothing: the robot waits for the customer.
 pub const NO_ACTION: u32 = 0;
 
 impl ActionSpace {
+    /// Classes, "no action" included: the predictors' output width.
     pub fn classes(&self) -> usize {
         self.actions.len() + 1
     }
 
+    /// The action of `class`; `None` for "no action" and unknown classes.
     pub fn action(&self, class: u32) -> Option<&RobotAction> {
         (class as usize)
             .checked_sub(1)
@@ -240,6 +260,7 @@ impl ActionSpace {
         }
     }
 
+    /// The class of `action`, `None` when it was never seen in training.
     pub fn class_of(&self, action: &RobotAction) -> Option<u32> {
         self.actions
             .binary_search(action)

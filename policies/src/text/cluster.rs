@@ -36,13 +36,16 @@ use super::micro::spherical_kmeans;
 use super::tokenize::tokens;
 use super::typical::{tf_vectors, typical};
 
+/// How [`cluster_utterances`] groups a fleet's clerk utterances into robot speech (ch. 2.4.2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ClusterConfig {
     /// Most leaves given to exact linkage; above it, micro-clusters.
     pub max_leaves: usize,
+    /// Assignment rounds of the micro-clustering k-means; a few suffice, the linkage refines.
     pub kmeans_iters: usize,
     /// Width of the random projection used only for k-means assignment.
     pub kmeans_dims: usize,
+    /// Where the linkage tree is cut into clusters.
     pub cut: CutConfig,
     /// A cluster is speakable only with at least this many utterances...
     pub min_speakable_size: usize,
@@ -73,6 +76,7 @@ impl Default for ClusterConfig {
     }
 }
 
+/// A group of utterances with one meaning, and the one the robot says for it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cluster {
     /// Indices into the input texts, ascending.
@@ -88,10 +92,12 @@ pub struct Cluster {
     pub speakable: bool,
 }
 
+/// The clusters of one call, and how they were found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Clustering {
     /// Cluster index per input utterance.
     pub labels: Vec<usize>,
+    /// The clusters; a label indexes this.
     pub clusters: Vec<Cluster>,
     /// Leaves of the linkage (distinct texts or micro-clusters).
     pub leaves: usize,

@@ -17,9 +17,13 @@ use super::linkage::Merge;
 /// Cut parameters, all in cosine distance (0 = same direction).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CutConfig {
+    /// Below this join height a node is never split: its texts mean the same.
     pub min_height: f64,
+    /// Above this join height a node is always split: its texts cannot mean the same.
     pub max_height: f64,
+    /// How much tighter than their join both branches must be to split in between.
     pub min_gap: f64,
+    /// The weight (utterances) each branch needs to be split off in between.
     pub min_size: f64,
 }
 

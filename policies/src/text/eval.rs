@@ -9,16 +9,22 @@ use serde::{Deserialize, Serialize};
 use super::TextError;
 use super::cluster::Clustering;
 
+/// Whether each cluster's typical utterance says what its members mean, on utterances labelled by
+/// meaning (simulated or annotated): the check of ch. 2's typical utterances.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TypicalAgreement {
+    /// Clusters judged.
     pub clusters: usize,
     /// Clusters whose typical utterance has a majority meaning of the
     /// cluster (a tie for the majority counts as agreeing).
     pub agreeing: usize,
     /// agreeing / clusters (0 when there are no clusters).
     pub share: f64,
+    /// Clusters the robot may speak.
     pub speakable: usize,
+    /// Speakable clusters whose typical utterance agrees.
     pub speakable_agreeing: usize,
+    /// speakable_agreeing / speakable (0 when none is speakable).
     pub speakable_share: f64,
     /// Share of utterances whose meaning is their cluster's majority one:
     /// low purity means distinct meanings were merged.

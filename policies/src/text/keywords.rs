@@ -16,6 +16,7 @@ use super::ngram::ngrams;
 use super::stopwords::is_stop_word;
 use super::tokenize::tokens;
 
+/// Fitting parameters of [`KeywordModel`], the keyword half of the utterance vector (ch. 2.4.2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KeywordConfig {
     /// Keyword phrases kept per utterance, best first.
@@ -74,6 +75,7 @@ fn phrases(text: &str) -> Vec<Vec<String>> {
 }
 
 impl KeywordModel {
+    /// Fits the keyword extractor and its LSA space on `docs`; `rng` seeds the randomized SVD.
     pub fn fit(docs: &[&str], cfg: &KeywordConfig, rng: &mut impl Rng) -> Result<Self, TextError> {
         if cfg.max_keywords == 0 {
             return Err(TextError::InvalidConfig(
@@ -118,6 +120,7 @@ impl KeywordModel {
         self.lsa.embed_terms(&self.rake.terms_of(phrases(text)))
     }
 
+    /// Width of the keyword vector.
     pub fn dim(&self) -> usize {
         self.lsa.dim()
     }

@@ -11,9 +11,13 @@
 /// One merge; node ids are leaves `0..n`, then `n + i` for merge `i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Merge {
+    /// The first node joined.
     pub a: usize,
+    /// The second node joined.
     pub b: usize,
+    /// The join's average cosine distance.
     pub height: f64,
+    /// Utterances under the new node (leaves carry their counts).
     pub weight: f64,
 }
 

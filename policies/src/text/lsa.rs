@@ -26,11 +26,14 @@ pub enum Dim {
 /// Fitting parameters for [`TextModel`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TextConfig {
+    /// Shortest word n-gram counted as a term.
     pub ngram_min: usize,
+    /// Longest word n-gram counted as a term.
     pub ngram_max: usize,
     /// Terms in fewer documents are dropped; 2 keeps one-off ASR errors out
     /// of a fleet-sized vocabulary (1 reproduces the thesis' TF-IDF sizes).
     pub min_df: usize,
+    /// How many LSA dimensions are kept.
     pub dim: Dim,
     /// Extra random probes beyond the kept dimension.
     pub oversample: usize,
@@ -140,14 +143,17 @@ impl TextModel {
         out
     }
 
+    /// Width of the utterance vectors.
     pub fn dim(&self) -> usize {
         self.dim
     }
 
+    /// Terms kept in the TF-IDF vocabulary.
     pub fn vocabulary_len(&self) -> usize {
         self.tfidf.len()
     }
 
+    /// The kept singular values, largest first (what `Dim::Share` cut on).
     pub fn singular_values(&self) -> &[f32] {
         &self.singular_values
     }
@@ -157,6 +163,7 @@ impl TextModel {
         self.share
     }
 
+    /// The TF-IDF weighting the vectors are built on.
     pub fn tfidf(&self) -> &Tfidf {
         &self.tfidf
     }

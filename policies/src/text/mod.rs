@@ -44,29 +44,50 @@ pub use typical::{TfVectors, Vocabulary, tf_vectors, typical, wording, wording_i
 /// What can go wrong fitting or applying the speech models.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TextError {
+    /// Nothing to fit on.
     #[error("no documents to fit on")]
     NoDocuments,
+    /// Every term was dropped by `min_df`.
     #[error("no term occurs in at least min_df = {min_df} documents")]
-    EmptyVocabulary { min_df: usize },
+    EmptyVocabulary {
+        /// The config's `min_df`.
+        min_df: usize,
+    },
+    /// A config value out of range (which one, in words).
     #[error("invalid text config: {0}")]
     InvalidConfig(String),
     #[error(
         "Dim::Share needs the full spectrum, computed exactly only when the smaller side of the \
          {rows} x {cols} TF-IDF matrix is at most share_exact_max = {limit}; use Dim::Fixed"
     )]
+    /// `Dim::Share` asked of a matrix too large for the exact spectrum it needs.
     ShareSpectrumTooLarge {
+        /// Documents.
         rows: usize,
+        /// Terms.
         cols: usize,
+        /// `share_exact_max`.
         limit: usize,
     },
+    /// The SVD failed (faer's reason).
     #[error("linear algebra failed: {0}")]
     Numerical(String),
+    /// Texts and their vectors do not pair up.
     #[error("{texts} texts but {vectors} vectors")]
-    LengthMismatch { texts: usize, vectors: usize },
+    LengthMismatch {
+        /// Texts given.
+        texts: usize,
+        /// Vectors given.
+        vectors: usize,
+    },
+    /// A vector of another width than the first.
     #[error("vector {index} has {got} dims, expected {expected}")]
     RaggedVectors {
+        /// Its position.
         index: usize,
+        /// Its width.
         got: usize,
+        /// The first vector's width.
         expected: usize,
     },
 }

@@ -17,7 +17,9 @@ use super::tfidf::Csr;
 
 /// Top right singular vectors (columns of `v`, ncols x k) and values.
 pub struct Truncated {
+    /// Largest first.
     pub singular_values: Vec<f64>,
+    /// One column per kept singular value.
     pub v: Mat<f64>,
 }
 

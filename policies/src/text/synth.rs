@@ -10,6 +10,7 @@ use rand::Rng;
 /// cluster built around nonsense never counts as agreeing by accident.
 pub const GARBAGE_BASE: u32 = 1_000_000;
 
+/// How noisy [`clerk_utterances`] makes its utterances, standing in for ASR errors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthConfig {
     /// Per-word probability of each corruption (substitute, drop, insert).
@@ -27,9 +28,13 @@ impl Default for SynthConfig {
     }
 }
 
+/// A synthetic utterance and the meaning it was made from, the label the clusters are judged
+/// against.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LabelledUtterance {
+    /// The words, noise included.
     pub text: String,
+    /// The meaning's id; nonsense has ids from [`GARBAGE_BASE`].
     pub meaning: u32,
 }
 

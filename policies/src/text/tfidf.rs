@@ -20,14 +20,20 @@ pub struct Tfidf {
 /// A sparse matrix in compressed rows, borrowed by the SVD as a faer view.
 #[derive(Clone, Debug, Default)]
 pub struct Csr {
+    /// Rows (documents).
     pub nrows: usize,
+    /// Columns (terms).
     pub ncols: usize,
+    /// Row `i`'s entries are `row_ptr[i]..row_ptr[i + 1]`.
     pub row_ptr: Vec<usize>,
+    /// Each entry's column.
     pub col_idx: Vec<usize>,
+    /// Each entry's value.
     pub vals: Vec<f64>,
 }
 
 impl Csr {
+    /// Row `i`'s columns and values.
     pub fn row(&self, i: usize) -> (&[usize], &[f64]) {
         let r = self.row_ptr[i]..self.row_ptr[i + 1];
         (&self.col_idx[r.clone()], &self.vals[r])
@@ -66,18 +72,22 @@ impl Tfidf {
         Ok(Self { terms, idf })
     }
 
+    /// Terms in the vocabulary.
     pub fn len(&self) -> usize {
         self.terms.len()
     }
 
+    /// True when no term survived `min_df`.
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
     }
 
+    /// The vocabulary, in column order.
     pub fn terms(&self) -> &[String] {
         &self.terms
     }
 
+    /// Each term's inverse document frequency (smoothed, as scikit-learn's).
     pub fn idf(&self) -> &[f64] {
         &self.idf
     }

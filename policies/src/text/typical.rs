@@ -15,10 +15,14 @@ use super::tokenize::tokens;
 
 /// Unit-normalised sparse TF vectors over a vocabulary local to one call.
 pub struct TfVectors {
+    /// One vector per text, (term, weight) pairs sorted by term.
     pub rows: Vec<Vec<(usize, f64)>>,
+    /// Terms in the call's vocabulary.
     pub vocab_len: usize,
 }
 
+/// Word-count vectors of `texts`, for picking a cluster's typical utterance by its words rather
+/// than its meaning vector.
 pub fn tf_vectors(texts: &[&str]) -> TfVectors {
     let mut vocab: HashMap<String, usize> = HashMap::new();
     let mut rows = Vec::with_capacity(texts.len());
@@ -201,6 +205,7 @@ impl Vocabulary {
         Self { words, slots }
     }
 
+    /// True without catalog words: then nothing is flagged as suspect.
     pub fn is_empty(&self) -> bool {
         self.words.is_empty()
     }

@@ -26,18 +26,26 @@ pub type JudgeFn<'a> = dyn Fn(&EvalLine, &Session) -> Option<(bool, bool)> + 'a;
 /// One row of the table.
 #[derive(Debug, Clone)]
 pub struct Row {
+    /// The predictor of this row.
     pub predictor: PredictorKind,
+    /// Judged correct at all points.
     pub correct: Proportion,
+    /// Judged correct at points after a customer action.
     pub reactive: Proportion,
+    /// Judged correct at points after a customer yield.
     pub proactive: Proportion,
+    /// The very action the clerk took (mapped into the action space), at all points.
     pub exact: Proportion,
     /// Chi-squared statistic and p-value against NB-1's correctness.
     pub versus_nb1: Option<(f64, f64)>,
     /// Mean attention over the steps (oldest first) at reactive and at
     /// proactive points, for attention models.
     pub attention: Option<([f64; HISTORY], [f64; HISTORY])>,
+    /// Training loss per epoch, for networks.
     pub curve: Vec<EpochReport>,
+    /// Classes of the action space it was trained on.
     pub classes: usize,
+    /// Acting or not, against the clerk.
     pub confusion: Confusion,
     /// Attention of the first judged points (up to 40), oldest step first,
     /// with whether each was proactive: the rows of a fig. 3.8 heatmap.
@@ -53,20 +61,27 @@ pub struct Row {
 pub struct Confusion {
     /// Predicted an action where the clerk acted: judged correct / wrong.
     pub act_act_ok: usize,
+    /// Predicted an action where the clerk acted, judged wrong.
     pub act_act_wrong: usize,
     /// Predicted an action where the clerk did nothing.
     pub act_none: usize,
     /// Predicted nothing where the clerk acted: acceptable (waiting was fine) / not.
     pub none_act_ok: usize,
+    /// Predicted nothing where the clerk acted, and acting was needed.
     pub none_act_wrong: usize,
     /// Both did nothing.
     pub none_none: usize,
 }
 
+/// Every predictor trained on one split and judged on the same points.
 pub struct Comparison {
+    /// One per predictor.
     pub rows: Vec<Row>,
+    /// Decision points judged.
     pub points: usize,
+    /// Sessions trained on.
     pub train_sessions: usize,
+    /// Sessions judged on.
     pub test_sessions: usize,
 }
 

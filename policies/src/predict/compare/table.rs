@@ -18,8 +18,11 @@ pub type Attention = ([f64; HISTORY], [f64; HISTORY]);
 /// One share of one row: per split, their mean, and the pooled points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
+    /// The share in each split, in fold order.
     pub per_split: Vec<f64>,
+    /// Their mean, with its t interval over the splits.
     pub mean: MeanInterval,
+    /// Every split's points together.
     pub pooled: Proportion,
 }
 
@@ -41,6 +44,7 @@ impl Figure {
 /// A row tested against another on the same points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Paired {
+    /// The row tested against.
     pub against: PredictorKind,
     /// McNemar over the pooled points (`b`: this row right, the other
     /// wrong).
@@ -48,19 +52,28 @@ pub struct Paired {
     /// This row's correctness minus the other's, per split, with its mean
     /// and t interval, and the paired t test's p-value over the splits.
     pub difference: MeanInterval,
+    /// The paired t test's p-value, `None` with fewer than two splits.
     pub t_p_value: Option<f64>,
 }
 
+/// One predictor over every split of a cross-validation: a line of table 3.1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowSummary {
+    /// The predictor of this row.
     pub predictor: PredictorKind,
+    /// Judged correct at all points.
     pub correct: Figure,
+    /// Judged correct after a customer action.
     pub reactive: Figure,
+    /// Judged correct after a customer yield.
     pub proactive: Figure,
+    /// The clerk's very action.
     pub exact: Figure,
+    /// Tested against NB-1, the thesis' baseline (`None` for NB-1 itself).
     pub versus_nb1: Option<Paired>,
     /// Classes and training epochs per split.
     pub classes: Vec<usize>,
+    /// Training epochs per split (networks; 0 for the others).
     pub epochs: Vec<usize>,
     /// Summed over splits.
     pub confusion: Confusion,
@@ -69,10 +82,13 @@ pub struct RowSummary {
     pub attention: Option<Attention>,
 }
 
+/// Table 3.1 by cross-validation: every split's comparison and the rows over them.
 pub struct Table {
     /// One comparison per split, in fold order.
     pub splits: Vec<Comparison>,
+    /// The seed that dealt the folds and trained the models.
     pub seed: u64,
+    /// One per predictor.
     pub rows: Vec<RowSummary>,
     /// The row with the highest pooled correctness, tested against
     /// DNN-3-AM (the runner-up when DNN-3-AM is the best).
