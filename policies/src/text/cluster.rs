@@ -137,6 +137,28 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
     cfg: &ClusterConfig,
     rng: &mut impl Rng,
 ) -> Result<Clustering, TextError> {
+    let d = common_dim(texts, vectors)?;
+    let distinct = Distinct::of(texts, vectors, d);
+    let (approximate, leaf_of_uniq) = leaves(&distinct, cfg, rng);
+    let tree = Tree::link(&distinct, &leaf_of_uniq);
+    let (cluster_of_leaf, uniq_members) = cut(&tree, &leaf_of_uniq, cfg);
+    let (mut clusters, cores) = judge(&distinct, texts, &uniq_members, cfg);
+    let mut cluster_of_uniq: Vec<usize> =
+        leaf_of_uniq.iter().map(|&l| cluster_of_leaf[l]).collect();
+    let attached = attach(&distinct, &mut clusters, &cores, &mut cluster_of_uniq, cfg);
+    let (clusters, labels, centroids) = relabel(distinct, clusters, &cluster_of_uniq, texts.len());
+    Ok(Clustering {
+        labels,
+        clusters,
+        leaves: tree.n_leaves,
+        approximate,
+        attached,
+        centroids,
+    })
+}
+
+/// The vectors' common width; texts and vectors must pair up.
+fn common_dim<V: AsRef<[f32]>>(texts: &[&str], vectors: &[V]) -> Result<usize, TextError> {
     if texts.len() != vectors.len() {
         return Err(TextError::LengthMismatch {
             texts: texts.len(),
@@ -155,41 +177,102 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             expected: d,
         });
     }
-    // Step 1: distinct texts, each with a weight and the sum of the unit
-    // vectors of its occurrences.
-    let mut key_of: HashMap<String, usize> = HashMap::new();
-    let mut first: Vec<usize> = Vec::new();
-    let mut weight: Vec<f64> = Vec::new();
-    let mut sums: Vec<f32> = Vec::new();
-    let mut uniq_of = vec![usize::MAX; texts.len()];
-    let mut unusable: Vec<usize> = Vec::new();
-    for (i, v) in vectors.iter().enumerate() {
-        let v = v.as_ref();
-        let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt();
-        if !(norm.is_finite() && norm > 0.0) {
-            unusable.push(i);
-            continue;
+    Ok(d)
+}
+
+/// Step 1: distinct texts, each with a weight and the sum of the unit
+/// vectors of its occurrences.
+struct Distinct {
+    d: usize,
+    /// The first input index of each distinct text.
+    first: Vec<usize>,
+    /// Occurrences of each distinct text.
+    weight: Vec<f64>,
+    /// Row-major, `d` per distinct text.
+    sums: Vec<f32>,
+    /// The distinct text of each input, `usize::MAX` for unusable ones.
+    uniq_of: Vec<usize>,
+    /// Inputs whose vector is zero or not finite.
+    unusable: Vec<usize>,
+}
+
+impl Distinct {
+    fn of<V: AsRef<[f32]>>(texts: &[&str], vectors: &[V], d: usize) -> Self {
+        let mut key_of: HashMap<String, usize> = HashMap::new();
+        let mut first: Vec<usize> = Vec::new();
+        let mut weight: Vec<f64> = Vec::new();
+        let mut sums: Vec<f32> = Vec::new();
+        let mut uniq_of = vec![usize::MAX; texts.len()];
+        let mut unusable: Vec<usize> = Vec::new();
+        for (i, v) in vectors.iter().enumerate() {
+            let v = v.as_ref();
+            let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                unusable.push(i);
+                continue;
+            }
+            let key = tokens(texts[i]).join(" ");
+            let u = *key_of.entry(key).or_insert_with(|| {
+                first.push(i);
+                weight.push(0.0);
+                sums.extend(std::iter::repeat_n(0.0, d));
+                first.len() - 1
+            });
+            weight[u] += 1.0;
+            for (s, x) in sums[u * d..(u + 1) * d].iter_mut().zip(v) {
+                *s += x / norm;
+            }
+            uniq_of[i] = u;
         }
-        let key = tokens(texts[i]).join(" ");
-        let u = *key_of.entry(key).or_insert_with(|| {
-            first.push(i);
-            weight.push(0.0);
-            sums.extend(std::iter::repeat_n(0.0, d));
-            first.len() - 1
-        });
-        weight[u] += 1.0;
-        for (s, x) in sums[u * d..(u + 1) * d].iter_mut().zip(v) {
-            *s += x / norm;
+        Self {
+            d,
+            first,
+            weight,
+            sums,
+            uniq_of,
+            unusable,
         }
-        uniq_of[i] = u;
     }
-    let n_uniq = first.len();
-    // Step 2: leaves.
+
+    fn len(&self) -> usize {
+        self.first.len()
+    }
+
+    fn sum(&self, u: usize) -> &[f32] {
+        &self.sums[u * self.d..(u + 1) * self.d]
+    }
+
+    /// The mean of a distinct text's unit vectors.
+    fn unit(&self, u: usize) -> Vec<f64> {
+        self.sum(u)
+            .iter()
+            .map(|&x| x as f64 / self.weight[u])
+            .collect()
+    }
+
+    /// The sum S of the W unit vectors of a group of distinct texts, and W.
+    fn group_sum(&self, um: &[usize]) -> (Vec<f64>, f64) {
+        let mut s = vec![0.0f64; self.d];
+        let mut w = 0.0;
+        for &u in um {
+            for (a, &x) in s.iter_mut().zip(self.sum(u)) {
+                *a += x as f64;
+            }
+            w += self.weight[u];
+        }
+        (s, w)
+    }
+}
+
+/// Step 2: the leaf of each distinct text, and whether micro-clusters
+/// (the one approximation) were needed.
+fn leaves(distinct: &Distinct, cfg: &ClusterConfig, rng: &mut impl Rng) -> (bool, Vec<usize>) {
+    let (n_uniq, d) = (distinct.len(), distinct.d);
     let approximate = n_uniq > cfg.max_leaves.max(1);
     let leaf_of_uniq: Vec<usize> = if approximate {
         let unit: Vec<f32> = (0..n_uniq)
             .flat_map(|u| {
-                let s = &sums[u * d..(u + 1) * d];
+                let s = distinct.sum(u);
                 let nrm = s
                     .iter()
                     .map(|x| x * x)
@@ -200,44 +283,78 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             })
             .collect();
         let k = cfg.max_leaves.max(1);
-        spherical_kmeans(&unit, d, &weight, k, cfg.kmeans_iters, cfg.kmeans_dims, rng)
+        spherical_kmeans(
+            &unit,
+            d,
+            &distinct.weight,
+            k,
+            cfg.kmeans_iters,
+            cfg.kmeans_dims,
+            rng,
+        )
     } else {
         (0..n_uniq).collect()
     };
-    let n_leaves = leaf_of_uniq.iter().map(|&l| l + 1).max().unwrap_or(0);
-    let mut leaf_sum = Mat::<f64>::zeros(n_leaves, d);
-    let mut leaf_w = vec![0.0f64; n_leaves];
-    for (u, &l) in leaf_of_uniq.iter().enumerate() {
-        leaf_w[l] += weight[u];
-        for j in 0..d {
-            leaf_sum[(l, j)] += sums[u * d + j] as f64;
+    (approximate, leaf_of_uniq)
+}
+
+/// Step 3: the average-linkage tree over the leaves.
+struct Tree {
+    n_leaves: usize,
+    /// Utterances per leaf.
+    leaf_w: Vec<f64>,
+    /// Each leaf's own mean cosine distance (0 for a single text).
+    spread: Vec<f64>,
+    merges: Vec<super::linkage::Merge>,
+}
+
+impl Tree {
+    /// Exact mean cosine distances between leaves, then linkage.
+    fn link(distinct: &Distinct, leaf_of_uniq: &[usize]) -> Self {
+        let d = distinct.d;
+        let n_leaves = leaf_of_uniq.iter().map(|&l| l + 1).max().unwrap_or(0);
+        let mut leaf_sum = Mat::<f64>::zeros(n_leaves, d);
+        let mut leaf_w = vec![0.0f64; n_leaves];
+        for (u, &l) in leaf_of_uniq.iter().enumerate() {
+            leaf_w[l] += distinct.weight[u];
+            for j in 0..d {
+                leaf_sum[(l, j)] += distinct.sums[u * d + j] as f64;
+            }
+        }
+        let mut gram = Mat::<f64>::zeros(n_leaves, n_leaves);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            leaf_sum.as_ref(),
+            leaf_sum.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        drop(leaf_sum);
+        let mut dist = vec![0.0f64; n_leaves * n_leaves];
+        let mut spread = vec![0.0f64; n_leaves];
+        for a in 0..n_leaves {
+            for b in 0..n_leaves {
+                dist[a * n_leaves + b] = (1.0 - gram[(a, b)] / (leaf_w[a] * leaf_w[b])).max(0.0);
+            }
+            spread[a] = dist[a * n_leaves + a];
+        }
+        drop(gram);
+        let merges = average_linkage(&mut dist, &leaf_w);
+        Self {
+            n_leaves,
+            leaf_w,
+            spread,
+            merges,
         }
     }
-    // Step 3: exact mean cosine distances between leaves, then linkage.
-    let mut gram = Mat::<f64>::zeros(n_leaves, n_leaves);
-    matmul(
-        gram.as_mut(),
-        Accum::Replace,
-        leaf_sum.as_ref(),
-        leaf_sum.transpose(),
-        1.0,
-        Par::Seq,
-    );
-    drop(leaf_sum);
-    let mut dist = vec![0.0f64; n_leaves * n_leaves];
-    let mut spread = vec![0.0f64; n_leaves];
-    for a in 0..n_leaves {
-        for b in 0..n_leaves {
-            dist[a * n_leaves + b] = (1.0 - gram[(a, b)] / (leaf_w[a] * leaf_w[b])).max(0.0);
-        }
-        spread[a] = dist[a * n_leaves + a];
-    }
-    drop(gram);
-    let merges = average_linkage(&mut dist, &leaf_w);
-    drop(dist);
-    // Step 4: cut, map back, typical utterances.
-    let groups = dynamic_cut(&merges, &leaf_w, &spread, &cfg.cut);
-    let mut cluster_of_leaf = vec![0usize; n_leaves];
+}
+
+/// Step 4: the dynamic cut; the cluster of each leaf and the distinct
+/// texts of each cluster.
+fn cut(tree: &Tree, leaf_of_uniq: &[usize], cfg: &ClusterConfig) -> (Vec<usize>, Vec<Vec<usize>>) {
+    let groups = dynamic_cut(&tree.merges, &tree.leaf_w, &tree.spread, &cfg.cut);
+    let mut cluster_of_leaf = vec![0usize; tree.n_leaves];
     for (c, g) in groups.iter().enumerate() {
         for &l in g {
             cluster_of_leaf[l] = c;
@@ -247,34 +364,28 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
     for (u, &l) in leaf_of_uniq.iter().enumerate() {
         uniq_members[cluster_of_leaf[l]].push(u);
     }
-    let first_texts: Vec<&str> = first.iter().map(|&i| texts[i]).collect();
+    (cluster_of_leaf, uniq_members)
+}
+
+/// Step 4 and 5: each cluster's typical utterance, its coherence by
+/// meaning and whether it is speakable, and its core (the unit mean
+/// direction as the cut made it). The coherence is exact from the sum S
+/// of the W unit vectors: the mean cosine over ordered pairs of distinct
+/// members is (|S|² − W) / (W (W − 1)).
+fn judge(
+    distinct: &Distinct,
+    texts: &[&str],
+    uniq_members: &[Vec<usize>],
+    cfg: &ClusterConfig,
+) -> (Vec<Cluster>, Vec<Vec<f64>>) {
+    let first_texts: Vec<&str> = distinct.first.iter().map(|&i| texts[i]).collect();
     let tf = tf_vectors(&first_texts);
-    let unit = |u: usize| -> Vec<f64> {
-        sums[u * d..(u + 1) * d]
-            .iter()
-            .map(|&x| x as f64 / weight[u])
-            .collect()
-    };
-    // Coherence by meaning, exactly from the sum S of the W unit vectors:
-    // the mean cosine over ordered pairs of distinct members is
-    // (|S|² − W) / (W (W − 1)).
-    let group_sum = |um: &[usize]| -> (Vec<f64>, f64) {
-        let mut s = vec![0.0f64; d];
-        let mut w = 0.0;
-        for &u in um {
-            for (a, &x) in s.iter_mut().zip(&sums[u * d..(u + 1) * d]) {
-                *a += x as f64;
-            }
-            w += weight[u];
-        }
-        (s, w)
-    };
     let mut scratch = Vec::new();
-    let mut clusters: Vec<Cluster> = Vec::with_capacity(groups.len() + 1);
-    let mut cores: Vec<Vec<f64>> = Vec::with_capacity(groups.len());
-    for um in &uniq_members {
-        let (k, _) = typical(um, &weight, &tf, &mut scratch);
-        let (s, w) = group_sum(um);
+    let mut clusters: Vec<Cluster> = Vec::with_capacity(uniq_members.len() + 1);
+    let mut cores: Vec<Vec<f64>> = Vec::with_capacity(uniq_members.len());
+    for um in uniq_members {
+        let (k, _) = typical(um, &distinct.weight, &tf, &mut scratch);
+        let (s, w) = distinct.group_sum(um);
         let s2: f64 = s.iter().map(|x| x * x).sum();
         let coherence = if w > 1.0 {
             ((s2 - w) / (w * (w - 1.0))).clamp(0.0, 1.0) as f32
@@ -283,27 +394,36 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
         };
         clusters.push(Cluster {
             members: Vec::new(),
-            typical: first[um[k]],
+            typical: distinct.first[um[k]],
             coherence,
             speakable: w >= cfg.min_speakable_size as f64 && coherence >= cfg.min_coherence,
         });
         let n = s2.sqrt().max(f64::MIN_POSITIVE);
         cores.push(s.into_iter().map(|x| x / n).collect());
     }
-    // Attachment: each distinct text of an unspeakable cluster to the
-    // nearest speakable core, measured against the cores as the cut made
-    // them (so the order of attachment changes nothing).
+    (clusters, cores)
+}
+
+/// Step 5: each distinct text of an unspeakable cluster moves to the
+/// nearest speakable core, measured against the cores as the cut made
+/// them (so the order of attachment changes nothing). Returns the
+/// utterances moved.
+fn attach(
+    distinct: &Distinct,
+    clusters: &mut [Cluster],
+    cores: &[Vec<f64>],
+    cluster_of_uniq: &mut [usize],
+    cfg: &ClusterConfig,
+) -> usize {
     let speakable: Vec<usize> = (0..clusters.len())
         .filter(|&c| clusters[c].speakable)
         .collect();
-    let mut cluster_of_uniq: Vec<usize> =
-        leaf_of_uniq.iter().map(|&l| cluster_of_leaf[l]).collect();
     let mut attached = 0usize;
     for (u, c) in cluster_of_uniq.iter_mut().enumerate() {
         if clusters[*c].speakable {
             continue;
         }
-        let v = unit(u);
+        let v = distinct.unit(u);
         let best = speakable
             .iter()
             .map(|&k| (k, v.iter().zip(&cores[k]).map(|(a, b)| a * b).sum::<f64>()))
@@ -315,10 +435,21 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             && cos >= cfg.attach_min_cosine as f64
         {
             *c = k;
-            attached += weight[u] as usize;
+            attached += distinct.weight[u] as usize;
         }
     }
-    // Clusters left empty by attachment go; the rest keep their order.
+    attached
+}
+
+/// Clusters left empty by attachment go, the rest keep their order; each
+/// input gets its label and the unusable inputs their own cluster last.
+/// Returns the clusters, the labels and the centroids.
+fn relabel(
+    distinct: Distinct,
+    clusters: Vec<Cluster>,
+    cluster_of_uniq: &[usize],
+    n_texts: usize,
+) -> (Vec<Cluster>, Vec<usize>, Vec<Vec<f32>>) {
     let mut uniq_in: Vec<Vec<usize>> = vec![Vec::new(); clusters.len()];
     for (u, &c) in cluster_of_uniq.iter().enumerate() {
         uniq_in[c].push(u);
@@ -331,7 +462,7 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             continue;
         }
         renumber[c] = kept.len();
-        let (s, _) = group_sum(&uniq_in[c]);
+        let (s, _) = distinct.group_sum(&uniq_in[c]);
         let n = s
             .iter()
             .map(|x| x * x)
@@ -342,14 +473,15 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
         kept.push(cl);
     }
     let mut clusters = kept;
-    let mut labels = vec![usize::MAX; texts.len()];
-    for (i, &u) in uniq_of.iter().enumerate() {
+    let mut labels = vec![usize::MAX; n_texts];
+    for (i, &u) in distinct.uniq_of.iter().enumerate() {
         if u != usize::MAX {
             let c = renumber[cluster_of_uniq[u]];
             labels[i] = c;
             clusters[c].members.push(i);
         }
     }
+    let unusable = distinct.unusable;
     if let Some(&t) = unusable.first() {
         for &i in &unusable {
             labels[i] = clusters.len();
@@ -360,14 +492,7 @@ pub fn cluster_utterances<V: AsRef<[f32]>>(
             coherence: 0.0,
             speakable: false,
         });
-        centroids.push(vec![0.0; d]);
+        centroids.push(vec![0.0; distinct.d]);
     }
-    Ok(Clustering {
-        labels,
-        clusters,
-        leaves: n_leaves,
-        approximate,
-        attached,
-        centroids,
-    })
+    (clusters, labels, centroids)
 }
