@@ -37,13 +37,13 @@ impl Judge {
         let mut sources = BTreeMap::new();
         for s in reference {
             for (i, a) in s.actions.iter().enumerate() {
-                if let Some(t) = &a.truth {
-                    if let Some(intent) = &t.intent {
-                        sources.insert(
-                            (s.header.session.clone(), i),
-                            meaning(intent, t.topic.as_deref(), t.product.as_deref()),
-                        );
-                    }
+                if let Some(t) = &a.truth
+                    && let Some(intent) = &t.intent
+                {
+                    sources.insert(
+                        (s.header.session.clone(), i),
+                        meaning(intent, t.topic.as_deref(), t.product.as_deref()),
+                    );
                 }
             }
         }
@@ -57,10 +57,10 @@ impl Judge {
     /// to the customer's product (or nothing in particular).
     pub fn predicted_meaning(&self, line: &EvalLine) -> Option<Meaning> {
         let p = line.predicted.as_ref()?;
-        if let Some(src) = &p.source {
-            if let Some(m) = self.sources.get(&(src.session.clone(), src.index)) {
-                return Some(m.clone());
-            }
+        if let Some(src) = &p.source
+            && let Some(m) = self.sources.get(&(src.session.clone(), src.index))
+        {
+            return Some(m.clone());
         }
         match &p.text {
             Some(t) => self.interpreter.interpret(t),

@@ -56,10 +56,10 @@ impl ReplaySource {
             if !pacer.wait(e.log_time, &tx).await {
                 return (SourceEnd::ReceiverClosed, gate.stats());
             }
-            if let Some(m) = gate.bytes(Topic::from_name(&e.topic), &e.topic, &e.data) {
-                if tx.send(m).await.is_err() {
-                    return (SourceEnd::ReceiverClosed, gate.stats());
-                }
+            if let Some(m) = gate.bytes(Topic::from_name(&e.topic), &e.topic, &e.data)
+                && tx.send(m).await.is_err()
+            {
+                return (SourceEnd::ReceiverClosed, gate.stats());
             }
         }
         (SourceEnd::Exhausted, gate.stats())
@@ -114,15 +114,15 @@ impl MemorySource {
         for m in self.messages {
             // A message without a valid time is not waited for: the gate
             // rejects it anyway.
-            if let Some(ns) = m.log_time_ns() {
-                if !pacer.wait(ns, &tx).await {
-                    return (SourceEnd::ReceiverClosed, gate.stats());
-                }
+            if let Some(ns) = m.log_time_ns()
+                && !pacer.wait(ns, &tx).await
+            {
+                return (SourceEnd::ReceiverClosed, gate.stats());
             }
-            if let Some(m) = gate.message(m) {
-                if tx.send(m).await.is_err() {
-                    return (SourceEnd::ReceiverClosed, gate.stats());
-                }
+            if let Some(m) = gate.message(m)
+                && tx.send(m).await.is_err()
+            {
+                return (SourceEnd::ReceiverClosed, gate.stats());
             }
         }
         (SourceEnd::Exhausted, gate.stats())

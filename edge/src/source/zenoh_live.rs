@@ -61,10 +61,10 @@ impl LiveSource {
             let key = sample.key_expr().as_str();
             let stream = key.rsplit('/').next().unwrap_or_default();
             let body = sample.payload().to_bytes();
-            if let Some(m) = gate.bytes(Topic::from_stream(stream), key, &body) {
-                if tx.send(m).await.is_err() {
-                    return Ok((SourceEnd::ReceiverClosed, gate.stats()));
-                }
+            if let Some(m) = gate.bytes(Topic::from_stream(stream), key, &body)
+                && tx.send(m).await.is_err()
+            {
+                return Ok((SourceEnd::ReceiverClosed, gate.stats()));
             }
         }
     }

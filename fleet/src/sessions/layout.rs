@@ -85,10 +85,10 @@ fn walk(
             walk(root, &path, files, tmps)?;
         } else if durable::is_tmp(&path) {
             tmps.push(path);
-        } else if path.to_str().is_some_and(|p| p.ends_with(EXT)) {
-            if let Ok(rel) = path.strip_prefix(root) {
-                files.push(rel.to_owned());
-            }
+        } else if path.to_str().is_some_and(|p| p.ends_with(EXT))
+            && let Ok(rel) = path.strip_prefix(root)
+        {
+            files.push(rel.to_owned());
         }
     }
     Ok(())

@@ -189,10 +189,11 @@ impl Encoder {
         self.spatial(&a.customer, &mut out[spatial0..spatial0 + 3 * l]);
         self.spatial(&a.shopkeeper, &mut out[spatial0 + 3 * l..spatial0 + 6 * l]);
         self.formation(&a.formation, &mut out[formation0..target0]);
-        if side == Side::Clerk && matches!(step, StepInput::Action { .. }) {
-            if let Some(tf) = &a.target_formation {
-                self.formation(tf, &mut out[target0..flags0]);
-            }
+        if side == Side::Clerk
+            && matches!(step, StepInput::Action { .. })
+            && let Some(tf) = &a.target_formation
+        {
+            self.formation(tf, &mut out[target0..flags0]);
         }
     }
 

@@ -276,13 +276,12 @@ pub fn target_formation(session: &Session, i: usize) -> Formation {
     if let Some(f) = &a.target_formation {
         return f.clone();
     }
-    if a.moved {
-        if let Some(next) = session.actions[i + 1..]
+    if a.moved
+        && let Some(next) = session.actions[i + 1..]
             .iter()
             .find(|n| !n.shopkeeper.is_moving())
-        {
-            return next.formation.clone();
-        }
+    {
+        return next.formation.clone();
     }
     a.formation.clone()
 }

@@ -186,10 +186,10 @@ fn push_line<T: serde::Serialize>(out: &mut String, v: &T) {
     // Serializing our own plain structs to a Value cannot fail.
     let mut value = serde_json::to_value(v).unwrap_or(Value::Null);
     if let Value::Object(map) = &mut value {
-        if let Some(Value::Object(speech)) = map.get_mut("speech") {
-            if speech.get("keywords").is_some_and(Value::is_null) {
-                speech.remove("keywords");
-            }
+        if let Some(Value::Object(speech)) = map.get_mut("speech")
+            && speech.get("keywords").is_some_and(Value::is_null)
+        {
+            speech.remove("keywords");
         }
         match map.get_mut("truth") {
             Some(Value::Null) => {

@@ -119,14 +119,14 @@ impl Sanitizer {
         let topic = msg.topic();
         let t = msg.time();
         let i = topic.index();
-        if let Some(last) = self.last_time[i] {
-            if t < last {
-                if self.backwards_run[i] < self.limits.resync_after {
-                    self.backwards_run[i] += 1;
-                    return Err(SensorError::TimeBackwards { topic, t, last });
-                }
-                self.stats.resyncs += 1;
+        if let Some(last) = self.last_time[i]
+            && t < last
+        {
+            if self.backwards_run[i] < self.limits.resync_after {
+                self.backwards_run[i] += 1;
+                return Err(SensorError::TimeBackwards { topic, t, last });
             }
+            self.stats.resyncs += 1;
         }
         if let SensorMessage::Tracks(frame) = &msg {
             self.check_frame(frame)?;
