@@ -87,7 +87,7 @@ impl FleetCa {
         })
     }
 
-    /// The CA of `ca.cert.pem` and `ca.key.pem` in `dir` (as [`Self::write`]
+    /// The CA of `ca.cert.pem` and `ca.key.pem` in `dir` (as [`crate::write_fleet`]
     /// left them), to issue more certificates.
     pub fn load(dir: &Path) -> Result<Self, TlsError> {
         let read = |name: &str| {

@@ -12,7 +12,7 @@ pub struct AsrParams {
     /// "sixpence"), at a four-word utterance; see [`crate::asr::nonsense_chance`].
     pub nonsense: f64,
     /// Utterance recognized without an error, at ten words; see
-    /// [`crate::asr::exact_chance`].
+    /// `asr::exact_chance`.
     #[serde(default)]
     pub exact: f64,
     /// A word with a known recurring confusion is confused this often.

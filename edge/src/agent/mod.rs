@@ -81,7 +81,7 @@ pub struct AgentStats {
     pub swaps: u64,
     /// Visit logs found unfinished at start (the agent died mid-visit),
     /// rebuilt from their complete chunks; each such visit is dropped
-    /// (no record), see [`recover`].
+    /// (no record), see [`recover_dir`].
     pub visits_dropped: u64,
     /// `hri.feedback/1` reports taken from the robot's body.
     pub feedback: u64,

@@ -26,7 +26,7 @@ use hri_shared::record::{Action, Actor, Formation, SpatialState, Speech};
 pub use command::{Command, DecisionLog, LoggedStep, Trigger};
 pub use history::History;
 pub use percept::{Change, PersonTrack, TrackParams};
-pub use world::{Product, World};
+pub use world::{Product, WALL_MARGIN, World};
 
 use history::{Step, inputs};
 

@@ -1,5 +1,5 @@
 //! The channels of a visit's log, listed once: the MCAP file
-//! ([`super::VisitLog`]) and the live Foxglove view ([`super::live`])
+//! ([`super::VisitLog`]) and the live Foxglove view ([`super::LiveFeed`])
 //! advertise exactly these, with the same topics, schema names and
 //! schemas, so a layout made on a file works live and the other way.
 

@@ -329,7 +329,7 @@ impl SessionStore {
 
     /// Flushes every session file, folder and index entry written since
     /// the last checkpoint, then empties the journal; returns how many
-    /// files it flushed. Batches call it on their own (see [`journal`]);
+    /// files it flushed. Batches call it on their own (see `journal.rs`);
     /// a clean shutdown or a benchmark may call it to leave no journal.
     pub fn checkpoint(&self) -> Result<usize, StoreError> {
         let mut journal = self.write.lock().unwrap_or_else(|p| p.into_inner());

@@ -12,7 +12,7 @@
 //! terms of `v_i`; an all-zero utterance has none), a feature's weight is
 //! shared out over its dimensions so that a 300-dimensional utterance
 //! counts as one feature rather than 300, and one overall evidence scale
-//! is chosen on held-out training rows (see [`scale`]: by default so that
+//! is chosen on held-out training rows (see [`ScaleCriterion`]: by default so that
 //! the model acts as often as the clerks did there).
 
 mod discretize;

@@ -56,7 +56,7 @@ pub struct AnswerModel {
     /// See [`DAMPINGS`] (chosen with the weight).
     pub damping: f32,
     /// The nearest past customer utterances' replies, over the same
-    /// labels (see [`super::answer_retrieval`]).
+    /// labels (see [`AnswerRetrieval`]).
     pub retrieval: Option<AnswerRetrieval>,
     /// Which of the two gives the scores (chosen with the weight).
     pub expert: Expert,

@@ -112,7 +112,7 @@ impl AnswerRetrieval {
         Some(r)
     }
 
-    /// The retrieval vector of an utterance (see [`Self::vector`]).
+    /// The retrieval vector of an utterance (see `Self::vector`).
     pub fn query(&self, text: &str) -> Vec<(u32, f32)> {
         self.vector(&terms(text))
     }

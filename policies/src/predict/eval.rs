@@ -33,7 +33,7 @@ pub struct Evaluated {
     /// A judgement that does not depend on the model's own action space, so
     /// two models can be compared on it: both did nothing, or both acted
     /// with the same target formation and (where either speaks) texts whose
-    /// stems overlap with a cosine of at least [`AGREE_COSINE`].
+    /// stems overlap with a cosine of at least `AGREE_COSINE`.
     pub agrees: bool,
 }
 

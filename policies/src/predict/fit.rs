@@ -165,10 +165,10 @@ pub fn training_set(
 }
 
 /// Fits a bundle; returns its manifest and bytes. The stages, in order:
-/// [`abstraction`] (text models and clerk speech clusters), [`examples`]
+/// `abstraction` (text models and clerk speech clusters), `examples`
 /// (decision points with their responses as classes, and each cluster's
-/// wordings per context), [`encode`] (the joint state vectors with the
-/// session memory), [`train`] (the predictor) and [`bundle`].
+/// wordings per context), `encode` (the joint state vectors with the
+/// session memory), `train` (the predictor) and [`bundle`].
 pub fn fit(
     sessions: &[Session],
     cfg: &FitConfig,

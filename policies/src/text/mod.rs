@@ -1,10 +1,10 @@
 //! Speech abstraction: tokens, stems, n-grams, TF-IDF, LSA and utterance clustering (thesis ch. 2.4.2).
 //!
-//! Pipeline: [`tokenize`] (stop words, Porter2 stems) -> [`ngram`] (1..3) ->
-//! [`tfidf`] -> [`svd`] (randomized truncated SVD) = [`lsa::TextModel`].
-//! [`keywords::KeywordModel`] adds the separate keyword vector of ch. 3.
-//! [`cluster::cluster_utterances`] groups clerk utterances and picks each
-//! cluster's typical utterance ([`typical`]); [`eval`] scores that against
+//! Pipeline: [`tokens`] (stop words, Porter2 [`stems`]) -> [`ngrams`] (1..3) ->
+//! [`Tfidf`] -> [`randomized_svd`] (randomized truncated SVD) = [`TextModel`].
+//! [`KeywordModel`] adds the separate keyword vector of ch. 3.
+//! [`cluster_utterances`] groups clerk utterances and picks each
+//! cluster's typical utterance ([`typical`]); [`typical_agreement`] scores that against
 //! known meanings. Fitted models derive serde so they go into a bundle.
 
 // Private parts, one path per item (the ripgrep crates' shape), read as

@@ -1,7 +1,7 @@
 //! Table 3.1: every predictor trained on the same sessions and judged on
 //! the same held-out C-S-C decision points, with intervals and a test
 //! against NB-1; one split here, the splits of a cross-validation by
-//! visit in [`splits`], the table over them in [`table`].
+//! visit in [`folds`], the table over them in [`cross_validate`].
 
 mod splits;
 mod table;
