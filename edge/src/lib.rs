@@ -7,9 +7,9 @@
 //! the status a robot reports.
 //!
 //! Architecture invariant: the agent reads sensor input only through a
-//! [`source::Source`], so every message it sees passed the sanitizer; it
-//! never reads `/hri/truth`. Only `edge` and `fleet` know Zenoh; formats
-//! come from `hri-shared`.
+//! [`Source`], so every message it sees passed the sanitizer; it
+//! never reads `/hri/truth`. Only `net`, `edge`, `fleet` and `ros2` know
+//! Zenoh; formats come from `hri-shared`.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 // One path per item (the ripgrep crates' shape): the agent's parts are

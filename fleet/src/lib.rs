@@ -3,8 +3,8 @@
 //! model registry and the staged rollout, and the operator's admin
 //! commands, all plugged into [`Learner`].
 //!
-//! Architecture invariant: only `edge` and `fleet` know Zenoh; formats come
-//! from `hri-shared`.
+//! Architecture invariant: only `net`, `edge`, `fleet` and `ros2` know
+//! Zenoh; formats come from `hri-shared`.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
