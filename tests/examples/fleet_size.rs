@@ -25,10 +25,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use hri_edge::models::{ModelReceiver, ReceiverConfig};
-use hri_edge::outbox::Outbox;
-use hri_edge::status::{StatusBoard, StatusServer};
-use hri_edge::uplink::Uplink;
+use hri_edge::Outbox;
+use hri_edge::Uplink;
+use hri_edge::{ModelReceiver, ReceiverConfig};
+use hri_edge::{StatusBoard, StatusServer};
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::{StoreLayout, ZenohEndpoints, ZenohMode};
 use hri_shared::keys::Keys;
@@ -170,7 +170,7 @@ async fn main() {
     fc.version = "v1".into();
     let train = human_sessions(&layout, &SimParams::default(), 20, 3);
     let (_, bytes) = fit(&train, &fc, &mut |_| {}).expect("fit");
-    hri_fleet::registry::Registry::open(&d.join("fleet"))
+    hri_fleet::Registry::open(&d.join("fleet"))
         .expect("registry")
         .with_signer(Some(std::sync::Arc::new(signer)))
         .put("v1", &bytes)

@@ -20,9 +20,9 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::{Uplink, UplinkEvent};
-use hri_fleet::learner::Learner;
+use hri_edge::Outbox;
+use hri_edge::{Uplink, UplinkEvent};
+use hri_fleet::Learner;
 use hri_shared::keys::Keys;
 use hri_shared::record::{sample_session, write_session};
 use hri_tests::{Link, Meeting, fast_uplink, wait_until};

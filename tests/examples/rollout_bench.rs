@@ -12,8 +12,8 @@
 
 use std::time::{Duration, Instant};
 
-use hri_edge::models::{ModelReceiver, ReceiverConfig};
-use hri_fleet::learner::Learner;
+use hri_edge::{ModelReceiver, ReceiverConfig};
+use hri_fleet::Learner;
 use hri_policies::predict::{FitConfig, PredictorKind, fit};
 use hri_shared::config::StoreLayout;
 use hri_shared::keys::Keys;

@@ -5,9 +5,9 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use hri_edge::outbox::Outbox;
-use hri_edge::uplink::{Uplink, UplinkConfig, UplinkEvent};
-use hri_fleet::learner::LearnerConfig;
+use hri_edge::Outbox;
+use hri_edge::{Uplink, UplinkConfig, UplinkEvent};
+use hri_fleet::LearnerConfig;
 use hri_shared::config::{ZenohEndpoints, ZenohMode};
 use tokio::sync::broadcast;
 
@@ -18,6 +18,7 @@ pub fn free_port() -> u16 {
     l.local_addr().expect("local address").port()
 }
 
+/// A plain TCP endpoint on loopback, the shape every test listens on.
 pub fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
@@ -36,7 +37,7 @@ pub fn learner_config(data_dir: &Path, port: u16) -> LearnerConfig {
         zenoh: ZenohEndpoints::listening(&[endpoint(port)]),
         mode: ZenohMode::Peer,
         learn: hri_fleet::train::LearnConfig::default(),
-        clock: std::sync::Arc::new(hri_fleet::schedule::SystemClock),
+        clock: std::sync::Arc::new(hri_fleet::SystemClock),
         signer: Some(std::sync::Arc::new(
             hri_shared::signing::Signer::generate().expect("a signing key"),
         )),
@@ -51,8 +52,8 @@ pub fn trust_of(cfg: &LearnerConfig) -> hri_shared::signing::Trust {
 
 /// The learner's registry, signing as the learner does, for tests that
 /// register a bundle before it starts.
-pub fn registry_of(cfg: &LearnerConfig) -> hri_fleet::registry::Registry {
-    hri_fleet::registry::Registry::open(&cfg.data_dir)
+pub fn registry_of(cfg: &LearnerConfig) -> hri_fleet::Registry {
+    hri_fleet::Registry::open(&cfg.data_dir)
         .expect("open the registry")
         .with_signer(cfg.signer.clone())
 }
@@ -188,7 +189,7 @@ pub struct Meeting {
     link: Link,
     port: u16,
     endpoint: String,
-    files: Option<hri_net::site::FleetFiles>,
+    files: Option<hri_net::FleetFiles>,
     /// The router's session, kept open for the run.
     pub router: Option<zenoh::Session>,
 }
@@ -203,7 +204,7 @@ impl Meeting {
             _ => endpoint(port),
         };
         let files = matches!(link, Link::Secured | Link::Tls).then(|| {
-            hri_net::site::write_fleet(&dir.join("secure"), "hri", stores, &ep)
+            hri_net::write_fleet(&dir.join("secure"), "hri", stores, &ep)
                 .expect("the fleet's identities")
         });
         let router = match link {

@@ -12,11 +12,9 @@
 //! robot as it acted (its own pose and words), a human-robot session for
 //! the fleet's monitoring.
 
-#![warn(missing_docs)]
-
-pub mod body;
-pub mod recover;
-pub mod run;
+mod body;
+mod recover;
+mod run;
 mod serve;
 mod visit;
 
@@ -31,9 +29,11 @@ use hri_shared::record::Session;
 use hri_shared::sensor::{Role, SensorMessage, SessionEvent, SessionEventKind, TrackedPerson};
 
 use crate::brain::{Brain, BrainConfig, DecisionLog, Utterance, World};
-use crate::log::live::LiveFeed;
-use crate::log::{ChunkPolicy, VisitLog};
+use crate::log::{LiveFeed, VisitLog};
 use body::Body;
+use hri_shared::sensor::ChunkPolicy;
+pub use recover::{DROP_RULE, LogOutcome, LogRecovery, recover_dir};
+pub use run::{AgentReport, Latencies, Wiring, run};
 
 /// Everything the agent is set up with.
 pub struct AgentSetup {
@@ -81,7 +81,7 @@ pub struct AgentStats {
     pub swaps: u64,
     /// Visit logs found unfinished at start (the agent died mid-visit),
     /// rebuilt from their complete chunks; each such visit is dropped
-    /// (no record), see [`recover`].
+    /// (no record), see [`recover_dir`].
     pub visits_dropped: u64,
     /// `hri.feedback/1` reports taken from the robot's body.
     pub feedback: u64,

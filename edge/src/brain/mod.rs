@@ -5,13 +5,11 @@
 //! Time is an argument of every call: the live agent and the closed-loop
 //! simulator drive the same code with their clocks.
 
-#![warn(missing_docs)]
-
 mod act;
-pub mod command;
-pub mod history;
-pub mod percept;
-pub mod world;
+mod command;
+mod history;
+mod percept;
+mod world;
 
 #[cfg(test)]
 mod tests;
@@ -28,7 +26,7 @@ use hri_shared::record::{Action, Actor, Formation, SpatialState, Speech};
 pub use command::{Command, DecisionLog, LoggedStep, Trigger};
 pub use history::History;
 pub use percept::{Change, PersonTrack, TrackParams};
-pub use world::{Product, World};
+pub use world::{Product, WALL_MARGIN, World};
 
 use history::{Step, inputs};
 

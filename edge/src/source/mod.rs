@@ -4,13 +4,11 @@
 //! [`Sanitizer`](hri_shared::sensor::Sanitizer) and delivers only accepted
 //! messages into a tokio mpsc channel, in arrival (or log-time) order.
 
-#![warn(missing_docs)]
-
 mod gate;
-pub mod replay;
+mod replay;
 #[cfg(feature = "sim")]
-pub mod sim;
-pub mod zenoh_live;
+mod sim;
+mod zenoh_live;
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -19,6 +17,7 @@ use hri_shared::sensor::{Limits, SensorMessage, SensorStats};
 use tokio::sync::mpsc;
 
 pub use gate::Gate;
+pub(crate) use replay::Pacer;
 pub use replay::{MemorySource, ReplaySource};
 #[cfg(feature = "sim")]
 pub use sim::{SimSourceError, sim_log, sim_sources};

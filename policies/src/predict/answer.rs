@@ -19,8 +19,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::answer_retrieval::AnswerRetrieval;
-use crate::text::ngram::ngrams;
-use crate::text::tokenize::stems;
+use crate::text::ngrams;
+use crate::text::stems;
 
 /// Additive smoothing of the word counts.
 const ALPHA: f32 = 0.5;
@@ -56,7 +56,7 @@ pub struct AnswerModel {
     /// See [`DAMPINGS`] (chosen with the weight).
     pub damping: f32,
     /// The nearest past customer utterances' replies, over the same
-    /// labels (see [`super::answer_retrieval`]).
+    /// labels (see [`AnswerRetrieval`]).
     pub retrieval: Option<AnswerRetrieval>,
     /// Which of the two gives the scores (chosen with the weight).
     pub expert: Expert,

@@ -13,11 +13,12 @@ use super::memory::Memory;
 use super::space::{FormationKey, RobotAction, target_formation};
 use super::{PredictError, Runtime};
 use crate::actions::{Response, StepKind};
-use crate::text::tokenize::stems;
+use crate::text::stems;
 
 /// One evaluated decision point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluated {
+    /// The line `hri eval` writes for it (`hri.eval/1`).
     pub line: EvalLine,
     /// Index of the session in the evaluated slice.
     pub session: usize,
@@ -32,7 +33,7 @@ pub struct Evaluated {
     /// A judgement that does not depend on the model's own action space, so
     /// two models can be compared on it: both did nothing, or both acted
     /// with the same target formation and (where either speaks) texts whose
-    /// stems overlap with a cosine of at least [`AGREE_COSINE`].
+    /// stems overlap with a cosine of at least `AGREE_COSINE`.
     pub agrees: bool,
 }
 
