@@ -22,6 +22,8 @@ pub mod brain;
 pub mod closed_loop;
 pub mod log;
 pub mod metrics;
+#[cfg(feature = "sim")]
+pub mod misses;
 pub mod models;
 pub mod outbox;
 pub mod source;

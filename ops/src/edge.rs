@@ -123,8 +123,8 @@ pub fn load_calibration(cfg: &EdgeConfig, store: &StoreLayout) -> Result<Option<
 /// when signed by a key not pinned here or altered; served with a warning
 /// when unsigned (a model `hri train` wrote) or when nothing is pinned.
 fn load_model(path: &Path, trust: &Trust) -> Result<(String, Runtime)> {
-    let (i, how) =
-        load_operator_model(path, trust).with_context(|| format!("refusing the model {}", path.display()))?;
+    let (i, how) = load_operator_model(path, trust)
+        .with_context(|| format!("refusing the model {}", path.display()))?;
     match how {
         OperatorModel::Signed => {}
         OperatorModel::Unsigned => tracing::warn!(

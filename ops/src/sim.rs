@@ -10,9 +10,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
 use hri_edge::closed_loop::{LoopStats, RobotClerk, run_robot};
+use hri_edge::misses::Misses;
 use hri_policies::predict::{Decode, Runtime};
 use hri_shared::config::StoreLayout;
-use hri_sim::{SimParams, generate};
+use hri_sim::{Interpreter, SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Args)]
@@ -128,6 +129,8 @@ fn robot(
     let id = format!("robot-{}", manifest.predictor);
     let mut clerk = RobotClerk::new(brain, &id);
     let mut ls = LoopStats::default();
+    let coder = Interpreter::new(&store.catalog);
+    let mut misses = Misses::default();
     let m = run_robot(
         store,
         params,
@@ -137,6 +140,7 @@ fn robot(
         Some(&a.out),
         |n, s| {
             ls.add(&LoopStats::of(s));
+            misses.add(&Misses::of(s, &coder));
             bar.set_position(n)
         },
     )?;
@@ -170,5 +174,7 @@ fn robot(
         ls.unanswered,
         ls.customer_actions
     );
+    misses.add_silent_yields(&m);
+    print!("{}", misses.table());
     Ok(ExitCode::SUCCESS)
 }

@@ -104,8 +104,18 @@ fn an_operators_model_file_serves_unsigned_but_never_with_a_failing_signature() 
     let cases = [
         ("plain.hri", &plain, &pinned, Ok(OperatorModel::Unsigned)),
         ("signed.hri", &signed, &pinned, Ok(OperatorModel::Signed)),
-        ("signed.hri", &signed, &Trust::default(), Ok(OperatorModel::NothingPinned)),
-        ("other.hri", &bundle::sign(&plain, &other).unwrap(), &pinned, Err("not pinned")),
+        (
+            "signed.hri",
+            &signed,
+            &Trust::default(),
+            Ok(OperatorModel::NothingPinned),
+        ),
+        (
+            "other.hri",
+            &bundle::sign(&plain, &other).unwrap(),
+            &pinned,
+            Err("not pinned"),
+        ),
         ("altered.hri", &altered, &pinned, Err("")),
     ];
     for (name, bytes, trust, want) in cases {
