@@ -8,11 +8,15 @@ use hri_shared::record::Session;
 use super::answer::{
     AnswerModel, DAMPINGS, Expert, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh,
 };
+use super::answer_facts::{fact_groups, fact_vectors};
 use super::fit::Examples;
 use super::model::{Core, Model};
 use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
 use crate::actions::{self, Response, StepKind};
 use crate::text::typical::Vocabulary;
+
+/// Cosines of fact vectors at or above which two clusters share a label.
+const FACT_GROUPINGS: [f32; 4] = [0.8, 0.6, 0.5, 0.4];
 
 /// Stage 4b: the answer model over the customer's words
 /// ([`super::answer`]), and how much it counts: the weight that makes
@@ -70,6 +74,18 @@ pub(super) fn answer_stage(
         .iter()
         .map(|c| c.centroid.as_slice())
         .collect();
+    // The label sets tried: clusters joined by meaning (their centroids),
+    // or by the fact they state at any product (see `answer_facts`).
+    let facts = fact_vectors(sessions, ex);
+    let groupings: Vec<(f64, Vec<u32>)> = GROUPINGS
+        .iter()
+        .map(|&g| (f64::from(g), answer_groups(&centroids, g)))
+        .chain(
+            FACT_GROUPINGS
+                .iter()
+                .map(|&g| (-f64::from(g), fact_groups(&facts, g))),
+        )
+        .collect();
     let rt = Runtime::from_model(model.clone())?;
     let width = model.steps() * model.encoder.dim();
     // What a class says: its cluster, or (MAX) no words.
@@ -88,14 +104,13 @@ pub(super) fn answer_stage(
         .collect();
     // (grouping, scorer, weight) -> points whose decided cluster agrees
     // with the clerk's, and the log loss of the clerk's cluster.
-    let dims = (GROUPINGS.len(), scorers.len(), WEIGHTS.len());
+    let dims = (groupings.len(), scorers.len(), WEIGHTS.len());
     let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
     let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
     let mut loss = vec![0f64; right.len()];
     let mut points = vec![0usize; dims.0];
-    for (g, &min_cos) in GROUPINGS.iter().enumerate() {
-        let group_of = answer_groups(&centroids, min_cos);
-        let Some(probe) = fit_on(&|n| !held.contains(&n), &group_of) else {
+    for (g, (_, group_of)) in groupings.iter().enumerate() {
+        let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
             continue;
         };
         for (&&(n, text, _), probs) in held_pairs.iter().zip(&core) {
@@ -160,17 +175,18 @@ pub(super) fn answer_stage(
         "answer_retrieval".into(),
         f64::from(u8::from(scorers[best.1].0 == Expert::Retrieval)),
     );
-    report.insert("answer_grouping".into(), GROUPINGS[best.0] as f64);
+    // Positive: the meaning cosine; negative: the fact cosine.
+    report.insert("answer_grouping".into(), groupings[best.0].0);
     report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
     report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
     report.insert("answer_loss_before".into(), loss[at(0)] / n);
     report.insert("answer_loss_after".into(), loss[at(best.2)] / n);
-    let group_of = answer_groups(&centroids, GROUPINGS[best.0]);
+    let group_of = &groupings[best.0].1;
     report.insert(
         "answer_labels".into(),
         group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
     );
-    let Some(mut m) = fit_on(&|_| true, &group_of) else {
+    let Some(mut m) = fit_on(&|_| true, group_of) else {
         return Ok((None, report));
     };
     m.weight = WEIGHTS[best.2];

@@ -4,6 +4,7 @@
 //! a three-step history into a decision.
 
 pub mod answer;
+mod answer_facts;
 mod answer_fit;
 mod answer_retrieval;
 pub mod compare;
