@@ -234,3 +234,66 @@ fn classify(r: &Action, told: &[Meaning]) -> Cause {
         Some(_) => Cause::WrongAct,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hri_shared::record::{Formation, SpatialState, Speech, Truth, Verdict};
+
+    fn m(intent: &str, topic: Option<&str>, product: Option<&str>) -> Meaning {
+        hri_sim::meaning::meaning(intent, topic, product)
+    }
+
+    fn robot(text: Option<&str>, said: Option<Meaning>, acceptable: Vec<Meaning>) -> Action {
+        Action {
+            t: 0.0,
+            actor: Actor::Robot,
+            speech: text.map(|t| Speech {
+                text: t.to_owned(),
+                keywords: None,
+            }),
+            moved: text.is_none(),
+            customer: SpatialState::stopped("a"),
+            shopkeeper: SpatialState::stopped("a"),
+            formation: Formation::none(),
+            target_formation: None,
+            truth: Some(Truth {
+                intent: said.as_ref().map(|s| s.intent.clone()),
+                topic: said.as_ref().and_then(|s| s.topic.clone()),
+                product: said.as_ref().and_then(|s| s.product.clone()),
+                acceptable,
+                verdict: Some(Verdict {
+                    acceptable: false,
+                    after_yield: false,
+                }),
+                ..Truth::default()
+            }),
+        }
+    }
+
+    #[test]
+    fn each_wrong_action_gets_the_cause_a_fix_aims_at() {
+        let weight = m(k::FEATURE, Some("weight"), Some("a"));
+        let price = m(k::FEATURE, Some("price"), Some("a"));
+        let ask = vec![price.clone()];
+        let say = |s: &Meaning, acc: &[Meaning]| robot(Some("x"), Some(s.clone()), acc.to_vec());
+        assert_eq!(
+            classify(&say(&weight, &ask), &[]),
+            Cause::WrongContent,
+            "the right act about another feature"
+        );
+        assert_eq!(
+            classify(&say(&weight, &ask), std::slice::from_ref(&weight)),
+            Cause::RepeatedFact
+        );
+        let greet = m(k::GREET, None, None);
+        assert_eq!(classify(&say(&greet, &ask), &[]), Cause::WrongAct);
+        let wait = vec![m(k::WAIT, None, None)];
+        assert_eq!(classify(&say(&greet, &wait), &[]), Cause::ActedForWait);
+        assert_eq!(
+            classify(&robot(Some("mumble"), None, ask.clone()), &[]),
+            Cause::Unintelligible
+        );
+        assert_eq!(classify(&robot(None, None, ask), &[]), Cause::MovedSilently);
+    }
+}

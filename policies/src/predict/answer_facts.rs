@@ -200,3 +200,37 @@ pub(super) fn fact_groups(vectors: &[FactVector], min_cos: f32) -> Vec<u32> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fact(words: &[(usize, f32)], product: Option<&str>) -> FactVector {
+        let norm = words.iter().map(|(_, x)| x * x).sum::<f32>().sqrt();
+        FactVector {
+            words: words.iter().map(|&(i, x)| (i, x / norm)).collect(),
+            product: product.map(str::to_owned),
+        }
+    }
+
+    #[test]
+    fn one_fact_joins_across_products_never_within_one() {
+        // 0 and 1: "weighs ... grams" at two cameras; 2: the same words at
+        // the first camera again (another wording the clustering kept
+        // apart); 3: "price ... dollars"; 4: a greeting, at no product.
+        let v = vec![
+            fact(&[(0, 1.0), (1, 1.0)], Some("a")),
+            fact(&[(0, 1.0), (1, 0.9)], Some("b")),
+            fact(&[(0, 1.0), (1, 1.0), (5, 0.1)], Some("a")),
+            fact(&[(2, 1.0), (3, 1.0)], Some("c")),
+            fact(&[(0, 1.0), (1, 1.0)], None),
+        ];
+        let g = fact_groups(&v, 0.8);
+        assert_eq!(g[0], g[1], "one fact at two products shares a label");
+        assert_ne!(g[0], g[2], "two clusters of one product never join");
+        assert_ne!(g[1], g[2]);
+        assert_ne!(g[3], g[0], "another fact keeps its own label");
+        assert_ne!(g[4], g[0], "a cluster at no product keeps its own label");
+        assert_eq!(g[0], 0, "labels are numbered by first member");
+    }
+}
