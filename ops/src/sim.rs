@@ -47,7 +47,8 @@ pub struct SimArgs {
     /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
-    /// not retrieved by what was asked.
+    /// not retrieved by what was asked, speaking on after the robot's
+    /// goodbye.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -62,6 +63,7 @@ pub enum Ablation {
     Content,
     Retrieval,
     IntroduceFirst,
+    StayClosed,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -117,6 +119,7 @@ fn robot(
         content: off(Ablation::Content),
         retrieval: off(Ablation::Retrieval),
         introduce_first: a.ablate.contains(&Ablation::IntroduceFirst),
+        stay_closed: off(Ablation::StayClosed),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

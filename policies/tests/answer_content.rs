@@ -43,6 +43,7 @@ fn cluster(typical: &str) -> SpeechCluster {
         by_product: Vec::new(),
         answers: Vec::new(),
         opens: 1.0,
+        closes: 0.0,
     }
 }
 

@@ -35,6 +35,7 @@ fn cluster(typical: &str, fact: bool) -> SpeechCluster {
         by_product: Vec::new(),
         answers: Vec::new(),
         opens: 1.0,
+        closes: 0.0,
     }
 }
 
@@ -286,4 +287,53 @@ fn a_paraphrase_of_a_long_reply_lands_in_a_speakable_cluster() {
         "{speakable} of {}",
         long.len()
     );
+}
+
+#[test]
+fn a_visit_the_robot_closed_stays_closed_on_a_yield() {
+    let train = common::sessions(24, 1);
+    let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();
+    let (_, mut rt) = Runtime::load(&bytes).unwrap();
+    let model = rt.model().clone();
+    // The goodbye ends the clerks' visits: the data make it a closer.
+    let closer = model
+        .space
+        .clusters
+        .iter()
+        .position(|c| c.closes >= hri_policies::predict::CLOSER)
+        .expect("no cluster closes visits") as u32;
+    let mut closed = Memory::new();
+    closed.insert(closer, None);
+    let test = common::sessions(6, 2);
+    let (mut yields, mut acted_without) = (0, 0);
+    for (s, (steps, dps)) in
+        test.iter()
+            .zip(training_set(&test, model.yields, model.yield_threshold))
+    {
+        for dp in &dps {
+            let history = history_inputs(s, &steps, dp);
+            if !matches!(
+                history[HISTORY - 1],
+                hri_policies::predict::StepInput::Yield { .. }
+            ) {
+                continue;
+            }
+            yields += 1;
+            rt.set_decode(Default::default());
+            let (_, d) = rt.decide_in(&history, &closed).unwrap();
+            assert_eq!(
+                d.class,
+                hri_policies::predict::NO_ACTION,
+                "acted after the goodbye"
+            );
+            rt.set_decode(hri_policies::predict::Decode {
+                stay_closed: false,
+                ..Default::default()
+            });
+            let (_, d) = rt.decide_in(&history, &closed).unwrap();
+            acted_without += usize::from(d.class != hri_policies::predict::NO_ACTION);
+        }
+    }
+    assert!(yields > 0);
+    assert!(acted_without > 0, "the rule changed no decision");
 }

@@ -271,6 +271,7 @@ fn abstraction(
                 by_product: Vec::new(),
                 answers: Vec::new(),
                 opens: 1.0,
+                closes: 0.0,
             }
         })
         .collect();
@@ -550,6 +551,24 @@ fn contexts(
             o.1 += 1;
             o.0 += usize::from(seen.insert((si, p)));
         }
+    }
+    // Which members were the last clerk utterance of their visit.
+    let mut last: BTreeMap<usize, usize> = BTreeMap::new();
+    for &(si, ai) in cluster_of.keys() {
+        last.insert(si, ai);
+    }
+    let mut closed = vec![(0usize, 0usize); clusters.len()];
+    for (&(si, ai), &c) in cluster_of {
+        let o = &mut closed[c as usize];
+        o.1 += 1;
+        o.0 += usize::from(last.get(&si) == Some(&ai));
+    }
+    for (k, (end, all)) in clusters.iter_mut().zip(closed) {
+        k.closes = if all == 0 {
+            0.0
+        } else {
+            end as f32 / all as f32
+        };
     }
     for (k, (first, at)) in clusters.iter_mut().zip(opened) {
         k.opens = if at == 0 {

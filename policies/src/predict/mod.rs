@@ -24,7 +24,7 @@ pub use fit::{FitConfig, Progress, fit, history_inputs, memory_horizon, training
 pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use retrieval::Retrieval;
-pub use runtime::{Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
+pub use runtime::{CLOSER, Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
 pub use space::{
     ActionSpace, AnswerWording, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef,
     SpeechCluster, Wording, target_formation,

@@ -16,7 +16,7 @@ use crate::knn::KdTree;
 /// slot; 3: the answer model over the customer's words; 4: the answer
 /// model's retrieval expert and which expert it uses, and the retrieval
 /// core).
-pub const BODY_SCHEMA: u16 = 4;
+pub const BODY_SCHEMA: u16 = 5;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -70,6 +70,9 @@ pub struct Decode {
     /// is presented before it is described
     /// ([`super::SpeechCluster::opens`]).
     pub introduce_first: bool,
+    /// After a customer yield, the robot waits once it has said a cluster
+    /// that closes visits ([`super::SpeechCluster::closes`]).
+    pub stay_closed: bool,
 }
 
 impl Default for Decode {
@@ -87,6 +90,7 @@ impl Default for Decode {
             // took the yields that describe an unpresented camera from 134
             // to 104 but moved nothing overall (51.5 % on, 51.3 % off).
             introduce_first: false,
+            stay_closed: true,
         }
     }
 }
@@ -321,6 +325,12 @@ impl Runtime {
         // On its own initiative the robot presents a product before it
         // describes it (a description of a camera nobody named is a non
         // sequitur to the customer looking at it).
+        // A visit the robot has closed stays closed on its side: a
+        // customer who lingers in silence after the goodbye is left
+        // alone, not greeted, followed or told more.
+        if after_yield && self.decode.stay_closed && closed(&self.model.space, memory) {
+            probs.iter_mut().skip(1).for_each(|p| *p = 0.0);
+        }
         let mut open = None;
         if after_yield && self.decode.introduce_first {
             let mut p = probs.clone();
@@ -427,6 +437,20 @@ pub fn plain_choice(space: &super::ActionSpace, probs: &[f32], memory: &Memory) 
     } else {
         (NO_ACTION, 0.0)
     }
+}
+
+/// A cluster whose members ended their visit at least this share of the
+/// times closes it (see [`super::SpeechCluster::closes`]).
+pub const CLOSER: f32 = 0.5;
+
+/// Whether the session memory holds a cluster that closes visits.
+fn closed(space: &super::ActionSpace, memory: &Memory) -> bool {
+    memory.clusters().any(|k| {
+        space
+            .clusters
+            .get(k as usize)
+            .is_some_and(|x| x.closes >= CLOSER)
+    })
 }
 
 /// A cluster said first at a product at least this share of the times

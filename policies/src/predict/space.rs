@@ -60,6 +60,10 @@ pub struct SpeechCluster {
     /// first is not said, on the robot's own initiative, about a product
     /// the visit has said nothing about.
     pub opens: f32,
+    /// The share of its members that were the last thing the clerk said
+    /// in their visit: once the robot has said a cluster that closes
+    /// visits, a customer who lingers in silence is left alone.
+    pub closes: f32,
 }
 
 /// A member said in answer to a customer utterance.
