@@ -24,6 +24,8 @@ pub mod brain;
 mod closed_loop;
 pub mod log;
 pub mod metrics;
+#[cfg(feature = "sim")]
+mod misses;
 mod models;
 mod outbox;
 mod source;
@@ -36,6 +38,8 @@ pub use agent::{
 };
 #[cfg(feature = "sim")]
 pub use closed_loop::{LoopStats, RobotClerk, RobotStats, WriteError, run_robot};
+#[cfg(feature = "sim")]
+pub use misses::{Cause as MissCause, Misses};
 pub use models::{
     DEFAULT_MAX_BUNDLE_BYTES, Installed, ModelError, ModelReceiver, OperatorModel, ReceiverConfig,
     ReceiverStatus, fetch, install, load_last_good, load_operator_model,

@@ -9,10 +9,10 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hri_edge::brain::{Brain, BrainConfig, World};
-use hri_edge::{LoopStats, RobotClerk, run_robot};
+use hri_edge::{LoopStats, Misses, RobotClerk, run_robot};
 use hri_policies::predict::{Decode, Runtime};
 use hri_shared::config::StoreLayout;
-use hri_sim::{SimParams, generate};
+use hri_sim::{Interpreter, SimParams, generate};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Args)]
@@ -46,7 +46,8 @@ pub struct SimArgs {
     /// repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
-    /// not retrieved by what was asked.
+    /// not retrieved by what was asked, speaking on after the robot's
+    /// goodbye.
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -61,6 +62,7 @@ pub enum Ablation {
     Content,
     Retrieval,
     IntroduceFirst,
+    StayClosed,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -116,6 +118,7 @@ fn robot(
         content: off(Ablation::Content),
         retrieval: off(Ablation::Retrieval),
         introduce_first: a.ablate.contains(&Ablation::IntroduceFirst),
+        stay_closed: off(Ablation::StayClosed),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,
@@ -128,6 +131,8 @@ fn robot(
     let id = format!("robot-{}", manifest.predictor);
     let mut clerk = RobotClerk::new(brain, &id);
     let mut ls = LoopStats::default();
+    let coder = Interpreter::new(&store.catalog);
+    let mut misses = Misses::default();
     let m = run_robot(
         store,
         params,
@@ -137,6 +142,7 @@ fn robot(
         Some(&a.out),
         |n, s| {
             ls.add(&LoopStats::of(s));
+            misses.add(&Misses::of(s, &coder));
             bar.set_position(n)
         },
     )?;
@@ -170,5 +176,7 @@ fn robot(
         ls.unanswered,
         ls.customer_actions
     );
+    misses.add_silent_yields(&m);
+    print!("{}", misses.table());
     Ok(ExitCode::SUCCESS)
 }
