@@ -20,7 +20,7 @@ use hri_shared::record::Session;
 
 use super::fit::Examples;
 use crate::actions::Response;
-use crate::text::tokenize::stems;
+use crate::text::stems;
 
 /// A word whose occurrences fall at one product with at least this share
 /// belongs to that product.
