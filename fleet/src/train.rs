@@ -230,15 +230,15 @@ pub enum TrainError {
     },
 }
 
-/// The training sessions with their store entries, ordered by session id.
+/// The store entries of the training sessions, ordered by session id.
 /// `window` > 0 keeps only the most recent that many (by start time): the
-/// shops' behaviour drifts, and a run's memory grows with its data. Also
-/// returns how many there were before the window.
-pub fn training_sessions(
+/// shops' behaviour drifts. Also returns how many there were before the
+/// window.
+pub fn training_entries(
     store: &SessionStore,
     include_robot: bool,
     window: usize,
-) -> Result<(Vec<(SessionEntry, Session)>, usize), TrainError> {
+) -> Result<(Vec<SessionEntry>, usize), TrainError> {
     let mut entries = eligible(store, include_robot)?;
     let available = entries.len();
     if window > 0 && entries.len() > window {
@@ -250,17 +250,34 @@ pub fn training_sessions(
         entries.truncate(window);
     }
     entries.sort_by(|a, b| a.session.cmp(&b.session));
-    let sessions = entries
-        .into_iter()
+    Ok((entries, available))
+}
+
+/// The sessions of `entries`, read from the store, in their order.
+pub fn read_sessions(
+    store: &SessionStore,
+    entries: &[SessionEntry],
+) -> Result<Vec<Session>, TrainError> {
+    entries
+        .iter()
         .map(|e| {
-            let s = store.read(&e).map_err(|err| TrainError::Read {
+            store.read(e).map_err(|err| TrainError::Read {
                 path: e.path.clone(),
                 message: err.to_string(),
-            })?;
-            Ok((e, s))
+            })
         })
-        .collect::<Result<_, TrainError>>()?;
-    Ok((sessions, available))
+        .collect()
+}
+
+/// [`training_entries`] with their sessions read.
+pub fn training_sessions(
+    store: &SessionStore,
+    include_robot: bool,
+    window: usize,
+) -> Result<(Vec<(SessionEntry, Session)>, usize), TrainError> {
+    let (entries, available) = training_entries(store, include_robot, window)?;
+    let sessions = read_sessions(store, &entries)?;
+    Ok((entries.into_iter().zip(sessions).collect(), available))
 }
 
 /// The store's entries a run may train on.
@@ -321,14 +338,12 @@ pub fn run(
     now: f64,
 ) -> Result<RunRecord, TrainError> {
     let t0 = Instant::now();
-    let (sessions, available) = training_sessions(store, cfg.include_robot_sessions, cfg.window)?;
-    let stores: BTreeSet<String> = sessions
-        .iter()
-        .map(|(_, s)| s.header.store.clone())
-        .collect();
-    let (held, train): (Vec<_>, Vec<_>) = sessions
+    let (entries, available) = training_entries(store, cfg.include_robot_sessions, cfg.window)?;
+    let stores: BTreeSet<String> = entries.iter().map(|e| e.store.clone()).collect();
+    let (held, train): (Vec<_>, Vec<_>) = entries
         .into_iter()
-        .partition(|(e, _)| compare::held_out(&e.session, cfg.holdout));
+        .partition(|e| compare::held_out(&e.session, cfg.holdout));
+    let train_sessions = read_sessions(store, &train)?;
     let version = registry.next_version()?;
     let mut fit_cfg = cfg.fit.clone();
     fit_cfg.version = version.clone();
@@ -344,7 +359,7 @@ pub fn run(
             held_out: held.len(),
             stores: stores.into_iter().collect(),
             available: Some(available),
-            trained_on: Some(train.iter().map(|(e, _)| e.session.clone()).collect()),
+            trained_on: Some(train.iter().map(|e| e.session.clone()).collect()),
         },
         parameters: RunParams {
             predictor: fit_cfg.predictor.as_str().to_owned(),
@@ -365,10 +380,9 @@ pub fn run(
         gate: None,
         training_curve: Vec::new(),
     };
-    let train: Vec<Session> = train.into_iter().map(|(_, s)| s).collect();
     let held_times: Vec<(String, f64)> = held
         .iter()
-        .map(|(e, _)| (e.session.clone(), e.ingested_at))
+        .map(|e| (e.session.clone(), e.ingested_at))
         .collect();
     let (excluded, known) = match production {
         Some(v) => {
@@ -377,21 +391,29 @@ pub fn run(
         }
         None => (Vec::new(), ProductionTraining::None),
     };
-    let compared: Vec<Session> = held
+    let compared: Vec<SessionEntry> = held
         .into_iter()
-        .filter(|(e, _)| !excluded.contains(&e.session))
-        .map(|(_, s)| s)
+        .filter(|e| !excluded.contains(&e.session))
         .collect();
     let mut report = GateReport {
         metric: gate::METRIC.into(),
         rule: cfg.gate,
-        sessions: compared.iter().map(|s| s.header.session.clone()).collect(),
+        sessions: compared.iter().map(|e| e.session.clone()).collect(),
         excluded,
         production_training: known,
         test: None,
         promoted: false,
     };
-    match fit_and_judge(&train, &compared, &fit_cfg, registry, production, &cfg.gate) {
+    let judged = fit_and_judge(
+        train_sessions,
+        store,
+        &compared,
+        &fit_cfg,
+        registry,
+        production,
+        &cfg.gate,
+    );
+    match judged {
         Ok(j) => {
             if j.promoted {
                 let trained_on = rec.data.trained_on.as_deref().unwrap_or_default();
@@ -482,29 +504,48 @@ struct Judged {
     curve: Vec<EpochReport>,
 }
 
+/// Held-out sessions read and scored at a time: the gate's points are
+/// kept, the sessions are not.
+const JUDGE_CHUNK: usize = 256;
+
+/// Fits on `train` (given up: a run holds its training sessions once, and
+/// not while it scores), then scores candidate and production on the
+/// `compared` sessions, read from the store a chunk at a time.
 fn fit_and_judge(
-    train: &[Session],
-    compared: &[Session],
+    train: Vec<Session>,
+    store: &SessionStore,
+    compared: &[SessionEntry],
     fit_cfg: &FitConfig,
     registry: &Registry,
     production: Option<&str>,
     rule: &GateRule,
 ) -> Result<Judged, TrainError> {
     let mut curve = Vec::new();
-    let (_, bytes) = predict::fit(train, fit_cfg, &mut |p| {
+    let (_, bytes) = predict::fit_owned(train, fit_cfg, &mut |p| {
         if let predict::Progress::Epoch(e) = p {
             curve.push(e.clone());
         }
     })?;
     let (_, rt) = Runtime::load(&bytes)?;
-    let cand = predict::evaluate(&rt, compared)?;
-    let prod = match production {
-        Some(v) => {
-            let (_, prt) = Runtime::load(&registry.get(v)?)?;
-            Some((v, predict::evaluate(&prt, compared)?))
-        }
+    let prt = match production {
+        Some(v) => Some((v, Runtime::load(&registry.get(v)?)?.1)),
         None => None,
     };
+    let (mut cand, mut prod) = (Vec::new(), Vec::new());
+    for (k, chunk) in compared.chunks(JUDGE_CHUNK).enumerate() {
+        let sessions = read_sessions(store, chunk)?;
+        // Points are told apart by session index: number them in the
+        // whole list, not the chunk.
+        let offset = |mut e: predict::Evaluated| {
+            e.session += k * JUDGE_CHUNK;
+            e
+        };
+        cand.extend(predict::evaluate(&rt, &sessions)?.into_iter().map(offset));
+        if let Some((_, prt)) = &prt {
+            prod.extend(predict::evaluate(prt, &sessions)?.into_iter().map(offset));
+        }
+    }
+    let prod = prt.map(|(v, _)| (v, prod));
     let (candidate, production, test) = gate::paired(
         (&fit_cfg.version, &cand),
         prod.as_ref().map(|(v, e)| (*v, e.as_slice())),

@@ -4,8 +4,9 @@
 //! session, hold out, fit, evaluate candidate, register), and prints the
 //! process's resident memory before and at its peak (Linux /proc).
 //!
-//! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs] [window]`
-//! (`window` > 0: train on the most recent that many, `[train] window_sessions`).
+//! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs] [window] [store dir]`
+//! (`window` > 0: train on the most recent that many, `[train] window_sessions`;
+//! a store dir that already holds sessions is trained on as it is).
 
 use std::time::Instant;
 
@@ -39,8 +40,13 @@ fn main() {
     let epochs: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(60);
     let window: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(0);
     let dir = tempfile::tempdir().expect("temp dir");
-    let data = dir.path().join("fleet");
-    {
+    // A kept store (fifth argument) is filled once and reused: simulating
+    // 20,000 visits takes longer than training on them.
+    let data = args
+        .get(4)
+        .map_or_else(|| dir.path().join("fleet"), std::path::PathBuf::from);
+    let filled = data.join("sessions.redb").exists();
+    if !filled {
         let store = SessionStore::open(&data).expect("store");
         for (k, name) in ["store-a", "store-b", "store-c"].iter().enumerate() {
             let layout = StoreLayout::load(

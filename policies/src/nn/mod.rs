@@ -36,7 +36,9 @@ pub use adam::Adam;
 pub use arch::{Arch, Forward, Net, NetConfig};
 pub use layers::{Activation, Dense};
 pub use tensor::argmax;
-pub use train::{Dataset, EpochReport, TrainConfig, TrainReport, train, train_step};
+pub use train::{
+    Dataset, EpochReport, Samples, TrainConfig, TrainReport, train, train_on, train_step,
+};
 
 /// Everything that can go wrong building, training or running a net.
 #[derive(Debug, thiserror::Error, PartialEq)]

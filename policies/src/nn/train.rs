@@ -44,16 +44,67 @@ impl Dataset {
     pub fn is_empty(&self) -> bool {
         self.y.is_empty()
     }
+}
 
-    fn gather(&self, idx: &[usize], x: &mut Vec<f32>, y: &mut Vec<u32>) {
+/// Where training samples come from. A dense [`Dataset`] holds every
+/// input; a learner with hundreds of thousands of decision points keeps
+/// them in a compact form instead (each history step stored once, not
+/// once per point that sees it) and writes a mini-batch's rows on demand.
+pub trait Samples {
+    /// Samples.
+    fn len(&self) -> usize;
+    /// No samples.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// History steps per sample.
+    fn steps(&self) -> usize;
+    /// Width of one step's vector.
+    fn dim(&self) -> usize;
+    /// Class of each sample.
+    fn labels(&self) -> &[u32];
+    /// The group of each sample, or empty ([`Dataset::groups`]).
+    fn groups(&self) -> &[usize];
+    /// Writes the inputs of samples `idx`, in that order, as
+    /// `idx.len() x steps x dim` row-major into `x` (cleared first).
+    fn inputs(&self, idx: &[usize], x: &mut Vec<f32>);
+    /// The inputs are as wide as `len x steps x dim` and finite.
+    fn check(&self) -> Result<(), NnError>;
+}
+
+impl Samples for Dataset {
+    fn len(&self) -> usize {
+        self.y.len()
+    }
+    fn steps(&self) -> usize {
+        self.steps
+    }
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn labels(&self) -> &[u32] {
+        &self.y
+    }
+    fn groups(&self) -> &[usize] {
+        &self.groups
+    }
+    fn inputs(&self, idx: &[usize], x: &mut Vec<f32>) {
         let w = self.steps * self.dim;
         x.clear();
-        y.clear();
         for &i in idx {
             x.extend_from_slice(&self.x[i * w..(i + 1) * w]);
-            y.push(self.y[i]);
         }
     }
+    fn check(&self) -> Result<(), NnError> {
+        super::arch::check_input(&self.x, self.len(), self.steps, self.dim)
+    }
+}
+
+fn gather(data: &dyn Samples, idx: &[usize], x: &mut Vec<f32>, y: &mut Vec<u32>) {
+    data.inputs(idx, x);
+    let labels = data.labels();
+    y.clear();
+    y.extend(idx.iter().map(|&i| labels[i]));
 }
 
 /// Mini-batch training with early stopping on the validation loss.
@@ -139,16 +190,23 @@ pub fn train(
     cfg: &TrainConfig,
     progress: &mut dyn FnMut(&EpochReport),
 ) -> Result<TrainReport, NnError> {
+    train_on(net, data, cfg, progress)
+}
+
+/// [`train`] on any [`Samples`]: the same seeded split, order and steps,
+/// so the same samples give the same weights whatever holds them.
+pub fn train_on(
+    net: &mut Net,
+    data: &dyn Samples,
+    cfg: &TrainConfig,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> Result<TrainReport, NnError> {
     check_config(cfg)?;
     check_dataset(net, data)?;
     let n = data.len();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let n_val = (n as f64 * cfg.val_share as f64).floor() as usize;
-    let groups = if cfg.val_by_group {
-        &data.groups[..]
-    } else {
-        &[]
-    };
+    let groups = if cfg.val_by_group { data.groups() } else { &[] };
     let (order, n_val) = validation_order(n, groups, n_val, &mut rng);
     let (val_idx, train_idx) = order.split_at(n_val.min(order.len()));
     if train_idx.is_empty() {
@@ -173,7 +231,7 @@ pub fn train(
         train_idx.shuffle(&mut rng);
         let mut total = 0.0f64;
         for chunk in train_idx.chunks(cfg.batch) {
-            data.gather(chunk, &mut xb, &mut yb);
+            gather(data, chunk, &mut xb, &mut yb);
             let loss = step_unchecked(net, &mut adam, &xb, &yb, chunk.len());
             if !loss.is_finite() {
                 return Err(NnError::Diverged { epoch });
@@ -272,11 +330,11 @@ fn step_unchecked(net: &mut Net, adam: &mut Adam, x: &[f32], y: &[u32], batch: u
 }
 
 /// Mean loss and accuracy over the samples `idx`, in chunks of `batch`.
-fn evaluate(net: &Net, data: &Dataset, idx: &[usize], batch: usize) -> (f32, f32) {
+fn evaluate(net: &Net, data: &dyn Samples, idx: &[usize], batch: usize) -> (f32, f32) {
     let (mut xb, mut yb) = (Vec::new(), Vec::new());
     let (mut loss, mut hits) = (0.0f64, 0usize);
     for chunk in idx.chunks(batch) {
-        data.gather(chunk, &mut xb, &mut yb);
+        gather(data, chunk, &mut xb, &mut yb);
         let tape = Tape::forward(net, &xb, chunk.len());
         loss += tape.loss(&yb, net.classes) * chunk.len() as f64;
         hits += tape
@@ -322,24 +380,28 @@ fn check_labels(net: &Net, y: &[u32], batch: usize) -> Result<(), NnError> {
     }
 }
 
-fn check_dataset(net: &Net, data: &Dataset) -> Result<(), NnError> {
+fn check_dataset(net: &Net, data: &dyn Samples) -> Result<(), NnError> {
     net.validate()?;
     if data.is_empty() {
         return Err(NnError::Empty);
     }
-    if data.steps != net.steps || data.dim != net.input_dim {
+    if data.steps() != net.steps || data.dim() != net.input_dim {
         return Err(NnError::Config(format!(
             "data has {} steps of {} dims, the net takes {} of {}",
-            data.steps, data.dim, net.steps, net.input_dim
+            data.steps(),
+            data.dim(),
+            net.steps,
+            net.input_dim
         )));
     }
-    net.check_input(&data.x, data.len())?;
-    if !data.groups.is_empty() && data.groups.len() != data.len() {
+    data.check()?;
+    let groups = data.groups();
+    if !groups.is_empty() && groups.len() != data.len() {
         return Err(NnError::Shape {
             what: "groups",
             expected: data.len(),
-            got: data.groups.len(),
+            got: groups.len(),
         });
     }
-    check_labels(net, &data.y, data.len())
+    check_labels(net, data.labels(), data.len())
 }

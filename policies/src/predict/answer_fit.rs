@@ -26,7 +26,7 @@ pub(super) fn answer_stage(
     sessions: &[Session],
     ex: &Examples,
     model: &Model,
-    x: &[f32],
+    rows: &super::rows::StepRows,
     val_idx: &[usize],
 ) -> Result<(Option<AnswerModel>, BTreeMap<String, f64>), PredictError> {
     let mut report = BTreeMap::new();
@@ -71,14 +71,15 @@ pub(super) fn answer_stage(
         .map(|c| c.centroid.as_slice())
         .collect();
     let rt = Runtime::from_model(model.clone())?;
-    let width = model.steps() * model.encoder.dim();
+    let mut row = vec![0f32; rows.width()];
     // What a class says: its cluster, or (MAX) no words.
     let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
     let held_pairs: Vec<&(usize, &str, u32)> =
         pairs.iter().filter(|(n, _, _)| held.contains(n)).collect();
     let mut core = Vec::with_capacity(held_pairs.len());
     for &&(n, _, _) in &held_pairs {
-        core.push(rt.probabilities(&x[n * width..(n + 1) * width])?.0);
+        rows.row(n, &mut row);
+        core.push(rt.probabilities(&row)?.0);
     }
     // The scorers tried: the naive Bayes at each damping, the retrieval.
     let scorers: Vec<(Expert, f32)> = DAMPINGS

@@ -15,8 +15,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::StepInput;
-use super::memory::{Memory, Said};
 use super::model::{Core, Golden, KnnResponse, Model};
+use super::rows::StepRows;
 use super::space::{
     FormationKey, ProductWording, SourceRef, SpeechCluster, Wording, target_formation,
 };
@@ -26,7 +26,7 @@ use crate::actions::{
 };
 use crate::bayes::{NaiveBayes, NbConfig};
 use crate::knn::KdTree;
-use crate::nn::{self, Arch, EpochReport, Net, NetConfig};
+use crate::nn::{self, Arch, EpochReport, Net, NetConfig, Samples};
 use crate::text::typical::{Vocabulary, wording, wording_in};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
@@ -97,22 +97,23 @@ pub fn history_inputs<'a>(
     steps: &[Step],
     dp: &DecisionPoint,
 ) -> [StepInput<'a>; HISTORY] {
-    dp.history.map(|h| match h {
-        None => StepInput::Pad,
-        Some(k) => {
-            let st = steps[k];
-            match st.kind {
-                StepKind::Action(i) => StepInput::Action {
-                    side: st.side,
-                    action: &session.actions[i],
-                },
-                StepKind::Yield { after } => StepInput::Yield {
-                    side: st.side,
-                    after: after.map(|i| &session.actions[i]),
-                },
-            }
-        }
-    })
+    dp.history
+        .map(|h| h.map_or(StepInput::Pad, |k| step_input(session, steps, k)))
+}
+
+/// What step `k` of a session's step list is, for the encoder.
+pub(super) fn step_input<'a>(session: &'a Session, steps: &[Step], k: usize) -> StepInput<'a> {
+    let st = steps[k];
+    match st.kind {
+        StepKind::Action(i) => StepInput::Action {
+            side: st.side,
+            action: &session.actions[i],
+        },
+        StepKind::Yield { after } => StepInput::Yield {
+            side: st.side,
+            after: after.map(|i| &session.actions[i]),
+        },
+    }
 }
 
 /// The first action index after the history a decision point may
@@ -161,6 +162,19 @@ pub fn fit(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Manifest, Vec<u8>), PredictError> {
     let sessions: Vec<Session> = sessions.iter().map(Session::without_truth).collect();
+    fit_owned(sessions, cfg, progress)
+}
+
+/// [`fit`] on sessions the caller gives up: their truth is dropped in
+/// place rather than in a copy, so a learner holds its sessions once.
+pub fn fit_owned(
+    mut sessions: Vec<Session>,
+    cfg: &FitConfig,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Manifest, Vec<u8>), PredictError> {
+    for a in sessions.iter_mut().flat_map(|s| s.actions.iter_mut()) {
+        a.truth = None;
+    }
     if sessions.is_empty() {
         return Err(PredictError::NoData("no sessions".into()));
     }
@@ -170,10 +184,10 @@ pub fn fit(
     progress(Progress::Stage("building decision points"));
     let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
     let steps = cfg.predictor.steps();
-    let x = encode(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
+    let rows = StepRows::build(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
     progress(Progress::Stage("training the predictor"));
     let (core, metrics, val_idx) =
-        train(&sessions, cfg, &ex, &abs.encoder, &x, &mut rng, progress)?;
+        train(&sessions, cfg, &ex, &abs.encoder, &rows, &mut rng, progress)?;
     let mut model = Model {
         predictor: cfg.predictor,
         yields: cfg.yields,
@@ -188,12 +202,12 @@ pub fn fit(
     let mut metrics = metrics;
     progress(Progress::Stage("fitting the answer model"));
     let (answer, answer_report) =
-        super::answer_fit::answer_stage(&sessions, &ex, &model, &x, &val_idx)?;
+        super::answer_fit::answer_stage(&sessions, &ex, &model, &rows, &val_idx)?;
     model.answer = answer;
     super::answer_fit::answer_wordings(&sessions, &ex, &mut model, &cfg.vocabulary);
     metrics.extend(answer_report);
     metrics.extend(abs.report);
-    bundle(&sessions, cfg, model, &x, ex.examples.len(), metrics)
+    bundle(&sessions, cfg, model, &rows, ex.examples.len(), metrics)
 }
 
 /// What the abstraction stage makes of the records.
@@ -391,46 +405,6 @@ fn examples(
     })
 }
 
-/// Stage 3: the last `steps` history steps of every example as joint state
-/// vectors, row-major `[example][step][dim]`, with the session memory (the
-/// clusters the clerk said before the decision point) in the last step.
-fn encode(
-    sessions: &[Session],
-    ex: &Examples,
-    encoder: &Encoder,
-    steps: usize,
-    cluster_of: &BTreeMap<(usize, usize), u32>,
-) -> Vec<f32> {
-    let dim = encoder.dim();
-    let mut x = vec![0f32; ex.examples.len() * steps * dim];
-    let mut buf = vec![0f32; dim];
-    let said: Vec<Vec<Option<Said>>> = sessions
-        .iter()
-        .enumerate()
-        .map(|(si, s)| {
-            (0..s.actions.len())
-                .map(|ai| {
-                    let c = cluster_of.get(&(si, ai))?;
-                    Some((*c, target_formation(s, ai).target))
-                })
-                .collect()
-        })
-        .collect();
-    for (n, e) in ex.examples.iter().enumerate() {
-        let (st, _) = &ex.sets[e.session];
-        let inputs = history_inputs(&sessions[e.session], st, &e.dp);
-        let memory = Memory::before(&said[e.session], memory_horizon(st, &e.dp));
-        for (k, inp) in inputs[HISTORY - steps..].iter().enumerate() {
-            encoder.encode(*inp, &mut buf);
-            if k + 1 == steps {
-                encoder.encode_memory(memory.clusters(), &mut buf);
-            }
-            x[(n * steps + k) * dim..(n * steps + k + 1) * dim].copy_from_slice(&buf);
-        }
-    }
-    x
-}
-
 /// Part of stage 2: each cluster's wording as an answer and after a
 /// yield (see [`wording_in`]), the same at each product, its typical
 /// checked against the catalog's vocabulary, and whether it is a fact
@@ -586,7 +560,7 @@ fn train(
     cfg: &FitConfig,
     ex: &Examples,
     encoder: &Encoder,
-    x: &[f32],
+    rows: &StepRows,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Trained, PredictError> {
@@ -599,7 +573,13 @@ fn train(
         PredictorKind::Nb1 | PredictorKind::Nb3 => {
             let mut nb = cfg.nb.clone();
             nb.groups = groups(encoder, steps);
-            Core::Bayes(NaiveBayes::fit(x, steps * dim, &ex.labels, classes, &nb)?)
+            Core::Bayes(NaiveBayes::fit(
+                &rows.dense(),
+                steps * dim,
+                &ex.labels,
+                classes,
+                &nb,
+            )?)
         }
         PredictorKind::Dnn1 | PredictorKind::Dnn3 | PredictorKind::Dnn3Am => {
             let arch = match cfg.predictor {
@@ -608,17 +588,11 @@ fn train(
                 _ => Arch::Dnn3Am,
             };
             let mut net = Net::new(arch, dim, steps, classes, &cfg.net, rng)?;
-            let data = nn::Dataset {
-                x: x.to_vec(),
-                y: ex.labels.clone(),
-                steps,
-                dim,
-                // Validation by visit: see `nn::Dataset::groups`.
-                groups: ex.examples.iter().map(|e| e.session).collect(),
-            };
             let mut tc = cfg.train.clone();
             tc.seed = cfg.seed;
-            let report = nn::train(&mut net, &data, &tc, &mut |r| progress(Progress::Epoch(r)))?;
+            // The rows are written batch by batch from the compact steps,
+            // validated by visit (see `nn::Dataset::groups`).
+            let report = nn::train_on(&mut net, rows, &tc, &mut |r| progress(Progress::Epoch(r)))?;
             metrics.insert("epochs".into(), report.epochs.len() as f64);
             metrics.insert("best_epoch".into(), report.best_epoch as f64);
             let best = report.epochs.iter().find(|e| e.epoch == report.best_epoch);
@@ -635,7 +609,7 @@ fn train(
                 .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
                 .collect();
             Core::Knn {
-                tree: KdTree::build(x, dim),
+                tree: KdTree::build(&rows.dense(), dim),
                 responses,
             }
         }
@@ -645,7 +619,12 @@ fn train(
                 .iter()
                 .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
                 .collect();
-            Core::Retrieval(super::Retrieval::fit(x, dim, encoder, responses))
+            Core::Retrieval(super::Retrieval::fit(
+                &rows.dense(),
+                dim,
+                encoder,
+                responses,
+            ))
         }
     };
     Ok((core, metrics, val_idx))
@@ -656,12 +635,11 @@ fn bundle(
     sessions: &[Session],
     cfg: &FitConfig,
     mut model: Model,
-    x: &[f32],
+    rows: &StepRows,
     decision_points: usize,
     mut metrics: BTreeMap<String, f64>,
 ) -> Result<(Manifest, Vec<u8>), PredictError> {
-    let width = model.steps() * model.encoder.dim();
-    model.golden = golden(&model, x, width)?;
+    model.golden = golden(&model, rows)?;
     let mut stores: Vec<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
     stores.sort();
     stores.dedup();
@@ -746,16 +724,17 @@ fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnRespons
 
 /// Up to eight training inputs with the probabilities this build's runtime
 /// gives them; the edge checks its runtime against them on load.
-fn golden(model: &Model, x: &[f32], width: usize) -> Result<Vec<Golden>, PredictError> {
+fn golden(model: &Model, rows: &StepRows) -> Result<Vec<Golden>, PredictError> {
     if matches!(model.core, Core::Knn { .. } | Core::Retrieval(_)) {
         return Ok(Vec::new());
     }
     let rt = Runtime::from_model(model.clone())?;
-    let n = x.len() / width.max(1);
+    let n = rows.len();
     let pick: Vec<usize> = (0..8.min(n)).map(|k| k * n / 8.min(n).max(1)).collect();
     pick.into_iter()
         .map(|i| {
-            let xi = x[i * width..(i + 1) * width].to_vec();
+            let mut xi = vec![0f32; rows.width()];
+            rows.row(i, &mut xi);
             let (probs, _) = rt.probabilities(&xi)?;
             Ok(Golden { x: xi, probs })
         })

@@ -13,13 +13,14 @@ mod fit;
 mod memory;
 mod model;
 mod retrieval;
+mod rows;
 mod runtime;
 mod space;
 
 pub use answer_retrieval::AnswerRetrieval;
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
-pub use fit::{FitConfig, Progress, fit, history_inputs, memory_horizon, training_set};
+pub use fit::{FitConfig, Progress, fit, fit_owned, history_inputs, memory_horizon, training_set};
 pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use retrieval::Retrieval;
