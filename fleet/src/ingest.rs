@@ -267,6 +267,8 @@ async fn handle_batch(
     }
     let st = Arc::clone(store);
     let written = tokio::task::spawn_blocking(move || st.put_batch(&items)).await;
+    // A due checkpoint flushes after this batch's replies, off their path.
+    let _checkpoint = CheckpointAfter(Arc::clone(store));
     let outcomes = match written {
         Ok(Ok(o)) => o,
         Ok(Err(e)) => return fail_all(accepted, events, e.to_string()).await,
@@ -296,6 +298,27 @@ async fn handle_batch(
                 let _ = events.send(IngestEvent::Conflict { key, reason });
             }
         }
+    }
+}
+
+/// Starts a due checkpoint when dropped, on a blocking thread: at the
+/// end of a batch, whichever way it ends.
+struct CheckpointAfter(Arc<SessionStore>);
+
+impl Drop for CheckpointAfter {
+    fn drop(&mut self) {
+        // Without a runtime (shutting down) the store's own close checkpoints.
+        let Ok(rt) = tokio::runtime::Handle::try_current() else {
+            return;
+        };
+        let st = Arc::clone(&self.0);
+        rt.spawn_blocking(move || {
+            if let Err(e) = st.checkpoint_if_due() {
+                tracing::warn!(
+                    "session store checkpoint failed (the journal keeps the records): {e}"
+                );
+            }
+        });
     }
 }
 

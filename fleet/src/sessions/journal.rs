@@ -55,6 +55,24 @@ pub(super) struct Journal {
     /// Their folders and every folder above them up to the sessions root.
     dirs: BTreeSet<PathBuf>,
     since: Instant,
+    /// A checkpoint is flushing outside the writers' lock (see
+    /// [`Self::take_pending`]): no other starts meanwhile.
+    flushing: bool,
+}
+
+/// The files and folders a checkpoint flushes outside the writers' lock.
+pub(super) struct Pending {
+    files: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
+}
+
+impl Pending {
+    /// Fsyncs them; returns how many files.
+    pub(super) fn flush(&self) -> io::Result<usize> {
+        flush_all(&self.files)?;
+        flush_all(&self.dirs)?;
+        Ok(self.files.len())
+    }
 }
 
 impl Journal {
@@ -76,6 +94,7 @@ impl Journal {
             files: Vec::new(),
             dirs: BTreeSet::new(),
             since: Instant::now(),
+            flushing: false,
         })
     }
 
@@ -112,32 +131,55 @@ impl Journal {
     /// True when the files written since the last checkpoint should be
     /// flushed now.
     pub(super) fn due(&self) -> bool {
-        !self.files.is_empty()
+        !self.flushing
+            && !self.files.is_empty()
             && (self.since.elapsed() >= CHECKPOINT_AFTER || self.len >= CHECKPOINT_BYTES)
     }
 
-    /// Flushes every file and folder written since the last checkpoint.
-    /// The caller then makes the index durable and calls [`Self::clear`].
-    pub(super) fn flush_files(&mut self) -> io::Result<usize> {
-        let files = std::mem::take(&mut self.files);
-        let dirs: Vec<PathBuf> = std::mem::take(&mut self.dirs).into_iter().collect();
-        flush_all(&files)?;
-        flush_all(&dirs)?;
-        Ok(files.len())
+    /// The files and folders written since the last checkpoint, to be
+    /// flushed without the lock: the journal keeps every frame (and the
+    /// batches that arrive meanwhile append theirs) until
+    /// [`Self::finish`]. `None` while another checkpoint is flushing.
+    pub(super) fn take_pending(&mut self) -> Option<Pending> {
+        if self.flushing {
+            return None;
+        }
+        self.flushing = true;
+        Some(self.take())
     }
 
-    /// Empties the journal once everything it held is flushed elsewhere.
-    pub(super) fn clear(&mut self) -> io::Result<()> {
-        self.file.set_len(0)?;
-        self.file.sync_all()?;
-        self.len = 0;
+    fn take(&mut self) -> Pending {
+        Pending {
+            files: std::mem::take(&mut self.files),
+            dirs: std::mem::take(&mut self.dirs).into_iter().collect(),
+        }
+    }
+
+    /// Ends a checkpoint, under the lock again: flushes what the batches
+    /// written during the first flush left (a few files), then empties
+    /// the journal, whose every frame now has its file on disk. `index`
+    /// makes the index durable before the journal goes. Returns the
+    /// files flushed here.
+    pub(super) fn finish(&mut self, index: impl FnOnce() -> io::Result<()>) -> io::Result<usize> {
+        self.flushing = false;
+        let late = self.take().flush()?;
+        index()?;
+        if self.len > 0 {
+            self.file.set_len(0)?;
+            self.file.sync_all()?;
+            self.len = 0;
+        }
         self.since = Instant::now();
-        Ok(())
+        Ok(late)
     }
 
-    /// Bytes in the journal now.
-    pub(super) fn len(&self) -> u64 {
-        self.len
+    /// A checkpoint that failed between [`Self::take_pending`] and
+    /// [`Self::finish`]: its files go back on the list (the journal still
+    /// holds them), so the next one flushes them again.
+    pub(super) fn abandon(&mut self, p: Pending) {
+        self.flushing = false;
+        self.files.extend(p.files);
+        self.dirs.extend(p.dirs);
     }
 
     pub(super) fn path(&self) -> &Path {
@@ -276,7 +318,7 @@ mod tests {
         j.append(vec![entry(1), entry(2)]).unwrap();
         j.append(vec![entry(3)]).unwrap();
         let whole = std::fs::read(&jpath).unwrap();
-        assert_eq!(whole.len() as u64, j.len());
+        assert_eq!(whole.len() as u64, j.len);
         drop(j);
         // A third frame cut in the middle, as a crash during append leaves it.
         let mut torn = whole.clone();

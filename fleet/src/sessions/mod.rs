@@ -321,29 +321,55 @@ impl SessionStore {
             journal.written(&self.root, path);
         }
         self.index.apply(&put, &[], false)?;
-        if journal.due() {
-            self.checkpoint_locked(&mut journal)?;
-        }
         Ok(outcomes)
+    }
+
+    /// Checkpoints when one is due (every [`journal::CHECKPOINT_AFTER`],
+    /// or past [`journal::CHECKPOINT_BYTES`] of journal); `None` when
+    /// none was. Ingest calls it after a batch's replies are sent, so no
+    /// acknowledgement waits for the flush.
+    pub fn checkpoint_if_due(&self) -> Result<Option<usize>, StoreError> {
+        let due = self.write.lock().unwrap_or_else(|p| p.into_inner()).due();
+        if due {
+            self.checkpoint().map(Some)
+        } else {
+            Ok(None)
+        }
     }
 
     /// Flushes every session file, folder and index entry written since
     /// the last checkpoint, then empties the journal; returns how many
-    /// files it flushed. Batches call it on their own (see [`journal`]);
-    /// a clean shutdown or a benchmark may call it to leave no journal.
+    /// files it flushed. The flush runs outside the writers' lock, so
+    /// batches keep being journaled and acknowledged meanwhile; the
+    /// journal is emptied only once every file it holds a frame of is on
+    /// disk (the few written during the flush are flushed under the lock
+    /// at the end). A clean shutdown or a benchmark may call it to leave
+    /// no journal; a second caller while one flushes returns 0.
     pub fn checkpoint(&self) -> Result<usize, StoreError> {
-        let mut journal = self.write.lock().unwrap_or_else(|p| p.into_inner());
-        self.checkpoint_locked(&mut journal)
-    }
-
-    fn checkpoint_locked(&self, journal: &mut journal::Journal) -> Result<usize, StoreError> {
+        let lock = || self.write.lock().unwrap_or_else(|p| p.into_inner());
+        let Some(pending) = lock().take_pending() else {
+            return Ok(0);
+        };
+        let first = pending
+            .flush()
+            .map_err(io_at(&self.root))
+            .and_then(|n| self.index.apply(&[], &[], true).map(|()| n));
+        let mut journal = lock();
+        let n = match first {
+            Ok(n) => n,
+            Err(e) => {
+                journal.abandon(pending);
+                return Err(e);
+            }
+        };
         let jpath = journal.path().to_owned();
-        let n = journal.flush_files().map_err(io_at(&self.root))?;
-        self.index.apply(&[], &[], true)?;
-        if journal.len() > 0 {
-            journal.clear().map_err(io_at(&jpath))?;
-        }
-        Ok(n)
+        let index = || {
+            self.index
+                .apply(&[], &[], true)
+                .map_err(|e| std::io::Error::other(e.to_string()))
+        };
+        let late = journal.finish(index).map_err(io_at(&jpath))?;
+        Ok(n + late)
     }
 
     /// Writes a conflicting record beside the others of its kind, named by
@@ -381,6 +407,7 @@ impl SessionStore {
             session: session.clone(),
         };
         let mut out = self.put_batch(std::slice::from_ref(&item))?;
+        self.checkpoint_if_due()?;
         Ok(out.pop().unwrap_or(PutOutcome::Duplicate))
     }
 

@@ -287,3 +287,34 @@ fn a_checkpoint_empties_the_journal_and_a_clean_close_leaves_none() {
     assert_eq!(store.recovery().replayed, journal::Replayed::default());
     assert_eq!(store.len().unwrap(), 3);
 }
+
+#[test]
+fn a_batch_journaled_while_a_checkpoint_flushes_is_kept_and_flushed_before_the_journal_empties() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = SessionStore::open(dir.path()).unwrap();
+    store.put("r1", &rec(1)).unwrap();
+    let lock = || store.write.lock().unwrap();
+    let pending = lock().take_pending().expect("a checkpoint starts");
+    // The writers' lock is free while the checkpoint flushes: a batch
+    // goes through, and no second checkpoint starts.
+    let late = Incoming {
+        robot: "r1".into(),
+        session: rec(2),
+    };
+    assert!(matches!(
+        store.put_batch(&[late]).unwrap()[..],
+        [PutOutcome::Stored(_)]
+    ));
+    assert!(lock().take_pending().is_none());
+    assert_eq!(store.checkpoint().unwrap(), 0, "one checkpoint at a time");
+    assert_eq!(pending.flush().unwrap(), 1);
+    let journal = dir.path().join(JOURNAL);
+    assert!(std::fs::metadata(&journal).unwrap().len() > 0);
+    // Ending it flushes the late file too, then empties the journal.
+    assert_eq!(lock().finish(|| Ok(())).unwrap(), 1);
+    assert_eq!(std::fs::metadata(&journal).unwrap().len(), 0);
+    drop(store);
+    let store = SessionStore::open(dir.path()).unwrap();
+    assert_eq!(store.recovery().replayed, journal::Replayed::default());
+    assert_eq!(store.len().unwrap(), 2);
+}

@@ -99,7 +99,7 @@ impl KeywordModel {
             ngram_min: cfg.lsa.ngram_min,
             ngram_max: cfg.lsa.ngram_max,
         };
-        let terms: Vec<Vec<String>> = all.into_iter().map(|p| rake.terms_of(p)).collect();
+        let terms = all.into_iter().map(|p| rake.terms_of(p));
         let lsa = TextModel::fit_terms(terms, &cfg.lsa, rng)?;
         Ok(Self { rake, lsa })
     }

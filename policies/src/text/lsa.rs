@@ -39,6 +39,18 @@ pub struct TextConfig {
     /// Largest smaller side of the TF-IDF matrix for which `Dim::Share`
     /// computes the full spectrum (a dense Gram eigenproblem).
     pub share_exact_max: usize,
+    /// Most distinct documents the vocabulary and basis are fitted on;
+    /// above it, a seeded sample of this many (each with its count). The
+    /// SVD's dense factors are terms x dims and documents x dims in f64,
+    /// which at a fleet's 200,000 distinct utterances is gigabytes; 50,000
+    /// documents estimate a few hundred directions and the IDF well, and
+    /// every utterance is still embedded. 0: no bound.
+    #[serde(default = "default_max_docs")]
+    pub max_docs: usize,
+}
+
+fn default_max_docs() -> usize {
+    50_000
 }
 
 impl Default for TextConfig {
@@ -51,6 +63,7 @@ impl Default for TextConfig {
             oversample: 10,
             power_iters: 4,
             share_exact_max: 4000,
+            max_docs: default_max_docs(),
         }
     }
 }
@@ -73,25 +86,33 @@ impl TextModel {
     /// Fits on raw ASR utterances. Identical analysed utterances are
     /// collapsed with weights first (exact: see `Tfidf::matrix`).
     pub fn fit(docs: &[&str], cfg: &TextConfig, rng: &mut impl Rng) -> Result<Self, TextError> {
-        let terms: Vec<Vec<String>> = docs
+        let terms = docs
             .iter()
-            .map(|d| ngrams(&stems(d), cfg.ngram_min, cfg.ngram_max))
-            .collect();
+            .map(|d| ngrams(&stems(d), cfg.ngram_min, cfg.ngram_max));
         Self::fit_terms(terms, cfg, rng)
     }
 
     /// Fits on documents already turned into terms (the keyword model forms
     /// n-grams per keyword phrase, not across phrases).
     pub(crate) fn fit_terms(
-        docs: Vec<Vec<String>>,
+        docs: impl IntoIterator<Item = Vec<String>>,
         cfg: &TextConfig,
         rng: &mut impl Rng,
     ) -> Result<Self, TextError> {
         validate(cfg)?;
-        if docs.is_empty() {
+        let mut unique = collapse(docs);
+        if unique.is_empty() {
             return Err(TextError::NoDocuments);
         }
-        let unique = collapse(docs);
+        if cfg.max_docs > 0 && unique.len() > cfg.max_docs {
+            let mut keep = rand::seq::index::sample(rng, unique.len(), cfg.max_docs).into_vec();
+            keep.sort_unstable();
+            let mut all = std::mem::take(&mut unique).into_iter().enumerate();
+            unique = keep
+                .into_iter()
+                .filter_map(|k| all.find(|(i, _)| *i == k).map(|(_, d)| d))
+                .collect();
+        }
         let tfidf = Tfidf::fit(&unique, cfg.min_df)?;
         let a = tfidf.matrix(&unique);
         let rank_bound = a.nrows.min(a.ncols);
@@ -174,8 +195,9 @@ fn validate(cfg: &TextConfig) -> Result<(), TextError> {
     }
 }
 
-/// Distinct term lists with how often each occurs, in first-seen order.
-fn collapse(docs: Vec<Vec<String>>) -> Vec<(Vec<String>, f64)> {
+/// Distinct term lists with how often each occurs, in first-seen order;
+/// a repeat is counted and dropped as it comes.
+fn collapse(docs: impl IntoIterator<Item = Vec<String>>) -> Vec<(Vec<String>, f64)> {
     let mut index: HashMap<String, usize> = HashMap::new();
     let mut out: Vec<(Vec<String>, f64)> = Vec::new();
     for d in docs {
@@ -219,6 +241,25 @@ mod tests {
             dim,
             ..TextConfig::default()
         }
+    }
+
+    #[test]
+    fn a_corpus_over_the_bound_is_fitted_on_a_sample_of_it() {
+        let fit = |max_docs| {
+            let c = TextConfig {
+                max_docs,
+                ..cfg(Dim::Fixed(2))
+            };
+            TextModel::fit(DOCS, &c, &mut ChaCha8Rng::seed_from_u64(3)).unwrap()
+        };
+        // Six distinct documents: a bound of six changes nothing.
+        let all = fit(0);
+        assert_eq!(fit(6), all);
+        let sample = fit(3);
+        assert!(sample.vocabulary_len() < all.vocabulary_len());
+        assert_eq!(sample, fit(3), "the sample is seeded");
+        // Every document is still embedded, with the words the sample knows.
+        assert_eq!(sample.embed("this camera shoots video").len(), 2);
     }
 
     #[test]
