@@ -255,15 +255,27 @@ fn abstraction(
     let keywords = KeywordModel::fit(&all, &cfg.keywords, rng)?;
 
     progress(Progress::Stage("clustering clerk utterances"));
-    let vectors: Vec<Vec<f32>> = clerk
+    // One vector per distinct text (ASR text repeats a lot), shared by
+    // its occurrences: at a fleet's 200,000 utterances the vectors are
+    // the clustering's largest input.
+    let mut distinct: std::collections::HashMap<&str, usize> = Default::default();
+    let mut table: Vec<Vec<f32>> = Vec::new();
+    let of: Vec<usize> = clerk
         .iter()
-        .map(|t| {
-            let mut v = clerk_text.embed(t);
-            v.extend(keywords.vector(t));
-            v
+        .map(|&t| {
+            *distinct.entry(t).or_insert_with(|| {
+                let mut v = clerk_text.embed(t);
+                v.extend(keywords.vector(t));
+                table.push(v);
+                table.len() - 1
+            })
         })
         .collect();
+    drop(distinct);
+    let vectors: Vec<&[f32]> = of.iter().map(|&k| table[k].as_slice()).collect();
     let clustering = cluster_utterances(&clerk, &vectors, &cfg.cluster, rng)?;
+    drop(vectors);
+    drop(table);
     let clusters: Vec<SpeechCluster> = clustering
         .clusters
         .iter()
