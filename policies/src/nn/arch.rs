@@ -153,6 +153,16 @@ impl Net {
         }
     }
 
+    /// Rows the trunk runs on for `batch` samples: one per step for
+    /// DNN-3-AM (shared weights), one per sample otherwise.
+    pub(crate) fn trunk_rows(&self, batch: usize) -> usize {
+        if self.arch == Arch::Dnn3Am {
+            batch * self.steps
+        } else {
+            batch
+        }
+    }
+
     /// Checks that the layers chain (a deserialized net may not): every
     /// later indexing relies on it.
     pub fn validate(&self) -> Result<(), NnError> {

@@ -4,11 +4,16 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::dropout::{Dropout, Masks};
 use super::grads::Tape;
 use super::{Activation, Arch, Net, NetConfig};
 
 fn loss(net: &Net, x: &[f32], y: &[u32], batch: usize) -> f64 {
     Tape::forward(net, x, batch).loss(y, net.classes)
+}
+
+fn loss_masked(net: &Net, x: &[f32], y: &[u32], batch: usize, masks: &Masks) -> f64 {
+    Tape::forward_masked(net, x, batch, masks.clone()).loss(y, net.classes)
 }
 
 /// Compares analytic and central-difference gradients element by element;
@@ -18,6 +23,18 @@ fn check(arch: Arch, activation: Activation, eps: f32, seed: u64) -> usize {
 }
 
 fn check_with(arch: Arch, activation: Activation, eps: f32, seed: u64, with_last: bool) -> usize {
+    check_dropped(arch, activation, eps, seed, with_last, Dropout::NONE)
+}
+
+/// [`check_with`] under one fixed draw of dropout masks at `rates`.
+fn check_dropped(
+    arch: Arch,
+    activation: Activation,
+    eps: f32,
+    seed: u64,
+    with_last: bool,
+    rates: Dropout,
+) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (dim, steps, classes, batch) = (4, 3, 3, 5);
     let cfg = NetConfig {
@@ -37,7 +54,11 @@ fn check_with(arch: Arch, activation: Activation, eps: f32, seed: u64, with_last
     let y: Vec<u32> = (0..batch)
         .map(|_| rng.random_range(0..classes as u32))
         .collect();
-    let grads = Tape::forward(&net, &x, batch).backward(&net, &y);
+    let masks = Masks::draw(&net, batch, rates, &mut rng);
+    assert_eq!(masks.input.is_some(), rates.input > 0.0);
+    let loss =
+        |net: &Net, x: &[f32], y: &[u32], batch: usize| loss_masked(net, x, y, batch, &masks);
+    let grads = Tape::forward_masked(&net, &x, batch, masks.clone()).backward(&net, &y);
     let names = net.tensor_names();
     assert_eq!(grads.len(), names.len());
     let mut checked = 0;
@@ -119,4 +140,37 @@ fn dnn3_am_without_trunk_still_trains_attention() {
         "{numeric} {}",
         grads[0][1]
     );
+}
+
+#[test]
+fn gradients_under_dropout_match_finite_differences() {
+    let rates = Dropout {
+        input: 0.3,
+        hidden: 0.3,
+    };
+    for (k, arch) in [Arch::Dnn1, Arch::Dnn3, Arch::Dnn3Am]
+        .into_iter()
+        .enumerate()
+    {
+        let seed = 20 + 2 * k as u64;
+        assert!(check_dropped(arch, Activation::Tanh, 1e-2, seed, true, rates) > 50);
+        check_dropped(arch, Activation::Relu, 1e-3, seed + 1, true, rates);
+    }
+}
+
+#[test]
+fn dropout_changes_the_training_pass_only() {
+    let mut rng = ChaCha8Rng::seed_from_u64(30);
+    let cfg = NetConfig {
+        hidden: vec![8],
+        head_hidden: vec![8],
+        ..Default::default()
+    };
+    let net = Net::new(Arch::Dnn3Am, 6, 3, 4, &cfg, &mut rng).unwrap();
+    let x: Vec<f32> = (0..4 * 18).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let plain = Tape::forward(&net, &x, 4).probs().to_vec();
+    let masks = Masks::draw(&net, 4, Dropout::STANDARD, &mut rng);
+    let dropped = Tape::forward_masked(&net, &x, 4, masks).probs().to_vec();
+    assert_ne!(plain, dropped);
+    assert_eq!(net.forward(&x, 4).unwrap().probs, plain);
 }

@@ -9,6 +9,7 @@
 use std::borrow::Cow;
 
 use super::arch::{Arch, Net};
+use super::dropout::{self, Masks};
 use super::layers::Dense;
 use super::tensor::softmax_rows;
 
@@ -29,14 +30,23 @@ pub(crate) struct Tape<'a> {
     pooled: Option<Vec<f32>>,
     /// Outputs of the head layers; the last is the softmax.
     head_out: Vec<Vec<f32>>,
+    /// The dropout masks this pass applied (training only); `trunk_out`,
+    /// `head_out` and `input` hold the masked values.
+    masks: Masks,
 }
 
 impl<'a> Tape<'a> {
     /// Runs the net; callers have checked shapes (`Net::validate`,
     /// `Net::check_input`).
     pub(crate) fn forward(net: &Net, x: &'a [f32], batch: usize) -> Tape<'a> {
+        Tape::forward_masked(net, x, batch, Masks::default())
+    }
+
+    /// [`Tape::forward`] with dropout `masks` (drawn for this net and
+    /// batch by [`Masks::draw`]).
+    pub(crate) fn forward_masked(net: &Net, x: &'a [f32], batch: usize, masks: Masks) -> Tape<'a> {
         let (steps, dim) = (net.steps, net.input_dim);
-        let input = match net.arch {
+        let mut input = match net.arch {
             Arch::Dnn1 => Cow::Owned(
                 (0..batch)
                     .flat_map(|b| {
@@ -47,15 +57,15 @@ impl<'a> Tape<'a> {
             ),
             Arch::Dnn3 | Arch::Dnn3Am => Cow::Borrowed(x),
         };
-        let trunk_rows = if net.arch == Arch::Dnn3Am {
-            batch * steps
-        } else {
-            batch
-        };
+        if masks.input.is_some() {
+            dropout::apply(input.to_mut(), masks.input.as_ref());
+        }
+        let trunk_rows = net.trunk_rows(batch);
         let mut trunk_out: Vec<Vec<f32>> = Vec::with_capacity(net.trunk.len());
-        for layer in &net.trunk {
+        for (i, layer) in net.trunk.iter().enumerate() {
             let mut y = layer.forward(trunk_out.last().map_or(&input[..], |v| v), trunk_rows);
             net.activation.apply(&mut y);
+            dropout::apply(&mut y, masks.trunk.get(i).and_then(Option::as_ref));
             trunk_out.push(y);
         }
         let hidden: &[f32] = trunk_out.last().map_or(&input[..], |v| v);
@@ -96,6 +106,7 @@ impl<'a> Tape<'a> {
                 softmax_rows(&mut y, layer.output);
             } else {
                 net.activation.apply(&mut y);
+                dropout::apply(&mut y, masks.head.get(i).and_then(Option::as_ref));
             }
             head_out.push(y);
         }
@@ -108,7 +119,16 @@ impl<'a> Tape<'a> {
             alpha,
             pooled,
             head_out,
+            masks,
         }
+    }
+
+    fn trunk_mask(&self, i: usize) -> Option<&Vec<f32>> {
+        self.masks.trunk.get(i).and_then(Option::as_ref)
+    }
+
+    fn head_mask(&self, i: usize) -> Option<&Vec<f32>> {
+        self.masks.head.get(i).and_then(Option::as_ref)
     }
 
     pub(crate) fn probs(&self) -> &[f32] {
@@ -173,7 +193,7 @@ impl<'a> Tape<'a> {
             slots.put(k, dw, db);
             if let Some(mut dx) = dx {
                 if i > 0 {
-                    act.backward(&self.head_out[i - 1], &mut dx);
+                    act.backward_masked(&self.head_out[i - 1], self.head_mask(i - 1), &mut dx);
                 }
                 d = dx;
             }
@@ -231,7 +251,7 @@ impl<'a> Tape<'a> {
         }
 
         if let Some(last) = self.trunk_out.last() {
-            act.backward(last, &mut d);
+            act.backward_masked(last, self.trunk_mask(self.trunk_out.len() - 1), &mut d);
         }
         for (i, layer) in net.trunk.iter().enumerate().rev() {
             let x_in = if i == 0 {
@@ -243,7 +263,7 @@ impl<'a> Tape<'a> {
             let dx = layer.backward(x_in, &d, self.trunk_rows, &mut dw, &mut db, i > 0);
             slots.put(i, dw, db);
             if let Some(mut dx) = dx {
-                act.backward(&self.trunk_out[i - 1], &mut dx);
+                act.backward_masked(&self.trunk_out[i - 1], self.trunk_mask(i - 1), &mut dx);
                 d = dx;
             }
         }

@@ -38,6 +38,27 @@ impl Activation {
         }
     }
 
+    /// [`Activation::backward`] where the output `y` went through a dropout
+    /// `mask` (0 or `1 / (1 - p)`): `d` is the gradient w.r.t. the masked
+    /// output; the unmasked output is `y / mask` where kept.
+    pub(crate) fn backward_masked(self, y: &[f32], mask: Option<&Vec<f32>>, d: &mut [f32]) {
+        let Some(m) = mask else {
+            return self.backward(y, d);
+        };
+        for ((g, y), m) in d.iter_mut().zip(y).zip(m) {
+            *g = if *m == 0.0 {
+                0.0
+            } else {
+                let y = y / m;
+                let slope = match self {
+                    Activation::Relu => f32::from(u8::from(y > 0.0)),
+                    Activation::Tanh => 1.0 - y * y,
+                };
+                *g * m * slope
+            };
+        }
+    }
+
     pub(crate) fn onnx_op(self) -> &'static str {
         match self {
             Activation::Relu => "Relu",

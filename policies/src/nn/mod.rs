@@ -21,6 +21,7 @@
 
 mod adam;
 mod arch;
+mod dropout;
 mod grads;
 mod layers;
 pub mod onnx;
@@ -34,6 +35,7 @@ mod train_tests;
 
 pub use adam::Adam;
 pub use arch::{Arch, Forward, Net, NetConfig};
+pub use dropout::Dropout;
 pub use layers::{Activation, Dense};
 pub use tensor::argmax;
 pub use train::{Dataset, EpochReport, TrainConfig, TrainReport, train, train_step};

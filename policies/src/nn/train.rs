@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::NnError;
 use super::adam::Adam;
 use super::arch::Net;
+use super::dropout::{Dropout, Masks};
 use super::grads::Tape;
 use super::tensor::argmax;
 
@@ -77,10 +78,18 @@ pub struct TrainConfig {
     /// ([`Dataset::groups`]); off: single decision points, as before.
     #[serde(default = "yes")]
     pub val_by_group: bool,
+    /// What training drops (see [`Dropout`]); validation and inference
+    /// drop nothing.
+    #[serde(default = "standard_dropout")]
+    pub dropout: Dropout,
 }
 
 fn yes() -> bool {
     true
+}
+
+fn standard_dropout() -> Dropout {
+    Dropout::STANDARD
 }
 
 impl Default for TrainConfig {
@@ -93,6 +102,7 @@ impl Default for TrainConfig {
             val_share: 0.1,
             seed: 0,
             val_by_group: true,
+            dropout: Dropout::STANDARD,
         }
     }
 }
@@ -158,6 +168,9 @@ pub fn train(
         )));
     }
     let mut train_idx = train_idx.to_vec();
+    // The masks' own generator, so the split and the batch order do not
+    // depend on whether anything is dropped.
+    let mut drop_rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0xd50b_0a7e);
     let mut adam = Adam::new(net, cfg.lr);
     let (mut xb, mut yb) = (Vec::new(), Vec::new());
     let mut best: Option<(f32, usize, Net)> = None;
@@ -174,7 +187,12 @@ pub fn train(
         let mut total = 0.0f64;
         for chunk in train_idx.chunks(cfg.batch) {
             data.gather(chunk, &mut xb, &mut yb);
-            let loss = step_unchecked(net, &mut adam, &xb, &yb, chunk.len());
+            let masks = if cfg.dropout.is_active() {
+                Masks::draw(net, chunk.len(), cfg.dropout, &mut drop_rng)
+            } else {
+                Masks::default()
+            };
+            let loss = step_unchecked(net, &mut adam, &xb, &yb, chunk.len(), masks);
             if !loss.is_finite() {
                 return Err(NnError::Diverged { epoch });
             }
@@ -259,11 +277,18 @@ pub fn train_step(
     net.validate()?;
     net.check_input(x, batch)?;
     check_labels(net, y, batch)?;
-    Ok(step_unchecked(net, adam, x, y, batch))
+    Ok(step_unchecked(net, adam, x, y, batch, Masks::default()))
 }
 
-fn step_unchecked(net: &mut Net, adam: &mut Adam, x: &[f32], y: &[u32], batch: usize) -> f64 {
-    let tape = Tape::forward(net, x, batch);
+fn step_unchecked(
+    net: &mut Net,
+    adam: &mut Adam,
+    x: &[f32],
+    y: &[u32],
+    batch: usize,
+    masks: Masks,
+) -> f64 {
+    let tape = Tape::forward_masked(net, x, batch, masks);
     let loss = tape.loss(y, net.classes);
     tape.backward_into(net, y, &mut adam.grads);
     drop(tape);
@@ -295,12 +320,13 @@ fn check_config(cfg: &TrainConfig) -> Result<(), NnError> {
         && cfg.lr > 0.0
         && cfg.batch > 0
         && cfg.max_epochs > 0
-        && (0.0..1.0).contains(&cfg.val_share);
+        && (0.0..1.0).contains(&cfg.val_share)
+        && cfg.dropout.is_valid();
     if ok {
         Ok(())
     } else {
         Err(NnError::Config(format!(
-            "need lr > 0, batch > 0, max_epochs > 0, 0 <= val_share < 1; got {cfg:?}"
+            "need lr > 0, batch > 0, max_epochs > 0, 0 <= val_share < 1, dropout rates in [0, 1); got {cfg:?}"
         )))
     }
 }

@@ -82,6 +82,10 @@ fn quick() -> TrainConfig {
         patience: 8,
         val_share: 0.2,
         seed: 3,
+        // These tasks test what each architecture can learn; dropping a
+        // fifth of a 7-value input (3 of them the step's position, all
+        // attention can tell steps by) would test the toy's noise instead.
+        dropout: super::Dropout::NONE,
         ..TrainConfig::default()
     }
 }
@@ -419,5 +423,35 @@ fn validation_by_group_holds_out_whole_groups() {
     assert!(matches!(
         train(&mut net2, &data, &cfg, &mut |_| {}),
         Err(NnError::Shape { what: "groups", .. })
+    ));
+}
+
+#[test]
+fn dropout_training_is_seeded_and_still_learns() {
+    let data = first_step_task(800, 1);
+    let test = first_step_task(400, 2);
+    let cfg = TrainConfig {
+        dropout: super::Dropout {
+            input: 0.0,
+            hidden: 0.5,
+        },
+        ..quick()
+    };
+    let a = fit(Arch::Dnn3, &data, &cfg);
+    assert_eq!(a, fit(Arch::Dnn3, &data, &cfg));
+    assert_ne!(a, fit(Arch::Dnn3, &data, &quick()));
+    let (acc, _) = accuracy(&a, &test);
+    assert!(acc > 0.7, "DNN-3 with dropout scored {acc}");
+    let bad = TrainConfig {
+        dropout: super::Dropout {
+            input: 1.0,
+            hidden: 0.0,
+        },
+        ..quick()
+    };
+    let mut net = fit(Arch::Dnn3, &data, &quick());
+    assert!(matches!(
+        train(&mut net, &data, &bad, &mut |_| {}),
+        Err(NnError::Config(_))
     ));
 }
