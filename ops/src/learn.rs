@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args;
 use hri_policies::bayes::ScaleCriterion;
+use hri_policies::nn::Dropout;
 use hri_policies::predict::{FitConfig, PredictorKind, Progress};
 use hri_policies::text::Dim;
 use hri_shared::record::{self, Session, Source};
@@ -64,6 +65,11 @@ pub struct FitArgs {
     /// (the first way) rather than on whole held-out visits.
     #[arg(long)]
     pub val_by_point: bool,
+    /// Train the nets with dropout (0.2 of the inputs, 0.5 of the hidden
+    /// units). Off by default: on table 3.1 (5 splits) it moved every net
+    /// by under a point and doubled the epochs.
+    #[arg(long)]
+    pub dropout: bool,
 }
 
 /// [`ScaleCriterion`] as a command-line choice.
@@ -84,6 +90,9 @@ impl FitArgs {
         cfg.seed = self.seed;
         cfg.version = self.version.clone();
         cfg.train.val_by_group = !self.val_by_point;
+        if self.dropout {
+            cfg.train.dropout = Dropout::STANDARD;
+        }
         cfg.nb.criterion = match self.nb_criterion {
             NbCriterion::ActRate => ScaleCriterion::ActRate,
             NbCriterion::Balanced => ScaleCriterion::Balanced,

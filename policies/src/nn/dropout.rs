@@ -3,13 +3,14 @@
 //! scaled by `1 / (1 - p)` so that inference, which drops nothing, sees
 //! the same expected activations (the exported graph is unchanged).
 //!
-//! Why the nets need it: a training set of a few hundred visits has a few
+//! Why it is here: a training set of a few hundred visits has a few
 //! thousand decision points over hundreds of classes, and DNN-3's input is
-//! three steps wide. Unregularized, the wider the input the sooner a net
-//! memorizes the training visits, and early stopping then halts it before
-//! it has learned the part of its input that generalizes; the history
-//! becomes a cost (DNN-3 and DNN-3-AM below DNN-1). Dropping inputs makes
-//! no one feature, or one step, a reliable key to a visit.
+//! three steps wide, so the first suspect for the 3-step nets not beating
+//! DNN-1 was that a wider input memorizes visits sooner. Measured on table
+//! 3.1 (5 splits by visit) the standard rates moved every net by under a
+//! point and doubled the epochs: the history is not noise the nets overfit,
+//! it is mostly redundant with the last step's session memory. So training
+//! drops nothing by default (`hri train --dropout` turns it on).
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};

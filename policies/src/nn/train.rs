@@ -79,8 +79,10 @@ pub struct TrainConfig {
     #[serde(default = "yes")]
     pub val_by_group: bool,
     /// What training drops (see [`Dropout`]); validation and inference
-    /// drop nothing.
-    #[serde(default = "standard_dropout")]
+    /// drop nothing. None by default: on table 3.1 over 5 splits by visit
+    /// the standard rates moved DNN-1, DNN-3 and DNN-3-AM by under a
+    /// point each (none of it significant) and doubled the epochs.
+    #[serde(default = "no_dropout")]
     pub dropout: Dropout,
 }
 
@@ -88,8 +90,8 @@ fn yes() -> bool {
     true
 }
 
-fn standard_dropout() -> Dropout {
-    Dropout::STANDARD
+fn no_dropout() -> Dropout {
+    Dropout::NONE
 }
 
 impl Default for TrainConfig {
@@ -102,7 +104,7 @@ impl Default for TrainConfig {
             val_share: 0.1,
             seed: 0,
             val_by_group: true,
-            dropout: Dropout::STANDARD,
+            dropout: Dropout::NONE,
         }
     }
 }
