@@ -19,6 +19,7 @@
 
 mod adam;
 mod arch;
+mod dropout;
 mod grads;
 mod layers;
 pub mod onnx;
@@ -32,6 +33,7 @@ mod train_tests;
 
 pub use adam::Adam;
 pub use arch::{Arch, Forward, Net, NetConfig};
+pub use dropout::Dropout;
 pub use layers::{Activation, Dense};
 pub use tensor::argmax;
 pub use train::{
