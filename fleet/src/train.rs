@@ -192,8 +192,10 @@ pub struct RunRecord {
 /// Format 2 added `data.available`, `data.trained_on`, the gate's
 /// settings and `gate`, and renamed the scores' `exact`/`accuracy` to
 /// `agreeing`/`agreement` (read under either name); format 3 added
-/// `training_curve`.
-pub const RUN_RECORD_FORMAT: u32 = 3;
+/// `training_curve`; format 4 added to `parameters.fit` the text models'
+/// document cap (`max_docs`) and the nets' `train.dropout` (read with
+/// their defaults when absent, which is what earlier formats trained with).
+pub const RUN_RECORD_FORMAT: u32 = 4;
 
 fn format_1() -> u32 {
     1
