@@ -176,14 +176,22 @@ fn learner_and_edge_metrics_count_what_happened() {
             std::fs::read_to_string(d.join("edge.log")).unwrap_or_default()
         )
     };
-    // Scrape until the edge has installed the model the run produced.
+    // Scrape until the edge has installed the model the run produced, the
+    // edge first: each scrape is parsed by a Python process, and a run can
+    // finish and be installed between the two (the learner's scrape then
+    // shows no run), so the learner's count is waited for too.
     let t0 = Instant::now();
     let (fleet, edge_s) = loop {
-        let f = scrape(&fleet_metrics).map(|t| parse(&t));
         let e = scrape(&edge_metrics).map(|t| parse(&t));
+        let f = scrape(&fleet_metrics).map(|t| parse(&t));
         if let (Ok(f), Ok(e)) = (f, e)
             && value(&e, "hri_edge_models_installed_total", &[]) >= 1.0
             && value(&e, "hri_edge_outbox_depth", &[]) == 0.0
+            && value(
+                &f,
+                "hri_fleet_training_runs_total",
+                &[("outcome", "finished")],
+            ) >= 1.0
         {
             break (f, e);
         }
