@@ -125,22 +125,6 @@ pub(super) fn fact_vectors(sessions: &[Session], ex: &Examples) -> Vec<FactVecto
         .collect()
 }
 
-fn cosine(a: &[(usize, f32)], b: &[(usize, f32)]) -> f32 {
-    let (mut i, mut j, mut s) = (0, 0, 0f32);
-    while i < a.len() && j < b.len() {
-        match a[i].0.cmp(&b[j].0) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                s += a[i].1 * b[j].1;
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    s
-}
-
 /// Labels for clusters that state one fact at different products: two
 /// clusters said mostly at one product each join when their fact vectors
 /// have a cosine of at least `min_cos`, and a group never holds two
@@ -170,7 +154,7 @@ pub(super) fn fact_groups(vectors: &[FactVector], min_cos: f32) -> Vec<u32> {
             if a.product.is_none() || b.product.is_none() || a.product == b.product {
                 continue;
             }
-            let c = cosine(&a.words, &b.words);
+            let c = super::answer_retrieval::dot(&a.words, &b.words);
             if c >= min_cos {
                 pairs.push((c, i, j));
             }

@@ -174,8 +174,9 @@ impl AnswerRetrieval {
     }
 }
 
-/// Dot product of two sorted sparse vectors.
-pub fn dot(a: &[(u32, f32)], b: &[(u32, f32)]) -> f32 {
+/// Dot product of two sparse vectors sorted by index (the cosine, for
+/// unit vectors).
+pub fn dot<I: Ord>(a: &[(I, f32)], b: &[(I, f32)]) -> f32 {
     let (mut i, mut j, mut s) = (0, 0, 0f32);
     while i < a.len() && j < b.len() {
         match a[i].0.cmp(&b[j].0) {
