@@ -7,6 +7,7 @@ pub mod answer;
 mod answer_facts;
 mod answer_fit;
 mod answer_retrieval;
+mod choice;
 pub mod compare;
 mod encoder;
 mod eval;
@@ -19,13 +20,14 @@ mod runtime;
 mod space;
 
 pub use answer_retrieval::AnswerRetrieval;
+pub use choice::{CLOSER, factored_choice, plain_choice};
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
 pub use fit::{FitConfig, Progress, fit, fit_owned, history_inputs, memory_horizon, training_set};
 pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use retrieval::Retrieval;
-pub use runtime::{CLOSER, Chosen, Decision, Decode, Runtime, factored_choice, plain_choice};
+pub use runtime::{Chosen, Decision, Decode, Runtime};
 pub use space::{
     ActionSpace, AnswerWording, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef,
     SpeechCluster, Wording, target_formation,
