@@ -17,9 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::encoder::StepInput;
 use super::model::{Core, Golden, KnnResponse, Model};
 use super::rows::StepRows;
-use super::space::{
-    FormationKey, ProductWording, SourceRef, SpeechCluster, Wording, target_formation,
-};
+use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -30,7 +28,6 @@ use crate::nn::{self, Arch, EpochReport, Net, NetConfig, Samples};
 use crate::text::{
     ClusterConfig, KeywordConfig, KeywordModel, TextConfig, TextModel, cluster_utterances,
 };
-use crate::text::{Vocabulary, wording, wording_in};
 
 /// The thesis's measured yield threshold, used when the data has no two
 /// clerk actions in a row to measure one.
@@ -404,7 +401,7 @@ fn examples(
         return Err(PredictError::NoData("no decision points".into()));
     }
     let mut clusters = clusters;
-    contexts(sessions, &sets, cluster_of, &mut clusters, cfg);
+    super::wordings::contexts(sessions, &sets, cluster_of, &mut clusters, cfg);
     let space =
         ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
     let labels: Vec<u32> = examples
@@ -430,169 +427,6 @@ fn examples(
         labels,
         delays,
     })
-}
-
-/// Part of stage 2: each cluster's wording as an answer and after a
-/// yield (see [`wording_in`]), the same at each product, its typical
-/// checked against the catalog's vocabulary, and whether it is a fact
-/// (clerks seldom say it twice in a visit).
-fn contexts(
-    sessions: &[Session],
-    sets: &[(Vec<Step>, Vec<DecisionPoint>)],
-    cluster_of: &BTreeMap<(usize, usize), u32>,
-    clusters: &mut [SpeechCluster],
-    cfg: &FitConfig,
-) {
-    let corpus: Vec<&str> = cluster_of
-        .keys()
-        .filter_map(|&(si, ai)| sessions[si].actions[ai].speech.as_ref())
-        .map(|s| s.text.as_str())
-        .collect();
-    let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
-    // (cluster, after a yield) -> the members said in that context.
-    let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
-    // (cluster, product, after a yield) -> the members said there.
-    let mut by_product: BTreeMap<(u32, String, bool), Vec<(usize, usize)>> = BTreeMap::new();
-    for (si, (steps, dps)) in sets.iter().enumerate() {
-        for dp in dps {
-            let Response::Clerk { first, last, .. } = dp.response else {
-                continue;
-            };
-            let after_yield = matches!(steps[dp.trigger].kind, StepKind::Yield { .. });
-            if let Some((ai, &c)) =
-                (first..=last).find_map(|i| cluster_of.get(&(si, i)).map(|c| (i, c)))
-            {
-                by_context
-                    .entry((c, after_yield))
-                    .or_default()
-                    .push((si, ai));
-                if let Some(p) = target_formation(&sessions[si], last).target {
-                    by_product
-                        .entry((c, p, after_yield))
-                        .or_default()
-                        .push((si, ai));
-                }
-            }
-        }
-    }
-    let text = |(si, ai): (usize, usize)| -> &str {
-        sessions[si].actions[ai]
-            .speech
-            .as_ref()
-            .map_or("", |s| s.text.as_str())
-    };
-    let pick_all = |refs: &[(usize, usize)]| -> Option<Wording> {
-        let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
-        wording(&texts, &vocab).map(|k| Wording {
-            text: texts[k].to_owned(),
-            source: SourceRef {
-                session: sessions[refs[k].0].header.session.clone(),
-                index: refs[k].1,
-            },
-        })
-    };
-    // Members per cluster, for the wordings, the typical and the facts.
-    let mut members: Vec<Vec<(usize, usize)>> = vec![Vec::new(); clusters.len()];
-    for (&r, &c) in cluster_of {
-        members[c as usize].push(r);
-    }
-    let pick = |c: u32, refs: &[(usize, usize)]| -> Option<Wording> {
-        let all = &members[c as usize];
-        let texts: Vec<&str> = all.iter().map(|&r| text(r)).collect();
-        let context: Vec<usize> = all
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| refs.contains(r))
-            .map(|(i, _)| i)
-            .collect();
-        wording_in(&texts, &context, &vocab).map(|k| Wording {
-            text: texts[k].to_owned(),
-            source: SourceRef {
-                session: sessions[all[k].0].header.session.clone(),
-                index: all[k].1,
-            },
-        })
-    };
-    for ((c, after_yield), refs) in &by_context {
-        let w = pick(*c, refs);
-        let k = &mut clusters[*c as usize];
-        if *after_yield {
-            k.on_yield = w;
-        } else {
-            k.on_customer = w;
-        }
-    }
-    for ((c, product, after_yield), refs) in &by_product {
-        let w = pick(*c, refs);
-        let k = &mut clusters[*c as usize];
-        // Sorted by product: the map iterates in (cluster, product) order.
-        if k.by_product.last().is_none_or(|l| &l.product != product) {
-            k.by_product.push(ProductWording {
-                product: product.clone(),
-                on_customer: None,
-                on_yield: None,
-            });
-        }
-        if let Some(l) = k.by_product.last_mut() {
-            if *after_yield {
-                l.on_yield = w;
-            } else {
-                l.on_customer = w;
-            }
-        }
-    }
-    // Which members were the first clerk utterance at their product in
-    // their visit (cluster_of iterates in (session, action) order).
-    let mut seen: std::collections::BTreeSet<(usize, String)> = Default::default();
-    let mut opened = vec![(0usize, 0usize); clusters.len()];
-    for (&(si, ai), &c) in cluster_of {
-        if let Some(p) = target_formation(&sessions[si], ai).target {
-            let o = &mut opened[c as usize];
-            o.1 += 1;
-            o.0 += usize::from(seen.insert((si, p)));
-        }
-    }
-    // Which members were the last clerk utterance of their visit.
-    let mut last: BTreeMap<usize, usize> = BTreeMap::new();
-    for &(si, ai) in cluster_of.keys() {
-        last.insert(si, ai);
-    }
-    let mut closed = vec![(0usize, 0usize); clusters.len()];
-    for (&(si, ai), &c) in cluster_of {
-        let o = &mut closed[c as usize];
-        o.1 += 1;
-        o.0 += usize::from(last.get(&si) == Some(&ai));
-    }
-    for (k, (end, all)) in clusters.iter_mut().zip(closed) {
-        k.closes = if all == 0 {
-            0.0
-        } else {
-            end as f32 / all as f32
-        };
-    }
-    for (k, (first, at)) in clusters.iter_mut().zip(opened) {
-        k.opens = if at == 0 {
-            1.0
-        } else {
-            first as f32 / at as f32
-        };
-    }
-    for (k, refs) in clusters.iter_mut().zip(&members) {
-        // The core's typical stays unless it is a likely misrecognition.
-        if vocab.suspect(&k.typical)
-            && let Some(w) = pick_all(refs)
-        {
-            k.typical = w.text;
-            k.source = w.source;
-        }
-        let mut per_session: BTreeMap<usize, usize> = BTreeMap::new();
-        for &(si, _) in refs {
-            *per_session.entry(si).or_default() += 1;
-        }
-        let once = per_session.len() as f64;
-        let twice = per_session.values().filter(|&&n| n > 1).count() as f64;
-        k.fact = k.speakable && once > 0.0 && twice <= cfg.fact_repeat_share * once;
-    }
 }
 
 /// What training gives: the core, what training measured, and the

@@ -18,6 +18,7 @@ mod retrieval;
 mod rows;
 mod runtime;
 mod space;
+mod wordings;
 
 pub use answer_retrieval::AnswerRetrieval;
 pub use choice::{CLOSER, factored_choice, plain_choice};
