@@ -22,6 +22,7 @@ mod metrics;
 mod records;
 mod replay;
 mod ros2;
+mod router;
 mod runs;
 mod sensor_log;
 mod sim;
@@ -143,7 +144,7 @@ fn main() -> ExitCode {
         Command::Edge(a) => edge::run_edge(a),
         Command::Ros2Bridge(a) => ros2::run(a),
         Command::Demo(a) => demo::run_demo(a),
-        Command::Router { listen, config } => edge::run_router(&listen, config),
+        Command::Router { listen, config } => router::run_router(&listen, config),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(shell, &mut Cli::command(), "hri", &mut std::io::stdout());
