@@ -324,8 +324,8 @@ impl SessionStore {
         Ok(outcomes)
     }
 
-    /// Checkpoints when one is due (every [`journal::CHECKPOINT_AFTER`],
-    /// or past [`journal::CHECKPOINT_BYTES`] of journal); `None` when
+    /// Checkpoints when one is due (every `journal::CHECKPOINT_AFTER`,
+    /// or past `journal::CHECKPOINT_BYTES` of journal); `None` when
     /// none was. Ingest calls it after a batch's replies are sent, so no
     /// acknowledgement waits for the flush.
     pub fn checkpoint_if_due(&self) -> Result<Option<usize>, StoreError> {
