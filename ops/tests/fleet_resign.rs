@@ -10,26 +10,8 @@ use std::sync::Arc;
 
 use hri_edge::install;
 use hri_fleet::Registry;
-use hri_policies::predict::{FitConfig, PredictorKind, fit};
-use hri_policies::text::Dim;
-use hri_shared::config::StoreLayout;
 use hri_shared::signing::{Signer, Trust};
-use hri_sim::SimParams;
-
-fn bundle_bytes(version: &str) -> Vec<u8> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../configs/stores/store-a.toml"
-    );
-    let store = StoreLayout::load(path.as_ref()).unwrap();
-    let sessions = hri_sim::human_sessions(&store, &SimParams::default(), 12, 5);
-    let mut c = FitConfig::new(PredictorKind::Nb1);
-    c.customer_text.dim = Dim::Fixed(16);
-    c.clerk_text.dim = Dim::Fixed(16);
-    c.keywords.lsa.dim = Dim::Fixed(8);
-    c.version = version.into();
-    fit(&sessions, &c, &mut |_| {}).unwrap().1
-}
+use hri_tests::tiny_bundle;
 
 #[test]
 fn resign_moves_the_registry_to_the_new_key() {
@@ -51,7 +33,7 @@ fn resign_moves_the_registry_to_the_new_key() {
     let reg = Registry::open(&d.join("fleet"))
         .unwrap()
         .with_signer(Some(Arc::new(old)));
-    reg.put("v1", &bundle_bytes("v1")).unwrap();
+    reg.put("v1", &tiny_bundle("v1", 5)).unwrap();
     let config = d.join("fleet.toml");
     std::fs::write(
         &config,
@@ -86,7 +68,7 @@ fn resign_moves_the_registry_to_the_new_key() {
     install(&edge, "v1", &reg.get("v1").unwrap(), &new_only).unwrap();
 
     // A bundle put in the registry folder by hand, unsigned: refused.
-    std::fs::write(reg.path("v2"), bundle_bytes("v2")).unwrap();
+    std::fs::write(reg.path("v2"), tiny_bundle("v2", 5)).unwrap();
     let (code, _, err) = run(args("new.pub"));
     assert_ne!(code, 0);
     assert!(err.contains("v2") && err.contains("not signed"), "{err}");

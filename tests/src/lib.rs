@@ -255,3 +255,23 @@ impl Meeting {
         hri_net::open(&e).await.expect("an edge session")
     }
 }
+
+/// A small real bundle (NB-1 on 12 simulated store-a visits from `seed`,
+/// tiny text models) named `version`, unsigned: what the signing and
+/// install tests sign, forge and rotate.
+pub fn tiny_bundle(version: &str, seed: u64) -> Vec<u8> {
+    use hri_policies::predict::{FitConfig, PredictorKind, fit};
+    use hri_policies::text::Dim;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/stores/store-a.toml"
+    );
+    let store = hri_shared::config::StoreLayout::load(path.as_ref()).expect("store-a.toml");
+    let sessions = hri_sim::human_sessions(&store, &hri_sim::SimParams::default(), 12, seed);
+    let mut c = FitConfig::new(PredictorKind::Nb1);
+    c.customer_text.dim = Dim::Fixed(16);
+    c.clerk_text.dim = Dim::Fixed(16);
+    c.keywords.lsa.dim = Dim::Fixed(8);
+    c.version = version.into();
+    fit(&sessions, &c, &mut |_| {}).expect("fit").1
+}

@@ -10,27 +10,9 @@ use std::sync::Arc;
 
 use hri_edge::{OperatorModel, install, load_last_good, load_operator_model};
 use hri_fleet::Registry;
-use hri_policies::predict::{FitConfig, PredictorKind, fit};
-use hri_policies::text::Dim;
 use hri_shared::bundle;
-use hri_shared::config::StoreLayout;
 use hri_shared::signing::{Signer, Trust};
-use hri_sim::SimParams;
-
-fn bundle_bytes(version: &str, seed: u64) -> Vec<u8> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../configs/stores/store-a.toml"
-    );
-    let store = StoreLayout::load(path.as_ref()).unwrap();
-    let sessions = hri_sim::human_sessions(&store, &SimParams::default(), 12, seed);
-    let mut c = FitConfig::new(PredictorKind::Nb1);
-    c.customer_text.dim = Dim::Fixed(16);
-    c.clerk_text.dim = Dim::Fixed(16);
-    c.keywords.lsa.dim = Dim::Fixed(8);
-    c.version = version.into();
-    fit(&sessions, &c, &mut |_| {}).unwrap().1
-}
+use hri_tests::tiny_bundle;
 
 fn version(dir: &std::path::Path, trust: &Trust) -> Option<String> {
     load_last_good(dir, trust).map(|i| i.manifest.version)
@@ -43,8 +25,8 @@ fn the_installed_bundle_is_verified_against_the_pinned_keys_at_start() {
     std::fs::create_dir_all(&models).unwrap();
     let (learner, other) = (Signer::from_seed([7; 32]), Signer::from_seed([8; 32]));
     let pinned = Trust::new(vec![learner.public()]);
-    let v1 = bundle::sign(&bundle_bytes("v1", 1), &learner).unwrap();
-    let v2_plain = bundle_bytes("v2", 2);
+    let v1 = bundle::sign(&tiny_bundle("v1", 1), &learner).unwrap();
+    let v2_plain = tiny_bundle("v2", 2);
     let v2 = bundle::sign(&v2_plain, &learner).unwrap();
     install(&models, "v1", &v1, &pinned).unwrap();
     install(&models, "v2", &v2, &pinned).unwrap();
@@ -72,8 +54,8 @@ fn after_a_key_rotation_resigned_bundles_install_with_only_the_new_key_pinned() 
     let before = Registry::open(&fleet)
         .unwrap()
         .with_signer(Some(Arc::new(old)));
-    before.put("v1", &bundle_bytes("v1", 3)).unwrap();
-    before.put("v2", &bundle_bytes("v2", 4)).unwrap();
+    before.put("v1", &tiny_bundle("v1", 3)).unwrap();
+    before.put("v2", &tiny_bundle("v2", 4)).unwrap();
     let edge = dir.path().join("edge");
     std::fs::create_dir_all(&edge).unwrap();
     let e = install(&edge, "v1", &before.get("v1").unwrap(), &new_only).unwrap_err();
@@ -95,7 +77,7 @@ fn an_operators_model_file_serves_unsigned_but_never_with_a_failing_signature() 
     let dir = tempfile::tempdir().unwrap();
     let (learner, other) = (Signer::from_seed([3; 32]), Signer::from_seed([4; 32]));
     let pinned = Trust::new(vec![learner.public()]);
-    let plain = bundle_bytes("v1", 5);
+    let plain = tiny_bundle("v1", 5);
     let signed = bundle::sign(&plain, &learner).unwrap();
     let mut altered = signed.clone();
     // A byte of the body (just before the signature trailer) flipped.

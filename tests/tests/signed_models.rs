@@ -12,34 +12,15 @@ use std::time::Duration;
 
 use hri_edge::{Installed, ModelReceiver, ReceiverConfig};
 use hri_fleet::Learner;
-use hri_policies::predict::{FitConfig, PredictorKind, fit};
-use hri_policies::text::Dim;
 use hri_shared::bundle;
-use hri_shared::config::StoreLayout;
 use hri_shared::envelope;
 use hri_shared::keys::Keys;
 use hri_shared::signing::Signer;
 use hri_shared::wire::{Rollout, SignedRollout};
-use hri_sim::SimParams;
 use hri_tests::*;
 use tokio::sync::mpsc;
 
 const LIMIT: Duration = Duration::from_secs(60);
-
-fn bundle_bytes(version: &str, seed: u64) -> Vec<u8> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../configs/stores/store-a.toml"
-    );
-    let store = StoreLayout::load(path.as_ref()).unwrap();
-    let sessions = hri_sim::human_sessions(&store, &SimParams::default(), 12, seed);
-    let mut c = FitConfig::new(PredictorKind::Nb1);
-    c.customer_text.dim = Dim::Fixed(16);
-    c.clerk_text.dim = Dim::Fixed(16);
-    c.keywords.lsa.dim = Dim::Fixed(8);
-    c.version = version.into();
-    fit(&sessions, &c, &mut |_| {}).unwrap().1
-}
 
 /// Every forgery of `genuine` (a learner-signed bundle) that keeps its
 /// version name.
@@ -163,8 +144,8 @@ async fn forged_rehashed_unsigned_and_downgraded_models_and_announcements_are_re
     let (port, evil_port) = (free_port(), free_port());
     let lc = learner_config(&dir.path().join("fleet"), port);
     let reg = registry_of(&lc);
-    reg.put("v1", &bundle_bytes("v1", 1)).unwrap();
-    reg.put("v2", &bundle_bytes("v2", 2)).unwrap();
+    reg.put("v1", &tiny_bundle("v1", 1)).unwrap();
+    reg.put("v2", &tiny_bundle("v2", 2)).unwrap();
     let (v1, v2) = (reg.get("v1").unwrap(), reg.get("v2").unwrap());
     let (learner, _ev) = Learner::start(&lc).await.unwrap();
     let attacker = Signer::generate().unwrap();
@@ -290,7 +271,7 @@ async fn an_edge_without_a_pinned_key_installs_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
     let lc = learner_config(&dir.path().join("fleet"), port);
-    registry_of(&lc).put("v1", &bundle_bytes("v1", 1)).unwrap();
+    registry_of(&lc).put("v1", &tiny_bundle("v1", 1)).unwrap();
     let (learner, _ev) = Learner::start(&lc).await.unwrap();
     learner.start_rollout("v1", Some(Vec::new())).await.unwrap();
     let e = edge(&[port], &dir.path().join("edge"), Default::default(), None).await;
