@@ -16,7 +16,10 @@ mod tls;
 pub use acl::{FleetIdentities, store_entries};
 pub use credentials::{Credentials, TlsFiles, router_json5};
 pub use site::{FleetFiles, is_tls, router_hosts, write_certificate, write_fleet, write_private};
-pub use tls::{CA_CERT, CA_KEY, FleetCa, Issued, TlsError, cert_file, endpoint_host, key_file};
+pub use tls::{
+    CA_CERT, CA_KEY, FleetCa, Issued, TlsError, cert_file, check_server_name, endpoint_host,
+    key_file,
+};
 
 use hri_shared::config::{ZenohEndpoints, ZenohMode, render_zenoh_json5, zenoh_settings};
 

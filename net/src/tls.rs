@@ -32,6 +32,16 @@ pub enum TlsError {
         /// rcgen's reason.
         source: rcgen::Error,
     },
+    /// A server name that is neither an IP address nor a DNS host name
+    /// (rcgen would write any string into the certificate, and no client
+    /// could then connect under it).
+    #[error("{host:?} is not an IP address or a DNS host name: {why}")]
+    Host {
+        /// The name as given.
+        host: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -120,6 +130,9 @@ impl FleetCa {
     /// those names (a router's: processes check the name they connect to).
     pub fn issue(&self, name: &str, hosts: &[String]) -> Result<Issued, TlsError> {
         let what = format!("the certificate of {name:?}");
+        for h in hosts {
+            check_server_name(h)?;
+        }
         let mut params = CertificateParams::new(hosts.to_vec()).map_err(cert_err(&what))?;
         params.distinguished_name = DistinguishedName::new();
         params.distinguished_name.push(DnType::CommonName, name);
@@ -140,6 +153,55 @@ impl FleetCa {
             key_pem: key.serialize_pem(),
         })
     }
+}
+
+/// A certificate's server name must be an IP address or a DNS host name:
+/// letters, digits and `-` in dot-separated labels of 1-63 characters, 253
+/// in all. Wildcards are refused too: one router's certificate should not
+/// vouch for every host of a domain. Public so a command can refuse a bad
+/// name before it writes anything.
+pub fn check_server_name(host: &str) -> Result<(), TlsError> {
+    let bad = |why| {
+        Err(TlsError::Host {
+            host: host.to_owned(),
+            why,
+        })
+    };
+    if host.parse::<std::net::IpAddr>().is_ok() {
+        return Ok(());
+    }
+    let name = host.strip_suffix('.').unwrap_or(host);
+    if name.is_empty() {
+        return bad("it is empty");
+    }
+    if name.len() > 253 {
+        return bad("longer than 253 characters");
+    }
+    if name.contains('*') {
+        return bad("wildcards are not issued");
+    }
+    for label in name.split('.') {
+        if label.is_empty() || label.len() > 63 {
+            return bad("every dot-separated label has 1 to 63 characters");
+        }
+        if !label
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'-')
+        {
+            return bad("a label holds only letters, digits and '-'");
+        }
+        if label.starts_with('-') || label.ends_with('-') {
+            return bad("a label neither starts nor ends with '-'");
+        }
+    }
+    if name
+        .rsplit('.')
+        .next()
+        .is_some_and(|tld| tld.bytes().all(|b| b.is_ascii_digit()))
+    {
+        return bad("an all-digit last label is neither a name nor an IP address");
+    }
+    Ok(())
 }
 
 /// The CA's certificate file in a fleet's folder.
@@ -218,6 +280,26 @@ mod tests {
         std::fs::write(dir.path().join(CA_KEY), "junk").unwrap();
         let e = FleetCa::load(dir.path()).err().unwrap().to_string();
         assert!(e.contains(CA_KEY), "{e}");
+        for bad in [
+            "",
+            "*.example",
+            "site_1.example",
+            "-site.example",
+            "a..b",
+            "10.0.0.300",
+        ] {
+            let e = ca.issue("router", &[bad.into()]).err().unwrap();
+            assert!(matches!(e, TlsError::Host { .. }), "{bad:?}: {e}");
+        }
+        for good in [
+            "site-1.shop.internal",
+            "localhost",
+            "::1",
+            "10.0.0.3",
+            "router.lan.",
+        ] {
+            assert!(ca.issue("router", &[good.into()]).is_ok(), "{good:?}");
+        }
         assert_eq!(endpoint_host("tls/127.0.0.1:7448").unwrap(), "127.0.0.1");
         assert_eq!(endpoint_host("tls/[::1]:7448").unwrap(), "::1");
         assert_eq!(

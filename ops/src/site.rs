@@ -4,12 +4,14 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use hri_net::{
     CA_CERT, Credentials, FleetCa, FleetFiles, FleetIdentities, TlsFiles, store_entries,
     write_certificate, write_private,
 };
 use hri_shared::config::ZenohMode;
+
+use crate::output::InputError;
 
 /// A whole secured fleet in `dir` (see `hri_net::write_fleet`),
 /// with every store id checked first.
@@ -17,6 +19,12 @@ pub fn write_fleet(dir: &Path, prefix: &str, stores: &[&str], router: &str) -> R
     let ids = FleetIdentities::demo(prefix, stores);
     for s in stores {
         check_store(&ids, s)?;
+    }
+    if hri_net::is_tls(router) {
+        let host = hri_net::endpoint_host(router)
+            .ok_or_else(|| InputError(format!("--router {router:?}: expected tls/HOST:PORT")))?;
+        hri_net::check_server_name(&host)
+            .map_err(|e| InputError(format!("--router {router:?}: {e}")))?;
     }
     hri_net::write_fleet(dir, prefix, stores, router)
         .with_context(|| format!("writing the fleet's identities in {}", dir.display()))
@@ -98,11 +106,12 @@ fn site_certificate(dir: &Path, store: &str, ca_dir: &Path) -> Result<TlsFiles> 
 fn check_store(ids: &FleetIdentities, store: &str) -> Result<()> {
     hri_shared::keys::Keys::new(&ids.prefix)
         .and_then(|k| k.status(store, "r"))
-        .map_err(|e| anyhow::anyhow!("store id {store:?}: {e}"))?;
+        .map_err(|e| InputError(format!("store id {store:?}: {e}")))?;
     if store == ids.learner || ids.operators.iter().any(|o| o == store) {
-        bail!(
+        return Err(InputError(format!(
             "store id {store:?}: expected a name other than the learner's or an operator's username"
-        );
+        ))
+        .into());
     }
     Ok(())
 }
@@ -153,6 +162,24 @@ mod tests {
         assert_eq!(users.lines().count(), 3, "learner, operator, s1");
         assert_eq!(f.stores[0].0, "s1");
         assert!(f.ca.is_none(), "a tcp/ router has no CA");
+    }
+
+    #[test]
+    fn a_router_name_no_certificate_can_carry_is_refused_before_any_file() {
+        let dir = tempfile::tempdir().unwrap();
+        for bad in [
+            "tls/bad_name:7448",
+            "tls/*.shop.lan:7448",
+            "tls/-x.lan:7448",
+        ] {
+            let out = dir.path().join("f");
+            let e = write_fleet(&out, "hri", &["s1"], bad).unwrap_err();
+            assert!(crate::output::is_input_error(&e), "{bad}: {e:#}");
+            assert!(format!("{e:#}").contains(bad), "{e:#}");
+            assert!(!out.exists(), "{bad}: nothing written");
+        }
+        let e = write_fleet(&dir.path().join("g"), "hri", &["learner"], "tcp/x:1").unwrap_err();
+        assert!(crate::output::is_input_error(&e), "{e:#}");
     }
 
     #[test]
