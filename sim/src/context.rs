@@ -46,6 +46,10 @@ pub struct Context {
     /// The customer just followed the clerk to the camera it introduced:
     /// the clerk may go on there, or let them look first.
     pub followed: bool,
+    /// (product, feature) pairs the customer asked about, in order.
+    pub asked: Vec<(String, String)>,
+    /// (feature, product, other product) comparisons the clerk made.
+    pub compared: BTreeSet<(String, String, String)>,
 }
 
 impl Context {
@@ -80,6 +84,11 @@ impl Context {
         if let (c::WALK, Some(p)) = (m.intent.as_str(), &m.product) {
             self.product = Some(p.clone());
         }
+        if m.intent == c::ASK_FEATURE
+            && let (Some(p), Some(f)) = (m.product.clone().or(self.product.clone()), &m.topic)
+        {
+            self.asked.push((p, f.clone()));
+        }
         self.request = Some(m.clone());
     }
 
@@ -104,6 +113,14 @@ impl Context {
                 }
             }
             k::FAREWELL => self.farewell = true,
+            k::COMPARE => {
+                if let (Some(f), Some(here), Some(other)) =
+                    (&m.topic, self.product.clone(), m.product.clone())
+                {
+                    self.compared.insert((f.clone(), here.clone(), other.clone()));
+                    self.compared.insert((f.clone(), other, here));
+                }
+            }
             _ => {}
         }
         if m.intent != k::CONFIRM_NEED {
@@ -249,6 +266,12 @@ impl Context {
             v.push(meaning(k::INTRODUCE, None, Some(p)));
             return v;
         }
+        if cat.domain().clerk.history
+            && let Some(m) = self.next_in_sequence(cat, p)
+        {
+            v.push(m);
+            return v;
+        }
         if !self.invited.contains(p) {
             v.push(meaning(k::INVITE_TRY, None, Some(p)));
         }
@@ -262,6 +285,33 @@ impl Context {
             v.push(meaning(k::INTRODUCE, None, Some(&q)));
         }
         v
+    }
+
+    /// A history-dependent clerk's one proactive move at product `p` while
+    /// it has a sequence to follow (`None` once it is free to move on):
+    /// a comparison once the customer asked the same feature of `p` and
+    /// another product, else the invitation to try, else `p`'s next main
+    /// feature (the need first, then catalog order).
+    fn next_in_sequence(&self, cat: &Catalog, p: &str) -> Option<Meaning> {
+        for (q, f) in self.asked.iter().filter(|(q, _)| q != p) {
+            let here = self.asked.iter().any(|(x, g)| x == p && g == f);
+            if here && !self.compared.contains(&(f.clone(), p.to_owned(), q.clone())) {
+                return Some(meaning(k::COMPARE, Some(f), Some(q)));
+            }
+        }
+        if !self.invited.contains(p) {
+            return Some(meaning(k::INVITE_TRY, None, Some(p)));
+        }
+        let main: Vec<&str> = cat
+            .features
+            .iter()
+            .take(cat.domain().main_features())
+            .map(|f| f.id.as_str())
+            .collect();
+        self.undiscussed(cat, p)
+            .into_iter()
+            .find(|f| main.contains(&f.as_str()) || self.need.as_ref() == Some(f))
+            .map(|f| meaning(k::FEATURE, Some(&f), Some(p)))
     }
 
     /// Features of `p` not yet stated; the customer's need first.

@@ -282,7 +282,7 @@ impl HumanClerk {
         self.style
             .feature_order
             .iter()
-            .position(|x| *x == f)
+            .position(|x| x == f)
             .map_or(usize::MAX, |i| i + 1)
     }
 

@@ -12,7 +12,7 @@ use hri_shared::config::Catalog;
 use hri_shared::record::Meaning;
 
 use crate::meaning::{clerk as k, customer as c, meaning};
-use crate::phrases::{cues, feature_words, words};
+use crate::phrases::{cues, words, words_of};
 
 const STOP: &[&str] = &[
     "a", "an", "the", "and", "it", "is", "this", "one", "to", "of", "on", "in", "up", "about",
@@ -51,6 +51,8 @@ pub struct Interpreter {
     /// Phrases that name a feature, longest first.
     features: Vec<(Phrase, String)>,
     products: Vec<(String, BTreeSet<String>)>,
+    /// The domain's nouns, read as the camera shop's the cues are written in.
+    nouns: Vec<(String, &'static str)>,
 }
 
 fn phrase(s: &str) -> Phrase {
@@ -89,13 +91,13 @@ impl Interpreter {
         }
         let mut found: BTreeMap<Phrase, BTreeSet<String>> = BTreeMap::new();
         for f in &cat.features {
-            let fw = feature_words(&f.id);
+            let fw = words_of(cat, &f.id);
             let mut ps: Vec<Phrase> = fw
                 .names
                 .iter()
-                .chain(fw.needs)
-                .chain(fw.verbs)
-                .chain(fw.cues)
+                .chain(&fw.needs)
+                .chain(&fw.verbs)
+                .chain(&fw.cues)
                 .map(|s| phrase(s))
                 .collect();
             ps.push(phrase(&f.name));
@@ -159,11 +161,27 @@ impl Interpreter {
                 (p.id.clone(), s)
             })
             .collect();
-        Self { features, products }
+        let d = cat.domain();
+        let nouns = [(&d.noun, "camera"), (&d.nouns, "cameras")]
+            .into_iter()
+            .filter_map(|(n, c)| n.as_ref().map(|n| (n.to_lowercase(), c)))
+            .filter(|(n, c)| n != c)
+            .collect();
+        Self {
+            features,
+            products,
+            nouns,
+        }
     }
 
-    fn tokens(text: &str) -> Vec<String> {
-        words(text).iter().map(|w| normalize(w)).collect()
+    fn tokens(&self, text: &str) -> Vec<String> {
+        words(text)
+            .iter()
+            .map(|w| match self.nouns.iter().find(|(n, _)| n == w) {
+                Some((_, c)) => (*c).to_owned(),
+                None => normalize(w),
+            })
+            .collect()
     }
 
     /// The first feature named, reading left to right (longest phrase first).
@@ -188,7 +206,7 @@ impl Interpreter {
 
     /// The meaning of a clerk utterance, `None` when nothing fits.
     pub fn interpret(&self, text: &str) -> Option<Meaning> {
-        let toks = Self::tokens(text);
+        let toks = self.tokens(text);
         if toks.is_empty() {
             return None;
         }
@@ -212,7 +230,7 @@ impl Interpreter {
 
     /// The meaning of a customer utterance, `None` when nothing fits.
     pub fn interpret_customer(&self, text: &str) -> Option<Meaning> {
-        let toks = Self::tokens(text);
+        let toks = self.tokens(text);
         if toks.is_empty() {
             return None;
         }

@@ -38,7 +38,12 @@ pub enum SimError {
 /// The simulated human clerk serving visit `index` (demonstrators rotate).
 pub fn human_clerk(store: &StoreLayout, params: &SimParams, seed: u64, index: u64) -> HumanClerk {
     let styles = Style::demonstrators();
-    let style = styles[(index % styles.len() as u64) as usize].clone();
+    let turn = (index % styles.len() as u64) as usize;
+    let mut style = styles[turn].clone();
+    let orders = &store.catalog.domain().feature_orders;
+    if !orders.is_empty() {
+        style.feature_order = orders[turn % orders.len()].clone();
+    }
     let clerk_seed = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(index);
     HumanClerk::new(store, params, style, clerk_seed)
 }

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::domain::Domain;
 use super::{ConfigError, check_ids, read_toml};
 
 /// Fewer features than this leave too little to talk about for the
@@ -39,6 +40,31 @@ pub struct FeatureDef {
     /// ("cheap", "light"), if there is one.
     #[serde(default)]
     pub need: Option<String>,
+    /// How people speak of it, beyond `name` and `need` (the simulator's
+    /// camera words for this id when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub words: Option<FeatureWords>,
+}
+
+/// The words of one feature in speech.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureWords {
+    /// Names, plain first, technical last ("battery", "battery life").
+    #[serde(default)]
+    pub names: Vec<String>,
+    /// What a customer wants when this is the need ("light", "easy to carry").
+    #[serde(default)]
+    pub needs: Vec<String>,
+    /// Verbs a clerk states the value with ("weighs", "comes in at").
+    #[serde(default)]
+    pub verbs: Vec<String>,
+    /// A novice's question without the feature's name.
+    #[serde(default)]
+    pub questions: Vec<String>,
+    /// Further words that give the feature away in speech.
+    #[serde(default)]
+    pub cues: Vec<String>,
 }
 
 /// A product's value of one feature.
@@ -76,6 +102,9 @@ pub struct Catalog {
     /// `[[product]]`, at least one.
     #[serde(rename = "product")]
     pub products: Vec<Product>,
+    /// `[domain]`: the kind of shop (absent: the camera shop's words).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain: Option<Domain>,
 }
 
 impl Catalog {
@@ -89,6 +118,14 @@ impl Catalog {
     /// The product with this id.
     pub fn product(&self, id: &str) -> Option<&Product> {
         self.products.iter().find(|p| p.id == id)
+    }
+
+    /// The domain's settings (all defaults without a `[domain]` table).
+    pub fn domain(&self) -> &Domain {
+        static NONE: std::sync::OnceLock<Domain> = std::sync::OnceLock::new();
+        self.domain
+            .as_ref()
+            .unwrap_or_else(|| NONE.get_or_init(Domain::default))
     }
 
     /// The feature with this id.

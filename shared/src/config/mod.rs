@@ -3,12 +3,14 @@
 //! name the file, the line, the key and what was expected.
 
 mod catalog;
+mod domain;
 mod edge;
 mod fleet;
 mod store;
 mod zenoh;
 
-pub use catalog::{Better, Catalog, FeatureDef, FeatureValue, Product};
+pub use catalog::{Better, Catalog, FeatureDef, FeatureValue, FeatureWords, Product};
+pub use domain::{ClerkHabits, Domain};
 pub use edge::{EdgeConfig, EdgeLimits, EdgeMode};
 pub use fleet::{
     FleetConfig, GateConfig, LimitsConfig, RolloutConfig, TrainConfig, ZenohEndpoints,

@@ -9,7 +9,8 @@ use hri_shared::config::{Better, Catalog};
 use hri_shared::record::Meaning;
 use rand::Rng;
 
-use super::features::feature_words;
+use super::domain::{nouns, pool, set};
+use super::features::words_of;
 use super::lexicon::{self as lx, draw};
 use super::numbers::say_numbers;
 use super::{fill, pick, spoken};
@@ -32,8 +33,13 @@ pub struct Style {
     /// over template indices): two demonstrators share only some wordings.
     pub wording: u32,
     /// Features this demonstrator presents first, in order, when the
-    /// customer's need does not decide.
-    pub feature_order: &'static [&'static str],
+    /// customer's need does not decide (the domain's `feature_orders`
+    /// replace the camera shop's, see [`crate::human_clerk`]).
+    pub feature_order: Vec<String>,
+}
+
+fn order(ids: &[&str]) -> Vec<String> {
+    ids.iter().map(|s| (*s).to_owned()).collect()
 }
 
 impl Style {
@@ -47,7 +53,7 @@ impl Style {
                 long: 0.55,
                 chatty: 0.7,
                 wording: 0b1011_0110_1101,
-                feature_order: &["price", "weight", "battery", "optical_zoom"],
+                feature_order: order(&["price", "weight", "battery", "optical_zoom"]),
             },
             Style {
                 id: "sk-2".into(),
@@ -56,7 +62,7 @@ impl Style {
                 long: 0.4,
                 chatty: 0.55,
                 wording: 0b0110_1101_1011,
-                feature_order: &["megapixels", "sensor_size", "lens", "iso"],
+                feature_order: order(&["megapixels", "sensor_size", "lens", "iso"]),
             },
             Style {
                 id: "sk-3".into(),
@@ -65,7 +71,7 @@ impl Style {
                 long: 0.25,
                 chatty: 0.45,
                 wording: 0b1101_1011_0110,
-                feature_order: &["weight", "screen", "wifi", "price"],
+                feature_order: order(&["weight", "screen", "wifi", "price"]),
             },
             Style {
                 id: "sk-4".into(),
@@ -74,7 +80,7 @@ impl Style {
                 long: 0.35,
                 chatty: 0.6,
                 wording: 0b0111_0111_0111,
-                feature_order: &["optical_zoom", "video", "storage", "colors"],
+                feature_order: order(&["optical_zoom", "video", "storage", "colors"]),
             },
         ]
     }
@@ -310,18 +316,19 @@ fn own<'a, R: Rng + ?Sized>(rng: &mut R, style: &Style, templates: &[&'a str]) -
 }
 
 /// Open-class slots filled for one turn.
-fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
-    let slots: [(&str, &[&str]); 9] = [
-        ("{occasion}", lx::OCCASIONS),
-        ("{activity}", lx::ACTIVITIES),
-        ("{place}", lx::PLACES),
-        ("{subject}", lx::SUBJECTS),
-        ("{praise}", lx::PRAISE),
-        ("{adv}", lx::ADVERBS),
-        ("{buyers}", lx::BUYERS),
-        ("{time}", lx::TIMES),
-        ("{your}", lx::PEOPLE),
+fn open_slots<R: Rng + ?Sized>(text: &str, cat: &Catalog, rng: &mut R) -> String {
+    let pools = [
+        ("{occasion}", pool(cat, "occasions", lx::OCCASIONS)),
+        ("{activity}", pool(cat, "activities", lx::ACTIVITIES)),
+        ("{place}", pool(cat, "places", lx::PLACES)),
+        ("{subject}", pool(cat, "subjects", lx::SUBJECTS)),
+        ("{praise}", pool(cat, "praise", lx::PRAISE)),
+        ("{adv}", pool(cat, "adverbs", lx::ADVERBS)),
+        ("{buyers}", pool(cat, "buyers", lx::BUYERS)),
+        ("{time}", pool(cat, "times", lx::TIMES)),
+        ("{your}", pool(cat, "people", lx::PEOPLE)),
     ];
+    let slots: Vec<(&str, &[&str])> = pools.iter().map(|(n, p)| (*n, p.as_slice())).collect();
     lx::fill_open(text, &slots, rng, |slot, w| {
         // The clerk speaks of the customer's people, not of their own.
         match w.strip_prefix("my ") {
@@ -372,8 +379,9 @@ pub fn clerk_text<R: Rng + ?Sized>(
         .find(|(i, _)| *i == m.intent)
         .map(|(_, t)| *t)
         .unwrap_or(&["ok"]);
+    let templates = set(cat, &format!("clerk.{}", m.intent), templates);
     let f_id = m.topic.as_deref().unwrap_or("price");
-    let fw = feature_words(f_id);
+    let fw = words_of(cat, f_id);
     let p_id = m.product.as_deref().or(current).unwrap_or("");
     let at_hand = current == Some(p_id);
     let def = cat.feature(f_id);
@@ -381,7 +389,7 @@ pub fn clerk_text<R: Rng + ?Sized>(
     let n = if rng.random_bool(0.5) {
         need.unwrap_or(fw.needs[0])
     } else {
-        pick(rng, fw.needs)
+        pick(rng, &fw.needs)
     };
     // For a comparison, the values of the camera at hand and of the other.
     let (v_id, o_id) = if m.intent == k::COMPARE {
@@ -397,8 +405,8 @@ pub fn clerk_text<R: Rng + ?Sized>(
     let o = mention(cat, o_id, false, rng);
     let v = say_numbers(value(cat, v_id, f_id), rng);
     let vo = say_numbers(value(cat, o_id, f_id), rng);
-    let verb = pick(rng, fw.verbs);
-    let f = pick(rng, fw.names);
+    let verb = pick(rng, &fw.verbs);
+    let f = pick(rng, &fw.names);
     let slots = [
         ("p", p.as_str()),
         ("name", p.as_str()),
@@ -409,7 +417,7 @@ pub fn clerk_text<R: Rng + ?Sized>(
         ("o", o.as_str()),
         ("vo", vo.as_str()),
     ];
-    let mut text = fill(own(rng, style, templates), &slots);
+    let mut text = fill(own(rng, style, &templates), &slots);
     if m.intent == k::COMPARE
         && let Some(better) = def.and_then(|d| d.better)
     {
@@ -428,25 +436,31 @@ pub fn clerk_text<R: Rng + ?Sized>(
         }
     }
     // Further facts, in the order they come to mind.
+    let extras = set(cat, "clerk.extra", EXTRA);
     for x in extra {
-        let xw = feature_words(x);
+        let xw = words_of(cat, x);
         let q = pick(rng, &["it", "this one", "the camera"]);
         let clause = fill(
-            pick(rng, EXTRA),
+            pick(rng, &extras),
             &[
                 ("q", q),
-                ("verb", pick(rng, xw.verbs)),
+                ("verb", pick(rng, &xw.verbs)),
                 ("v", &say_numbers(value(cat, p_id, x), rng)),
             ],
         );
         text = format!("{text} {clause}");
     }
     let chatty = style.chatty.clamp(0.0, 1.0);
-    let r = remarks(&m.intent);
+    let key = if m.intent == k::COMPARE {
+        k::FEATURE
+    } else {
+        m.intent.as_str()
+    };
+    let r = set(cat, &format!("clerk.remarks.{key}"), remarks(&m.intent));
     if !r.is_empty() && rng.random_bool(chatty * 0.9) {
-        text = format!("{text} {}", pick(rng, r));
+        text = format!("{text} {}", pick(rng, &r));
         if rng.random_bool(chatty * 0.3) {
-            text = format!("{text} and {}", pick(rng, r));
+            text = format!("{text} and {}", pick(rng, &r));
         }
     }
     // Hedges go before facts, openers and false starts before anything.
@@ -462,5 +476,5 @@ pub fn clerk_text<R: Rng + ?Sized>(
     } else if rng.random_bool(chatty * 0.6) {
         text = format!("{} {text}", draw(rng, lx::CLERK_OPENERS));
     }
-    spoken(&open_slots(&text, rng))
+    nouns(cat, spoken(&open_slots(&text, cat, rng)))
 }

@@ -8,7 +8,8 @@ use hri_shared::record::Meaning;
 use rand::Rng;
 
 use super::clerk::mention;
-use super::features::feature_words;
+use super::domain::{nouns, pool, set};
+use super::features::words_of;
 use super::lexicon::{self as lx, draw};
 use super::{fill, pick, spoken};
 use crate::meaning::customer as c;
@@ -160,15 +161,28 @@ const WHY: &[&str] = &[
     "I mostly take pictures of {subject}",
 ];
 
-fn open_slots<R: Rng + ?Sized>(text: &str, rng: &mut R) -> String {
-    let slots: [(&str, &[&str]); 6] = [
-        ("{occasion}", lx::OCCASIONS),
-        ("{activity}", lx::ACTIVITIES),
-        ("{place}", lx::PLACES),
-        ("{subject}", lx::SUBJECTS),
-        ("{people}", lx::PEOPLE),
-        ("{time}", lx::TIMES),
+fn open_slots<R: Rng + ?Sized>(text: &str, cat: &Catalog, rng: &mut R) -> String {
+    let pools = [
+        pool(cat, "occasions", lx::OCCASIONS),
+        pool(cat, "activities", lx::ACTIVITIES),
+        pool(cat, "places", lx::PLACES),
+        pool(cat, "subjects", lx::SUBJECTS),
+        pool(cat, "people", lx::PEOPLE),
+        pool(cat, "times", lx::TIMES),
     ];
+    let names = [
+        "{occasion}",
+        "{activity}",
+        "{place}",
+        "{subject}",
+        "{people}",
+        "{time}",
+    ];
+    let slots: Vec<(&str, &[&str])> = names
+        .iter()
+        .zip(&pools)
+        .map(|(n, p)| (*n, p.as_slice()))
+        .collect();
     lx::fill_open(text, &slots, rng, |_, w| w.to_owned())
 }
 
@@ -180,8 +194,8 @@ pub fn customer_text<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> String {
     let f_id = m.topic.as_deref().unwrap_or("price");
-    let fw = feature_words(f_id);
-    let al = fw.names;
+    let fw = words_of(cat, f_id);
+    let al = fw.names.as_slice();
     // Advanced customers use the technical name, novices the plain one.
     let f = if advanced || al.len() == 1 {
         al[al.len() - 1]
@@ -196,7 +210,7 @@ pub fn customer_text<R: Rng + ?Sized>(
     let need = cat.feature(f_id).and_then(|d| d.need.as_deref());
     let n = match need {
         Some(n) if rng.random_bool(0.5) => n,
-        _ => pick(rng, fw.needs),
+        _ => pick(rng, &fw.needs),
     };
     let o = m
         .product
@@ -204,34 +218,36 @@ pub fn customer_text<R: Rng + ?Sized>(
         .map(|p| mention(cat, p, false, rng))
         .unwrap_or_else(|| "the other one".to_owned());
     let slots = [("f", f), ("n", n), ("o", o.as_str())];
-    let context = |rng: &mut R| pick(rng, CONTEXT).to_owned();
+    let contexts = set(cat, "customer.context", CONTEXT);
+    let why = set(cat, "customer.why", WHY);
+    let context = |rng: &mut R| pick(rng, &contexts).to_owned();
     let text = match m.intent.as_str() {
-        c::GREET => pick(rng, GREET).to_owned(),
+        c::GREET => pick(rng, &set(cat, "customer.greet", GREET)).to_owned(),
         c::NEED => {
-            let t = fill(pick(rng, NEED), &slots);
+            let t = fill(pick(rng, &set(cat, "customer.need", NEED)), &slots);
             match rng.random_range(0..10) {
                 0..=6 => format!("{} so {t}", context(rng)),
-                7..=8 => format!("{t} {}", pick(rng, WHY)),
+                7..=8 => format!("{t} {}", pick(rng, &why)),
                 _ => t,
             }
         }
         c::ASK_FEATURE => {
-            let plain = fw.questions;
+            let plain = &fw.questions;
             let q = if !plain.is_empty()
                 && (!advanced && rng.random_bool(0.5) || rng.random_bool(0.15))
             {
                 pick(rng, plain).to_owned()
             } else {
-                fill(pick(rng, ASK), &slots)
+                fill(pick(rng, &set(cat, "customer.ask", ASK)), &slots)
             };
             match rng.random_range(0..10) {
                 0..=4 => format!("{} {q}", context(rng)),
-                5..=7 => format!("{q} {}", pick(rng, WHY)),
+                5..=7 => format!("{q} {}", pick(rng, &why)),
                 _ => q,
             }
         }
         c::COMPARE => {
-            let q = fill(pick(rng, COMPARE), &slots);
+            let q = fill(pick(rng, &set(cat, "customer.compare", COMPARE)), &slots);
             if rng.random_bool(0.6) {
                 format!("{} {q}", context(rng))
             } else {
@@ -239,20 +255,20 @@ pub fn customer_text<R: Rng + ?Sized>(
             }
         }
         c::ASK_OTHER => {
-            let q = pick(rng, OTHER).to_owned();
+            let q = pick(rng, &set(cat, "customer.other", OTHER)).to_owned();
             if rng.random_bool(0.6) {
                 format!("{} {q}", context(rng))
             } else {
                 q
             }
         }
-        c::BACKCHANNEL => pick(rng, BACKCHANNEL).to_owned(),
-        c::YES => pick(rng, YES).to_owned(),
-        c::UNSURE => pick(rng, UNSURE).to_owned(),
-        c::LEAVE_ALONE => pick(rng, ALONE).to_owned(),
-        _ => pick(rng, BYE).to_owned(),
+        c::BACKCHANNEL => pick(rng, &set(cat, "customer.backchannel", BACKCHANNEL)).to_owned(),
+        c::YES => pick(rng, &set(cat, "customer.yes", YES)).to_owned(),
+        c::UNSURE => pick(rng, &set(cat, "customer.unsure", UNSURE)).to_owned(),
+        c::LEAVE_ALONE => pick(rng, &set(cat, "customer.alone", ALONE)).to_owned(),
+        _ => pick(rng, &set(cat, "customer.bye", BYE)).to_owned(),
     };
-    let mut text = spoken(&open_slots(&text, rng));
+    let mut text = nouns(cat, spoken(&open_slots(&text, cat, rng)));
     if rng.random_bool(0.2) {
         text = format!("{} {text}", draw(rng, lx::CUSTOMER_FILLERS));
     }

@@ -1,6 +1,10 @@
 //! How people speak of each catalog feature: its names, the adjectives of
 //! wanting it, the verbs a clerk states it with, a novice's plain
 //! questions, and the words that give it away (the interpreter's cues).
+//! A catalog feature's `words` table says it for its own shop; the lists
+//! here are the camera shop's, for the camera catalog's feature ids.
+
+use hri_shared::config::Catalog;
 
 /// The words of one feature.
 #[derive(Debug, Clone, Copy)]
@@ -17,6 +21,22 @@ pub struct FeatureWords {
     pub cues: &'static [&'static str],
 }
 
+/// The words of one feature of a catalog, borrowed from the catalog or
+/// from the camera lists ([`FeatureWords`]'s fields, as slices).
+#[derive(Debug, Clone)]
+pub struct Words<'a> {
+    /// Names, plain first, technical last.
+    pub names: Vec<&'a str>,
+    /// What a customer wants when this is the need.
+    pub needs: Vec<&'a str>,
+    /// Verbs before the value.
+    pub verbs: Vec<&'a str>,
+    /// A novice's question without the feature's name.
+    pub questions: Vec<&'a str>,
+    /// Further words or phrases that name the feature.
+    pub cues: Vec<&'a str>,
+}
+
 const NONE: FeatureWords = FeatureWords {
     names: &["features"],
     needs: &["good"],
@@ -25,9 +45,49 @@ const NONE: FeatureWords = FeatureWords {
     cues: &[],
 };
 
-/// The words of feature `id` (a neutral set for an unknown one).
+/// The words of feature `id` in catalog `cat`: its `words` table where it
+/// has one (an empty list falls back to the feature's `name`, its `need`,
+/// "has"), else the camera lists of that id.
+pub fn words_of<'a>(cat: &'a Catalog, id: &str) -> Words<'a> {
+    let def = cat.feature(id);
+    let Some((def, w)) = def.and_then(|d| d.words.as_ref().map(|w| (d, w))) else {
+        let known = camera_words(id);
+        let b = known.unwrap_or(NONE);
+        let names = match def {
+            Some(d) if known.is_none() => vec![d.name.as_str()],
+            _ => b.names.to_vec(),
+        };
+        return Words {
+            names,
+            needs: b.needs.to_vec(),
+            verbs: b.verbs.to_vec(),
+            questions: b.questions.to_vec(),
+            cues: b.cues.to_vec(),
+        };
+    };
+    let or = |v: &'a [String], d: Vec<&'a str>| {
+        if v.is_empty() {
+            d
+        } else {
+            v.iter().map(String::as_str).collect()
+        }
+    };
+    Words {
+        names: or(&w.names, vec![def.name.as_str()]),
+        needs: or(&w.needs, vec![def.need.as_deref().unwrap_or("good")]),
+        verbs: or(&w.verbs, vec!["has"]),
+        questions: or(&w.questions, Vec::new()),
+        cues: or(&w.cues, Vec::new()),
+    }
+}
+
+/// The camera shop's words of feature `id` (a neutral set for an unknown one).
 pub fn feature_words(id: &str) -> FeatureWords {
-    match id {
+    camera_words(id).unwrap_or(NONE)
+}
+
+fn camera_words(id: &str) -> Option<FeatureWords> {
+    Some(match id {
         "price" => FeatureWords {
             names: &["price", "cost"],
             needs: &[
@@ -210,6 +270,6 @@ pub fn feature_words(id: &str) -> FeatureWords {
                 "autofocus",
             ],
         },
-        _ => NONE,
-    }
+        _ => return None,
+    })
 }

@@ -7,13 +7,14 @@
 mod clerk;
 pub mod cues;
 mod customer;
+mod domain;
 mod features;
 pub mod lexicon;
 pub mod numbers;
 
 pub use clerk::{CLERK_TEMPLATES, Style, clerk_text, mention};
 pub use customer::customer_text;
-pub use features::{FeatureWords, feature_words};
+pub use features::{FeatureWords, Words, feature_words, words_of};
 
 use rand::Rng;
 
