@@ -1,4 +1,5 @@
-//! Simulated camera shops: the project's data source, test bed and demo.
+//! Simulated shops (cameras by default; the catalog's `[domain]` makes
+//! another kind): the project's data source, test bed and demo.
 //!
 //! Customers of the thesis's kinds walk store layouts from `configs/` and
 //! talk with a clerk through a noisy recognizer. The clerk is a [`Clerk`]:
