@@ -117,7 +117,8 @@ impl Context {
                 if let (Some(f), Some(here), Some(other)) =
                     (&m.topic, self.product.clone(), m.product.clone())
                 {
-                    self.compared.insert((f.clone(), here.clone(), other.clone()));
+                    self.compared
+                        .insert((f.clone(), here.clone(), other.clone()));
                     self.compared.insert((f.clone(), other, here));
                 }
             }
@@ -295,7 +296,11 @@ impl Context {
     fn next_in_sequence(&self, cat: &Catalog, p: &str) -> Option<Meaning> {
         for (q, f) in self.asked.iter().filter(|(q, _)| q != p) {
             let here = self.asked.iter().any(|(x, g)| x == p && g == f);
-            if here && !self.compared.contains(&(f.clone(), p.to_owned(), q.clone())) {
+            if here
+                && !self
+                    .compared
+                    .contains(&(f.clone(), p.to_owned(), q.clone()))
+            {
                 return Some(meaning(k::COMPARE, Some(f), Some(q)));
             }
         }

@@ -12,7 +12,9 @@ use hri_sim::phrases::words;
 use hri_sim::{Interpreter, SimParams, generate, human_sessions, same_meaning};
 
 fn layout(rel: &str) -> StoreLayout {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs").join(rel);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../configs")
+        .join(rel);
     StoreLayout::load(&p).expect("store layout")
 }
 
@@ -89,8 +91,16 @@ fn the_bike_words_name_nothing() {
     for (pool, ws) in &d.words {
         for w in ws {
             let t = words(w);
-            assert_eq!(coder.first_feature(&t), None, "{pool}: {w:?} names a feature");
-            assert_eq!(coder.first_product(&t), None, "{pool}: {w:?} names a product");
+            assert_eq!(
+                coder.first_feature(&t),
+                None,
+                "{pool}: {w:?} names a feature"
+            );
+            assert_eq!(
+                coder.first_product(&t),
+                None,
+                "{pool}: {w:?} names a product"
+            );
         }
     }
 }
@@ -100,7 +110,12 @@ fn the_bike_words_name_nothing() {
 #[test]
 fn the_domain_decides_the_nouns() {
     let bikes = bike_visits(10);
-    let camera = human_sessions(&layout("stores/store-a.toml"), &SimParams::default(), 10, 11);
+    let camera = human_sessions(
+        &layout("stores/store-a.toml"),
+        &SimParams::default(),
+        10,
+        11,
+    );
     let said = |v: &[Session], w: &str| {
         v.iter()
             .flat_map(|s| &s.actions)
@@ -139,9 +154,20 @@ fn history_dependent_clerks_compare_what_was_asked_twice() {
         }
         n
     };
-    let bikes: usize = bike_visits(30).iter().map(|(_, v)| unasked_compares(v)).sum();
-    let camera = human_sessions(&layout("stores/store-a.toml"), &SimParams::default(), 30, 11);
-    assert!(bikes >= 5, "{bikes} proactive comparisons in 90 bike visits");
+    let bikes: usize = bike_visits(30)
+        .iter()
+        .map(|(_, v)| unasked_compares(v))
+        .sum();
+    let camera = human_sessions(
+        &layout("stores/store-a.toml"),
+        &SimParams::default(),
+        30,
+        11,
+    );
+    assert!(
+        bikes >= 5,
+        "{bikes} proactive comparisons in 90 bike visits"
+    );
     assert_eq!(unasked_compares(&camera), 0);
 }
 

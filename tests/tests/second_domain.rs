@@ -50,12 +50,24 @@ fn a_bike_shop_trains_decodes_and_serves() {
     let interp = Interpreter::new(&serve.catalog);
     let mut idle = Measures::default();
     for i in 0..n {
-        idle.add(&run_session(&Visit::new(&serve, &params, &interp, seed, i), &mut IdleClerk).measures);
+        idle.add(
+            &run_session(
+                &Visit::new(&serve, &params, &interp, seed, i),
+                &mut IdleClerk,
+            )
+            .measures,
+        );
     }
     let (r, floor) = (m.behaviour_correctness(), idle.behaviour_correctness());
-    eprintln!("bikes-3: robot {r:.3}, idle {floor:.3}, {} utterances", said.len());
+    eprintln!(
+        "bikes-3: robot {r:.3}, idle {floor:.3}, {} utterances",
+        said.len()
+    );
     assert!(r > floor, "robot {r:.3} vs idle {floor:.3}");
     let has = |w: &str| said.iter().any(|t| words(t).iter().any(|x| x == w));
-    assert!(has("bike") || has("bikes"), "the robot never spoke of bikes");
+    assert!(
+        has("bike") || has("bikes"),
+        "the robot never spoke of bikes"
+    );
     assert!(!has("camera"), "the robot spoke of cameras in a bike shop");
 }
