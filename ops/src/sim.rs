@@ -47,7 +47,7 @@ pub struct SimArgs {
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
     /// not retrieved by what was asked, speaking on after the robot's
-    /// goodbye.
+    /// goodbye, answers that repeat a fact left undamped (`answer-repeat`).
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -63,6 +63,7 @@ pub enum Ablation {
     Retrieval,
     IntroduceFirst,
     StayClosed,
+    AnswerRepeat,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -119,6 +120,7 @@ fn robot(
         retrieval: off(Ablation::Retrieval),
         introduce_first: a.ablate.contains(&Ablation::IntroduceFirst),
         stay_closed: off(Ablation::StayClosed),
+        answer_repeat: off(Ablation::AnswerRepeat),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

@@ -129,6 +129,49 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
 }
 
 #[test]
+fn an_answer_repeats_a_fact_only_as_much_as_the_learned_factor_lets() {
+    use hri_policies::predict::answer::damp_repeats;
+    use hri_policies::predict::{plain_choice, repeats};
+    let s = space();
+    let mut p = vec![0.0f32; s.classes()];
+    p[0] = 0.1;
+    p[class(&s, Some(0), "face_to_face")] = 0.5;
+    p[class(&s, Some(1), "face_to_face")] = 0.3;
+    p[class(&s, None, "face_to_face")] = 0.1;
+    let none = Memory::new();
+    let decide = |factor: f32, m: &Memory| {
+        let mut q = p.clone();
+        damp_repeats(&mut q, factor, |c| repeats(&s, c, m));
+        let total: f32 = q.iter().sum();
+        assert!((total - 1.0).abs() < 1e-5, "renormalized: {total}");
+        plain_choice(&s, &q, &none).0 as usize
+    };
+    let mut m = Memory::new();
+    m.insert(0, Some("sony"));
+    assert_eq!(
+        decide(0.0, &m),
+        class(&s, Some(0), "face_to_face"),
+        "a fact said about another product is news here"
+    );
+    m.insert(0, None);
+    assert_eq!(
+        decide(1.0, &m),
+        class(&s, Some(0), "face_to_face"),
+        "factor 1 leaves the core's answer"
+    );
+    assert_eq!(
+        decide(0.7, &m),
+        class(&s, Some(0), "face_to_face"),
+        "a light factor keeps a strong answer"
+    );
+    assert_eq!(
+        decide(0.5, &m),
+        class(&s, Some(1), "face_to_face"),
+        "a heavier one gives the next answer"
+    );
+}
+
+#[test]
 fn a_fitted_model_never_repeats_a_fact_on_its_own_initiative() {
     let train = common::sessions(24, 1);
     let (_, bytes) = fit(&train, &config(PredictorKind::Nb3), &mut |_| {}).unwrap();

@@ -33,6 +33,13 @@ pub const WEIGHTS: [f32; 9] = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
 /// the mean per term, where one feature word drowns in the chatter).
 pub const DAMPINGS: [f32; 3] = [0.0, 0.5, 1.0];
 
+/// Factors tried for a class that says again a fact the session already
+/// has about its product, at a customer's action (1 leaves it alone, 0
+/// never repeats). Clerks seldom repeat a fact unless asked for it again;
+/// how seldom, against what the customer's words ask, is the data's to
+/// say (chosen on held-out points, see [`AnswerModel::repeat`]).
+pub const REPEATS: [f32; 6] = [1.0, 0.5, 0.25, 0.1, 0.03, 0.0];
+
 /// Cosines at or above which two clusters' centroids share a label, tried
 /// when fitting (above 1: every cluster its own label).
 pub const GROUPINGS: [f32; 4] = [1.1, 0.8, 0.6, 0.4];
@@ -60,6 +67,11 @@ pub struct AnswerModel {
     pub retrieval: Option<AnswerRetrieval>,
     /// Which of the two gives the scores (chosen with the weight).
     pub expert: Expert,
+    /// What a class that repeats a fact the session has about its product
+    /// is multiplied by after the reweighing (see [`REPEATS`]; chosen on
+    /// held-out points after the weight). After a yield the decode never
+    /// repeats; an answer may, when the customer asks again.
+    pub repeat: f32,
 }
 
 /// Where an answer model's scores come from.
@@ -136,6 +148,7 @@ impl AnswerModel {
             damping: 1.0,
             retrieval,
             expert: Expert::Bayes,
+            repeat: 1.0,
         })
     }
 
@@ -232,6 +245,25 @@ pub fn groups(centroids: &[&[f32]], min_cos: f32) -> Vec<u32> {
         out.push(label[r]);
     }
     out
+}
+
+/// Multiplies by `factor` the probability of every class `repeats` says
+/// would repeat a fact, and renormalizes (nothing when `factor` is 1 or
+/// every class would).
+pub fn damp_repeats(probs: &mut [f32], factor: f32, repeats: impl Fn(u32) -> bool) {
+    if factor == 1.0 {
+        return;
+    }
+    let mut total = 0f32;
+    for (c, p) in probs.iter_mut().enumerate() {
+        if repeats(c as u32) {
+            *p *= factor;
+        }
+        total += p.max(0.0);
+    }
+    if total > 0.0 && total.is_finite() {
+        probs.iter_mut().for_each(|p| *p /= total);
+    }
 }
 
 /// [`AnswerModel::reweigh`] with an explicit weight (for choosing one).

@@ -6,10 +6,14 @@ use std::collections::BTreeMap;
 use hri_shared::record::Session;
 
 use super::answer::{
-    AnswerModel, DAMPINGS, Expert, GROUPINGS, WEIGHTS, groups as answer_groups, reweigh,
+    AnswerModel, DAMPINGS, Expert, GROUPINGS, REPEATS, WEIGHTS, damp_repeats,
+    groups as answer_groups, reweigh,
 };
 use super::answer_facts::{fact_groups, fact_vectors};
+use super::choice::repeats;
 use super::fit::Examples;
+use super::fit::memory_horizon;
+use super::memory::{Memory, Said};
 use super::model::{Core, Model};
 use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
 use crate::actions::{self, Response, StepKind};
@@ -187,13 +191,108 @@ pub(super) fn answer_stage(
         "answer_labels".into(),
         group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
     );
+    let (expert, damping) = scorers[best.1];
+    let repeat = fit_on(&|n| !held.contains(&n), group_of).map_or(1.0, |probe| {
+        let held = HeldOut {
+            sessions,
+            ex,
+            model,
+            pairs: &held_pairs,
+            core: &core,
+        };
+        let (factor, agree) = held.repeat_factor(&probe, expert, damping, WEIGHTS[best.2]);
+        report.insert("answer_val_repeat".into(), agree as f64 / n);
+        factor
+    });
+    report.insert("answer_repeat".into(), f64::from(repeat));
     let Some(mut m) = fit_on(&|_| true, group_of) else {
         return Ok((None, report));
     };
     m.weight = WEIGHTS[best.2];
-    m.damping = scorers[best.1].1;
-    m.expert = scorers[best.1].0;
+    m.damping = damping;
+    m.expert = expert;
+    m.repeat = repeat;
     Ok((Some(m), report))
+}
+
+/// The held-out answer points with the core's probabilities at each.
+struct HeldOut<'a> {
+    sessions: &'a [Session],
+    ex: &'a Examples,
+    model: &'a Model,
+    pairs: &'a [&'a (usize, &'a str, u32)],
+    core: &'a [Vec<f32>],
+}
+
+impl HeldOut<'_> {
+    /// The factor of [`REPEATS`] for classes repeating a fact of the
+    /// point's session memory (what the clerk side said before it) that
+    /// makes the most held-out answers agree with the clerk's, after the
+    /// chosen reweighing; the lower log loss of the clerk's label among
+    /// equals. Returns it with its agreeing points.
+    fn repeat_factor(
+        &self,
+        probe: &AnswerModel,
+        expert: Expert,
+        damping: f32,
+        weight: f32,
+    ) -> (f32, usize) {
+        let model = self.model;
+        let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
+        let mut right = [0usize; REPEATS.len()];
+        let mut loss = [0f64; REPEATS.len()];
+        let mut memories: BTreeMap<usize, Vec<Option<Said>>> = BTreeMap::new();
+        for (&&(n, text, _), probs) in self.pairs.iter().zip(self.core) {
+            let Some(scores) = probe.scores_of(expert, text, damping) else {
+                continue;
+            };
+            let e = &self.ex.examples[n];
+            let list = memories
+                .entry(e.session)
+                .or_insert_with(|| Memory::clerk_said(model, &self.sessions[e.session]));
+            let memory = Memory::before(list, memory_horizon(&self.ex.sets[e.session].0, &e.dp));
+            let truth = said(self.ex.labels[n]);
+            let mut p = probs.clone();
+            reweigh(&mut p, &scores, weight, |c| {
+                probe.label(model.cluster_of_class(c))
+            });
+            for (r, &factor) in REPEATS.iter().enumerate() {
+                let mut q = p.clone();
+                damp_repeats(&mut q, factor, |c| repeats(&model.space, c, &memory));
+                right[r] += usize::from(said(argmax(&q)) == truth);
+                let on_truth: f32 = q
+                    .iter()
+                    .enumerate()
+                    .filter(|(c, _)| said(*c as u32) == truth)
+                    .map(|(_, v)| v)
+                    .sum();
+                loss[r] -= f64::from(on_truth.max(1e-9)).ln();
+            }
+        }
+        // Most answers agreeing, then the lower log loss of the clerk's
+        // label: clerks who never repeat where the core would leave no
+        // decision to change, but their loss still says how rare it is.
+        let best = (0..REPEATS.len()).fold(0, |b, r| {
+            let lighter = loss[r] < loss[b] - 1e-9;
+            if right[r] > right[b] || (right[r] == right[b] && lighter) {
+                r
+            } else {
+                b
+            }
+        });
+        (REPEATS[best], right[best])
+    }
+}
+
+/// The likeliest class (the first among equals).
+fn argmax(p: &[f32]) -> u32 {
+    p.iter()
+        .enumerate()
+        .fold(
+            (0, f32::NEG_INFINITY),
+            |b, (c, &v)| if v > b.1 { (c, v) } else { b },
+        )
+        .0 as u32
 }
 
 /// Stage 4c: every cluster's answers with the customer utterance each

@@ -60,7 +60,7 @@ pub(super) fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) 
 /// of its target formation (clusters group one fact across products: "it
 /// weighs 302 grams" at one camera and "304 grams" at the next are one
 /// cluster, and saying it at the next camera tells something new).
-fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
+pub fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
     space.action(c).is_some_and(|a| {
         a.cluster.is_some_and(|k| {
             space.clusters.get(k as usize).is_some_and(|x| x.fact)

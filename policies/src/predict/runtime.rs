@@ -4,8 +4,8 @@
 use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
-use super::answer::AnswerModel;
-use super::choice::{closed, factored_choice, plain_choice, unintroduced};
+use super::answer::{AnswerModel, damp_repeats};
+use super::choice::{closed, factored_choice, plain_choice, repeats, unintroduced};
 use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
@@ -66,6 +66,10 @@ pub struct Decode {
     /// Never say again, after a customer yield, a fact the session has
     /// about the same product.
     pub no_repeat: bool,
+    /// In an answer, a fact the session has about the same product is
+    /// damped by the answer model's learned factor
+    /// ([`super::answer::AnswerModel::repeat`]).
+    pub answer_repeat: bool,
     /// Say the wording of the trigger's context; off: the typical.
     pub context_wording: bool,
     /// The customer's words reweigh the core's probabilities (the answer
@@ -100,6 +104,7 @@ impl Default for Decode {
             // to 104 but moved nothing overall (51.5 % on, 51.3 % off).
             introduce_first: false,
             stay_closed: true,
+            answer_repeat: true,
         }
     }
 }
@@ -328,6 +333,13 @@ impl Runtime {
             m.reweigh(&mut probs, scores, |c| {
                 m.label(self.model.cluster_of_class(c))
             });
+            // An answer repeats a fact as often as clerks do where the
+            // customer said what this one said (the learned factor).
+            if self.decode.answer_repeat {
+                damp_repeats(&mut probs, m.repeat, |c| {
+                    repeats(&self.model.space, c, memory)
+                });
+            }
         }
         // Facts are not repeated about the same product where the robot
         // takes the initiative. Answers are not masked: the memory holds
