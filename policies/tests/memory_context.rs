@@ -114,18 +114,33 @@ fn the_decode_never_repeats_a_fact_the_session_already_has() {
         factored_choice(&s, &p, &m).0 as usize,
         class(&s, Some(0), "face_to_face")
     );
-    // Said about another product: still news here (the classes' targets
-    // name no product).
+    // A fact said of a product is no news where the robot names none
+    // (it is about the product at hand).
     m.insert(0, Some("sony"));
-    let (c, _) = factored_choice(&s, &p, &m);
-    assert_eq!(c as usize, class(&s, Some(0), "face_to_face"));
-    m.insert(0, None);
     let (c, _) = factored_choice(&s, &p, &m);
     assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
     // What is not a fact may be said again.
     m.insert(1, None);
     let (c, _) = factored_choice(&s, &p, &m);
     assert_eq!(c as usize, class(&s, Some(1), "face_to_face"));
+}
+
+#[test]
+fn a_fact_is_news_at_another_product_not_at_the_one_at_hand() {
+    let mut m = Memory::new();
+    m.insert(0, Some("sony"));
+    assert!(m.said_near(0, Some("sony")));
+    assert!(
+        !m.said_near(0, Some("canon")),
+        "another product's fact is news"
+    );
+    assert!(m.said_near(0, None), "said at no product: the one at hand");
+    assert!(!m.said_near(1, Some("sony")), "another cluster");
+    m.insert(1, None);
+    assert!(
+        m.said_near(1, Some("canon")),
+        "a fact told at no product was about the one at hand"
+    );
 }
 
 #[test]
@@ -146,13 +161,12 @@ fn an_answer_repeats_a_fact_only_as_much_as_the_learned_factor_lets() {
         assert!((total - 1.0).abs() < 1e-5, "renormalized: {total}");
         plain_choice(&s, &q, &none).0 as usize
     };
-    let mut m = Memory::new();
-    m.insert(0, Some("sony"));
     assert_eq!(
-        decide(0.0, &m),
+        decide(0.0, &none),
         class(&s, Some(0), "face_to_face"),
-        "a fact said about another product is news here"
+        "nothing said: nothing damped"
     );
+    let mut m = Memory::new();
     m.insert(0, None);
     assert_eq!(
         decide(1.0, &m),

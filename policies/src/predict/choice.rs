@@ -59,12 +59,14 @@ pub(super) fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) 
 /// Whether class `c` would say a fact the session has about the product
 /// of its target formation (clusters group one fact across products: "it
 /// weighs 302 grams" at one camera and "304 grams" at the next are one
-/// cluster, and saying it at the next camera tells something new).
+/// cluster, and saying it at the next camera tells something new); a
+/// fact said or to be said at no product is about the one at hand
+/// ([`Memory::said_near`]).
 pub fn repeats(space: &super::ActionSpace, c: u32, memory: &Memory) -> bool {
     space.action(c).is_some_and(|a| {
         a.cluster.is_some_and(|k| {
             space.clusters.get(k as usize).is_some_and(|x| x.fact)
-                && memory.said_about(k, a.target.target.as_deref())
+                && memory.said_near(k, a.target.target.as_deref())
         })
     })
 }

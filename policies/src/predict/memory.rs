@@ -3,8 +3,9 @@
 //! said in this visit. It is an input of every predictor (a multi-hot slot
 //! of the decision step's vector) and a rule at decode time: after a
 //! customer yield, a cluster that is a fact
-//! ([`super::SpeechCluster::fact`]) is never said twice (a customer's
-//! question is answered even if asked before).
+//! ([`super::SpeechCluster::fact`]) is never said twice; in an answer it
+//! is damped by a factor learned on held-out answers (a customer's
+//! question may be asked again and answered again).
 //!
 //! Clusters stand for what was told, offered or asked about which product
 //! and feature: the clustering groups clerk utterances by meaning, so "it
@@ -50,6 +51,17 @@ impl Memory {
     /// Whether cluster `c` was said about `product`.
     pub fn said_about(&self, c: u32, product: Option<&str>) -> bool {
         self.said.contains(&(c, product.map(str::to_owned)))
+    }
+
+    /// Whether cluster `c` was said about `product`, an utterance said at
+    /// no product (formed at no product) counting as said about the one
+    /// at hand, and one at hand when the question names none: a fact
+    /// told without a product is about the product at hand.
+    pub fn said_near(&self, c: u32, product: Option<&str>) -> bool {
+        match product {
+            None => self.said(c),
+            Some(_) => self.said_about(c, product) || self.said_about(c, None),
+        }
     }
 
     /// Whether a cluster that `keep` accepts was said about `product`.
