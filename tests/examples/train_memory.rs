@@ -6,17 +6,19 @@
 //!
 //! `cargo run -p hri-tests --example train_memory -- [sessions] [predictor] [epochs] [window] [store dir]`
 //! (`window` > 0: train on the most recent that many, `[train] window_sessions`;
-//! a store dir that already holds sessions is trained on as it is).
+//! a store dir that already holds sessions is trained on as it is;
+//! predictor `fill` only fills the store and exits, so that a measured run
+//! starts from a filled store).
 
 use std::time::Instant;
 
 use hri_fleet::Registry;
-use hri_fleet::SessionStore;
 use hri_fleet::Trigger;
 use hri_fleet::train::{LearnConfig, run};
+use hri_fleet::{Incoming, SessionStore};
 use hri_policies::predict::{FitConfig, PredictorKind};
 use hri_shared::config::StoreLayout;
-use hri_sim::{SimParams, human_sessions};
+use hri_sim::{Interpreter, SimParams, human_session};
 
 fn rss_mb(field: &str) -> f64 {
     std::fs::read_to_string("/proc/self/status")
@@ -28,6 +30,45 @@ fn rss_mb(field: &str) -> f64 {
                 .and_then(|kb| kb.parse::<f64>().ok())
         })
         .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+/// Simulates `n` visits of the three shops into the store at `data`, one
+/// visit at a time in batches of 100 (holding them all first would put
+/// the simulator's memory into the learner's peak when run in one go).
+fn fill(data: &std::path::Path, n: u64) {
+    let store = SessionStore::open(data).expect("store");
+    let mut done = 0u64;
+    for (k, name) in ["store-a", "store-b", "store-c"].iter().enumerate() {
+        let layout = StoreLayout::load(
+            format!(
+                "{}/../configs/stores/{name}.toml",
+                env!("CARGO_MANIFEST_DIR")
+            )
+            .as_ref(),
+        )
+        .expect("layout");
+        let params = SimParams::default();
+        let interp = Interpreter::new(&layout.catalog);
+        let share = n / 3 + u64::from((k as u64) < n % 3);
+        let seed = 40 + k as u64;
+        let mut batch = Vec::with_capacity(100);
+        for i in 0..share {
+            let session = human_session(&layout, &params, &interp, seed, i, false).session;
+            batch.push(Incoming {
+                robot: "robot-1".to_owned(),
+                session,
+            });
+            if batch.len() == 100 || i + 1 == share {
+                store.put_batch(&batch).expect("put");
+                store.checkpoint_if_due().expect("checkpoint");
+                done += batch.len() as u64;
+                batch.clear();
+                if done % 1000 == 0 {
+                    eprintln!("filled {done} of {n}");
+                }
+            }
+        }
+    }
 }
 
 fn main() {
@@ -47,21 +88,10 @@ fn main() {
         .map_or_else(|| dir.path().join("fleet"), std::path::PathBuf::from);
     let filled = data.join("sessions.redb").exists();
     if !filled {
-        let store = SessionStore::open(&data).expect("store");
-        for (k, name) in ["store-a", "store-b", "store-c"].iter().enumerate() {
-            let layout = StoreLayout::load(
-                format!(
-                    "{}/../configs/stores/{name}.toml",
-                    env!("CARGO_MANIFEST_DIR")
-                )
-                .as_ref(),
-            )
-            .expect("layout");
-            let share = n / 3 + u64::from((k as u64) < n % 3);
-            for s in human_sessions(&layout, &SimParams::default(), share, 40 + k as u64) {
-                store.put("robot-1", &s).expect("put");
-            }
-        }
+        fill(&data, n);
+    }
+    if args.get(1).map(String::as_str) == Some("fill") {
+        return;
     }
     // Only the store and registry stay open from here, as in the learner.
     let store = SessionStore::open(&data).expect("store");

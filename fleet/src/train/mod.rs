@@ -136,6 +136,28 @@ pub enum TrainError {
     },
 }
 
+/// Store entries as a fit's session source: each pass reads them from the
+/// store one at a time, in the entries' order, so a run never holds all
+/// its training sessions while it fits text models or clusters speech.
+pub struct StoredSessions<'a> {
+    /// The store read from.
+    pub store: &'a SessionStore,
+    /// The sessions, in the order every pass gives them.
+    pub entries: &'a [SessionEntry],
+}
+
+impl predict::SessionSource for StoredSessions<'_> {
+    fn for_each(&self, each: &mut dyn FnMut(Session)) -> Result<(), predict::PredictError> {
+        for e in self.entries {
+            let s = self.store.read(e).map_err(|err| {
+                predict::PredictError::Source(format!("{}: {err}", e.path.display()))
+            })?;
+            each(s);
+        }
+        Ok(())
+    }
+}
+
 /// The store entries of the training sessions, ordered by session id.
 /// `window` > 0 keeps only the most recent that many (by start time): the
 /// shops' behaviour drifts. Also returns how many there were before the
@@ -249,7 +271,6 @@ pub fn run(
     let (held, train): (Vec<_>, Vec<_>) = entries
         .into_iter()
         .partition(|e| compare::held_out(&e.session, cfg.holdout));
-    let train_sessions = read_sessions(store, &train)?;
     let version = registry.next_version()?;
     let mut fit_cfg = cfg.fit.clone();
     fit_cfg.version = version.clone();
@@ -311,13 +332,7 @@ pub fn run(
         promoted: false,
     };
     let judged = fit_and_judge(
-        train_sessions,
-        store,
-        &compared,
-        &fit_cfg,
-        registry,
-        production,
-        &cfg.gate,
+        &train, store, &compared, &fit_cfg, registry, production, &cfg.gate,
     );
     match judged {
         Ok(j) => {
@@ -368,11 +383,11 @@ struct Judged {
 /// kept, the sessions are not.
 const JUDGE_CHUNK: usize = 256;
 
-/// Fits on `train` (given up: a run holds its training sessions once, and
-/// not while it scores), then scores candidate and production on the
-/// `compared` sessions, read from the store a chunk at a time.
+/// Fits on the `train` sessions, read from the store as the fit's passes
+/// ask ([`StoredSessions`]), then scores candidate and production on the
+/// `compared` sessions, read a chunk at a time.
 fn fit_and_judge(
-    train: Vec<Session>,
+    train: &[SessionEntry],
     store: &SessionStore,
     compared: &[SessionEntry],
     fit_cfg: &FitConfig,
@@ -381,7 +396,11 @@ fn fit_and_judge(
     rule: &GateRule,
 ) -> Result<Judged, TrainError> {
     let mut curve = Vec::new();
-    let (_, bytes) = predict::fit_owned(train, fit_cfg, &mut |p| {
+    let source = StoredSessions {
+        store,
+        entries: train,
+    };
+    let (_, bytes) = predict::fit_from(&source, fit_cfg, &mut |p| {
         if let predict::Progress::Epoch(e) = p {
             curve.push(e.clone());
         }

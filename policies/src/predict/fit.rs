@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::encoder::StepInput;
 use super::model::{Core, Golden, KnnResponse, Model};
 use super::rows::StepRows;
+use super::source::{self, SessionSource, Utterances};
 use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
@@ -162,43 +163,56 @@ pub fn training_set(
         .collect()
 }
 
-/// Fits a bundle; returns its manifest and bytes. The stages, in order:
-/// `abstraction` (text models and clerk speech clusters), `examples`
-/// (decision points with their responses as classes, and each cluster's
-/// wordings per context), `encode` (the joint state vectors with the
-/// session memory), `train` (the predictor) and [`bundle`].
+/// Fits a bundle on sessions in memory: [`fit_from`] with the slice as
+/// its source.
 pub fn fit(
     sessions: &[Session],
     cfg: &FitConfig,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Manifest, Vec<u8>), PredictError> {
-    let sessions: Vec<Session> = sessions.iter().map(Session::without_truth).collect();
-    fit_owned(sessions, cfg, progress)
+    fit_from(&sessions, cfg, progress)
 }
 
-/// [`fit`] on sessions the caller gives up: their truth is dropped in
-/// place rather than in a copy, so a learner holds its sessions once.
-pub fn fit_owned(
-    mut sessions: Vec<Session>,
+/// Fits a bundle; returns its manifest and bytes. The stages, in order:
+/// `abstraction` (text models and clerk speech clusters), `examples`
+/// (decision points with their responses as classes, and each cluster's
+/// wordings per context), `encode` (the joint state vectors with the
+/// session memory), `train` (the predictor) and [`bundle`].
+///
+/// The sessions are read from `source` in passes, so that none is held
+/// where it is not needed: the abstraction keeps only the speech (each
+/// distinct text once); the examples and rows stage holds the sessions;
+/// the networks and naive Bayes train on the compact rows alone, the
+/// sessions read again for the answer model and the bundle after.
+pub fn fit_from(
+    source: &dyn SessionSource,
     cfg: &FitConfig,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Manifest, Vec<u8>), PredictError> {
-    for a in sessions.iter_mut().flat_map(|s| s.actions.iter_mut()) {
-        a.truth = None;
-    }
-    if sessions.is_empty() {
+    let utterances = Utterances::read(source)?;
+    if utterances.session_ids.is_empty() {
         return Err(PredictError::NoData("no sessions".into()));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let abs = abstraction(&utterances, cfg, &mut rng, progress)?;
+    drop(utterances);
+    let sessions = source::load(source)?;
     let threshold = actions::yield_threshold(&sessions).unwrap_or(DEFAULT_YIELD_THRESHOLD);
-    let abs = abstraction(&sessions, cfg, &mut rng, progress)?;
     progress(Progress::Stage("building decision points"));
     let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
     let steps = cfg.predictor.steps();
     let rows = StepRows::build(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
+    // Only the neighbour baselines read the sessions while training.
+    let kept = matches!(cfg.predictor, PredictorKind::Nn | PredictorKind::Retrieval);
+    let sessions = if kept { sessions } else { Vec::new() };
     progress(Progress::Stage("training the predictor"));
     let (core, metrics, val_idx) =
         train(&sessions, cfg, &ex, &abs.encoder, &rows, &mut rng, progress)?;
+    let sessions = if kept {
+        sessions
+    } else {
+        source::load(source)?
+    };
     let mut model = Model {
         predictor: cfg.predictor,
         yields: cfg.yields,
@@ -234,25 +248,14 @@ struct Abstraction {
 /// Stage 1: the customer, clerk and keyword text models, and the clusters
 /// of clerk utterances with their typical utterances.
 fn abstraction(
-    sessions: &[Session],
+    utterances: &Utterances,
     cfg: &FitConfig,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Abstraction, PredictError> {
     progress(Progress::Stage("fitting text models"));
-    let (mut customer, mut clerk, mut clerk_refs) = (Vec::new(), Vec::new(), Vec::new());
-    for (si, s) in sessions.iter().enumerate() {
-        for (ai, a) in s.actions.iter().enumerate() {
-            if let Some(sp) = &a.speech {
-                if a.actor.is_clerk() {
-                    clerk.push(sp.text.as_str());
-                    clerk_refs.push((si, ai));
-                } else {
-                    customer.push(sp.text.as_str());
-                }
-            }
-        }
-    }
+    let (customer, clerk) = (utterances.customer(), utterances.clerk());
+    let clerk_refs = &utterances.clerk_refs;
     if customer.is_empty() || clerk.is_empty() {
         return Err(PredictError::NoData(format!(
             "{} customer and {} clerk utterances",
@@ -295,7 +298,7 @@ fn abstraction(
             SpeechCluster {
                 typical: clerk[c.typical].to_owned(),
                 source: SourceRef {
-                    session: sessions[si].header.session.clone(),
+                    session: utterances.session_ids[si].clone(),
                     index: ai,
                 },
                 size: c.members.len(),
@@ -322,7 +325,7 @@ fn abstraction(
         .map(|(&r, &l)| (r, l as u32))
         .collect();
     let encoder = Encoder::new(
-        Encoder::landmarks_of(sessions),
+        utterances.landmarks.clone(),
         customer_text,
         clerk_text,
         keywords,

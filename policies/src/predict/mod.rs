@@ -17,6 +17,7 @@ mod model;
 mod retrieval;
 mod rows;
 mod runtime;
+mod source;
 mod space;
 mod wordings;
 
@@ -24,11 +25,12 @@ pub use answer_retrieval::AnswerRetrieval;
 pub use choice::{CLOSER, factored_choice, plain_choice};
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
-pub use fit::{FitConfig, Progress, fit, fit_owned, history_inputs, memory_horizon, training_set};
+pub use fit::{FitConfig, Progress, fit, fit_from, history_inputs, memory_horizon, training_set};
 pub use memory::{Memory, Said};
 pub use model::{BODY_SCHEMA, Core, Golden, KnnResponse, Model, nearest_centroid};
 pub use retrieval::Retrieval;
 pub use runtime::{Chosen, Decision, Decode, Runtime};
+pub use source::SessionSource;
 pub use space::{
     ActionSpace, AnswerWording, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef,
     SpeechCluster, Wording, target_formation,
@@ -119,6 +121,9 @@ pub enum PredictError {
     /// The bundle's container is damaged or of another format.
     #[error("model bundle: {0}")]
     Bundle(#[from] hri_shared::bundle::BundleError),
+    /// A session source could not give its sessions (the caller's words).
+    #[error("reading sessions: {0}")]
+    Source(String),
     /// The bundle's body does not decode as a model.
     #[error("model body: {0}")]
     Body(String),
