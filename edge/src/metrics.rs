@@ -93,6 +93,10 @@ pub fn refused(r: Refusal) {
 /// Messages the live Foxglove view could not take (its queue was full).
 pub const LIVE_DROPPED: &str = "hri_edge_foxglove_dropped_total";
 
+/// Visit-log messages that found their writer's queue full and waited
+/// for room: the decision thread was held up (nothing is dropped).
+pub const LOG_QUEUE_WAITS: &str = "hri_edge_log_queue_waits_total";
+
 /// HELP lines for the exposition; call once after installing a recorder.
 pub fn describe() {
     use metrics::{describe_counter, describe_gauge, describe_histogram};
@@ -116,6 +120,10 @@ pub fn describe() {
     describe_counter!(
         LIVE_DROPPED,
         "Messages the live Foxglove view dropped because its viewer fell behind."
+    );
+    describe_counter!(
+        LOG_QUEUE_WAITS,
+        "Visit-log messages that waited for room in the log writer's queue (none dropped)."
     );
 }
 

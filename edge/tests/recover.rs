@@ -32,14 +32,18 @@ fn frame(t: f64) -> SensorMessage {
     })
 }
 
-/// One-second chunks, frames at 20 Hz from t = 100 s for `seconds`.
+/// One-second chunks, frames at 20 Hz from t = 100 s for `seconds`, all
+/// taken by the log's writer.
 fn open_log(path: &Path, seconds: f64) -> VisitLog {
     let policy = ChunkPolicy::new(1.0, 1 << 20).unwrap();
     let mut v = VisitLog::create_with(path, &store(), "robot-1", 100.0, policy).unwrap();
     let frames = (seconds * 20.0) as usize;
     for i in 0..frames {
-        v.sensor(&frame(100.0 + 0.05 * i as f64), None).unwrap();
+        v.sensor(frame(100.0 + 0.05 * i as f64), None).unwrap();
     }
+    // The writer thread has taken every frame: what a kill leaves from
+    // here on is the file as it stands.
+    v.written().unwrap();
     v
 }
 

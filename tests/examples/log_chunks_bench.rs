@@ -65,7 +65,7 @@ fn main() {
             let mut v = VisitLog::create_with(&path, &store, "robot-1", t0, policy)
                 .expect("create the log");
             for m in msgs {
-                v.sensor(m, None).expect("log a message");
+                v.sensor(m.clone(), None).expect("log a message");
                 messages += 1;
             }
             let path = v.close().expect("close the log");

@@ -462,6 +462,70 @@ fn decided_in_logs(logs: &[std::path::PathBuf]) -> Vec<Decided> {
     out
 }
 
+/// Each visit's log is written by a thread of its own behind a bounded
+/// queue that never drops: after a run as fast as the replay goes (the
+/// agent far ahead of 20 Hz, so the queue fills if the writer lags),
+/// every visit's file is finished and holds every tracker frame, every
+/// decision and every command, in order.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_fast_run_leaves_every_frame_decision_and_command_in_the_visit_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let msgs = messages(0..4);
+    let (_stop_tx, stop) = watch::channel(false);
+    let report = run(
+        agent_logging(EdgeMode::Serve, true, Some(dir.path())),
+        sources(0..4),
+        wiring(None, None, Duration::ZERO),
+        stop,
+    )
+    .await;
+    assert_eq!(report.logs.len(), 4, "{:?}", report.stats);
+    assert_eq!(report.stats.log_errors, 0);
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_none_or(|x| x != "mcap"))
+        .collect();
+    assert!(left.is_empty(), "unfinished logs: {left:?}");
+    let mut by_topic: std::collections::BTreeMap<String, Vec<Vec<u8>>> = Default::default();
+    for f in &report.logs {
+        for e in hri_edge::log::read_log(f).unwrap().entries {
+            by_topic.entry(e.topic).or_default().push(e.data);
+        }
+    }
+    let count = |t: &str| by_topic.get(t).map_or(0, Vec::len);
+    // The frames as the sanitizer passed them, in order.
+    let frames: Vec<f64> = msgs
+        .iter()
+        .filter_map(|m| match m {
+            SensorMessage::Tracks(f) => Some(f.t),
+            _ => None,
+        })
+        .collect();
+    let logged: Vec<f64> = by_topic["/hri/tracks"]
+        .iter()
+        .map(|d| {
+            serde_json::from_slice::<serde_json::Value>(d).unwrap()["t"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert!(frames.len() > 500, "{} frames", frames.len());
+    assert_eq!(logged, frames);
+    let (offline, commands) = decided_offline(&msgs, &fixtures().0, None);
+    assert!(!offline.is_empty());
+    assert_eq!(report.stats.decisions as usize, offline.len());
+    assert_eq!(decided_in_logs(&report.logs), offline);
+    assert_eq!(count("/hri/command"), commands);
+    assert_eq!(report.stats.commands as usize, commands);
+    eprintln!(
+        "{} frames, {} decisions, {commands} commands logged; {} messages waited for the writer",
+        frames.len(),
+        offline.len(),
+        report.stats.log_waits
+    );
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
     // v2 is another predictor on the same data, so it decides otherwise:

@@ -77,6 +77,9 @@ pub struct AgentStats {
     pub predict_errors: u64,
     /// Visit-log writes that failed (the rest of that visit goes unlogged).
     pub log_errors: u64,
+    /// Visit-log messages that found their writer's queue full and waited
+    /// for room (the writer fell behind; nothing was dropped).
+    pub log_waits: u64,
     /// Models installed after the first (between two messages).
     pub swaps: u64,
     /// Visit logs found unfinished at start (the agent died mid-visit),
@@ -289,11 +292,11 @@ impl Agent {
                     });
                     v.input.push(msg);
                 }
-                Self::log(&mut self.stats, v, |l| l.sensor(msg, None));
+                Self::log(&mut self.stats, v, |l| l.sensor(msg.clone(), None));
             }
             _ => {
                 v.input.push(msg);
-                Self::log(&mut self.stats, v, |l| l.sensor(msg, None));
+                Self::log(&mut self.stats, v, |l| l.sensor(msg.clone(), None));
             }
         }
         if matches!(msg, SensorMessage::Session(e) if e.event == SessionEventKind::End) {
@@ -325,9 +328,11 @@ impl Agent {
         v: &mut Visit,
         f: impl FnOnce(&mut VisitLog) -> Result<(), crate::log::LogError>,
     ) {
-        if let Some(l) = &mut v.mcap
-            && let Err(e) = f(l)
-        {
+        let Some(l) = &mut v.mcap else { return };
+        let waits = l.waits();
+        let done = f(l);
+        stats.log_waits += l.waits() - waits;
+        if let Err(e) = done {
             stats.log_errors += 1;
             tracing::warn!("visit log {}: {e}; no more of this visit is logged", v.id);
             v.mcap = None;

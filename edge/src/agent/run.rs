@@ -5,7 +5,7 @@
 //! token show it on the fleet. Without a Zenoh session it runs offline:
 //! records wait in the outbox for the next run.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -16,6 +16,7 @@ use tokio::sync::{mpsc, watch};
 use zenoh::qos::CongestionControl;
 
 use super::{Agent, AgentStats, Produced};
+use crate::log::ClosingLog;
 use crate::models::{Installed, ModelReceiver, ReceiverConfig};
 use crate::outbox::Outbox;
 use crate::source::{Source, SourceEnd};
@@ -104,7 +105,16 @@ struct Out {
     outbox: Option<Outbox>,
     board: Arc<StatusBoard>,
     logs: Vec<PathBuf>,
+    /// Visit logs their writers are finishing, oldest first: the loop
+    /// does not wait for a log's last chunks, footer and fsyncs.
+    closing: VecDeque<Pending>,
     latencies: Latencies,
+}
+
+/// A visit log on its way into [`AgentReport::logs`], in visit order.
+enum Pending {
+    Closing(ClosingLog),
+    Closed(PathBuf),
 }
 
 impl Out {
@@ -181,15 +191,33 @@ impl Out {
         // The record is durable (or failed loudly): now the log may say
         // the visit is finished.
         if let Some(l) = p.open_log.take() {
-            match l.close() {
-                Ok(path) => p.log = Some(path),
+            self.closing
+                .push_back(Pending::Closing(l.close_in_background()));
+        }
+        self.closing.extend(p.log.map(Pending::Closed));
+        self.reap(false);
+    }
+
+    /// Moves the finished logs at the front of the queue to `logs` (all of
+    /// them, waiting, when `wait`).
+    fn reap(&mut self, wait: bool) {
+        while let Some(front) = self.closing.front() {
+            if !wait && matches!(front, Pending::Closing(c) if !c.is_finished()) {
+                return;
+            }
+            let closed = match self.closing.pop_front() {
+                Some(Pending::Closing(c)) => c.wait(),
+                Some(Pending::Closed(path)) => Ok(path),
+                None => return,
+            };
+            match closed {
+                Ok(path) => self.logs.push(path),
                 Err(e) => {
                     tracing::warn!("{e}");
                     self.board.failed();
                 }
             }
         }
-        self.logs.extend(p.log);
     }
 }
 
@@ -250,6 +278,7 @@ pub async fn run(
         outbox: w.outbox.clone(),
         board: board.clone(),
         logs: Vec::new(),
+        closing: VecDeque::new(),
         latencies: Latencies::default(),
     };
     // The robot's own reports, when it sends any (the ROS 2 bridge does).
@@ -330,6 +359,7 @@ pub async fn run(
     let p = agent.close();
     let after = agent.stats;
     out.take(p, Instant::now(), before, after).await;
+    out.reap(true);
     // On a stop the records are safe on disk: leave at once. When the
     // input ran out, give the uplink a moment to deliver them.
     if !stopped && let (Some(_), Some(ob)) = (&uplink, &w.outbox) {

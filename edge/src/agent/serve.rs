@@ -78,7 +78,7 @@ impl Agent {
             .push(&SensorMessage::Tracks(TrackFrame { t: f.t, people }));
         let dead_reckoned = seen.is_none().then_some((p.x, p.y, p.theta));
         let msg = SensorMessage::Tracks(f.clone());
-        Self::log(&mut self.stats, v, |l| l.sensor(&msg, dead_reckoned));
+        Self::log(&mut self.stats, v, |l| l.sensor(msg, dead_reckoned));
         for d in &out.decisions {
             Self::log(&mut self.stats, v, |l| l.decision(d));
         }

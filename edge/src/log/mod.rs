@@ -11,6 +11,7 @@ mod publish;
 mod recover;
 mod summary;
 mod visit;
+mod visit_writer;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -22,7 +23,7 @@ pub use recover::{
     RECOVERY_METADATA, RecoverError, Recovered, is_complete, rebuild, recovery_note,
 };
 pub use summary::{LogSummary, SessionSpan};
-pub use visit::{PART_SUFFIX, SCENE_EVERY, VisitLog, part_path};
+pub use visit::{ClosingLog, LOG_QUEUE, PART_SUFFIX, SCENE_EVERY, VisitLog, part_path};
 
 /// Reading or writing a log failed.
 #[derive(Debug, thiserror::Error)]
