@@ -6,9 +6,17 @@
 //! published commands (the learned delay lies between and is in neither),
 //! the CPU the loop needs per second of shop time, and peak memory.
 //!
-//! `cargo run -p hri-edge --features sim --example agent_bench -- [VISITS] [--model FILE]`
-//! (without --model, a DNN-3-AM is fitted on 60 simulated visits first).
+//! Beside the agent, in the same run: the model alone through tract (the
+//! batch-1 plan the agent decides with, 2,000 decisions) and onnxruntime
+//! on the same ONNX file (`policies/benches/peers/nn_peer.py`, `pip
+//! install onnxruntime`), p50/p99 and the ratios.
+//!
+//! `cargo run --release -p hri-edge --features sim --example agent_bench -- [VISITS] [--model FILE]`
+//! (without --model, a DNN-3-AM is fitted on 60 simulated visits first;
+//! README's benchmark table says which profile its figures use).
 
+use std::hint::black_box;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use hri_edge::brain::BrainConfig;
@@ -18,7 +26,8 @@ use hri_edge::{Latencies, Wiring, run};
 use hri_edge::{Pacing, ReplaySource, Source, SourceOptions, sim_log};
 use hri_policies::abstraction::{SessionLog, StoreCalibration};
 use hri_policies::motion::MotionConfig;
-use hri_policies::predict::{FitConfig, PredictorKind, Runtime, fit};
+use hri_policies::nn::onnx::OnnxPredictor;
+use hri_policies::predict::{Core, FitConfig, PredictorKind, Runtime, fit};
 use hri_shared::config::{EdgeMode, StoreLayout};
 use hri_shared::keys::Keys;
 use hri_shared::sensor::{Role, TrackedPerson};
@@ -28,6 +37,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const EXTRA: usize = 28;
+/// Decisions of the model alone, as the decision bench times them.
+const MODEL_RUNS: usize = 2000;
 
 /// CPU seconds (user + system) of this process so far, from /proc.
 fn cpu_seconds() -> Option<f64> {
@@ -130,6 +141,10 @@ fn main() {
         }
     };
     let (manifest, rt) = Runtime::load(&bytes).expect("bundle loads");
+    let onnx = match &rt.model().core {
+        Core::Onnx(b) => Some(b.clone()),
+        _ => None,
+    };
     let interp = Interpreter::new(&store.catalog);
     let mut crowd = Crowd::new(store.size.width, store.size.depth);
     let mut cal_logs = Vec::new();
@@ -268,4 +283,71 @@ fn main() {
     if let Some(m) = peak_rss_mb() {
         println!("| peak RSS (incl. fitting) | {m:.0} MB |");
     }
+    let Some(onnx) = onnx else {
+        println!("(the model is not a network: no tract or onnxruntime figures)");
+        return;
+    };
+    let (m50, m99) = model_alone(&onnx);
+    let (a50, a99) = (q(&l.decide_us, 0.5), q(&l.decide_us, 0.99));
+    println!(
+        "| model alone (tract, batch-1 plan, {MODEL_RUNS} runs) p50 / p99 | {m50:.1} / {m99:.1} µs |"
+    );
+    println!(
+        "| agent / model alone | p50 {:.2}x, p99 {:.2}x |",
+        f64::from(a50) / m50,
+        f64::from(a99) / m99
+    );
+    let path = std::env::temp_dir().join(format!("hri-agent-bench-{}.onnx", std::process::id()));
+    std::fs::write(&path, &onnx).expect("write the ONNX file");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../policies/benches/peers/nn_peer.py"
+    );
+    let peer = Command::new("python3")
+        .arg(script)
+        .arg("--onnx")
+        .arg(&path)
+        .args(["--decisions", &MODEL_RUNS.to_string()])
+        .args(["--tract-p50-us", &format!("{m50:.1}")])
+        .args(["--tract-p99-us", &format!("{m99:.1}")])
+        .args(["--agent-p50-us", &a50.to_string()])
+        .args(["--agent-p99-us", &a99.to_string()])
+        .status();
+    match peer {
+        Ok(s) if s.success() => {}
+        other => println!(
+            "onnxruntime peer not run ({other:?}): `pip install onnxruntime`, then run this bench again"
+        ),
+    }
+    let _ = std::fs::remove_file(&path);
+}
+
+/// p50 and p99 in microseconds of one decision of the model alone: the
+/// batch-1 plan with a random input written into its tensor, as the
+/// agent's encoder writes it.
+fn model_alone(onnx: &[u8]) -> (f64, f64) {
+    let p = OnnxPredictor::load(onnx).expect("the bundle's ONNX loads");
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let x: Vec<f32> = (0..p.steps() * p.dim())
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    let once = || {
+        black_box(
+            p.predict_one_with(|input| input.copy_from_slice(black_box(&x)))
+                .expect("predict"),
+        );
+    };
+    for _ in 0..100 {
+        once();
+    }
+    let mut times: Vec<f64> = (0..MODEL_RUNS)
+        .map(|_| {
+            let t = Instant::now();
+            once();
+            t.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
+    (at(0.5), at(0.99))
 }

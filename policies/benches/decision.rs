@@ -1,12 +1,13 @@
 //! One live decision through tract against onnxruntime on the same ONNX
 //! file, in the same run: a DNN-3-AM at the thesis' shapes (3 steps of
 //! 1240-dim joint state vectors, 800 robot actions), batch 1, p50 and p99
-//! over 2,000 decisions each. The peer is `peers/nn_peer.py
-//! --decision-only`, started by this bench on the file it wrote; without
-//! Python's onnxruntime the bench prints tract's figures and how to get
-//! the peer (`pip install onnxruntime`).
+//! over 2,000 decisions each. The peer is `peers/nn_peer.py`, started
+//! by this bench on the file it wrote; without Python's onnxruntime the
+//! bench prints tract's figures and how to get the peer (`pip install
+//! onnxruntime`).
 //!
-//! `cargo bench -p hri-policies --bench decision --profile dev`
+//! `cargo bench -p hri-policies --bench decision` (the bench profile:
+//! release, README's benchmark table)
 //! (`taskset -c 0` in front for a one-core figure; the peer pins itself).
 
 use std::hint::black_box;
@@ -93,7 +94,7 @@ fn main() {
         .arg(script)
         .arg("--onnx")
         .arg(&path)
-        .args(["--decision-only", "--decisions", &RUNS.to_string()])
+        .args(["--decisions", &RUNS.to_string()])
         .args(["--tract-p50-us", &format!("{f50:.1}")])
         .args(["--tract-p99-us", &format!("{f99:.1}")])
         .status();

@@ -2,13 +2,20 @@
 //! 3 steps of 1240-dim joint state vectors (1000 LSA + 200 keywords + 40
 //! spatial), 800 robot actions, hidden sizes from `NetConfig::default()`.
 //!
-//! `cargo bench -p hri-policies --bench nn --profile dev` (the workspace
-//! builds one profile; dependencies there are opt-level 2).
+//! After criterion, the step is timed like its peer times JAX's (median
+//! of 30 steps after a warm-up) and `peers/train_peer.py` runs the same
+//! step in JAX (jit, CPU, one core) in the same run, printing both and the
+//! ratio; without JAX it says how to get it (`pip install jax`).
+//!
+//! `cargo bench -p hri-policies --bench nn` (the bench profile: release,
+//! README's benchmark table); `taskset -c 0` in front for a one-core
+//! figure (the peer pins itself to one core).
 
 // criterion_group! defines a public function it cannot document.
 #![allow(missing_docs)]
 
 use std::hint::black_box;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -20,6 +27,8 @@ const DIM: usize = 1240;
 const STEPS: usize = 3;
 const CLASSES: usize = 800;
 const BATCH: usize = 256;
+/// Timed steps for the median beside JAX's (the peer's own default).
+const STEP_RUNS: usize = 30;
 
 fn real_net(rng: &mut ChaCha8Rng) -> Net {
     Net::new(
@@ -67,6 +76,18 @@ fn bench(c: &mut Criterion) {
             train_step(&mut net, &mut adam, black_box(x), y, BATCH).expect("step")
         })
     });
+    // The figure set beside JAX's: timed as train_peer.py times its step.
+    let mut steps: Vec<f64> = (0..STEP_RUNS)
+        .map(|_| {
+            i += 1;
+            let (x, y) = &batches[i % batches.len()];
+            let t = Instant::now();
+            black_box(train_step(&mut net, &mut adam, black_box(x), y, BATCH).expect("step"));
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    steps.sort_by(f64::total_cmp);
+    let step_ms = steps[steps.len() / 2];
 
     let predictor = onnx::OnnxPredictor::load(&onnx::export(&net)).expect("own export loads");
     let one = inputs(&mut rng, 1);
@@ -92,10 +113,25 @@ fn bench(c: &mut Criterion) {
     times.sort();
     let pct = |p: f64| times[((times.len() - 1) as f64 * p) as usize].as_secs_f64() * 1e6;
     println!(
-        "tract decision (batch 1, 2000 runs): p50 {:.1} us, p99 {:.1} us",
+        "tract decision (batch 1, 2000 runs): p50 {:.1} us, p99 {:.1} us (onnxruntime: the decision bench)",
         pct(0.5),
         pct(0.99)
     );
+    println!(
+        "DNN-3-AM training step, batch {BATCH}: median {step_ms:.2} ms over {STEP_RUNS} steps"
+    );
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/train_peer.py");
+    let peer = Command::new("python3")
+        .arg(script)
+        .args(["--steps", &STEP_RUNS.to_string()])
+        .args(["--rust-step-ms", &format!("{step_ms:.3}")])
+        .status();
+    match peer {
+        Ok(s) if s.success() => {}
+        other => {
+            println!("JAX peer not run ({other:?}): `pip install jax`, then run this bench again")
+        }
+    }
 }
 
 criterion_group!(benches, bench);
