@@ -9,13 +9,19 @@
 //! with no network at all; that is the ceiling of a store that flushes
 //! every record on its own, which the learner's did before group commit.
 //!
-//! `cargo run -p hri-tests --example ingest_bench -- [edges] [records per edge] [actions per record] [--link direct|router|secured|tls] [--compare]`
+//! `cargo run --release -p hri-tests --example ingest_bench -- [edges] [records per edge] [actions per record] [--link direct|router|secured|tls] [--compare] [--checkpoint-every MS]`
 //!
 //! `--link`: edges straight to the learner (default), or through a site
 //! router, open, secured (user/password identities and access control
 //! over TCP) or secured over mutual TLS (as `configs/secure/` ships it).
 //! `--compare`: router, secured, then TLS, in the same run, and the
 //! ratios: what access control costs, and what TLS costs on top.
+//! `--checkpoint-every MS`: a thread of the bench checkpoints the store
+//! every MS milliseconds during the run, as the learner does every 30 s or
+//! 256 MiB of journal (neither comes in a run this short), so that the
+//! acknowledgement latency shows what a checkpoint costs the batches that
+//! arrive while it flushes. It calls only `SessionStore::checkpoint`, so
+//! the same bench measures an older store too.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -30,13 +36,32 @@ use hri_tests::{Link, Meeting, fast_uplink, wait_until};
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let numbers: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let every = args
+        .iter()
+        .position(|a| a == "--checkpoint-every")
+        .map(|i| {
+            let ms = args.get(i + 1).and_then(|a| a.parse().ok());
+            Duration::from_millis(ms.expect("--checkpoint-every takes milliseconds"))
+        });
+    // Positional numbers: those not the value of an option.
+    let numbers: Vec<usize> = args
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || !args[i - 1].starts_with("--"))
+        .filter_map(|(_, a)| a.parse().ok())
+        .collect();
     let arg = |i: usize, d: usize| numbers.get(i).copied().unwrap_or(d);
     let (edges, per_edge, actions) = (arg(0, 4), arg(1, 250), arg(2, 20));
+    let shape = Shape {
+        edges,
+        per_edge,
+        actions,
+        every,
+    };
     let rate = if args.iter().any(|a| a == "--compare") {
-        let open = run(Link::Router, edges, per_edge, actions).await;
-        let secured = run(Link::Secured, edges, per_edge, actions).await;
-        let tls = run(Link::Tls, edges, per_edge, actions).await;
+        let open = run(Link::Router, &shape).await;
+        let secured = run(Link::Secured, &shape).await;
+        let tls = run(Link::Tls, &shape).await;
         println!(
             "secured / open router: {:.2} x the actions/s; TLS / secured: {:.2} x; TLS / open: {:.2} x",
             secured / open,
@@ -45,13 +70,41 @@ async fn main() {
         );
         tls
     } else {
-        run(Link::from_args(&args), edges, per_edge, actions).await
+        run(Link::from_args(&args), &shape).await
     };
     peer(edges * per_edge, actions, rate);
 }
 
+/// What one run sends, and how often the bench checkpoints meanwhile.
+struct Shape {
+    edges: usize,
+    per_edge: usize,
+    actions: usize,
+    every: Option<Duration>,
+}
+
+/// Checkpoints `store` every `every` until `stop`; returns how many
+/// checkpoints flushed something, and the files they flushed.
+fn checkpoints(
+    store: Arc<hri_fleet::SessionStore>,
+    every: Duration,
+    stop: Arc<std::sync::atomic::AtomicBool>,
+) -> std::thread::JoinHandle<(usize, usize)> {
+    std::thread::spawn(move || {
+        let (mut runs, mut files) = (0, 0);
+        while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+            std::thread::sleep(every);
+            let n = store.checkpoint().expect("checkpoint");
+            runs += usize::from(n > 0);
+            files += n;
+        }
+        (runs, files)
+    })
+}
+
 /// One measured run; returns actions/s.
-async fn run(link: Link, edges: usize, per_edge: usize, actions: usize) -> f64 {
+async fn run(link: Link, shape: &Shape) -> f64 {
+    let (edges, per_edge, actions) = (shape.edges, shape.per_edge, shape.actions);
     let dir = tempfile::tempdir().expect("temp dir");
     let stores: Vec<String> = (0..edges).map(|e| format!("store-{e}")).collect();
     let names: Vec<&str> = stores.iter().map(String::as_str).collect();
@@ -81,6 +134,10 @@ async fn run(link: Link, edges: usize, per_edge: usize, actions: usize) -> f64 {
     // of a benchmark, not synchronization a result depends on).
     tokio::time::sleep(Duration::from_millis(500)).await;
     let latencies = Arc::new(Mutex::new(Vec::with_capacity(edges * per_edge)));
+    let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let checkpointer = shape
+        .every
+        .map(|every| checkpoints(Arc::clone(learner.store()), every, Arc::clone(&stop)));
     let t0 = Instant::now();
     let mut running = Vec::new();
     for (outbox, session) in outboxes.iter().zip(sessions) {
@@ -106,6 +163,8 @@ async fn run(link: Link, edges: usize, per_edge: usize, actions: usize) -> f64 {
     .await;
     let took = t0.elapsed();
     assert!(done, "the outboxes did not drain");
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let during = checkpointer.map(|t| t.join().expect("the checkpoint thread"));
     let total = edges * per_edge;
     let stored = learner.store().len().expect("store");
     assert_eq!(stored as usize, total);
@@ -127,6 +186,12 @@ async fn run(link: Link, edges: usize, per_edge: usize, actions: usize) -> f64 {
         lat.len(),
         checkpoint.as_secs_f64() * 1e3
     );
+    if let (Some((runs, files)), Some(every)) = (during, shape.every) {
+        println!(
+            "  during the run: {runs} checkpoints (one every {} ms asked) flushed {files} files",
+            every.as_millis()
+        );
+    }
     for u in running {
         u.stop().await;
     }
