@@ -98,7 +98,9 @@ fn a_session_the_store_cannot_read_fails_the_fit_by_name() {
         store.put("robot-1", s).unwrap();
     }
     let (entries, _) = training_entries(&store, false, 0).unwrap();
-    std::fs::write(dir.path().join(&entries[2].path), "not a record\n").unwrap();
+    // The store keeps its files under `<data dir>/sessions/`.
+    let file = dir.path().join("sessions").join(&entries[2].path);
+    std::fs::write(file, "not a record\n").unwrap();
     let source = StoredSessions {
         store: &store,
         entries: &entries,
