@@ -11,6 +11,8 @@
 //!    spherical k-means groups them into `max_leaves` micro-clusters
 //!    (see `micro`): the one approximation, which keeps a micro-cluster's
 //!    members together;
+//!    above four times `max_leaves` distinct texts, chunks of the corpus
+//!    are clustered each on its own and their clusters are the leaves;
 //! 3. exact weighted average linkage over the leaves (`linkage`), with the
 //!    mean cosine distance between leaves A and B computed exactly from the
 //!    sums of their unit vectors: 1 − s_A·s_B / (w_A w_B);
@@ -238,6 +240,19 @@ impl Distinct {
         self.first.len()
     }
 
+    /// The distinct texts `range` as a corpus of their own (for chunked
+    /// clustering: only weights and sums are kept).
+    fn part(&self, range: std::ops::Range<usize>) -> Distinct {
+        Distinct {
+            d: self.d,
+            first: self.first[range.clone()].to_vec(),
+            weight: self.weight[range.clone()].to_vec(),
+            sums: self.sums[range.start * self.d..range.end * self.d].to_vec(),
+            uniq_of: Vec::new(),
+            unusable: Vec::new(),
+        }
+    }
+
     fn sum(&self, u: usize) -> &[f32] {
         &self.sums[u * self.d..(u + 1) * self.d]
     }
@@ -264,38 +279,86 @@ impl Distinct {
     }
 }
 
+/// Above this many distinct texts per micro-cluster (on average), one
+/// k-means over the whole corpus mixes meanings in its groups and the
+/// exact linkage cannot undo it: at 200,000 synthetic utterances (about
+/// 40 texts a group) typical = majority fell from 0.94 to 0.74. Larger
+/// corpora are then clustered in chunks of at most this many texts per
+/// micro-cluster, and the chunks' clusters linked again (see [`leaves`]).
+const TEXTS_PER_MICRO: usize = 4;
+
 /// Step 2: the leaf of each distinct text, and whether micro-clusters
-/// (the one approximation) were needed.
+/// (the one approximation) were needed. Up to `max_leaves` distinct texts
+/// each is a leaf; up to [`TEXTS_PER_MICRO`] times that, seeded k-means
+/// groups them into `max_leaves` micro-clusters; beyond, the distinct
+/// texts are split in order into equal chunks of at most that size, each
+/// chunk is clustered as a corpus of its own (micro-clusters, linkage,
+/// cut), and its clusters are the leaves of the final linkage: a meaning
+/// split over chunks joins again there, far below the cut's least height,
+/// while no leaf mixes more than a chunk's clustering would.
 fn leaves(distinct: &Distinct, cfg: &ClusterConfig, rng: &mut impl Rng) -> (bool, Vec<usize>) {
-    let (n_uniq, d) = (distinct.len(), distinct.d);
-    let approximate = n_uniq > cfg.max_leaves.max(1);
-    let leaf_of_uniq: Vec<usize> = if approximate {
-        let unit: Vec<f32> = (0..n_uniq)
-            .flat_map(|u| {
-                let s = distinct.sum(u);
-                let nrm = s
-                    .iter()
-                    .map(|x| x * x)
-                    .sum::<f32>()
-                    .sqrt()
-                    .max(f32::MIN_POSITIVE);
-                s.iter().map(move |x| x / nrm)
-            })
-            .collect();
-        let k = cfg.max_leaves.max(1);
-        spherical_kmeans(
-            &unit,
-            d,
-            &distinct.weight,
-            k,
-            cfg.kmeans_iters,
-            cfg.kmeans_dims,
-            rng,
-        )
+    let n_uniq = distinct.len();
+    let max = cfg.max_leaves.max(1);
+    let approximate = n_uniq > max;
+    let leaf_of_uniq: Vec<usize> = if n_uniq > TEXTS_PER_MICRO * max {
+        chunk_leaves(distinct, cfg, rng)
+    } else if approximate {
+        micro_leaves(distinct, cfg, rng)
     } else {
         (0..n_uniq).collect()
     };
     (approximate, leaf_of_uniq)
+}
+
+/// Seeded spherical k-means of the distinct texts' mean directions into
+/// `max_leaves` micro-clusters.
+fn micro_leaves(distinct: &Distinct, cfg: &ClusterConfig, rng: &mut impl Rng) -> Vec<usize> {
+    let (n_uniq, d) = (distinct.len(), distinct.d);
+    let unit: Vec<f32> = (0..n_uniq)
+        .flat_map(|u| {
+            let s = distinct.sum(u);
+            let nrm = s
+                .iter()
+                .map(|x| x * x)
+                .sum::<f32>()
+                .sqrt()
+                .max(f32::MIN_POSITIVE);
+            s.iter().map(move |x| x / nrm)
+        })
+        .collect();
+    let k = cfg.max_leaves.max(1);
+    spherical_kmeans(
+        &unit,
+        d,
+        &distinct.weight,
+        k,
+        cfg.kmeans_iters,
+        cfg.kmeans_dims,
+        rng,
+    )
+}
+
+/// The clusters of equal chunks of the distinct texts as leaves: each
+/// chunk goes through micro-clusters, linkage and the cut on its own.
+fn chunk_leaves(distinct: &Distinct, cfg: &ClusterConfig, rng: &mut impl Rng) -> Vec<usize> {
+    let n_uniq = distinct.len();
+    let chunks = n_uniq.div_ceil(TEXTS_PER_MICRO * cfg.max_leaves.max(1));
+    let per = n_uniq.div_ceil(chunks);
+    let mut leaf_of_uniq = vec![0usize; n_uniq];
+    let mut next = 0usize;
+    for start in (0..n_uniq).step_by(per) {
+        let part = distinct.part(start..(start + per).min(n_uniq));
+        let micro = micro_leaves(&part, cfg, rng);
+        let tree = Tree::link(&part, &micro);
+        let (_, members) = cut(&tree, &micro, cfg);
+        for group in members.iter().filter(|g| !g.is_empty()) {
+            for &u in group {
+                leaf_of_uniq[start + u] = next;
+            }
+            next += 1;
+        }
+    }
+    leaf_of_uniq
 }
 
 /// Step 3: the average-linkage tree over the leaves.

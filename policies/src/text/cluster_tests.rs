@@ -46,8 +46,10 @@ fn synthetic_run(n: usize, cfg: &ClusterConfig) -> (Vec<u32>, Clustering, usize)
 }
 
 #[test]
-fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
-    for (max_leaves, approximate) in [(4000, false), (150, true)] {
+fn recovers_planted_meanings_exactly_through_micro_clusters_and_in_chunks() {
+    // 4000: every distinct text a leaf; 150: one k-means; 40: more than
+    // four distinct texts per micro-cluster, so chunks clustered apart.
+    for (max_leaves, approximate) in [(4000, false), (150, true), (40, true)] {
         let cfg = ClusterConfig {
             max_leaves,
             ..ClusterConfig::default()
@@ -57,7 +59,10 @@ fn recovers_planted_meanings_exactly_and_through_micro_clusters() {
         let r = typical_agreement(&c, &labels).unwrap();
         let speakable = r.speakable as f64;
         assert!(r.speakable_share >= 0.9, "{max_leaves}: {r:?}");
-        assert!(r.purity >= 0.75, "{max_leaves}: {r:?}");
+        // In chunks of 160 texts the chunks' clusters of 500 utterances
+        // merge more (measured 0.704 at 40 leaves, 0.75+ otherwise).
+        let purity = if max_leaves == 40 { 0.65 } else { 0.75 };
+        assert!(r.purity >= purity, "{max_leaves}: {r:?}");
         assert!(
             speakable >= 0.6 * meanings as f64 && speakable <= 2.0 * meanings as f64,
             "{max_leaves}: {} speakable clusters for {meanings} meanings",
