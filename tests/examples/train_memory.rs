@@ -63,7 +63,7 @@ fn fill(data: &std::path::Path, n: u64) {
                 store.checkpoint_if_due().expect("checkpoint");
                 done += batch.len() as u64;
                 batch.clear();
-                if done % 1000 == 0 {
+                if done.is_multiple_of(1000) {
                     eprintln!("filled {done} of {n}");
                 }
             }
