@@ -146,7 +146,7 @@ fn a_fact_is_news_at_another_product_not_at_the_one_at_hand() {
 #[test]
 fn an_answer_repeats_a_fact_only_as_much_as_the_learned_factor_lets() {
     use hri_policies::predict::answer::damp_repeats;
-    use hri_policies::predict::{plain_choice, repeats};
+    use hri_policies::predict::{plain_choice, repeats, speaks};
     let s = space();
     let mut p = vec![0.0f32; s.classes()];
     p[0] = 0.1;
@@ -156,9 +156,15 @@ fn an_answer_repeats_a_fact_only_as_much_as_the_learned_factor_lets() {
     let none = Memory::new();
     let decide = |factor: f32, m: &Memory| {
         let mut q = p.clone();
-        damp_repeats(&mut q, factor, |c| repeats(&s, c, m));
+        damp_repeats(&mut q, factor, |c| repeats(&s, c, m), |c| speaks(&s, c));
         let total: f32 = q.iter().sum();
         assert!((total - 1.0).abs() < 1e-5, "renormalized: {total}");
+        assert_eq!(
+            q[0], p[0],
+            "what is said changes, not whether: silence keeps its share"
+        );
+        let moved = class(&s, None, "face_to_face");
+        assert_eq!(q[moved], p[moved], "a move without a word keeps its share");
         plain_choice(&s, &q, &none).0 as usize
     };
     assert_eq!(

@@ -248,21 +248,39 @@ pub fn groups(centroids: &[&[f32]], min_cos: f32) -> Vec<u32> {
 }
 
 /// Multiplies by `factor` the probability of every class `repeats` says
-/// would repeat a fact, and renormalizes (nothing when `factor` is 1 or
-/// every class would).
-pub fn damp_repeats(probs: &mut [f32], factor: f32, repeats: impl Fn(u32) -> bool) {
+/// would repeat a fact, then scales the speaking classes (`speaks`) back
+/// to the total they had: the factor changes what the robot says, never
+/// whether it answers. Renormalizing over every class instead moved the
+/// damped mass onto silence and left more customers unanswered (closed
+/// loop, store-c seed 6: 8.3 -> 9.9 %). Nothing changes when `factor` is 1
+/// or every speaking class would repeat.
+pub fn damp_repeats(
+    probs: &mut [f32],
+    factor: f32,
+    repeats: impl Fn(u32) -> bool,
+    speaks: impl Fn(u32) -> bool,
+) {
     if factor == 1.0 {
         return;
     }
-    let mut total = 0f32;
-    for (c, p) in probs.iter_mut().enumerate() {
-        if repeats(c as u32) {
-            *p *= factor;
+    let (mut spoken, mut repeated) = (0f32, 0f32);
+    for (c, p) in probs.iter().enumerate() {
+        if speaks(c as u32) {
+            spoken += p.max(0.0);
+            if repeats(c as u32) {
+                repeated += p.max(0.0);
+            }
         }
-        total += p.max(0.0);
     }
-    if total > 0.0 && total.is_finite() {
-        probs.iter_mut().for_each(|p| *p /= total);
+    let kept = spoken - repeated + factor * repeated;
+    if kept <= 0.0 || !(spoken / kept).is_finite() {
+        return;
+    }
+    let scale = spoken / kept;
+    for (c, p) in probs.iter_mut().enumerate() {
+        if speaks(c as u32) {
+            *p *= scale * if repeats(c as u32) { factor } else { 1.0 };
+        }
     }
 }
 

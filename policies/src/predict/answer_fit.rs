@@ -10,7 +10,7 @@ use super::answer::{
     groups as answer_groups, reweigh,
 };
 use super::answer_facts::{fact_groups, fact_vectors};
-use super::choice::repeats;
+use super::choice::{repeats, speaks};
 use super::fit::Examples;
 use super::fit::memory_horizon;
 use super::memory::{Memory, Said};
@@ -258,7 +258,12 @@ impl HeldOut<'_> {
             });
             for (r, &factor) in REPEATS.iter().enumerate() {
                 let mut q = p.clone();
-                damp_repeats(&mut q, factor, |c| repeats(&model.space, c, &memory));
+                damp_repeats(
+                    &mut q,
+                    factor,
+                    |c| repeats(&model.space, c, &memory),
+                    |c| speaks(&model.space, c),
+                );
                 right[r] += usize::from(said(argmax(&q)) == truth);
                 let on_truth: f32 = q
                     .iter()

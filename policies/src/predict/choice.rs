@@ -56,6 +56,12 @@ pub(super) fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) 
     })
 }
 
+/// Whether class `c` says something (a speech cluster, with or without a
+/// move): the classes a repeat's damped share goes back to.
+pub fn speaks(space: &super::ActionSpace, c: u32) -> bool {
+    space.action(c).is_some_and(|a| a.cluster.is_some())
+}
+
 /// Whether class `c` would say a fact the session has about the product
 /// of its target formation (clusters group one fact across products: "it
 /// weighs 302 grams" at one camera and "304 grams" at the next are one

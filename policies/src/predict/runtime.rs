@@ -5,7 +5,7 @@ use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
 use super::answer::{AnswerModel, damp_repeats};
-use super::choice::{closed, factored_choice, plain_choice, repeats, unintroduced};
+use super::choice::{closed, factored_choice, plain_choice, repeats, speaks, unintroduced};
 use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
@@ -336,9 +336,12 @@ impl Runtime {
             // An answer repeats a fact as often as clerks do where the
             // customer said what this one said (the learned factor).
             if self.decode.answer_repeat {
-                damp_repeats(&mut probs, m.repeat, |c| {
-                    repeats(&self.model.space, c, memory)
-                });
+                damp_repeats(
+                    &mut probs,
+                    m.repeat,
+                    |c| repeats(&self.model.space, c, memory),
+                    |c| speaks(&self.model.space, c),
+                );
             }
         }
         // Facts are not repeated about the same product where the robot
