@@ -157,33 +157,7 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
     a.config = crate::configs::resolve(&a.config)?;
     let store = StoreLayout::load(&a.config)?;
     let mut cfg = EdgeConfig::load(&a.config)?;
-    if let Some(m) = a.mode {
-        cfg.mode = match m {
-            Mode::Collect => EdgeMode::Collect,
-            Mode::Serve => EdgeMode::Serve,
-        };
-    }
-    if let Some(r) = &a.robot {
-        cfg.robot = r.clone();
-    }
-    if let Some(d) = &a.data_dir {
-        cfg.data_dir = d.clone();
-    }
-    if let Some(m) = &a.model {
-        cfg.model = Some(m.clone());
-    }
-    if !a.connect.is_empty() || !a.listen.is_empty() {
-        cfg.zenoh.connect = a.connect.clone();
-        cfg.zenoh.listen = a.listen.clone();
-    }
-    if let Some(z) = &a.zenoh_config {
-        // The file's endpoints, unless given on the command line.
-        cfg.zenoh.config = Some(z.clone());
-        if a.connect.is_empty() && a.listen.is_empty() {
-            cfg.zenoh.connect.clear();
-            cfg.zenoh.listen.clear();
-        }
-    }
+    apply_args(&mut cfg, &a);
     cfg.check(&a.config)?;
     if let Some(addr) = a.metrics.or(cfg.metrics) {
         let labels = [
@@ -290,33 +264,7 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
             );
         }
         let opts = SourceOptions::default();
-        let sources = match a.source {
-            SourceKind::Live => {
-                let s = session.as_ref().context("live needs zenoh")?;
-                vec![Source::Live(
-                    LiveSource::subscribe(s, &keys, &store.store, opts).await?,
-                )]
-            }
-            SourceKind::Replay => {
-                let files = mcap_files(&a.logs)?;
-                if files.is_empty() {
-                    bail!("--source replay needs --log FILE or a folder of *.mcap");
-                }
-                files
-                    .iter()
-                    .map(|f| Ok(Source::Replay(ReplaySource::open(f, pacing, opts)?)))
-                    .collect::<Result<Vec<_>>>()?
-            }
-            SourceKind::Sim => sim_sources(
-                &store,
-                &SimParams::default(),
-                a.seed,
-                0..a.sessions,
-                pacing,
-                opts,
-            )?,
-        };
-        let mut sources = sources;
+        let mut sources = open_sources(&a, session.as_ref(), &keys, &store, pacing, opts).await?;
         if a.keep_running && a.source != SourceKind::Live {
             let s = session.as_ref().context("--keep-running needs zenoh")?;
             sources.push(Source::Live(
@@ -363,6 +311,75 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
     }
     print_report(&report, log_dir.as_deref());
     Ok(ExitCode::SUCCESS)
+}
+
+/// The command line's settings over the config file's.
+fn apply_args(cfg: &mut EdgeConfig, a: &EdgeArgs) {
+    if let Some(m) = a.mode {
+        cfg.mode = match m {
+            Mode::Collect => EdgeMode::Collect,
+            Mode::Serve => EdgeMode::Serve,
+        };
+    }
+    if let Some(r) = &a.robot {
+        cfg.robot = r.clone();
+    }
+    if let Some(d) = &a.data_dir {
+        cfg.data_dir = d.clone();
+    }
+    if let Some(m) = &a.model {
+        cfg.model = Some(m.clone());
+    }
+    if !a.connect.is_empty() || !a.listen.is_empty() {
+        cfg.zenoh.connect = a.connect.clone();
+        cfg.zenoh.listen = a.listen.clone();
+    }
+    if let Some(z) = &a.zenoh_config {
+        // The file's endpoints, unless given on the command line.
+        cfg.zenoh.config = Some(z.clone());
+        if a.connect.is_empty() && a.listen.is_empty() {
+            cfg.zenoh.connect.clear();
+            cfg.zenoh.listen.clear();
+        }
+    }
+}
+
+/// The visits the agent serves: live tracks and speech from Zenoh,
+/// sensor logs replayed, or simulated visits.
+async fn open_sources(
+    a: &EdgeArgs,
+    session: Option<&zenoh::Session>,
+    keys: &Keys,
+    store: &StoreLayout,
+    pacing: Pacing,
+    opts: SourceOptions,
+) -> Result<Vec<Source>> {
+    Ok(match a.source {
+        SourceKind::Live => {
+            let s = session.context("live needs zenoh")?;
+            vec![Source::Live(
+                LiveSource::subscribe(s, keys, &store.store, opts).await?,
+            )]
+        }
+        SourceKind::Replay => {
+            let files = mcap_files(&a.logs)?;
+            if files.is_empty() {
+                bail!("--source replay needs --log FILE or a folder of *.mcap");
+            }
+            files
+                .iter()
+                .map(|f| Ok(Source::Replay(ReplaySource::open(f, pacing, opts)?)))
+                .collect::<Result<Vec<_>>>()?
+        }
+        SourceKind::Sim => sim_sources(
+            store,
+            &SimParams::default(),
+            a.seed,
+            0..a.sessions,
+            pacing,
+            opts,
+        )?,
+    })
 }
 
 /// The liveliness key of an agent already up as this store and robot.
