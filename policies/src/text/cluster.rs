@@ -19,7 +19,7 @@
 //! 4. a dynamic cut (`cut`) and the typical utterance (`typical`);
 //! 5. speakable clusters judged by meaning (the coherence of the members'
 //!    vectors), and every utterance of an unspeakable cluster attached to
-//!    the nearest speakable one where any is near enough.
+//!    the nearest speakable one where any is near enough (`speakable.rs`).
 //!
 //! Memory is O(n d) for the vectors plus `max_leaves`² f64 for the matrix
 //! (128 MB at 4000), whatever n is.
@@ -35,8 +35,8 @@ use super::TextError;
 use super::cut::{CutConfig, dynamic_cut};
 use super::linkage::average_linkage;
 use super::micro::spherical_kmeans;
+use super::speakable::{attach, judge, relabel};
 use super::tokenize::tokens;
-use super::typical::{tf_vectors, typical};
 
 /// How [`cluster_utterances`] groups a fleet's clerk utterances into robot speech (ch. 2.4.2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,18 +184,18 @@ fn common_dim<V: AsRef<[f32]>>(texts: &[&str], vectors: &[V]) -> Result<usize, T
 
 /// Step 1: distinct texts, each with a weight and the sum of the unit
 /// vectors of its occurrences.
-struct Distinct {
-    d: usize,
+pub(super) struct Distinct {
+    pub(super) d: usize,
     /// The first input index of each distinct text.
-    first: Vec<usize>,
+    pub(super) first: Vec<usize>,
     /// Occurrences of each distinct text.
-    weight: Vec<f64>,
+    pub(super) weight: Vec<f64>,
     /// Row-major, `d` per distinct text.
     sums: Vec<f32>,
     /// The distinct text of each input, `usize::MAX` for unusable ones.
-    uniq_of: Vec<usize>,
+    pub(super) uniq_of: Vec<usize>,
     /// Inputs whose vector is zero or not finite.
-    unusable: Vec<usize>,
+    pub(super) unusable: Vec<usize>,
 }
 
 impl Distinct {
@@ -258,7 +258,7 @@ impl Distinct {
     }
 
     /// The mean of a distinct text's unit vectors.
-    fn unit(&self, u: usize) -> Vec<f64> {
+    pub(super) fn unit(&self, u: usize) -> Vec<f64> {
         self.sum(u)
             .iter()
             .map(|&x| x as f64 / self.weight[u])
@@ -266,7 +266,7 @@ impl Distinct {
     }
 
     /// The sum S of the W unit vectors of a group of distinct texts, and W.
-    fn group_sum(&self, um: &[usize]) -> (Vec<f64>, f64) {
+    pub(super) fn group_sum(&self, um: &[usize]) -> (Vec<f64>, f64) {
         let mut s = vec![0.0f64; self.d];
         let mut w = 0.0;
         for &u in um {
@@ -428,134 +428,4 @@ fn cut(tree: &Tree, leaf_of_uniq: &[usize], cfg: &ClusterConfig) -> (Vec<usize>,
         uniq_members[cluster_of_leaf[l]].push(u);
     }
     (cluster_of_leaf, uniq_members)
-}
-
-/// Step 4 and 5: each cluster's typical utterance, its coherence by
-/// meaning and whether it is speakable, and its core (the unit mean
-/// direction as the cut made it). The coherence is exact from the sum S
-/// of the W unit vectors: the mean cosine over ordered pairs of distinct
-/// members is (|S|² − W) / (W (W − 1)).
-fn judge(
-    distinct: &Distinct,
-    texts: &[&str],
-    uniq_members: &[Vec<usize>],
-    cfg: &ClusterConfig,
-) -> (Vec<Cluster>, Vec<Vec<f64>>) {
-    let first_texts: Vec<&str> = distinct.first.iter().map(|&i| texts[i]).collect();
-    let tf = tf_vectors(&first_texts);
-    let mut scratch = Vec::new();
-    let mut clusters: Vec<Cluster> = Vec::with_capacity(uniq_members.len() + 1);
-    let mut cores: Vec<Vec<f64>> = Vec::with_capacity(uniq_members.len());
-    for um in uniq_members {
-        let (k, _) = typical(um, &distinct.weight, &tf, &mut scratch);
-        let (s, w) = distinct.group_sum(um);
-        let s2: f64 = s.iter().map(|x| x * x).sum();
-        let coherence = if w > 1.0 {
-            ((s2 - w) / (w * (w - 1.0))).clamp(0.0, 1.0) as f32
-        } else {
-            0.0
-        };
-        clusters.push(Cluster {
-            members: Vec::new(),
-            typical: distinct.first[um[k]],
-            coherence,
-            speakable: w >= cfg.min_speakable_size as f64 && coherence >= cfg.min_coherence,
-        });
-        let n = s2.sqrt().max(f64::MIN_POSITIVE);
-        cores.push(s.into_iter().map(|x| x / n).collect());
-    }
-    (clusters, cores)
-}
-
-/// Step 5: each distinct text of an unspeakable cluster moves to the
-/// nearest speakable core, measured against the cores as the cut made
-/// them (so the order of attachment changes nothing). Returns the
-/// utterances moved.
-fn attach(
-    distinct: &Distinct,
-    clusters: &mut [Cluster],
-    cores: &[Vec<f64>],
-    cluster_of_uniq: &mut [usize],
-    cfg: &ClusterConfig,
-) -> usize {
-    let speakable: Vec<usize> = (0..clusters.len())
-        .filter(|&c| clusters[c].speakable)
-        .collect();
-    let mut attached = 0usize;
-    for (u, c) in cluster_of_uniq.iter_mut().enumerate() {
-        if clusters[*c].speakable {
-            continue;
-        }
-        let v = distinct.unit(u);
-        let best = speakable
-            .iter()
-            .map(|&k| (k, v.iter().zip(&cores[k]).map(|(a, b)| a * b).sum::<f64>()))
-            .fold(None, |best: Option<(usize, f64)>, (k, cos)| match best {
-                Some((_, b)) if b >= cos => best,
-                _ => Some((k, cos)),
-            });
-        if let Some((k, cos)) = best
-            && cos >= cfg.attach_min_cosine as f64
-        {
-            *c = k;
-            attached += distinct.weight[u] as usize;
-        }
-    }
-    attached
-}
-
-/// Clusters left empty by attachment go, the rest keep their order; each
-/// input gets its label and the unusable inputs their own cluster last.
-/// Returns the clusters, the labels and the centroids.
-fn relabel(
-    distinct: Distinct,
-    clusters: Vec<Cluster>,
-    cluster_of_uniq: &[usize],
-    n_texts: usize,
-) -> (Vec<Cluster>, Vec<usize>, Vec<Vec<f32>>) {
-    let mut uniq_in: Vec<Vec<usize>> = vec![Vec::new(); clusters.len()];
-    for (u, &c) in cluster_of_uniq.iter().enumerate() {
-        uniq_in[c].push(u);
-    }
-    let mut renumber = vec![usize::MAX; clusters.len()];
-    let mut kept: Vec<Cluster> = Vec::with_capacity(clusters.len() + 1);
-    let mut centroids: Vec<Vec<f32>> = Vec::with_capacity(clusters.len() + 1);
-    for (c, cl) in clusters.into_iter().enumerate() {
-        if uniq_in[c].is_empty() {
-            continue;
-        }
-        renumber[c] = kept.len();
-        let (s, _) = distinct.group_sum(&uniq_in[c]);
-        let n = s
-            .iter()
-            .map(|x| x * x)
-            .sum::<f64>()
-            .sqrt()
-            .max(f64::MIN_POSITIVE);
-        centroids.push(s.iter().map(|x| (x / n) as f32).collect());
-        kept.push(cl);
-    }
-    let mut clusters = kept;
-    let mut labels = vec![usize::MAX; n_texts];
-    for (i, &u) in distinct.uniq_of.iter().enumerate() {
-        if u != usize::MAX {
-            let c = renumber[cluster_of_uniq[u]];
-            labels[i] = c;
-            clusters[c].members.push(i);
-        }
-    }
-    let unusable = distinct.unusable;
-    if let Some(&t) = unusable.first() {
-        for &i in &unusable {
-            labels[i] = clusters.len();
-        }
-        clusters.push(Cluster {
-            members: unusable,
-            typical: t,
-            coherence: 0.0,
-            speakable: false,
-        });
-        centroids.push(vec![0.0; distinct.d]);
-    }
-    (clusters, labels, centroids)
 }

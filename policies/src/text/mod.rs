@@ -20,6 +20,7 @@ mod linkage;
 mod lsa;
 mod micro;
 mod ngram;
+mod speakable;
 mod stopwords;
 mod svd;
 pub mod synth;
