@@ -37,6 +37,9 @@ pub enum OutboxError {
     /// The record's ids do not make a key.
     #[error("cannot make a record key: {0}")]
     Key(#[from] hri_shared::ids::IdError),
+    /// Another process has the outbox open (a second agent on this folder).
+    #[error("outbox: {0}")]
+    Locked(#[from] hri_shared::dir_lock::LockError),
 }
 
 fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> OutboxError + '_ {
@@ -77,6 +80,10 @@ struct Inner {
     dir: PathBuf,
     state: Mutex<State>,
     changed: Notify,
+    /// Held while any clone lives: a second process numbering from the
+    /// same files would overwrite queued records and delete pushes in
+    /// flight ([`hri_shared::dir_lock`]).
+    _lock: hri_shared::dir_lock::DirLock,
 }
 
 /// A handle on one outbox folder; clones share it (the record writer
@@ -88,10 +95,11 @@ pub struct Outbox {
 
 impl Outbox {
     /// Opens (or creates) the outbox in `dir`, deleting temporary files of
-    /// pushes that never returned.
+    /// pushes that never returned. Refused while another process has it open.
     pub fn open(dir: &Path) -> Result<Self, OutboxError> {
         let rejected = dir.join(REJECTED);
         durable::create_dir_all_durable(&rejected).map_err(io_at(&rejected))?;
+        let lock = hri_shared::dir_lock::DirLock::acquire(dir)?;
         let mut waiting = BTreeSet::new();
         let mut max_seq = 0;
         for (folder, is_queue) in [(dir, true), (rejected.as_path(), false)] {
@@ -116,6 +124,7 @@ impl Outbox {
                     next_seq: max_seq + 1,
                 }),
                 changed: Notify::new(),
+                _lock: lock,
             }),
         })
     }

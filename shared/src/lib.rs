@@ -20,6 +20,7 @@ pub mod bundle;
 pub mod command;
 pub mod config;
 pub mod deictic;
+pub mod dir_lock;
 pub mod durable;
 pub mod encode;
 pub mod envelope;

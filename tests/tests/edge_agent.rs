@@ -388,6 +388,8 @@ async fn collected_records_leave_the_outbox_only_when_acknowledged() {
         Arc::new(AtomicUsize::new(0)),
     );
     let (_learner, _task) = test_learner(port, ack.clone(), offered.clone(), queries.clone()).await;
+    // Reopened as a restarted agent would (one holder per folder).
+    drop(outbox);
     let ob = Outbox::open(&dir.path().join("outbox")).unwrap();
     let edge = edge_session(port).await;
     let (up, _ev) = hri_edge::Uplink::spawn(edge.clone(), ob.clone(), fast_uplink());

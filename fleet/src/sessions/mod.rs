@@ -129,6 +129,9 @@ pub enum StoreError {
         /// Which id is wrong and why.
         reason: String,
     },
+    /// Another process has the store open (a running learner).
+    #[error(transparent)]
+    Locked(#[from] hri_shared::dir_lock::LockError),
 }
 
 fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
@@ -150,14 +153,19 @@ pub struct SessionStore {
     /// interleave with another batch's) and holds the group-commit journal.
     write: Mutex<journal::Journal>,
     recovery: Recovery,
+    /// Held while the store is open: a second process replaying the
+    /// journal or removing temporaries under a live learner would lose
+    /// acknowledged records ([`hri_shared::dir_lock`]).
+    _lock: hri_shared::dir_lock::DirLock,
 }
 
 impl SessionStore {
     /// Opens (or creates) the store in `data_dir` and brings the index in
-    /// line with the files.
+    /// line with the files. Refused while another process has it open.
     pub fn open(data_dir: &Path) -> Result<Self, StoreError> {
         let root = data_dir.join("sessions");
         durable::create_dir_all_durable(&root).map_err(io_at(&root))?;
+        let lock = hri_shared::dir_lock::DirLock::acquire(data_dir)?;
         let jpath = data_dir.join(JOURNAL);
         let replayed = journal::replay(&jpath, &root).map_err(io_at(&jpath))?;
         if replayed.files > 0 || replayed.torn_bytes > 0 {
@@ -176,6 +184,7 @@ impl SessionStore {
             index,
             write: Mutex::new(journal),
             recovery: Recovery::default(),
+            _lock: lock,
         };
         store.recovery = store.reconcile()?;
         store.recovery.replayed = replayed;
