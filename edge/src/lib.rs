@@ -51,5 +51,5 @@ pub use source::{
 };
 #[cfg(feature = "sim")]
 pub use source::{SimSourceError, sim_log, sim_sources};
-pub use status::{StatusBoard, StatusError, StatusServer, already_alive};
+pub use status::{StatusBoard, StatusError, StatusServer, already_alive, contested};
 pub use uplink::{Backoff, SendError, Uplink, UplinkConfig, UplinkEvent, UplinkStatus, send_once};

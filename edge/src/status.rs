@@ -4,8 +4,8 @@
 //! a shared [`StatusBoard`]; the rollout reads it to judge canaries.
 
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 use hri_shared::keys::Keys;
 use hri_shared::status::RobotStatus;
@@ -54,6 +54,8 @@ pub struct StatusBoard {
     decisions: AtomicU64,
     errors: AtomicU64,
     labels: Mutex<(String, Option<String>, Option<usize>)>,
+    /// The session serving this board (set by [`StatusServer::start`]).
+    instance: OnceLock<String>,
 }
 
 impl StatusBoard {
@@ -66,6 +68,7 @@ impl StatusBoard {
             decisions: AtomicU64::new(0),
             errors: AtomicU64::new(0),
             labels: Mutex::new(("starting".to_owned(), None, None)),
+            instance: OnceLock::new(),
         })
     }
 
@@ -111,6 +114,7 @@ impl StatusBoard {
             errors: self.errors.load(Ordering::Relaxed),
             outbox_depth: l.2,
             uptime_secs: self.started.elapsed().as_secs_f64(),
+            instance: self.instance.get().cloned(),
         }
     }
 }
@@ -150,6 +154,7 @@ impl StatusServer {
         let status = keys
             .status(&board.store, &board.robot)
             .map_err(|e| err("status", &e))?;
+        let _ = board.instance.set(session.zid().to_string());
         let token = session
             .liveliness()
             .declare_token(&alive)
@@ -183,9 +188,96 @@ impl StatusServer {
     }
 }
 
+/// Another agent answering under `board`'s identity that keeps it, if
+/// any. Asked after this one's [`StatusServer`] is up, so of two agents
+/// started at the same instant each sees the other (a check before
+/// declaring, [`already_alive`], lets both through). The one up longer
+/// keeps the identity; two up within `young` of each other are told apart
+/// by instance, the same way on both sides, so exactly one goes. An agent
+/// older than the `instance` field never yields to this one.
+pub async fn contested(
+    session: &zenoh::Session,
+    keys: &Keys,
+    board: &StatusBoard,
+    young: Duration,
+    timeout: Duration,
+) -> Result<Option<RobotStatus>, StatusError> {
+    let key = keys
+        .status(&board.store, &board.robot)
+        .map_err(|e| StatusError {
+            key: "status".into(),
+            message: e.to_string(),
+        })?;
+    let replies = session
+        .get(&key)
+        .target(zenoh::query::QueryTarget::All)
+        .consolidation(zenoh::query::ConsolidationMode::None)
+        .timeout(timeout)
+        .await
+        .map_err(|e| StatusError {
+            key: key.clone(),
+            message: e.to_string(),
+        })?;
+    let mine = board.snapshot();
+    while let Ok(r) = replies.recv_async().await {
+        let Ok(sample) = r.result() else { continue };
+        let Ok(other) = serde_json::from_slice::<RobotStatus>(&sample.payload().to_bytes()) else {
+            continue;
+        };
+        if other.instance != mine.instance && keeps_identity(&other, &mine, young) {
+            return Ok(Some(other));
+        }
+    }
+    Ok(None)
+}
+
+/// Whether `other` keeps the identity over `mine` (both answer the same
+/// status key). Symmetric by construction: exactly one of two agents
+/// within `young` of each other yields.
+fn keeps_identity(other: &RobotStatus, mine: &RobotStatus, young: Duration) -> bool {
+    let (Some(theirs), Some(ours)) = (&other.instance, &mine.instance) else {
+        return other.instance.is_none();
+    };
+    let gap = other.uptime_secs - mine.uptime_secs;
+    if gap.abs() > young.as_secs_f64() {
+        gap > 0.0
+    } else {
+        theirs < ours
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn of_two_agents_under_one_identity_exactly_one_keeps_it() {
+        let at = |instance: Option<&str>, up: f64| RobotStatus {
+            instance: instance.map(str::to_owned),
+            uptime_secs: up,
+            ..RobotStatus::default()
+        };
+        let young = Duration::from_secs(5);
+        for (a, b) in [
+            (at(Some("aa"), 1.0), at(Some("bb"), 1.5)),
+            (at(Some("aa"), 100.0), at(Some("bb"), 1.0)),
+            (at(Some("bb"), 100.0), at(Some("aa"), 1.0)),
+        ] {
+            assert_ne!(
+                keeps_identity(&a, &b, young),
+                keeps_identity(&b, &a, young),
+                "{a:?} {b:?}"
+            );
+        }
+        // The one up for long keeps it whatever the instances say.
+        assert!(keeps_identity(
+            &at(Some("bb"), 100.0),
+            &at(Some("aa"), 1.0),
+            young
+        ));
+        // An agent without the field predates the check: it never yields.
+        assert!(keeps_identity(&at(None, 0.0), &at(Some("aa"), 50.0), young));
+    }
 
     #[test]
     fn the_board_counts() {

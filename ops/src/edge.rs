@@ -310,6 +310,15 @@ pub fn run_edge(mut a: EdgeArgs) -> Result<ExitCode> {
         rt.block_on(view.stop());
     }
     print_report(&report, log_dir.as_deref());
+    if let Some(other) = &report.contested {
+        bail!(
+            "another agent runs as {}/{} (instance {}, up {:.0} s) and keeps that identity: this one stopped; give it another robot id",
+            store.store,
+            cfg.robot,
+            other.instance.as_deref().unwrap_or("of an older version"),
+            other.uptime_secs
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

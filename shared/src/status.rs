@@ -26,4 +26,9 @@ pub struct RobotStatus {
     pub outbox_depth: Option<usize>,
     /// Seconds since the agent process started.
     pub uptime_secs: f64,
+    /// Which running process answers (its Zenoh session id), so two agents
+    /// started under one identity can tell each other apart; absent from
+    /// edges older than this field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub instance: Option<String>,
 }

@@ -627,3 +627,66 @@ async fn a_rollout_after_counted_decisions_hands_the_rest_to_the_new_model() {
     );
     learner.stop().await.unwrap();
 }
+
+/// A client session through `router_ep` with a chosen Zenoh id, so which
+/// of two twins keeps the identity is known beforehand.
+async fn session_with_id(router_ep: &str, id: &str) -> zenoh::Session {
+    let e = hri_shared::config::ZenohEndpoints::connecting(&[router_ep.to_owned()]);
+    let mut cfg = hri_net::zenoh_config(&e, hri_shared::config::ZenohMode::Client).unwrap();
+    cfg.insert_json5("id", &format!("\"{id}\"")).unwrap();
+    zenoh::open(cfg).await.unwrap()
+}
+
+/// Two agents started at once under one store and robot id both pass the
+/// check made before declaring (neither is up yet); once up, each asks who
+/// else answers, and exactly one stops: the same one on both sides.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn of_two_agents_started_at_once_under_one_identity_exactly_one_stops() {
+    let port = free_port();
+    let ep = endpoint(port);
+    let _router = hri_net::open_router(std::slice::from_ref(&ep))
+        .await
+        .unwrap();
+    let (keeps, yields) = (
+        session_with_id(&ep, "a1").await,
+        session_with_id(&ep, "b2").await,
+    );
+    let slow = || {
+        sim_sources(
+            &store(),
+            &SimParams::default(),
+            77,
+            0..1,
+            Pacing::RealTime { speed: 0.5 },
+            SourceOptions::default(),
+        )
+        .unwrap()
+    };
+    let (stop_tx, stop) = watch::channel(false);
+    let first = tokio::spawn(run(
+        agent(EdgeMode::Collect, false),
+        slow(),
+        wiring(Some(keeps), None, Duration::ZERO),
+        stop.clone(),
+    ));
+    let second = run(
+        agent(EdgeMode::Collect, false),
+        slow(),
+        wiring(Some(yields), None, Duration::ZERO),
+        stop,
+    )
+    .await;
+    let other = second.contested.expect("the later instance stops");
+    assert_eq!(other.instance.as_deref(), Some("a1"));
+    assert_eq!(
+        (other.store.as_str(), other.robot.as_str()),
+        ("store-a", "robot-1")
+    );
+    assert!(
+        !first.is_finished(),
+        "the instance that keeps the id goes on"
+    );
+    stop_tx.send(true).unwrap();
+    let first = first.await.unwrap();
+    assert!(first.contested.is_none(), "{:?}", first.contested);
+}

@@ -20,7 +20,7 @@ use crate::log::ClosingLog;
 use crate::models::{Installed, ModelReceiver, ReceiverConfig};
 use crate::outbox::Outbox;
 use crate::source::{Source, SourceEnd};
-use crate::status::{StatusBoard, StatusServer};
+use crate::status::{StatusBoard, StatusServer, contested};
 use crate::uplink::{Uplink, UplinkConfig, UplinkStatus};
 
 /// How the agent reaches the fleet and its disk.
@@ -45,6 +45,15 @@ pub struct Wiring {
     /// The largest bundle the receiver accepts.
     pub bundle_bytes: u64,
 }
+
+/// How long after its status is up an agent asks who else answers under
+/// its identity: routing a new queryable through a router takes well under
+/// a second on a shop's network.
+const TWIN_SETTLE: Duration = Duration::from_secs(1);
+/// Two agents up within this of each other started "at once" and are told
+/// apart by instance rather than by age (wider than TWIN_SETTLE plus the
+/// query's time, so both sides see the same case).
+const TWIN_YOUNG: Duration = Duration::from_secs(10);
 
 /// Wall-clock processing times, microseconds, for the benchmark and the
 /// console: from the agent taking a message to its decisions made, and
@@ -94,6 +103,9 @@ pub struct AgentReport {
     pub logs: Vec<PathBuf>,
     /// Visit logs found unfinished at start and what was kept of each.
     pub recovered: Vec<super::recover::LogRecovery>,
+    /// Another agent that keeps this store and robot id: this one stopped
+    /// soon after it started ([`contested`]).
+    pub contested: Option<hri_shared::status::RobotStatus>,
 }
 
 struct Out {
@@ -247,10 +259,27 @@ pub async fn run(
     let mut uplink = None;
     let mut receiver = None;
     let (model_tx, mut models) = mpsc::channel::<Installed>(4);
+    // Filled once, shortly after start, if another agent keeps this identity.
+    let (twin_tx, mut twin_rx) = watch::channel(None);
+    let mut twin_check = None;
     if let Some(session) = &w.session {
         match StatusServer::start(session, &w.keys, board.clone()).await {
             Ok(s) => status = Some(s),
             Err(e) => tracing::warn!("status not served: {e}"),
+        }
+        if status.is_some() {
+            let (board, session, keys) = (board.clone(), session.clone(), w.keys.clone());
+            twin_check = Some(tokio::spawn(async move {
+                // Long enough for the token and queryable to be routed.
+                tokio::time::sleep(TWIN_SETTLE).await;
+                match contested(&session, &keys, &board, TWIN_YOUNG, TWIN_SETTLE * 3).await {
+                    Ok(Some(other)) => {
+                        let _ = twin_tx.send(Some(other));
+                    }
+                    Ok(None) => {}
+                    Err(e) => tracing::warn!("could not check for a twin: {e}"),
+                }
+            }));
         }
         if let Some(ob) = &w.outbox {
             uplink = Some(Uplink::spawn(session.clone(), ob.clone(), w.uplink.clone()).0);
@@ -306,6 +335,13 @@ pub async fn run(
             tokio::select! {
                 biased;
                 _ = async { let _ = stop.wait_for(|s| *s).await; } => { stopped = true; break }
+                // The check's sender is dropped when it found no twin:
+                // that is no reason to stop.
+                Ok(()) = async { twin_rx.wait_for(Option::is_some).await.map(|_| ()) } => {
+                    tracing::error!("another agent keeps this store and robot id: stopping");
+                    stopped = true;
+                    break
+                }
                 Some(inst) = models.recv() => {
                     tracing::info!("model {} installed", inst.manifest.version);
                     agent.install(inst.manifest.version, inst.runtime);
@@ -379,9 +415,13 @@ pub async fn run(
     if let Some(r) = receiver {
         r.stop().await;
     }
+    if let Some(t) = twin_check {
+        t.abort();
+    }
     if let Some(s) = status {
         s.stop().await;
     }
+    let contested = twin_rx.borrow().clone();
     AgentReport {
         stats: agent.stats,
         accepted,
@@ -393,5 +433,6 @@ pub async fn run(
         latencies: out.latencies,
         logs: out.logs,
         recovered,
+        contested,
     }
 }
