@@ -273,12 +273,29 @@ fn a_fitted_net_weighs_the_customers_words_on_held_out_points() {
     let (manifest, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
     let m = &manifest.metrics;
     assert!(m["answer_points"] > 0.0, "{m:?}");
-    // The chosen weight never decides fewer held-out answers than the
-    // core alone (weight 0 is among the choices).
-    assert!(m["answer_val_after"] >= m["answer_val_before"], "{m:?}");
+    // The fitted pool never has a higher held-out log loss than the core
+    // alone (its start), nor than the core's power fitted alone.
+    assert!(m["answer_loss_after"] <= m["answer_loss_cooled"] + 1e-9, "{m:?}");
+    assert!(m["answer_loss_cooled"] <= m["answer_loss_before"] + 1e-9, "{m:?}");
     let (_, rt) = hri_policies::predict::Runtime::load(&bytes).unwrap();
     let a = rt.model().answer.as_ref().expect("an answer model");
-    assert_eq!(a.weight as f64, m["answer_weight"]);
+    assert_eq!(a.core_power as f64, m["answer_core_power"] as f32 as f64);
+    assert_eq!(a.bayes_weight as f64, m["answer_bayes_weight"] as f32 as f64);
+    assert_eq!(
+        a.retrieval_weight as f64,
+        m["answer_retrieval_weight"] as f32 as f64
+    );
+    // The same data, the same choice: the answer model's fit and its
+    // selection are deterministic.
+    let (again, bytes_again) = fit(&train, &cfg, &mut |_| {}).unwrap();
+    let answer_keys = |m: &std::collections::BTreeMap<String, f64>| {
+        m.iter()
+            .filter(|(k, _)| k.starts_with("answer_"))
+            .map(|(k, v)| (k.clone(), *v))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(answer_keys(m), answer_keys(&again.metrics));
+    assert_eq!(bytes, bytes_again);
     // Naive Bayes has no held-out points to weigh it on.
     let (_, nb) = fit(&train, &FitConfig::new(PredictorKind::Nb1), &mut |_| {}).unwrap();
     let (_, rt) = hri_policies::predict::Runtime::load(&nb).unwrap();

@@ -9,10 +9,12 @@
 //! ("I mostly take pictures of markets"). The predictors learn little from
 //! it: shuffling the customer's words cost DNN-3-AM under 3 points. This
 //! model reads the words themselves. At decode time its per-word
-//! likelihood, tempered by a weight chosen on held-out decision points,
-//! multiplies the core's class probabilities (a product of experts: the
-//! core knows where the customer is and what was said before, this model
-//! knows what they asked).
+//! likelihood and the retrieval's vote, each tempered by a weight, and
+//! the core's class probabilities raised to a power are multiplied (a
+//! product of experts: the core knows where the customer is and what was
+//! said before, this model knows what they asked); the power and the
+//! weights are fitted on held-out decision points (see
+//! [`super::answer_pool`]).
 
 use std::collections::BTreeMap;
 
@@ -24,9 +26,6 @@ use crate::text::stems;
 
 /// Additive smoothing of the word counts.
 const ALPHA: f32 = 0.5;
-
-/// Weights tried for the likelihood (0 leaves the core alone).
-pub const WEIGHTS: [f32; 9] = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
 
 /// Dampings tried: the summed log likelihood of `n` terms is divided by
 /// `n^damping` (0: the naive Bayes sum, overconfident for long turns; 1:
@@ -57,30 +56,26 @@ pub struct AnswerModel {
     group_of: Vec<u32>,
     /// `log p(term | label)`, row-major `[label][term]`.
     log_like: Vec<f32>,
-    /// How much the damped log likelihood counts against the core's log
-    /// probabilities (chosen on held-out points when fitting).
-    pub weight: f32,
-    /// See [`DAMPINGS`] (chosen with the weight).
+    /// The exponent of the core's probabilities in an answer (below 1:
+    /// the core is overconfident on points it did not train on; fitted
+    /// with the weights).
+    pub core_power: f32,
+    /// How much the damped log likelihood counts (fitted on held-out
+    /// points with the core's power, see [`super::answer_pool`]).
+    pub bayes_weight: f32,
+    /// See [`DAMPINGS`] (chosen with the weights).
     pub damping: f32,
     /// The nearest past customer utterances' replies, over the same
     /// labels (see [`AnswerRetrieval`]).
     pub retrieval: Option<AnswerRetrieval>,
-    /// Which of the two gives the scores (chosen with the weight).
-    pub expert: Expert,
+    /// How much the retrieval's log vote counts (fitted with the naive
+    /// Bayes's weight: both experts speak at once).
+    pub retrieval_weight: f32,
     /// What a class that repeats a fact the session has about its product
     /// is multiplied by after the reweighing (see [`REPEATS`]; chosen on
     /// held-out points after the weight). After a yield the decode never
     /// repeats; an answer may, when the customer asks again.
     pub repeat: f32,
-}
-
-/// Where an answer model's scores come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Expert {
-    /// The naive Bayes likelihood of the customer's terms.
-    Bayes,
-    /// The vote of the nearest past customer utterances.
-    Retrieval,
 }
 
 /// The terms of an utterance: content-word stems and their pairs.
@@ -144,10 +139,11 @@ impl AnswerModel {
             labels,
             group_of: group_of.to_vec(),
             log_like: counts,
-            weight: 0.0,
+            core_power: 1.0,
+            bayes_weight: 0.0,
             damping: 1.0,
             retrieval,
-            expert: Expert::Bayes,
+            retrieval_weight: 0.0,
             repeat: 1.0,
         })
     }
@@ -164,20 +160,28 @@ impl AnswerModel {
             .unwrap_or(self.none())
     }
 
-    /// The log likelihood of the known terms of `text` under each label,
-    /// damped by the model's [`AnswerModel::damping`] and shifted so the
-    /// best label has 0; `None` when no term is known.
+    /// What the customer's words say of each label: the naive Bayes's
+    /// damped log likelihood and the retrieval's log vote (each shifted so
+    /// its best label has 0), weighted by the model's weights and summed;
+    /// `None` when no term is known.
     pub fn scores(&self, text: &str) -> Option<Vec<f32>> {
-        self.scores_of(self.expert, text, self.damping)
+        let bayes = self.scores_damped(text, self.damping)?;
+        let vote = self.retrieval_scores(text);
+        Some(
+            bayes
+                .iter()
+                .enumerate()
+                .map(|(l, b)| {
+                    let r = vote.as_ref().and_then(|v| v.get(l)).copied().unwrap_or(0.0);
+                    self.bayes_weight * b + self.retrieval_weight * r
+                })
+                .collect(),
+        )
     }
 
-    /// The scores of one expert (for choosing one); `damping` is the naive
-    /// Bayes's.
-    pub fn scores_of(&self, expert: Expert, text: &str, damping: f32) -> Option<Vec<f32>> {
-        match expert {
-            Expert::Bayes => self.scores_damped(text, damping),
-            Expert::Retrieval => self.retrieval.as_ref()?.scores(text),
-        }
+    /// The retrieval's log vote per label (see [`AnswerRetrieval::scores`]).
+    pub fn retrieval_scores(&self, text: &str) -> Option<Vec<f32>> {
+        self.retrieval.as_ref()?.scores(text)
     }
 
     /// [`AnswerModel::scores`] with an explicit damping (for choosing one).
@@ -199,11 +203,11 @@ impl AnswerModel {
         Some(s)
     }
 
-    /// Multiplies class probabilities by the tempered likelihood of each
-    /// class's label and renormalizes. `label_of` maps a class to its
-    /// label. Leaves `probs` alone when the weight is 0 or nothing is known.
+    /// Raises class probabilities to the model's core power, multiplies
+    /// them by `exp` of their label's [`AnswerModel::scores`] and
+    /// renormalizes. `label_of` maps a class to its label.
     pub fn reweigh(&self, probs: &mut [f32], scores: &[f32], label_of: impl Fn(u32) -> u32) {
-        reweigh(probs, scores, self.weight, label_of);
+        pool(probs, scores, self.core_power, label_of);
     }
 }
 
@@ -284,7 +288,35 @@ pub fn damp_repeats(
     }
 }
 
-/// [`AnswerModel::reweigh`] with an explicit weight (for choosing one).
+/// `probs` raised to `power`, times `exp` of each class's label score,
+/// renormalized (computed in logs, so a class the core nearly rules out
+/// keeps its order at a low power). Nothing changes at power 1 with no
+/// scores.
+pub fn pool(probs: &mut [f32], scores: &[f32], power: f32, label_of: impl Fn(u32) -> u32) {
+    let z: Vec<f64> = probs
+        .iter()
+        .enumerate()
+        .map(|(c, &p)| {
+            let s = scores
+                .get(label_of(c as u32) as usize)
+                .copied()
+                .unwrap_or(0.0);
+            f64::from(power) * f64::from(super::answer_pool::log_core(p.max(0.0))) + f64::from(s)
+        })
+        .collect();
+    let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return;
+    }
+    let e: Vec<f64> = z.iter().map(|v| (v - top).exp()).collect();
+    let total: f64 = e.iter().sum();
+    for (p, v) in probs.iter_mut().zip(e) {
+        *p = (v / total) as f32;
+    }
+}
+
+/// Multiplies class probabilities by `exp(weight x score)` of their
+/// label and renormalizes (one expert at power 1).
 pub fn reweigh(probs: &mut [f32], scores: &[f32], weight: f32, label_of: impl Fn(u32) -> u32) {
     if weight == 0.0 {
         return;

@@ -5,11 +5,9 @@ use std::collections::BTreeMap;
 
 use hri_shared::record::Session;
 
-use super::answer::{
-    AnswerModel, DAMPINGS, Expert, GROUPINGS, REPEATS, WEIGHTS, damp_repeats,
-    groups as answer_groups, reweigh,
-};
+use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, REPEATS, damp_repeats, groups as answer_groups};
 use super::answer_facts::{fact_groups, fact_vectors};
+use super::answer_pool::{Pool, PoolClasses, PoolPoint, log_core};
 use super::choice::{repeats, speaks};
 use super::fit::Examples;
 use super::fit::memory_horizon;
@@ -23,13 +21,13 @@ use crate::text::Vocabulary;
 const FACT_GROUPINGS: [f32; 4] = [0.8, 0.6, 0.5, 0.4];
 
 /// Stage 4b: the answer model over the customer's words
-/// ([`super::answer`]), and how much it counts: the weight that makes
-/// the most held-out decision points (the net's validation points, which
-/// neither the net nor this model trained on) agree with what the clerk's
-/// answer said (its speech cluster, or no words: the model has no say in
-/// where to stand).
+/// ([`super::answer`]), and how much it counts: the core's power and the
+/// experts' weights of least log loss of the clerk's answer (its speech
+/// cluster, or no words: the model has no say in where to stand) on
+/// held-out decision points, the net's validation points, which neither
+/// the net nor this model trained on (see [`super::answer_pool`]).
 /// Without held-out points (naive Bayes, the nearest neighbour) there is
-/// nothing to choose the weight on, and the model is left out.
+/// nothing to fit the pool on, and the model is left out.
 pub(super) fn answer_stage(
     sessions: &[Session],
     ex: &Examples,
@@ -93,169 +91,183 @@ pub(super) fn answer_stage(
     let rt = Runtime::from_model(model.clone())?;
     let mut row = vec![0f32; rows.width()];
     // What a class says: its cluster, or (MAX) no words.
-    let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
+    let classes = model.space.classes();
+    let said: Vec<u32> = (0..classes as u32)
+        .map(|c| model.cluster_of_class(c).unwrap_or(u32::MAX))
+        .collect();
     let held_pairs: Vec<&(usize, &str, u32)> =
         pairs.iter().filter(|(n, _, _)| held.contains(n)).collect();
     let mut core = Vec::with_capacity(held_pairs.len());
     for &&(n, _, _) in &held_pairs {
         rows.row(n, &mut row);
-        core.push(rt.probabilities(&row)?.0);
+        let p = rt.probabilities(&row)?.0;
+        core.push(p.iter().map(|&v| log_core(v)).collect::<Vec<f32>>());
     }
-    // The scorers tried: the naive Bayes at each damping, the retrieval.
-    let scorers: Vec<(Expert, f32)> = DAMPINGS
+    let truth: Vec<u32> = held_pairs
         .iter()
-        .map(|&d| (Expert::Bayes, d))
-        .chain([(Expert::Retrieval, 1.0)])
+        .map(|&&(n, _, _)| said[ex.labels[n] as usize])
         .collect();
-    // (grouping, scorer, weight) -> points whose decided cluster agrees
-    // with the clerk's, and the log loss of the clerk's cluster.
-    let dims = (groupings.len(), scorers.len(), WEIGHTS.len());
-    let cell = |g: usize, d: usize, k: usize| (g * dims.1 + d) * dims.2 + k;
-    let mut right = vec![0usize; dims.0 * dims.1 * dims.2];
-    let mut loss = vec![0f64; right.len()];
-    let mut points = vec![0usize; dims.0];
+    // (grouping, damping) -> the fitted pool and its held-out log loss, on
+    // the points where the customer said a known term (the same points
+    // for every grouping: the terms do not depend on the labels).
+    let mut best: Option<(f64, usize, usize, Pool)> = None;
+    let mut chosen_points = Vec::new();
     for (g, (_, group_of)) in groupings.iter().enumerate() {
         let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
             continue;
         };
-        for (&&(n, text, _), probs) in held_pairs.iter().zip(&core) {
-            if probe.scores(text).is_none() {
-                continue;
-            }
-            let truth = said(ex.labels[n]);
-            points[g] += 1;
-            for (d, &(expert, damping)) in scorers.iter().enumerate() {
-                let scores = probe.scores_of(expert, text, damping).unwrap_or_default();
-                for (k, &w) in WEIGHTS.iter().enumerate() {
-                    let mut p = probs.clone();
-                    reweigh(&mut p, &scores, w, |c| {
-                        probe.label(model.cluster_of_class(c))
-                    });
-                    let top = p
-                        .iter()
-                        .enumerate()
-                        .fold(
-                            (0, f32::NEG_INFINITY),
-                            |b, (c, &v)| {
-                                if v > b.1 { (c, v) } else { b }
-                            },
-                        );
-                    right[cell(g, d, k)] += usize::from(said(top.0 as u32) == truth);
-                    let on_truth: f32 = p
-                        .iter()
-                        .enumerate()
-                        .filter(|(c, _)| said(*c as u32) == truth)
-                        .map(|(_, v)| v)
-                        .sum();
-                    loss[cell(g, d, k)] -= f64::from(on_truth.max(1e-9)).ln();
-                }
+        let label: Vec<u32> = (0..classes as u32)
+            .map(|c| probe.label(model.cluster_of_class(c)))
+            .collect();
+        let pc = PoolClasses {
+            label: &label,
+            said: &said,
+        };
+        let votes: Vec<Option<Vec<f32>>> = held_pairs
+            .iter()
+            .map(|&&(_, text, _)| probe.retrieval_scores(text))
+            .collect();
+        for (d, &damping) in DAMPINGS.iter().enumerate() {
+            let bayes: Vec<Option<Vec<f32>>> = held_pairs
+                .iter()
+                .map(|&&(_, text, _)| probe.scores_damped(text, damping))
+                .collect();
+            let at: Vec<usize> = (0..held_pairs.len())
+                .filter(|&i| bayes[i].is_some())
+                .collect();
+            let pts = pool_points(&at, &core, &bayes, &votes, &truth);
+            let (pool, loss) = pc.fit(&pts, true);
+            if best.is_none_or(|b| loss < b.0 - 1e-12) {
+                best = Some((loss, g, d, pool));
+                chosen_points = at;
             }
         }
     }
-    // The triple with the most answers agreeing, the lower log loss among
-    // those (with a few hundred points, counts tie across weights); weight
-    // 0 when nothing beats the core alone. Log loss alone is not the
-    // criterion: the net is overconfident on points it did not train on,
-    // so the loss favours weights too light to change a decision (measured
-    // in the closed loop, store-c, 50 visits: weight 0.1 by loss, 29.2 %;
-    // 0.5 by agreement, 43.4 %).
-    let mut best = (0, 0, 0);
-    for g in 0..dims.0 {
-        for d in 0..dims.1 {
-            for k in 0..dims.2 {
-                let (r, b) = (right[cell(g, d, k)], right[cell(best.0, best.1, best.2)]);
-                let lighter = loss[cell(g, d, k)] < loss[cell(best.0, best.1, best.2)] - 1e-9;
-                if r > b || (r == b && lighter) {
-                    best = (g, d, k);
-                }
-            }
-        }
-    }
-    let n = points[best.0].max(1) as f64;
-    let at = |k: usize| cell(best.0, best.1, k);
-    report.insert("answer_points".into(), points[best.0] as f64);
-    report.insert("answer_weight".into(), WEIGHTS[best.2] as f64);
-    report.insert("answer_damping".into(), scorers[best.1].1 as f64);
-    report.insert(
-        "answer_retrieval".into(),
-        f64::from(u8::from(scorers[best.1].0 == Expert::Retrieval)),
-    );
+    let Some((loss_after, g, d, pool)) = best else {
+        return Ok((None, report));
+    };
+    let group_of = &groupings[g].1;
+    let damping = DAMPINGS[d];
+    let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
+        return Ok((None, report));
+    };
+    let label: Vec<u32> = (0..classes as u32)
+        .map(|c| probe.label(model.cluster_of_class(c)))
+        .collect();
+    let pc = PoolClasses {
+        label: &label,
+        said: &said,
+    };
+    let bayes: Vec<Option<Vec<f32>>> = held_pairs
+        .iter()
+        .map(|&&(_, text, _)| probe.scores_damped(text, damping))
+        .collect();
+    let votes: Vec<Option<Vec<f32>>> = held_pairs
+        .iter()
+        .map(|&&(_, text, _)| probe.retrieval_scores(text))
+        .collect();
+    let pts = pool_points(&chosen_points, &core, &bayes, &votes, &truth);
+    let (loss_before, _, _) = pc.loss(&pts, Pool::CORE);
+    let (cooled, loss_cooled) = pc.fit(&pts, false);
+    let right = |p: Pool| {
+        pts.iter()
+            .filter(|pt| said[argmax(&pc.pooled(pt, p)) as usize] == pt.truth)
+            .count()
+    };
+    let n = pts.len().max(1) as f64;
+    report.insert("answer_points".into(), pts.len() as f64);
+    report.insert("answer_core_power".into(), pool.power);
+    report.insert("answer_bayes_weight".into(), pool.weights[0]);
+    report.insert("answer_retrieval_weight".into(), pool.weights[1]);
+    report.insert("answer_damping".into(), f64::from(damping));
     // Positive: the meaning cosine; negative: the fact cosine.
-    report.insert("answer_grouping".into(), groupings[best.0].0);
-    report.insert("answer_val_before".into(), right[at(0)] as f64 / n);
-    report.insert("answer_val_after".into(), right[at(best.2)] as f64 / n);
-    report.insert("answer_loss_before".into(), loss[at(0)] / n);
-    report.insert("answer_loss_after".into(), loss[at(best.2)] / n);
-    let group_of = &groupings[best.0].1;
+    report.insert("answer_grouping".into(), groupings[g].0);
+    report.insert("answer_val_before".into(), right(Pool::CORE) as f64 / n);
+    report.insert("answer_val_after".into(), right(pool) as f64 / n);
+    report.insert("answer_loss_before".into(), loss_before);
+    report.insert("answer_loss_cooled".into(), loss_cooled);
+    report.insert("answer_cooled_power".into(), cooled.power);
+    report.insert("answer_loss_after".into(), loss_after);
     report.insert(
         "answer_labels".into(),
         group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
     );
-    let (expert, damping) = scorers[best.1];
-    let repeat = fit_on(&|n| !held.contains(&n), group_of).map_or(1.0, |probe| {
-        let held = HeldOut {
-            sessions,
-            ex,
-            model,
-            pairs: &held_pairs,
-            core: &core,
-        };
-        let (factor, agree) = held.repeat_factor(&probe, expert, damping, WEIGHTS[best.2]);
-        report.insert("answer_val_repeat".into(), agree as f64 / n);
-        factor
-    });
+    let pooled: Vec<(usize, Vec<f32>)> = chosen_points
+        .iter()
+        .zip(&pts)
+        .map(|(&i, pt)| (i, pc.pooled(pt, pool)))
+        .collect();
+    let held_out = HeldOut {
+        sessions,
+        ex,
+        model,
+        pairs: &held_pairs,
+    };
+    let (repeat, agree, loss) = held_out.repeat_factor(&pooled);
+    report.insert("answer_val_repeat".into(), agree as f64 / n);
+    report.insert("answer_loss_repeat".into(), loss);
     report.insert("answer_repeat".into(), f64::from(repeat));
     let Some(mut m) = fit_on(&|_| true, group_of) else {
         return Ok((None, report));
     };
-    m.weight = WEIGHTS[best.2];
+    m.core_power = pool.power as f32;
+    m.bayes_weight = pool.weights[0] as f32;
+    m.retrieval_weight = pool.weights[1] as f32;
     m.damping = damping;
-    m.expert = expert;
     m.repeat = repeat;
     Ok((Some(m), report))
 }
 
-/// The held-out answer points with the core's probabilities at each.
+/// The pool's view of the held-out points `at`.
+fn pool_points<'a>(
+    at: &[usize],
+    core: &'a [Vec<f32>],
+    bayes: &'a [Option<Vec<f32>>],
+    votes: &'a [Option<Vec<f32>>],
+    truth: &[u32],
+) -> Vec<PoolPoint<'a>> {
+    at.iter()
+        .map(|&i| PoolPoint {
+            log_core: &core[i],
+            scores: [
+                bayes[i].as_deref().unwrap_or(&[]),
+                votes[i].as_deref().unwrap_or(&[]),
+            ],
+            truth: truth[i],
+        })
+        .collect()
+}
+
+/// The held-out answer points.
 struct HeldOut<'a> {
     sessions: &'a [Session],
     ex: &'a Examples,
     model: &'a Model,
     pairs: &'a [&'a (usize, &'a str, u32)],
-    core: &'a [Vec<f32>],
 }
 
 impl HeldOut<'_> {
     /// The factor of [`REPEATS`] for classes repeating a fact of the
-    /// point's session memory (what the clerk side said before it) that
-    /// makes the most held-out answers agree with the clerk's, after the
-    /// chosen reweighing; the lower log loss of the clerk's label among
-    /// equals. Returns it with its agreeing points.
-    fn repeat_factor(
-        &self,
-        probe: &AnswerModel,
-        expert: Expert,
-        damping: f32,
-        weight: f32,
-    ) -> (f32, usize) {
+    /// point's session memory (what the clerk side said before it) of
+    /// least log loss of the clerk's answer over the held-out points
+    /// (`pooled`: each point's index in `pairs` and its pooled
+    /// probabilities). The pool is calibrated, so the loss is a fair
+    /// judge of how often clerks repeat. Returns it with its agreeing
+    /// points and its loss.
+    fn repeat_factor(&self, pooled: &[(usize, Vec<f32>)]) -> (f32, usize, f64) {
         let model = self.model;
         let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
         let mut right = [0usize; REPEATS.len()];
         let mut loss = [0f64; REPEATS.len()];
         let mut memories: BTreeMap<usize, Vec<Option<Said>>> = BTreeMap::new();
-        for (&&(n, text, _), probs) in self.pairs.iter().zip(self.core) {
-            let Some(scores) = probe.scores_of(expert, text, damping) else {
-                continue;
-            };
+        for (i, p) in pooled {
+            let n = self.pairs[*i].0;
             let e = &self.ex.examples[n];
             let list = memories
                 .entry(e.session)
                 .or_insert_with(|| Memory::clerk_said(model, &self.sessions[e.session]));
             let memory = Memory::before(list, memory_horizon(&self.ex.sets[e.session].0, &e.dp));
             let truth = said(self.ex.labels[n]);
-            let mut p = probs.clone();
-            reweigh(&mut p, &scores, weight, |c| {
-                probe.label(model.cluster_of_class(c))
-            });
             for (r, &factor) in REPEATS.iter().enumerate() {
                 let mut q = p.clone();
                 damp_repeats(
@@ -274,18 +286,9 @@ impl HeldOut<'_> {
                 loss[r] -= f64::from(on_truth.max(1e-9)).ln();
             }
         }
-        // Most answers agreeing, then the lower log loss of the clerk's
-        // label: clerks who never repeat where the core would leave no
-        // decision to change, but their loss still says how rare it is.
-        let best = (0..REPEATS.len()).fold(0, |b, r| {
-            let lighter = loss[r] < loss[b] - 1e-9;
-            if right[r] > right[b] || (right[r] == right[b] && lighter) {
-                r
-            } else {
-                b
-            }
-        });
-        (REPEATS[best], right[best])
+        let best = (0..REPEATS.len()).fold(0, |b, r| if loss[r] < loss[b] - 1e-9 { r } else { b });
+        let n = pooled.len().max(1) as f64;
+        (REPEATS[best], right[best], loss[best] / n)
     }
 }
 
