@@ -273,13 +273,14 @@ fn a_fitted_net_weighs_the_customers_words_on_held_out_points() {
     let (manifest, bytes) = fit(&train, &cfg, &mut |_| {}).unwrap();
     let m = &manifest.metrics;
     assert!(m["answer_points"] > 0.0, "{m:?}");
-    // The fitted pool never has a higher held-out log loss than the core
-    // alone (its start), nor than the core's power fitted alone.
-    assert!(m["answer_loss_after"] <= m["answer_loss_cooled"] + 1e-9, "{m:?}");
-    assert!(m["answer_loss_cooled"] <= m["answer_loss_before"] + 1e-9, "{m:?}");
+    // The chosen weights never expect fewer held-out answers right than
+    // the core alone (weights 0 are among the choices).
+    assert!(
+        m["answer_expected_after"] >= m["answer_expected_before"],
+        "{m:?}"
+    );
     let (_, rt) = hri_policies::predict::Runtime::load(&bytes).unwrap();
     let a = rt.model().answer.as_ref().expect("an answer model");
-    assert_eq!(a.core_power as f64, m["answer_core_power"] as f32 as f64);
     assert_eq!(a.bayes_weight as f64, m["answer_bayes_weight"] as f32 as f64);
     assert_eq!(
         a.retrieval_weight as f64,

@@ -10,11 +10,10 @@
 //! it: shuffling the customer's words cost DNN-3-AM under 3 points. This
 //! model reads the words themselves. At decode time its per-word
 //! likelihood and the retrieval's vote, each tempered by a weight, and
-//! the core's class probabilities raised to a power are multiplied (a
-//! product of experts: the core knows where the customer is and what was
-//! said before, this model knows what they asked); the power and the
-//! weights are fitted on held-out decision points (see
-//! [`super::answer_pool`]).
+//! the core's class probabilities are multiplied (a product of experts:
+//! the core knows where the customer is and what was said before, this
+//! model knows what they asked); the weights are chosen on held-out
+//! decision points (see [`super::answer_pool`]).
 
 use std::collections::BTreeMap;
 
@@ -56,12 +55,8 @@ pub struct AnswerModel {
     group_of: Vec<u32>,
     /// `log p(term | label)`, row-major `[label][term]`.
     log_like: Vec<f32>,
-    /// The exponent of the core's probabilities in an answer (below 1:
-    /// the core is overconfident on points it did not train on; fitted
-    /// with the weights).
-    pub core_power: f32,
-    /// How much the damped log likelihood counts (fitted on held-out
-    /// points with the core's power, see [`super::answer_pool`]).
+    /// How much the damped log likelihood counts (chosen on held-out
+    /// points with the retrieval's weight, see [`super::answer_pool`]).
     pub bayes_weight: f32,
     /// See [`DAMPINGS`] (chosen with the weights).
     pub damping: f32,
@@ -139,7 +134,6 @@ impl AnswerModel {
             labels,
             group_of: group_of.to_vec(),
             log_like: counts,
-            core_power: 1.0,
             bayes_weight: 0.0,
             damping: 1.0,
             retrieval,
@@ -203,11 +197,11 @@ impl AnswerModel {
         Some(s)
     }
 
-    /// Raises class probabilities to the model's core power, multiplies
-    /// them by `exp` of their label's [`AnswerModel::scores`] and
-    /// renormalizes. `label_of` maps a class to its label.
+    /// Multiplies class probabilities by `exp` of their label's
+    /// [`AnswerModel::scores`] and renormalizes. `label_of` maps a class
+    /// to its label.
     pub fn reweigh(&self, probs: &mut [f32], scores: &[f32], label_of: impl Fn(u32) -> u32) {
-        pool(probs, scores, self.core_power, label_of);
+        pool(probs, scores, 1.0, label_of);
     }
 }
 

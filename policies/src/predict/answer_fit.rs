@@ -7,7 +7,7 @@ use hri_shared::record::Session;
 
 use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, REPEATS, damp_repeats, groups as answer_groups};
 use super::answer_facts::{fact_groups, fact_vectors};
-use super::answer_pool::{Pool, PoolClasses, PoolPoint, log_core};
+use super::answer_pool::{Pool, PoolClasses, PoolPoint, best_weights, expected_agreement, log_core};
 use super::choice::{repeats, speaks};
 use super::fit::Examples;
 use super::fit::memory_horizon;
@@ -21,13 +21,13 @@ use crate::text::Vocabulary;
 const FACT_GROUPINGS: [f32; 4] = [0.8, 0.6, 0.5, 0.4];
 
 /// Stage 4b: the answer model over the customer's words
-/// ([`super::answer`]), and how much it counts: the core's power and the
-/// experts' weights of least log loss of the clerk's answer (its speech
-/// cluster, or no words: the model has no say in where to stand) on
-/// held-out decision points, the net's validation points, which neither
-/// the net nor this model trained on (see [`super::answer_pool`]).
+/// ([`super::answer`]), and how much it counts: the experts' weights of
+/// most expected agreement with the clerk's answer (its speech cluster,
+/// or no words: the model has no say in where to stand) on held-out
+/// decision points, the net's validation points, which neither the net
+/// nor this model trained on (see [`super::answer_pool`]).
 /// Without held-out points (naive Bayes, the nearest neighbour) there is
-/// nothing to fit the pool on, and the model is left out.
+/// nothing to choose the weights on, and the model is left out.
 pub(super) fn answer_stage(
     sessions: &[Session],
     ex: &Examples,
@@ -107,10 +107,11 @@ pub(super) fn answer_stage(
         .iter()
         .map(|&&(n, _, _)| said[ex.labels[n] as usize])
         .collect();
-    // (grouping, damping) -> the fitted pool and its held-out log loss, on
-    // the points where the customer said a known term (the same points
-    // for every grouping: the terms do not depend on the labels).
-    let mut best: Option<(f64, usize, usize, Pool)> = None;
+    // (grouping, damping) -> the experts' weights of most expected
+    // agreement, on the points where the customer said a known term (the
+    // same points for every grouping: the terms do not depend on the
+    // labels).
+    let mut best: Option<(f64, usize, usize, [f64; 2])> = None;
     let mut chosen_points = Vec::new();
     for (g, (_, group_of)) in groupings.iter().enumerate() {
         let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
@@ -136,15 +137,23 @@ pub(super) fn answer_stage(
                 .filter(|&i| bayes[i].is_some())
                 .collect();
             let pts = pool_points(&at, &core, &bayes, &votes, &truth);
-            let (pool, loss) = pc.fit(&pts, true);
-            if best.is_none_or(|b| loss < b.0 - 1e-12) {
-                best = Some((loss, g, d, pool));
+            let masses: Vec<_> = pts
+                .iter()
+                .map(|pt| pc.by_label(pt, probe.none() as usize + 1))
+                .collect();
+            let (weights, agreement) = best_weights(&masses);
+            if best.is_none_or(|b| agreement > b.0 + 1e-12) {
+                best = Some((agreement, g, d, weights));
                 chosen_points = at;
             }
         }
     }
-    let Some((loss_after, g, d, pool)) = best else {
+    let Some((expected_after, g, d, weights)) = best else {
         return Ok((None, report));
+    };
+    let pool = Pool {
+        power: 1.0,
+        weights,
     };
     let group_of = &groupings[g].1;
     let damping = DAMPINGS[d];
@@ -167,8 +176,13 @@ pub(super) fn answer_stage(
         .map(|&&(_, text, _)| probe.retrieval_scores(text))
         .collect();
     let pts = pool_points(&chosen_points, &core, &bayes, &votes, &truth);
+    let masses: Vec<_> = pts
+        .iter()
+        .map(|pt| pc.by_label(pt, probe.none() as usize + 1))
+        .collect();
     let (loss_before, _, _) = pc.loss(&pts, Pool::CORE);
-    let (cooled, loss_cooled) = pc.fit(&pts, false);
+    let (loss_after, _, _) = pc.loss(&pts, pool);
+    let (cooled, _) = pc.fit(&pts, false);
     let right = |p: Pool| {
         pts.iter()
             .filter(|pt| said[argmax(&pc.pooled(pt, p)) as usize] == pt.truth)
@@ -176,18 +190,23 @@ pub(super) fn answer_stage(
     };
     let n = pts.len().max(1) as f64;
     report.insert("answer_points".into(), pts.len() as f64);
-    report.insert("answer_core_power".into(), pool.power);
-    report.insert("answer_bayes_weight".into(), pool.weights[0]);
-    report.insert("answer_retrieval_weight".into(), pool.weights[1]);
+    report.insert("answer_bayes_weight".into(), weights[0]);
+    report.insert("answer_retrieval_weight".into(), weights[1]);
     report.insert("answer_damping".into(), f64::from(damping));
     // Positive: the meaning cosine; negative: the fact cosine.
     report.insert("answer_grouping".into(), groupings[g].0);
+    // The criterion, then the argmax's count and the log loss beside it.
+    report.insert(
+        "answer_expected_before".into(),
+        expected_agreement(&masses, [0.0, 0.0]),
+    );
+    report.insert("answer_expected_after".into(), expected_after);
     report.insert("answer_val_before".into(), right(Pool::CORE) as f64 / n);
     report.insert("answer_val_after".into(), right(pool) as f64 / n);
     report.insert("answer_loss_before".into(), loss_before);
-    report.insert("answer_loss_cooled".into(), loss_cooled);
-    report.insert("answer_cooled_power".into(), cooled.power);
     report.insert("answer_loss_after".into(), loss_after);
+    // Below 1: the core is overconfident on its held-out answers.
+    report.insert("answer_cooled_power".into(), cooled.power);
     report.insert(
         "answer_labels".into(),
         group_of.iter().map(|g| *g as f64 + 1.0).fold(0.0, f64::max),
@@ -203,14 +222,13 @@ pub(super) fn answer_stage(
         model,
         pairs: &held_pairs,
     };
-    let (repeat, agree, loss) = held_out.repeat_factor(&pooled);
+    let (repeat, agree, expected) = held_out.repeat_factor(&pooled);
     report.insert("answer_val_repeat".into(), agree as f64 / n);
-    report.insert("answer_loss_repeat".into(), loss);
+    report.insert("answer_expected_repeat".into(), expected);
     report.insert("answer_repeat".into(), f64::from(repeat));
     let Some(mut m) = fit_on(&|_| true, group_of) else {
         return Ok((None, report));
     };
-    m.core_power = pool.power as f32;
     m.bayes_weight = pool.weights[0] as f32;
     m.retrieval_weight = pool.weights[1] as f32;
     m.damping = damping;
@@ -249,16 +267,15 @@ struct HeldOut<'a> {
 impl HeldOut<'_> {
     /// The factor of [`REPEATS`] for classes repeating a fact of the
     /// point's session memory (what the clerk side said before it) of
-    /// least log loss of the clerk's answer over the held-out points
-    /// (`pooled`: each point's index in `pairs` and its pooled
-    /// probabilities). The pool is calibrated, so the loss is a fair
-    /// judge of how often clerks repeat. Returns it with its agreeing
-    /// points and its loss.
+    /// most expected agreement with the clerk's answer over the held-out
+    /// points (`pooled`: each point's index in `pairs` and its pooled
+    /// probabilities), the lighter damping among equals. Returns it with
+    /// its agreeing points and its expected agreement.
     fn repeat_factor(&self, pooled: &[(usize, Vec<f32>)]) -> (f32, usize, f64) {
         let model = self.model;
         let said = |c: u32| model.cluster_of_class(c).unwrap_or(u32::MAX);
         let mut right = [0usize; REPEATS.len()];
-        let mut loss = [0f64; REPEATS.len()];
+        let mut expected = [0f64; REPEATS.len()];
         let mut memories: BTreeMap<usize, Vec<Option<Said>>> = BTreeMap::new();
         for (i, p) in pooled {
             let n = self.pairs[*i].0;
@@ -283,12 +300,18 @@ impl HeldOut<'_> {
                     .filter(|(c, _)| said(*c as u32) == truth)
                     .map(|(_, v)| v)
                     .sum();
-                loss[r] -= f64::from(on_truth.max(1e-9)).ln();
+                expected[r] += f64::from(on_truth);
             }
         }
-        let best = (0..REPEATS.len()).fold(0, |b, r| if loss[r] < loss[b] - 1e-9 { r } else { b });
+        let best = (0..REPEATS.len()).fold(0, |b, r| {
+            if expected[r] > expected[b] + 1e-9 {
+                r
+            } else {
+                b
+            }
+        });
         let n = pooled.len().max(1) as f64;
-        (REPEATS[best], right[best], loss[best] / n)
+        (REPEATS[best], right[best], expected[best] / n)
     }
 }
 

@@ -1,22 +1,28 @@
-//! How the answer model's experts and the core are combined: a
-//! logarithmic opinion pool, `q(c) ∝ p(c)^power · exp(Σ_e w_e s_e(label
-//! of c))`, whose exponents are fitted by the log loss of the clerk's
-//! answer on the net's held-out points.
+//! How the answer model's experts and the core are combined: a product
+//! of experts, `q(c) ∝ p(c) · exp(Σ_e w_e s_e(label of c))`, both experts
+//! (the naive Bayes and the retrieval) at once, each with its own weight,
+//! the weights those of most *expected* agreement with the clerk's answer
+//! on the net's held-out points: the mean pooled probability of what the
+//! clerk said, the share of right answers of a robot that drew its
+//! decision from the pool.
 //!
-//! Picking one (expert, weight) of a grid by how many of a few hundred
-//! held-out answers it decides right chose a different expert and a
-//! weight twice or half as large from one model to the next (one standard
-//! error of that count is about 3 points), and the closed loop moved with
-//! the pick. Log loss alone was no better, for a reason this fixes: the
-//! net is overconfident on points it did not train on, and with the
-//! core's exponent held at 1 the loss prefers weights too light to change
-//! a decision. Fitting the core's exponent with the weights (temperature
-//! scaling and the experts' weights in one maximum-likelihood fit) lets
-//! the loss say how far to trust the core against the customer's words:
-//! the decision depends on the ratio of each weight to the exponent, a
-//! smooth function of every held-out point rather than a count of the
-//! few whose decision flips. Both experts enter at once with their own
-//! weights, so no choice between them is made on a handful of points.
+//! Picking one expert and one weight of a grid by how many of a few
+//! hundred held-out answers the argmax decides right chose a different
+//! expert and a weight twice or half as large from one model to the next
+//! (one standard error of that count is about 3 points), and the closed
+//! loop moved with the pick: a count changes only where a decision flips.
+//! The expected agreement moves with every point's probability, so it
+//! has less variance, and it still scores decisions: one answer the
+//! experts miss costs at most one answer, as in the closed loop.
+//!
+//! The log loss was tried first, with the core's exponent fitted too
+//! (temperature scaling and the weights in one maximum-likelihood fit,
+//! [`PoolClasses::fit`]): the net is hardly overconfident on its
+//! held-out answers (fitted exponent 0.92-0.94 alone), and the loss chose
+//! weights a tenth of those the counts chose, because it pays many nats
+//! for each answer the experts give no vote to (their tails are not
+//! calibrated); the closed loop fell (grid mean 47.8 -> 43.5 %). The fit
+//! stays as a diagnostic of the core's calibration (`answer_cooled_power`).
 
 /// Bounds of the core's exponent: below, the core would say nothing;
 /// above, the pool would sharpen a core that is overconfident already.
@@ -24,6 +30,9 @@ const POWER: (f64, f64) = (0.05, 4.0);
 
 /// Bound of each expert's weight (the old grid's edge).
 const MAX_WEIGHT: f64 = 16.0;
+
+/// Weights tried for each expert (0 leaves it out).
+pub(super) const WEIGHTS: [f64; 8] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
 
 /// Levenberg-Marquardt iterations at most (the fit has three
 /// parameters; it converges in a dozen).
@@ -165,6 +174,75 @@ impl PoolClasses<'_> {
         }
         (pool, loss)
     }
+}
+
+/// One held-out point summed by answer label (the pool at power 1 gives
+/// every class of a label the same factor): the core's mass on each
+/// label, and on the classes of each label that say the clerk's answer.
+pub(super) struct LabelMass<'a> {
+    mass: Vec<f64>,
+    on_truth: Vec<f64>,
+    scores: [&'a [f32]; 2],
+}
+
+impl PoolClasses<'_> {
+    /// A point's [`LabelMass`] (`labels`: how many labels there are).
+    pub fn by_label<'a>(&self, pt: &PoolPoint<'a>, labels: usize) -> LabelMass<'a> {
+        let (mut mass, mut on_truth) = (vec![0.0; labels], vec![0.0; labels]);
+        for (c, &lp) in pt.log_core.iter().enumerate() {
+            let l = (self.label[c] as usize).min(labels - 1);
+            let p = f64::from(lp).exp();
+            mass[l] += p;
+            if self.said[c] == pt.truth {
+                on_truth[l] += p;
+            }
+        }
+        LabelMass {
+            mass,
+            on_truth,
+            scores: pt.scores,
+        }
+    }
+}
+
+/// The mean pooled probability of the clerk's answer over `points` at
+/// the experts' weights `w` (the expected agreement).
+pub(super) fn expected_agreement(points: &[LabelMass<'_>], w: [f64; 2]) -> f64 {
+    let mut total = 0.0;
+    for pt in points {
+        let u: Vec<f64> = (0..pt.mass.len())
+            .map(|l| {
+                let s = |e: usize| f64::from(pt.scores[e].get(l).copied().unwrap_or(0.0));
+                w[0] * s(0) + w[1] * s(1)
+            })
+            .collect();
+        let top = u.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (mut all, mut right) = (0.0, 0.0);
+        for (l, ul) in u.iter().enumerate() {
+            let e = (ul - top).exp();
+            all += pt.mass[l] * e;
+            right += pt.on_truth[l] * e;
+        }
+        if all > 0.0 {
+            total += right / all;
+        }
+    }
+    total / points.len().max(1) as f64
+}
+
+/// The experts' weights (each of [`WEIGHTS`]) of most expected agreement
+/// over `points`, and that agreement; the lighter pair among equals.
+pub(super) fn best_weights(points: &[LabelMass<'_>]) -> ([f64; 2], f64) {
+    let mut best = ([0.0, 0.0], expected_agreement(points, [0.0, 0.0]));
+    for &a in &WEIGHTS {
+        for &b in &WEIGHTS {
+            let e = expected_agreement(points, [a, b]);
+            if e > best.1 + 1e-12 {
+                best = ([a, b], e);
+            }
+        }
+    }
+    best
 }
 
 /// Log-sum-exp of the logits of the classes `keep` admits, and the mean
@@ -309,6 +387,53 @@ mod tests {
         assert!(right(pool) > right(Pool::CORE), "{pool:?}");
         // The same data, the same pool.
         assert_eq!(classes.fit(&pts, true), (pool, after));
+    }
+
+    #[test]
+    fn the_expert_that_knows_the_answer_is_weighed_in_and_noise_left_out() {
+        // Expert 0 is right two times in three; expert 1 points at a
+        // label unrelated to the truth.
+        let (core, expert, truth) = data();
+        let noise: Vec<Vec<f32>> = (0..core.len())
+            .map(|i| {
+                let mut s = vec![-2.0f32; 4];
+                s[(i * 7 + 3) % 4] = 0.0;
+                s
+            })
+            .collect();
+        let pts: Vec<PoolPoint<'_>> = core
+            .iter()
+            .zip(&expert)
+            .zip(&noise)
+            .zip(&truth)
+            .map(|(((c, e), z), &t)| PoolPoint {
+                log_core: c,
+                scores: [e, z],
+                truth: t,
+            })
+            .collect();
+        let ids = [0u32, 1, 2, 3];
+        let classes = PoolClasses {
+            label: &ids,
+            said: &ids,
+        };
+        let masses: Vec<LabelMass<'_>> = pts.iter().map(|p| classes.by_label(p, 4)).collect();
+        let core_alone = expected_agreement(&masses, [0.0, 0.0]);
+        let (w, after) = best_weights(&masses);
+        assert!(w[0] >= 1.0 && w[1] == 0.0, "{w:?}");
+        assert!(after > core_alone + 0.1, "{core_alone} -> {after}");
+        // By label it is the class-level pool summed.
+        let pool = Pool {
+            power: 1.0,
+            weights: w,
+        };
+        let direct: f64 = pts
+            .iter()
+            .map(|pt| f64::from(classes.pooled(pt, pool)[pt.truth as usize]))
+            .sum::<f64>()
+            / pts.len() as f64;
+        assert!((direct - after).abs() < 1e-5, "{direct} vs {after}");
+        assert_eq!(best_weights(&masses), (w, after), "the same data, the same weights");
     }
 
     #[test]
