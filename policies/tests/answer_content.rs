@@ -281,7 +281,10 @@ fn a_fitted_net_weighs_the_customers_words_on_held_out_points() {
     );
     let (_, rt) = hri_policies::predict::Runtime::load(&bytes).unwrap();
     let a = rt.model().answer.as_ref().expect("an answer model");
-    assert_eq!(a.bayes_weight as f64, m["answer_bayes_weight"] as f32 as f64);
+    assert_eq!(
+        a.bayes_weight as f64,
+        m["answer_bayes_weight"] as f32 as f64
+    );
     assert_eq!(
         a.retrieval_weight as f64,
         m["answer_retrieval_weight"] as f32 as f64

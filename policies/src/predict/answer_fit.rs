@@ -5,9 +5,13 @@ use std::collections::BTreeMap;
 
 use hri_shared::record::Session;
 
-use super::answer::{AnswerModel, DAMPINGS, GROUPINGS, REPEATS, damp_repeats, groups as answer_groups};
+use super::answer::{
+    AnswerModel, DAMPINGS, GROUPINGS, REPEATS, damp_repeats, groups as answer_groups,
+};
 use super::answer_facts::{fact_groups, fact_vectors};
-use super::answer_pool::{Pool, PoolClasses, PoolPoint, best_weights, expected_agreement, log_core};
+use super::answer_pool::{
+    Pool, PoolClasses, PoolPoint, best_weights, expected_agreement, log_core,
+};
 use super::choice::{repeats, speaks};
 use super::fit::Examples;
 use super::fit::memory_horizon;

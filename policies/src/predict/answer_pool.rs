@@ -59,7 +59,13 @@ impl Pool {
     }
 
     fn from_params(x: [f64; 3], experts: bool) -> Pool {
-        let w = |v: f64| if experts { v.clamp(0.0, MAX_WEIGHT) } else { 0.0 };
+        let w = |v: f64| {
+            if experts {
+                v.clamp(0.0, MAX_WEIGHT)
+            } else {
+                0.0
+            }
+        };
         Pool {
             power: x[0].clamp(POWER.0, POWER.1),
             weights: [w(x[1]), w(x[2])],
@@ -433,7 +439,11 @@ mod tests {
             .sum::<f64>()
             / pts.len() as f64;
         assert!((direct - after).abs() < 1e-5, "{direct} vs {after}");
-        assert_eq!(best_weights(&masses), (w, after), "the same data, the same weights");
+        assert_eq!(
+            best_weights(&masses),
+            (w, after),
+            "the same data, the same weights"
+        );
     }
 
     #[test]
