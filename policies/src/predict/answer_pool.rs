@@ -276,7 +276,7 @@ impl Moments {
                 }
             }
         }
-        if !(total > 0.0) {
+        if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return Moments {
                 lse: f64::NEG_INFINITY,
                 mean: [0.0; 3],
@@ -334,7 +334,7 @@ mod tests {
         for i in 0..60u32 {
             let t = i % 4;
             let pick = if i % 5 < 2 { t } else { (t + 1) % 4 };
-            let mut p = vec![0.01f32; 4];
+            let mut p = [0.01f32; 4];
             p[pick as usize] = 0.97;
             core.push(p.iter().map(|&v| log_core(v)).collect());
             let hint = if i % 3 < 2 { t } else { (t + 2) % 4 };
@@ -454,7 +454,7 @@ mod tests {
         let mut truth = Vec::new();
         for i in 0..40u32 {
             let t = i % 4;
-            let mut p = vec![0.02f32; 4];
+            let mut p = [0.02f32; 4];
             p[t as usize] = 0.94;
             core.push(p.iter().map(|&v| log_core(v)).collect::<Vec<f32>>());
             let mut s = vec![-1.0f32; 4];
