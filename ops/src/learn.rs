@@ -45,8 +45,9 @@ pub struct FitArgs {
     /// Train on customer-clerk pairs (ch. 2) instead of deriving yields (ch. 3).
     #[arg(long)]
     pub no_yield: bool,
-    /// LSA dimensions of customer and clerk speech (ch. 3 used 1000).
-    #[arg(long, default_value_t = 300)]
+    /// LSA dimensions of customer and clerk speech (ch. 3 used 1000; the
+    /// default is the held-out criterion's pick, docs/method.md).
+    #[arg(long, default_value_t = 100)]
     pub lsa_dim: usize,
     #[arg(long, default_value_t = 200)]
     pub max_epochs: usize,

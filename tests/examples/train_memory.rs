@@ -98,7 +98,8 @@ fn main() {
     let registry = Registry::open(&data).expect("registry");
     let mut fit = FitConfig::new(kind);
     fit.train.max_epochs = epochs;
-    // As the learner trains by default (`[train] lsa_dim = 300`).
+    // At 300 dims, the learner's default until `lsa_dim` became 100, so the
+    // memory figures stay comparable with earlier runs.
     fit.customer_text.dim = hri_policies::text::Dim::Fixed(300);
     fit.clerk_text.dim = hri_policies::text::Dim::Fixed(300);
     let cfg = LearnConfig {

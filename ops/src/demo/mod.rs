@@ -29,7 +29,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 const ROBOT: &str = "robot-1";
 /// As `hri train` and the fleet learner by default.
-const LSA_DIM: usize = 300;
+const LSA_DIM: usize = 100;
 const STORES: [&str; 3] = ["store-a", "store-b", "store-c"];
 
 mod shop;

@@ -169,7 +169,7 @@ fn default_holdout() -> f64 {
 }
 
 fn default_lsa_dim() -> usize {
-    300
+    100
 }
 
 fn default_max_epochs() -> usize {
