@@ -74,6 +74,7 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
     for (k, v) in &manifest.metrics {
         say!("  {k:<18} {v:.4}");
     }
+    report_answer(&manifest.metrics);
     let (_, rt) = Runtime::load(&bytes).context("reloading the bundle just written")?;
     report_clusters(rt.model(), a.show_clusters);
     if crate::output::json() {
@@ -92,6 +93,42 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What the answer model chose and on what evidence, in one line (the
+/// `answer_*` metrics; nothing for a predictor without one).
+fn report_answer(m: &std::collections::BTreeMap<String, f64>) {
+    let get = |k: &str| m.get(k).copied();
+    let (Some(nb), Some(ret), Some(points)) = (
+        get("answer_bayes_weight"),
+        get("answer_retrieval_weight"),
+        get("answer_points"),
+    ) else {
+        return;
+    };
+    let v = |k: &str| get(k).unwrap_or(f64::NAN);
+    let grouping = v("answer_grouping");
+    let labels = if grouping < 0.0 {
+        format!("one fact across products at cosine {:.1}", -grouping)
+    } else if grouping > 1.0 {
+        "a label per cluster".to_owned()
+    } else {
+        format!("clusters joined at meaning cosine {grouping:.1}")
+    };
+    say!(
+        "  answer model: naive Bayes x{nb} (damping {}), retrieval x{ret}, {labels}, repeat x{}; \
+         chosen by expected agreement on {points} held-out answers, {:.3} (core alone) -> {:.3} \
+         (argmax {:.3} -> {:.3}; log loss {:.2} -> {:.2}; the core alone is calibrated at power {:.2})",
+        v("answer_damping"),
+        v("answer_repeat"),
+        v("answer_expected_before"),
+        v("answer_expected_after"),
+        v("answer_val_before"),
+        v("answer_val_after"),
+        v("answer_loss_before"),
+        v("answer_loss_after"),
+        v("answer_cooled_power"),
+    );
 }
 
 /// What the clerk's speech turned into: clusters, how much of it is
