@@ -6,6 +6,8 @@
 //! `foxglove` crate would bring its own websocket and protobuf stack for
 //! two small structs.
 
+use serde::Serialize;
+use serde::ser::{SerializeMap, SerializeSeq};
 use serde_json::{Value, json};
 
 /// The schema name Foxglove's 3D panel recognizes.
@@ -47,70 +49,226 @@ fn time(t: f64) -> Value {
     json!({"sec": sec as u64, "nsec": ((t - sec) * 1e9) as u64})
 }
 
-fn pose(x: f64, y: f64, z: f64, theta: f64) -> Value {
-    let h = theta / 2.0;
-    json!({
-        "position": {"x": x, "y": y, "z": z},
-        "orientation": {"x": 0.0, "y": 0.0, "z": h.sin(), "w": h.cos()},
-    })
-}
-
-fn color(c: [f64; 4]) -> Value {
-    json!({"r": c[0], "g": c[1], "b": c[2], "a": c[3]})
-}
-
 /// One `foxglove.SceneUpdate` with an entity per marker in frame `map`.
 /// `lifetime` 0 keeps the entities until replaced (the store's furniture).
-pub fn scene(t: f64, markers: &[Marker], lifetime: f64) -> Value {
-    let entities: Vec<Value> = markers
-        .iter()
-        .map(|m| {
-            let (h, size) = if m.person {
-                (1.6, json!({"x": 0.5, "y": 0.5, "z": 1.6}))
-            } else {
-                (1.0, json!({"x": 0.8, "y": 0.5, "z": 1.0}))
-            };
-            let shape = json!({
-                "pose": pose(m.x, m.y, h / 2.0, m.theta),
-                "size": size,
-                "color": color(m.rgba),
-            });
-            let mut cyl = Vec::new();
-            let mut cubes = Vec::new();
-            if m.person {
-                let mut c = shape;
-                c["bottom_scale"] = json!(1.0);
-                c["top_scale"] = json!(0.6);
-                cyl.push(c);
-            } else {
-                cubes.push(shape);
-            }
-            json!({
-                "timestamp": time(t),
-                "frame_id": "map",
-                "id": m.id,
-                "lifetime": time(lifetime),
-                "frame_locked": false,
-                "metadata": [],
-                "arrows": [],
-                "cubes": cubes,
-                "spheres": [],
-                "cylinders": cyl,
-                "lines": [],
-                "triangles": [],
-                "texts": [{
-                    "pose": pose(m.x, m.y, h + 0.3, 0.0),
-                    "billboard": true,
-                    "font_size": 14.0,
-                    "scale_invariant": true,
-                    "color": color([1.0, 1.0, 1.0, 1.0]),
-                    "text": m.label,
-                }],
-                "models": [],
-            })
-        })
-        .collect();
-    json!({"deletions": [], "entities": entities})
+/// Typed and borrowed rather than a JSON tree: the visit-log writer makes
+/// one for 30 tracked people five times a second, and building the tree
+/// (a map and its allocations per field) was most of the writer's time,
+/// enough that a fast replay filled its queue and the decisions waited.
+pub fn scene(t: f64, markers: &[Marker], lifetime: f64) -> SceneUpdate<'_> {
+    SceneUpdate {
+        t,
+        markers,
+        lifetime,
+    }
+}
+
+/// A `foxglove.SceneUpdate` as [`scene`] fills it; serializes to the
+/// JSON that `scene_schema` describes.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneUpdate<'a> {
+    t: f64,
+    markers: &'a [Marker],
+    lifetime: f64,
+}
+
+#[derive(Serialize)]
+struct Time {
+    sec: u64,
+    nsec: u64,
+}
+
+impl Time {
+    fn of(t: f64) -> Time {
+        let t = t.max(0.0);
+        let sec = t.floor();
+        Time {
+            sec: sec as u64,
+            nsec: ((t - sec) * 1e9) as u64,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Xyz {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize)]
+struct Quat {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+#[derive(Serialize)]
+struct Pose {
+    position: Xyz,
+    orientation: Quat,
+}
+
+impl Pose {
+    fn of(x: f64, y: f64, z: f64, theta: f64) -> Pose {
+        let h = theta / 2.0;
+        Pose {
+            position: Xyz { x, y, z },
+            orientation: Quat {
+                x: 0.0,
+                y: 0.0,
+                z: h.sin(),
+                w: h.cos(),
+            },
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Rgba {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+impl Rgba {
+    fn of(c: [f64; 4]) -> Rgba {
+        Rgba {
+            r: c[0],
+            g: c[1],
+            b: c[2],
+            a: c[3],
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Shape {
+    pose: Pose,
+    size: Xyz,
+    color: Rgba,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bottom_scale: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    top_scale: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Text<'a> {
+    pose: Pose,
+    billboard: bool,
+    font_size: f64,
+    scale_invariant: bool,
+    color: Rgba,
+    text: &'a str,
+}
+
+/// A field that is always an empty list.
+struct Empty;
+
+impl Serialize for Empty {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_seq(Some(0))?.end()
+    }
+}
+
+#[derive(Serialize)]
+struct Entity<'a> {
+    timestamp: Time,
+    frame_id: &'static str,
+    id: &'a str,
+    lifetime: Time,
+    frame_locked: bool,
+    metadata: Empty,
+    arrows: Empty,
+    cubes: Vec<Shape>,
+    spheres: Empty,
+    cylinders: Vec<Shape>,
+    lines: Empty,
+    triangles: Empty,
+    texts: [Text<'a>; 1],
+    models: Empty,
+}
+
+fn entity(t: f64, m: &Marker, lifetime: f64) -> Entity<'_> {
+    let (h, size) = if m.person {
+        (
+            1.6,
+            Xyz {
+                x: 0.5,
+                y: 0.5,
+                z: 1.6,
+            },
+        )
+    } else {
+        (
+            1.0,
+            Xyz {
+                x: 0.8,
+                y: 0.5,
+                z: 1.0,
+            },
+        )
+    };
+    let shape = Shape {
+        pose: Pose::of(m.x, m.y, h / 2.0, m.theta),
+        size,
+        color: Rgba::of(m.rgba),
+        bottom_scale: m.person.then_some(1.0),
+        top_scale: m.person.then_some(0.6),
+    };
+    let (cubes, cylinders) = if m.person {
+        (Vec::new(), vec![shape])
+    } else {
+        (vec![shape], Vec::new())
+    };
+    Entity {
+        timestamp: Time::of(t),
+        frame_id: "map",
+        id: &m.id,
+        lifetime: Time::of(lifetime),
+        frame_locked: false,
+        metadata: Empty,
+        arrows: Empty,
+        cubes,
+        spheres: Empty,
+        cylinders,
+        lines: Empty,
+        triangles: Empty,
+        texts: [Text {
+            pose: Pose::of(m.x, m.y, h + 0.3, 0.0),
+            billboard: true,
+            font_size: 14.0,
+            scale_invariant: true,
+            color: Rgba::of([1.0, 1.0, 1.0, 1.0]),
+            text: &m.label,
+        }],
+        models: Empty,
+    }
+}
+
+impl Serialize for SceneUpdate<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(2))?;
+        map.serialize_entry("deletions", &Empty)?;
+        map.serialize_entry("entities", &Entities(*self))?;
+        map.end()
+    }
+}
+
+struct Entities<'a>(SceneUpdate<'a>);
+
+impl Serialize for Entities<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let SceneUpdate {
+            t,
+            markers,
+            lifetime,
+        } = self.0;
+        s.collect_seq(markers.iter().map(|m| entity(t, m, lifetime)))
+    }
 }
 
 /// One `foxglove.Log` line; `name` is who speaks or decides.
@@ -207,6 +365,94 @@ pub fn log_schema() -> Value {
 mod tests {
     use super::*;
 
+    /// The scene as a JSON tree, as it was built before [`SceneUpdate`]:
+    /// the typed form must write the same bytes.
+    fn scene_tree(t: f64, markers: &[Marker], lifetime: f64) -> Value {
+        let entities: Vec<Value> = markers
+            .iter()
+            .map(|m| {
+                let (h, size) = if m.person {
+                    (1.6, json!({"x": 0.5, "y": 0.5, "z": 1.6}))
+                } else {
+                    (1.0, json!({"x": 0.8, "y": 0.5, "z": 1.0}))
+                };
+                let shape = json!({
+                    "pose": pose(m.x, m.y, h / 2.0, m.theta),
+                    "size": size,
+                    "color": color(m.rgba),
+                });
+                let (mut cyl, mut cubes) = (Vec::new(), Vec::new());
+                if m.person {
+                    let mut c = shape;
+                    c["bottom_scale"] = json!(1.0);
+                    c["top_scale"] = json!(0.6);
+                    cyl.push(c);
+                } else {
+                    cubes.push(shape);
+                }
+                json!({
+                    "timestamp": time(t), "frame_id": "map", "id": m.id,
+                    "lifetime": time(lifetime), "frame_locked": false,
+                    "metadata": [], "arrows": [], "cubes": cubes, "spheres": [],
+                    "cylinders": cyl, "lines": [], "triangles": [],
+                    "texts": [{
+                        "pose": pose(m.x, m.y, h + 0.3, 0.0), "billboard": true,
+                        "font_size": 14.0, "scale_invariant": true,
+                        "color": color([1.0, 1.0, 1.0, 1.0]), "text": m.label,
+                    }],
+                    "models": [],
+                })
+            })
+            .collect();
+        json!({"deletions": [], "entities": entities})
+    }
+
+    fn pose(x: f64, y: f64, z: f64, theta: f64) -> Value {
+        let h = theta / 2.0;
+        json!({
+            "position": {"x": x, "y": y, "z": z},
+            "orientation": {"x": 0.0, "y": 0.0, "z": h.sin(), "w": h.cos()},
+        })
+    }
+
+    fn color(c: [f64; 4]) -> Value {
+        json!({"r": c[0], "g": c[1], "b": c[2], "a": c[3]})
+    }
+
+    #[test]
+    fn the_typed_scene_writes_the_bytes_of_the_json_tree() {
+        let markers = [
+            Marker {
+                id: "person/c1".into(),
+                x: 1.25,
+                y: -2.5,
+                theta: 0.7,
+                rgba: [0.2, 0.4, 1.0, 1.0],
+                label: "customer \"c1\"".into(),
+                person: true,
+            },
+            Marker {
+                id: "display/d1".into(),
+                x: 3.0,
+                y: 0.1,
+                theta: -1.9,
+                rgba: [0.5, 0.5, 0.5, 0.8],
+                label: "d1".into(),
+                person: false,
+            },
+        ];
+        for (t, life) in [(0.0, 0.0), (12.345, 0.3), (-1.0, 1.5)] {
+            let typed = serde_json::to_vec(&scene(t, &markers, life)).unwrap();
+            let tree = serde_json::to_vec(&scene_tree(t, &markers, life)).unwrap();
+            assert_eq!(
+                String::from_utf8(typed).unwrap(),
+                String::from_utf8(tree).unwrap()
+            );
+        }
+        let none = serde_json::to_vec(&scene(1.0, &[], 0.0)).unwrap();
+        assert_eq!(none, br#"{"deletions":[],"entities":[]}"#);
+    }
+
     #[test]
     fn times_split_into_seconds_and_nanoseconds() {
         assert_eq!(time(12.25), json!({"sec": 12, "nsec": 250_000_000}));
@@ -224,7 +470,7 @@ mod tests {
             label: "customer".into(),
             person: true,
         };
-        let s = scene(3.5, &[m], 0.2);
+        let s = serde_json::to_value(scene(3.5, &[m], 0.2)).unwrap();
         let e = &s["entities"][0];
         assert_eq!(e["frame_id"], "map");
         assert_eq!(e["cylinders"].as_array().unwrap().len(), 1);

@@ -130,7 +130,7 @@ impl Writer {
         Ok(())
     }
 
-    fn json(&mut self, ch: Ch, t: f64, v: &serde_json::Value) -> Result<(), LogError> {
+    fn json(&mut self, ch: Ch, t: f64, v: &impl serde::Serialize) -> Result<(), LogError> {
         let bytes = serde_json::to_vec(v)?;
         self.emit(ch, ns(t)?, &bytes)
     }
