@@ -100,6 +100,7 @@ impl Brain {
         a.moved = moves;
         a.target_formation = Some(target.clone());
         out.acted = Some(self.history.push(Side::Clerk, a));
+        self.warm_steps();
         self.my_goal = goal.map(|g| g.pos());
         // Only goals that follow the customer need re-planning.
         let follows = matches!(

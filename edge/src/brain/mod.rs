@@ -20,7 +20,7 @@ use hri_policies::deictic;
 use hri_policies::motion::{
     self, FormationParams, Person, Point, ProxemicsParams, TargetEstimator, TrackSample,
 };
-use hri_policies::predict::{Chosen, Memory, NO_ACTION, PredictError, Runtime};
+use hri_policies::predict::{Chosen, Memory, NO_ACTION, PredictError, Runtime, StepCache};
 use hri_shared::record::{Action, Actor, Formation, SpatialState, Speech};
 
 pub use command::{Command, DecisionLog, LoggedStep, Trigger};
@@ -178,6 +178,9 @@ pub struct Brain {
     drive: Option<Drive>,
     /// What the robot has said in this visit (speech clusters).
     memory: Memory,
+    /// The visit's steps as the deciding model encoded them: a step is
+    /// encoded once, not in each of the three decisions that see it.
+    steps: StepCache,
 }
 
 impl Brain {
@@ -207,6 +210,7 @@ impl Brain {
             last_utterance: None,
             drive: None,
             memory: Memory::new(),
+            steps: StepCache::new(),
         }
     }
 
@@ -257,6 +261,7 @@ impl Brain {
         self.last_utterance = None;
         self.drive = None;
         self.memory = Memory::new();
+        self.steps.clear();
     }
 
     /// Installs a new model between two ticks; the pending decision and
@@ -264,6 +269,7 @@ impl Brain {
     pub fn swap_model(&mut self, runtime: Runtime) {
         let old = std::mem::replace(&mut self.runtime, runtime);
         self.previous = Some(old);
+        self.steps.clear();
         self.generation += 1;
     }
 
@@ -272,6 +278,7 @@ impl Brain {
         match self.previous.take() {
             Some(p) => {
                 self.runtime = p;
+                self.steps.clear();
                 self.generation += 1;
                 true
             }
@@ -451,6 +458,16 @@ impl Brain {
         if d.is_finite() { d.max(0.0) } else { 0.0 }
     }
 
+    /// Encodes the history's steps now, off the decision path: the robot
+    /// just acted, and the customer's reply will be decided on with these
+    /// steps before it (the step cache then encodes only the reply).
+    fn warm_steps(&mut self) {
+        let encoder = &self.runtime.model().encoder;
+        for s in self.history.steps() {
+            self.steps.warm(encoder, s.input());
+        }
+    }
+
     fn decide(&mut self, t: f64, trigger: Trigger, out: &mut Output) {
         // The customer acted: no yield is coming for the robot's last action.
         self.watch_from = None;
@@ -459,7 +476,9 @@ impl Brain {
 
     fn decide_with(&mut self, t: f64, trigger: Trigger, extra: Option<&Step>, out: &mut Output) {
         let w = self.history.window(extra);
-        let result = self.runtime.decide_in(&inputs(&w), &self.memory);
+        let result = self
+            .runtime
+            .decide_in_cached(&inputs(&w), &self.memory, &mut self.steps);
         let (probs, d) = match result {
             Ok(r) => r,
             Err(e) => {
@@ -472,8 +491,15 @@ impl Brain {
             .enumerate()
             .map(|(c, &p)| (c as u32, p))
             .collect();
-        top.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        top.truncate(self.cfg.top_k);
+        // The k best, then in order: a full sort of every class (800 in
+        // the thesis's space) was a tenth of a decision. The order is
+        // total (ties by class), so the k are the ones the sort gave.
+        let best = |a: &(u32, f32), b: &(u32, f32)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
+        if self.cfg.top_k < top.len() {
+            top.select_nth_unstable_by(self.cfg.top_k, best);
+            top.truncate(self.cfg.top_k);
+        }
+        top.sort_by(best);
         let chosen = d.chosen.clone().filter(|_| d.class != NO_ACTION);
         let due = chosen.as_ref().map(|c| t + self.lead_time(c));
         out.decisions.push(DecisionLog {

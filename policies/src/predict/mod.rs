@@ -19,6 +19,7 @@ mod rows;
 mod runtime;
 mod source;
 mod space;
+mod step_cache;
 mod wordings;
 
 pub use answer_retrieval::AnswerRetrieval;
@@ -35,6 +36,7 @@ pub use space::{
     ActionSpace, AnswerWording, FormationKey, NO_ACTION, ProductWording, RobotAction, SourceRef,
     SpeechCluster, Wording, target_formation,
 };
+pub use step_cache::StepCache;
 
 use serde::{Deserialize, Serialize};
 

@@ -10,6 +10,7 @@ use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
 use super::space::SourceRef;
+use super::step_cache::StepCache;
 use super::{NO_ACTION, PredictError};
 use crate::actions::{HISTORY, Side};
 use crate::nn::onnx::OnnxPredictor;
@@ -170,7 +171,29 @@ impl Runtime {
     /// [`Self::encode_with`] into `x` (zeroed, [`Self::input_width`] long),
     /// such as the model's own input tensor.
     pub fn encode_into(&self, history: &[StepInput<'_>; HISTORY], memory: &Memory, x: &mut [f32]) {
-        self.encode_steps(history, x);
+        self.encode_cached(history, memory, x, None);
+    }
+
+    /// [`Self::encode_into`], the steps looked up in `cache` first.
+    fn encode_cached(
+        &self,
+        history: &[StepInput<'_>; HISTORY],
+        memory: &Memory,
+        x: &mut [f32],
+        cache: Option<&mut StepCache>,
+    ) {
+        match cache {
+            None => self.encode_steps(history, x),
+            Some(cache) => {
+                let dim = self.model.encoder.dim();
+                let steps = self.model.steps();
+                for (k, inp) in history[HISTORY - steps..].iter().enumerate() {
+                    cache.encode(*inp, &mut x[k * dim..(k + 1) * dim], |s, out| {
+                        self.model.encoder.encode(s, out)
+                    });
+                }
+            }
+        }
         let dim = self.model.encoder.dim();
         if let Some(last) = x.len().checked_sub(dim) {
             self.model
@@ -214,6 +237,27 @@ impl Runtime {
         history: &[StepInput<'_>; HISTORY],
         memory: &Memory,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
+        self.decide_in_with(history, memory, None)
+    }
+
+    /// [`Self::decide_in`] with the steps encoded by earlier decisions
+    /// taken from `cache` (the edge's, cleared when its model changes): the
+    /// same decision, most of the encoding skipped.
+    pub fn decide_in_cached(
+        &self,
+        history: &[StepInput<'_>; HISTORY],
+        memory: &Memory,
+        cache: &mut StepCache,
+    ) -> Result<(Vec<f32>, Decision), PredictError> {
+        self.decide_in_with(history, memory, Some(cache))
+    }
+
+    fn decide_in_with(
+        &self,
+        history: &[StepInput<'_>; HISTORY],
+        memory: &Memory,
+        cache: Option<&mut StepCache>,
+    ) -> Result<(Vec<f32>, Decision), PredictError> {
         let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
         let content = match history[HISTORY - 1] {
             StepInput::Action {
@@ -249,10 +293,11 @@ impl Runtime {
         // The batch-1 plan, the encoder writing straight into its input.
         if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
             let (probs, attention) =
-                p.predict_one_with(|x| self.encode_into(history, memory, x))?;
+                p.predict_one_with(|x| self.encode_cached(history, memory, x, cache))?;
             return Ok(self.choose(probs, attention, memory, cue));
         }
-        let x = self.encode_with(history, memory);
+        let mut x = vec![0f32; self.input_width()];
+        self.encode_cached(history, memory, &mut x, cache);
         self.decide_full(&x, memory, cue)
     }
 
