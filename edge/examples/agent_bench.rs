@@ -11,9 +11,11 @@
 //! on the same ONNX file (`policies/benches/peers/nn_peer.py`, `pip
 //! install onnxruntime`), p50/p99 and the ratios.
 //!
-//! `cargo run --release -p hri-edge --features sim --example agent_bench -- [VISITS] [--model FILE]`
-//! (without --model, a DNN-3-AM is fitted on 60 simulated visits first;
-//! README's benchmark table says which profile its figures use).
+//! `cargo run --release -p hri-edge --features sim --example agent_bench -- [VISITS] [--model FILE] [--save-model FILE]`
+//! (without --model, a DNN-3-AM is fitted on 60 simulated visits first,
+//! and `--save-model` keeps it for the next run, so a profile of the run
+//! is not mostly the fit; README's benchmark table says which profile its
+//! figures use).
 
 use std::hint::black_box;
 use std::process::Command;
@@ -121,6 +123,10 @@ fn main() {
         .iter()
         .position(|a| a == "--model")
         .and_then(|i| args.get(i + 1));
+    let save_path = args
+        .iter()
+        .position(|a| a == "--save-model")
+        .and_then(|i| args.get(i + 1));
     let store = StoreLayout::load(
         concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -140,6 +146,9 @@ fn main() {
             fit(&train, &cfg, &mut |_| {}).expect("fit").1
         }
     };
+    if let Some(p) = save_path {
+        std::fs::write(p, &bytes).expect("write the model file");
+    }
     let (manifest, rt) = Runtime::load(&bytes).expect("bundle loads");
     let onnx = match &rt.model().core {
         Core::Onnx(b) => Some(b.clone()),
