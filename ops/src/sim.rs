@@ -39,11 +39,10 @@ pub struct SimArgs {
     /// Never act on customer yields (the ch. 3.6 baseline).
     #[arg(long)]
     no_yield: bool,
-    /// Ablations of the decision (with `--clerk robot`): `factored` and
-    /// `introduce-first` turn the factored choice and presenting a
-    /// product before describing it on a yield on (both off by default),
-    /// the others turn off:
-    /// repeats allowed, the typical in every context, a
+    /// Ablations of the decision (with `--clerk robot`): `factored` turns
+    /// the factored choice on (off by default), the others turn off:
+    /// presenting a product before describing it on a yield
+    /// (`introduce-first`), repeats allowed, the typical in every context, a
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
     /// not retrieved by what was asked, speaking on after the robot's
@@ -118,7 +117,7 @@ fn robot(
         context_wording: off(Ablation::ContextWording),
         content: off(Ablation::Content),
         retrieval: off(Ablation::Retrieval),
-        introduce_first: a.ablate.contains(&Ablation::IntroduceFirst),
+        introduce_first: off(Ablation::IntroduceFirst),
         stay_closed: off(Ablation::StayClosed),
         answer_repeat: off(Ablation::AnswerRepeat),
     });

@@ -56,6 +56,56 @@ pub(super) fn unintroduced(space: &super::ActionSpace, c: u32, memory: &Memory) 
     })
 }
 
+/// Whether class `c` presents its product: a cluster that comes first,
+/// on the clerk's own initiative, at a product
+/// ([`super::SpeechCluster::opens`]).
+fn presents(space: &super::ActionSpace, c: u32) -> Option<&str> {
+    let a = space.action(c)?;
+    let k = space.clusters.get(a.cluster? as usize)?;
+    (k.opens >= OPENER).then_some(a.target.target.as_deref()?)
+}
+
+/// Presenting before describing, on the robot's own initiative: the
+/// share of every class that would describe a product the visit has not
+/// presented ([`unintroduced`]) goes to the classes that present that
+/// product, in proportion to their own share (evenly when the net gave
+/// them none). The net's wish to speak about the product at hand is
+/// kept and only what is said changes: taking those classes out alone
+/// left the robot silent where presenting was due. A product no class
+/// presents keeps nothing of it. Returns the share moved.
+pub fn present_first(space: &super::ActionSpace, probs: &mut [f32], memory: &Memory) -> f32 {
+    let mut freed: std::collections::BTreeMap<String, f32> = Default::default();
+    for (c, v) in probs.iter_mut().enumerate() {
+        if unintroduced(space, c as u32, memory) {
+            let product = space.action(c as u32).and_then(|a| a.target.target.clone());
+            if let Some(p) = product {
+                *freed.entry(p).or_default() += v.max(0.0);
+            }
+            *v = 0.0;
+        }
+    }
+    let mut moved = 0.0;
+    for (product, share) in freed {
+        let to: Vec<usize> = (0..probs.len())
+            .filter(|&c| presents(space, c as u32) == Some(product.as_str()))
+            .collect();
+        if to.is_empty() || share <= 0.0 {
+            continue;
+        }
+        let total: f32 = to.iter().map(|&c| probs[c].max(0.0)).sum();
+        for &c in &to {
+            probs[c] = probs[c].max(0.0)
+                + if total > 0.0 {
+                    share * probs[c].max(0.0) / total
+                } else {
+                    share / to.len() as f32
+                };
+        }
+        moved += share;
+    }
+    moved
+}
+
 /// Whether class `c` says something (a speech cluster, with or without a
 /// move): the classes a repeat's damped share goes back to.
 pub fn speaks(space: &super::ActionSpace, c: u32) -> bool {

@@ -22,7 +22,7 @@ mod space;
 mod wordings;
 
 pub use answer_retrieval::AnswerRetrieval;
-pub use choice::{CLOSER, factored_choice, plain_choice, repeats, speaks};
+pub use choice::{CLOSER, OPENER, factored_choice, plain_choice, present_first, repeats, speaks};
 pub use encoder::{Encoder, StepInput};
 pub use eval::{Evaluated, evaluate};
 pub use fit::{FitConfig, Progress, fit, fit_from, history_inputs, memory_horizon, training_set};

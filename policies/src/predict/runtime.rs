@@ -5,7 +5,7 @@ use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
 use super::answer::{AnswerModel, damp_repeats};
-use super::choice::{closed, factored_choice, plain_choice, repeats, speaks, unintroduced};
+use super::choice::{closed, factored_choice, plain_choice, present_first, repeats, speaks};
 use super::encoder::StepInput;
 use super::memory::Memory;
 use super::model::{Core, Model};
@@ -79,9 +79,9 @@ pub struct Decode {
     /// nearest past customer utterance
     /// ([`super::SpeechCluster::answer_like`]); off: the context's.
     pub retrieval: bool,
-    /// After a customer yield, a product the visit has said nothing about
-    /// is presented before it is described
-    /// ([`super::SpeechCluster::opens`]).
+    /// After a customer yield, a product the visit has not presented is
+    /// presented before it is described ([`super::SpeechCluster::opens`],
+    /// [`super::choice::present_first`]).
     pub introduce_first: bool,
     /// After a customer yield, the robot waits once it has said a cluster
     /// that closes visits ([`super::SpeechCluster::closes`]).
@@ -99,10 +99,12 @@ impl Default for Decode {
             context_wording: true,
             content: true,
             retrieval: true,
-            // Off: in the closed loop (store-c, 100 visits, seed 5) it
-            // took the yields that describe an unpresented camera from 134
-            // to 104 but moved nothing overall (51.5 % on, 51.3 % off).
-            introduce_first: false,
+            // On: with presenting clusters learned from what clerks say
+            // first on their own initiative at a product, and the share of
+            // a description moved onto the presentation, the closed-loop
+            // grid (two domains, four models, two seeds) went from 47.8 to
+            // 50.2 % (`--ablate introduce-first` is the "before").
+            introduce_first: true,
             stay_closed: true,
             answer_repeat: true,
         }
@@ -362,11 +364,7 @@ impl Runtime {
         let mut open = None;
         if after_yield && self.decode.introduce_first {
             let mut p = probs.clone();
-            for (c, v) in p.iter_mut().enumerate() {
-                if unintroduced(&self.model.space, c as u32, memory) {
-                    *v = 0.0;
-                }
-            }
+            present_first(&self.model.space, &mut p, memory);
             open = Some(p);
         }
         let none = Memory::new();

@@ -62,10 +62,14 @@ pub struct SpeechCluster {
     /// [`SpeechCluster::answer_like`]).
     pub answers: Vec<AnswerWording>,
     /// The share of its members (said at a product) that were the first
-    /// thing the clerk said at that product in the visit: clerks present a
-    /// product before they describe it, so a cluster that seldom comes
-    /// first is not said, on the robot's own initiative, about a product
-    /// the visit has said nothing about.
+    /// thing the clerk said on its own initiative (after a yield or a
+    /// customer's silent move) at that product in the visit: clerks
+    /// present a product before they describe it, so a cluster that
+    /// seldom comes first is not said, on the robot's own initiative,
+    /// about a product the visit has not presented. Counting every
+    /// utterance instead marks greetings (said where the customer walks
+    /// in) and first answers, and misses the presentation itself, which
+    /// often follows an answer.
     pub opens: f32,
     /// The share of its members that were the last thing the clerk said
     /// in their visit: once the robot has said a cluster that closes

@@ -120,15 +120,21 @@ pub(super) fn contexts(
             }
         }
     }
-    // Which members were the first clerk utterance at their product in
-    // their visit (cluster_of iterates in (session, action) order).
+    // Which members were the first thing the clerk said on its own
+    // initiative at their product in their visit (cluster_of iterates in
+    // (session, action) order): the share of them among all members said
+    // at a product marks a cluster that presents one (see
+    // `SpeechCluster::opens`).
+    let own = own_initiative(sessions, sets);
     let mut seen: std::collections::BTreeSet<(usize, String)> = Default::default();
     let mut opened = vec![(0usize, 0usize); clusters.len()];
     for (&(si, ai), &c) in cluster_of {
         if let Some(p) = target_formation(&sessions[si], ai).target {
             let o = &mut opened[c as usize];
             o.1 += 1;
-            o.0 += usize::from(seen.insert((si, p)));
+            if own.contains(&(si, ai)) {
+                o.0 += usize::from(seen.insert((si, p)));
+            }
         }
     }
     // Which members were the last clerk utterance of their visit.
@@ -172,4 +178,34 @@ pub(super) fn contexts(
         let twice = per_session.values().filter(|&&n| n > 1).count() as f64;
         k.fact = k.speakable && once > 0.0 && twice <= cfg.fact_repeat_share * once;
     }
+}
+
+/// The clerk actions said on the clerk's own initiative: the answers of
+/// decision points whose trigger is a yield or a customer's move without
+/// words, not a customer's utterance. Which act presents a product shows
+/// only there: after a question, the first thing said at a product is
+/// its answer, and a greeting comes first where the customer walks in.
+fn own_initiative(
+    sessions: &[Session],
+    sets: &[(Vec<Step>, Vec<DecisionPoint>)],
+) -> std::collections::BTreeSet<(usize, usize)> {
+    let mut own = std::collections::BTreeSet::new();
+    for (si, (steps, dps)) in sets.iter().enumerate() {
+        for dp in dps {
+            let Response::Clerk { first, .. } = dp.response else {
+                continue;
+            };
+            let unprompted = match steps[dp.trigger].kind {
+                StepKind::Yield { .. } => true,
+                StepKind::Action(i) => sessions[si]
+                    .actions
+                    .get(i)
+                    .is_some_and(|a| a.speech.is_none()),
+            };
+            if unprompted {
+                own.insert((si, first));
+            }
+        }
+    }
+    own
 }
