@@ -103,7 +103,7 @@ impl Default for Decode {
             // first on their own initiative at a product, and the share of
             // a description moved onto the presentation, the closed-loop
             // grid (two domains, four models, two seeds) went from 47.8 to
-            // 50.2 % (`--ablate introduce-first` is the "before").
+            // 50.7 % (`--ablate introduce-first` is the "before").
             introduce_first: true,
             stay_closed: true,
             answer_repeat: true,

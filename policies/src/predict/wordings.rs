@@ -159,7 +159,7 @@ pub(super) fn contexts(
         k.opens = if at == 0 {
             1.0
         } else {
-            first as f32 / at as f32
+            share_lower_bound(first, at)
         };
     }
     for (k, refs) in clusters.iter_mut().zip(&members) {
@@ -208,4 +208,19 @@ fn own_initiative(
         }
     }
     own
+}
+
+/// The lower end of the 95 % Wilson interval of a share `k` of `n`: a
+/// cluster of few members that came first a few times by chance (an
+/// invitation to try, said where a presentation was skipped) is not taken
+/// for one that presents, while one said first at nearly every product
+/// is, at any size of data.
+fn share_lower_bound(k: usize, n: usize) -> f32 {
+    const Z: f64 = 1.96;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = Z * Z;
+    let centre = p + z2 / (2.0 * n);
+    let spread = Z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - spread) / (1.0 + z2 / n)).max(0.0) as f32
 }
