@@ -15,8 +15,10 @@ use crate::knn::KdTree;
 /// a centroid, context wordings and the fact flag; the encoder a memory
 /// slot; 3: the answer model over the customer's words; 4: the answer
 /// model's retrieval expert and which expert it uses, and the retrieval
-/// core; 5: clusters' `closes`; 6: the answer model's `repeat` factor).
-pub const BODY_SCHEMA: u16 = 6;
+/// core; 5: clusters' `closes`; 6: the answer model's `repeat` factor;
+/// 8: clusters' `opens` counted on the clerk's own initiative, as a lower
+/// bound, which the decode now acts on; 7 is left to a parallel change).
+pub const BODY_SCHEMA: u16 = 8;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
