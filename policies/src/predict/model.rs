@@ -16,8 +16,10 @@ use crate::knn::KdTree;
 /// slot; 3: the answer model over the customer's words; 4: the answer
 /// model's retrieval expert and which expert it uses, and the retrieval
 /// core; 5: clusters' `closes`; 6: the answer model's `repeat` factor;
-/// 7: the answer model's core power and a weight per expert, no `expert`).
-pub const BODY_SCHEMA: u16 = 7;
+/// 7: the answer model's weight per expert, no `expert`; 8: clusters'
+/// `opens` counted on the clerk's own initiative, as a lower bound, which
+/// the decode now acts on; 7 and 8 landed together).
+pub const BODY_SCHEMA: u16 = 8;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
