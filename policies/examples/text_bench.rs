@@ -2,8 +2,11 @@
 //! (with their stems) for the scikit-learn / scipy peer,
 //! `policies/benches/peers/text_peer.py`, to run on the same data.
 //!
-//! cargo run -p hri-policies --example text_bench -- N DIMS OUT_DIR
+//! cargo run -p hri-policies --example text_bench -- N DIMS OUT_DIR [MAX_LEAVES]
 //! One size per process, so the reported peak RSS belongs to that size.
+//! `MAX_LEAVES` (default the clustering's, 4000) below its default runs
+//! the chunked clustering of a fleet's 200,000 utterances at a size that
+//! takes a minute: chunks start above four times it distinct texts.
 
 use std::io::Write;
 use std::time::Instant;
@@ -33,6 +36,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dims: usize = args.get(2).map_or(Ok(300), |s| s.parse())?;
     let out = std::path::PathBuf::from(args.get(3).map_or("/tmp/text_bench", String::as_str));
     std::fs::create_dir_all(&out)?;
+    let mut ccfg = ClusterConfig::default();
+    if let Some(m) = args.get(4) {
+        ccfg.max_leaves = m.parse()?;
+    }
 
     let data = clerk_utterances(
         n,
@@ -71,12 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_kw = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let c = cluster_utterances(
-        &texts,
-        &vectors,
-        &ClusterConfig::default(),
-        &mut ChaCha8Rng::seed_from_u64(3),
-    )?;
+    let c = cluster_utterances(&texts, &vectors, &ccfg, &mut ChaCha8Rng::seed_from_u64(3))?;
     let t_cluster = t.elapsed().as_secs_f64();
     let labels: Vec<u32> = data.iter().map(|u| u.meaning).collect();
     let r = typical_agreement(&c, &labels)?;

@@ -123,12 +123,19 @@ fn main() {
         "run: promoted {} ({}), {} training sessions",
         rec.promoted, rec.reason, rec.data.train_sessions
     );
+    // The bundle's body hash: the same data must give the same bytes
+    // before and after a change to how the fit reads its sessions.
+    let body = rec
+        .version
+        .as_deref()
+        .and_then(|v| registry.manifest(v))
+        .map_or_else(|| "-".to_owned(), |m| m.body_sha256);
     println!(
-        "| stored | trained on | predictor | epochs | decision points (held out) | time | RSS before | peak RSS |"
+        "| stored | trained on | predictor | epochs | decision points (held out) | time | RSS before | peak RSS | body sha256 |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     println!(
-        "| {n} | {} | {} | {epochs} | {} | {secs:.0} s | {before:.0} MB | {:.0} MB |",
+        "| {n} | {} | {} | {epochs} | {} | {secs:.0} s | {before:.0} MB | {:.0} MB | {body} |",
         rec.data.sessions,
         kind.as_str(),
         rec.candidate.as_ref().map_or(0, |c| c.points),

@@ -1,9 +1,9 @@
 //! The learner fits from its session store in passes (one session read at
 //! a time) rather than from every session held at once; the bundle must
 //! not notice: the same records fitted from memory and streamed from a
-//! real session store give the same bytes, for a network (which reads the
-//! sessions three times, not during training) and for the neighbour
-//! baseline (which keeps them through training).
+//! real session store give the same bytes, for a network and for the
+//! neighbour baseline, each reading the sessions twice (the speech, then
+//! the decision points and their rows) and never holding them all.
 
 use std::cell::Cell;
 
@@ -68,7 +68,7 @@ fn a_fit_streamed_from_the_store_gives_the_bytes_of_the_fit_in_memory() {
                 .clone()
         })
         .collect();
-    for (kind, passes) in [(PredictorKind::Dnn3Am, 3), (PredictorKind::Nn, 2)] {
+    for (kind, passes) in [(PredictorKind::Dnn3Am, 2), (PredictorKind::Nn, 2)] {
         let cfg = small(kind);
         let (_, in_memory) = predict::fit(&by_id, &cfg, &mut |_| {}).unwrap();
         let source = Counted {
@@ -111,5 +111,37 @@ fn a_session_the_store_cannot_read_fails_the_fit_by_name() {
         matches!(err, PredictError::Source(_))
             && text.contains(&entries[2].path.display().to_string()),
         "{text}"
+    );
+}
+
+/// A source whose second pass loses its last session: the second pass's
+/// rows would then disagree with the first pass's speech.
+struct Shrinking<'a> {
+    sessions: &'a [Session],
+    passes: Cell<usize>,
+}
+
+impl SessionSource for Shrinking<'_> {
+    fn for_each(&self, each: &mut dyn FnMut(Session)) -> Result<(), PredictError> {
+        self.passes.set(self.passes.get() + 1);
+        let n = self.sessions.len() - usize::from(self.passes.get() > 1);
+        for s in &self.sessions[..n] {
+            each(s.clone());
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn a_source_that_changes_between_passes_fails_the_fit() {
+    let records = sessions(6, 13);
+    let source = Shrinking {
+        sessions: &records,
+        passes: Cell::new(0),
+    };
+    let err = predict::fit_from(&source, &small(PredictorKind::Nb1), &mut |_| {}).unwrap_err();
+    assert!(
+        matches!(&err, PredictError::Source(t) if t.contains("6 sessions, then 5")),
+        "{err}"
     );
 }

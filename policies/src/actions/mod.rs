@@ -28,27 +28,35 @@ pub const HISTORY: usize = 3;
 /// and a speaking rate), the mean gap. `None` when the data has no two
 /// clerk actions in a row.
 pub fn yield_threshold<'a>(sessions: impl IntoIterator<Item = &'a Session>) -> Option<f64> {
-    let gaps: Vec<(f64, f64)> = sessions
-        .into_iter()
-        .flat_map(|s| {
-            s.actions
-                .windows(2)
-                .filter(|w| w[0].actor.is_clerk() && w[1].actor.is_clerk())
-                .map(|w| {
-                    let words = w[1]
-                        .speech
-                        .as_ref()
-                        .map_or(0, |sp| sp.text.split_whitespace().count());
-                    (words as f64, w[1].t - w[0].t)
-                })
+    let gaps: Vec<(f64, f64)> = sessions.into_iter().flat_map(clerk_gaps).collect();
+    threshold_of_gaps(&gaps)
+}
+
+/// A session's clerk-clerk gaps as `(words of the second action, gap
+/// seconds)`: what [`yield_threshold`] is measured from, so a fit that
+/// reads its sessions one at a time can keep these and drop the session.
+pub fn clerk_gaps(s: &Session) -> Vec<(f64, f64)> {
+    s.actions
+        .windows(2)
+        .filter(|w| w[0].actor.is_clerk() && w[1].actor.is_clerk())
+        .map(|w| {
+            let words = w[1]
+                .speech
+                .as_ref()
+                .map_or(0, |sp| sp.text.split_whitespace().count());
+            (words as f64, w[1].t - w[0].t)
         })
         .filter(|(_, g)| g.is_finite() && *g >= 0.0)
-        .collect();
+        .collect()
+}
+
+/// [`yield_threshold`] from the gaps of [`clerk_gaps`], in session order.
+pub fn threshold_of_gaps(gaps: &[(f64, f64)]) -> Option<f64> {
     if gaps.is_empty() {
         return None;
     }
     let mean = gaps.iter().map(|(_, g)| g).sum::<f64>() / gaps.len() as f64;
-    Some(pause(&gaps).unwrap_or(mean))
+    Some(pause(gaps).unwrap_or(mean))
 }
 
 /// Fewest clerk-clerk gaps a pause is measured from.

@@ -16,9 +16,8 @@
 
 use std::collections::BTreeMap;
 
-use hri_shared::record::Session;
-
 use super::fit::Examples;
+use super::source::Utterances;
 use crate::actions::Response;
 use crate::text::stems;
 
@@ -41,7 +40,7 @@ pub(super) struct FactVector {
 /// Every speech cluster's fact vector: its members' words, less the
 /// words of one product, weighted by how few clusters use them (unit
 /// length; empty for a cluster with no member said at a product).
-pub(super) fn fact_vectors(sessions: &[Session], ex: &Examples) -> Vec<FactVector> {
+pub(super) fn fact_vectors(utterances: &Utterances, ex: &Examples) -> Vec<FactVector> {
     let n = ex.space.clusters.len();
     // Member utterances per cluster, with their product.
     let mut members: Vec<Vec<(Vec<String>, Option<&str>)>> = vec![Vec::new(); n];
@@ -51,15 +50,11 @@ pub(super) fn fact_vectors(sessions: &[Session], ex: &Examples) -> Vec<FactVecto
         let Response::Clerk { first, last, .. } = e.dp.response else {
             continue;
         };
-        let s = &sessions[e.session];
-        let Some(text) = (first..=last).find_map(|j| {
-            let a = s.actions.get(j)?;
-            a.speech.as_ref().filter(|_| a.actor.is_clerk())
-        }) else {
+        let Some(text) = (first..=last).find_map(|j| utterances.clerk_speech(e.session, j)) else {
             continue;
         };
         if let Some(m) = members.get_mut(c as usize) {
-            m.push((stems(&text.text), a.target.target.as_deref()));
+            m.push((stems(text), a.target.target.as_deref()));
         }
     }
     // Per word: occurrences at each product.

@@ -3,8 +3,6 @@
 
 use std::collections::BTreeMap;
 
-use hri_shared::record::Session;
-
 use super::answer::{
     AnswerModel, DAMPINGS, Expert, GROUPINGS, REPEATS, WEIGHTS, damp_repeats,
     groups as answer_groups, reweigh,
@@ -15,6 +13,7 @@ use super::fit::Examples;
 use super::fit::memory_horizon;
 use super::memory::{Memory, Said};
 use super::model::{Core, Model};
+use super::source::Utterances;
 use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
 use crate::actions::{self, Response, StepKind};
 use crate::text::Vocabulary;
@@ -31,7 +30,7 @@ const FACT_GROUPINGS: [f32; 4] = [0.8, 0.6, 0.5, 0.4];
 /// Without held-out points (naive Bayes, the nearest neighbour) there is
 /// nothing to choose the weight on, and the model is left out.
 pub(super) fn answer_stage(
-    sessions: &[Session],
+    utterances: &Utterances,
     ex: &Examples,
     model: &Model,
     rows: &super::rows::StepRows,
@@ -53,14 +52,14 @@ pub(super) fn answer_stage(
             let StepKind::Action(i) = st.kind else {
                 return None;
             };
-            let sp = sessions[e.session].actions[i].speech.as_ref()?;
+            let text = utterances.speech(e.session, i)?;
             (st.side == actions::Side::Customer).then_some(())?;
             let label = e
                 .action
                 .as_ref()
                 .and_then(|a| a.cluster)
                 .unwrap_or(clusters as u32);
-            Some((n, sp.text.as_str(), label))
+            Some((n, text, label))
         })
         .collect();
     let held: std::collections::BTreeSet<usize> = val_idx.iter().copied().collect();
@@ -80,7 +79,7 @@ pub(super) fn answer_stage(
         .collect();
     // The label sets tried: clusters joined by meaning (their centroids),
     // or by the fact they state at any product (see `answer_facts`).
-    let facts = fact_vectors(sessions, ex);
+    let facts = fact_vectors(utterances, ex);
     let groupings: Vec<(f64, Vec<u32>)> = GROUPINGS
         .iter()
         .map(|&g| (f64::from(g), answer_groups(&centroids, g)))
@@ -194,7 +193,7 @@ pub(super) fn answer_stage(
     let (expert, damping) = scorers[best.1];
     let repeat = fit_on(&|n| !held.contains(&n), group_of).map_or(1.0, |probe| {
         let held = HeldOut {
-            sessions,
+            utterances,
             ex,
             model,
             pairs: &held_pairs,
@@ -217,7 +216,7 @@ pub(super) fn answer_stage(
 
 /// The held-out answer points with the core's probabilities at each.
 struct HeldOut<'a> {
-    sessions: &'a [Session],
+    utterances: &'a Utterances,
     ex: &'a Examples,
     model: &'a Model,
     pairs: &'a [&'a (usize, &'a str, u32)],
@@ -249,7 +248,7 @@ impl HeldOut<'_> {
             let e = &self.ex.examples[n];
             let list = memories
                 .entry(e.session)
-                .or_insert_with(|| Memory::clerk_said(model, &self.sessions[e.session]));
+                .or_insert_with(|| self.utterances.clerk_said(model, e.session));
             let memory = Memory::before(list, memory_horizon(&self.ex.sets[e.session].0, &e.dp));
             let truth = said(self.ex.labels[n]);
             let mut p = probs.clone();
@@ -306,7 +305,7 @@ fn argmax(p: &[f32]) -> u32 {
 /// misrecognition of a catalog word is left out. Nothing without a
 /// retrieval.
 pub(super) fn answer_wordings(
-    sessions: &[Session],
+    utterances: &Utterances,
     ex: &Examples,
     model: &mut Model,
     vocabulary: &[String],
@@ -314,12 +313,7 @@ pub(super) fn answer_wordings(
     let Some(retrieval) = model.answer.as_ref().and_then(|m| m.retrieval.as_ref()) else {
         return;
     };
-    let corpus: Vec<&str> = sessions
-        .iter()
-        .flat_map(|s| &s.actions)
-        .filter(|a| a.actor.is_clerk())
-        .filter_map(|a| a.speech.as_ref().map(|s| s.text.as_str()))
-        .collect();
+    let corpus = utterances.clerk();
     let vocab = Vocabulary::new(vocabulary.iter().cloned(), &corpus);
     let mut answers: Vec<Vec<AnswerWording>> = vec![Vec::new(); model.space.clusters.len()];
     for e in &ex.examples {
@@ -338,20 +332,16 @@ pub(super) fn answer_wordings(
         let Response::Clerk { first, last, .. } = e.dp.response else {
             continue;
         };
-        let s = &sessions[e.session];
-        let Some(asked) = s.actions[i].speech.as_ref() else {
+        let si = e.session;
+        let Some(asked) = utterances.speech(si, i) else {
             continue;
         };
-        let Some((ai, said)) = (first..=last).find_map(|j| {
-            let a = &s.actions[j];
-            a.speech
-                .as_ref()
-                .filter(|_| a.actor.is_clerk())
-                .map(|sp| (j, sp.text.as_str()))
-        }) else {
+        let Some((ai, said)) =
+            (first..=last).find_map(|j| utterances.clerk_speech(si, j).map(|t| (j, t)))
+        else {
             continue;
         };
-        let asked = retrieval.query(&asked.text);
+        let asked = retrieval.query(asked);
         if asked.is_empty() || vocab.suspect(said) {
             continue;
         }
@@ -360,7 +350,7 @@ pub(super) fn answer_wordings(
                 wording: Wording {
                     text: said.to_owned(),
                     source: SourceRef {
-                        session: s.header.session.clone(),
+                        session: utterances.session_ids[si].clone(),
                         index: ai,
                     },
                 },

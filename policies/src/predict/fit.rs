@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use super::encoder::StepInput;
 use super::model::{Core, Golden, KnnResponse, Model};
 use super::rows::StepRows;
-use super::source::{self, SessionSource, Utterances};
-use super::space::{FormationKey, SourceRef, SpeechCluster, target_formation};
+use super::source::{SessionSource, Utterances};
+use super::space::{SourceRef, SpeechCluster};
 use super::{ActionSpace, Encoder, PredictError, PredictorKind, RobotAction, Runtime};
 use crate::actions::{
     self, DecisionPoint, DelayTable, HISTORY, Response, Step, StepKind, TurnModel,
@@ -179,11 +179,13 @@ pub fn fit(
 /// wordings per context), `encode` (the joint state vectors with the
 /// session memory), `train` (the predictor) and [`bundle`].
 ///
-/// The sessions are read from `source` in passes, so that none is held
-/// where it is not needed: the abstraction keeps only the speech (each
-/// distinct text once); the examples and rows stage holds the sessions;
-/// the networks and naive Bayes train on the compact rows alone, the
-/// sessions read again for the answer model and the bundle after.
+/// The sessions are read from `source` twice, one session held at a time:
+/// the first pass keeps the speech (each distinct text once, with where
+/// it was said), which the text models, the clustering, the wordings, the
+/// answer model and the bundle read; the second makes each session's
+/// decision points and encodes their rows (see [`super::points`]). No
+/// stage holds every session, so memory grows with the rows, not the
+/// records.
 pub fn fit_from(
     source: &dyn SessionSource,
     cfg: &FitConfig,
@@ -195,24 +197,27 @@ pub fn fit_from(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let abs = abstraction(&utterances, cfg, &mut rng, progress)?;
-    drop(utterances);
-    let sessions = source::load(source)?;
-    let threshold = actions::yield_threshold(&sessions).unwrap_or(DEFAULT_YIELD_THRESHOLD);
+    let threshold = actions::threshold_of_gaps(&utterances.gaps).unwrap_or(DEFAULT_YIELD_THRESHOLD);
     progress(Progress::Stage("building decision points"));
-    let ex = examples(&sessions, cfg, threshold, abs.clusters, &abs.cluster_of)?;
-    let steps = cfg.predictor.steps();
-    let rows = StepRows::build(&sessions, &ex, &abs.encoder, steps, &abs.cluster_of);
-    // Only the neighbour baselines read the sessions while training.
-    let kept = matches!(cfg.predictor, PredictorKind::Nn | PredictorKind::Retrieval);
-    let sessions = if kept { sessions } else { Vec::new() };
+    let (ex, rows) = super::points::read(
+        source,
+        &utterances,
+        cfg,
+        threshold,
+        abs.clusters,
+        &abs.cluster_of,
+        &abs.encoder,
+    )?;
     progress(Progress::Stage("training the predictor"));
-    let (core, metrics, val_idx) =
-        train(&sessions, cfg, &ex, &abs.encoder, &rows, &mut rng, progress)?;
-    let sessions = if kept {
-        sessions
-    } else {
-        source::load(source)?
-    };
+    let (core, metrics, val_idx) = train(
+        &utterances,
+        cfg,
+        &ex,
+        &abs.encoder,
+        &rows,
+        &mut rng,
+        progress,
+    )?;
     let mut model = Model {
         predictor: cfg.predictor,
         yields: cfg.yields,
@@ -227,12 +232,12 @@ pub fn fit_from(
     let mut metrics = metrics;
     progress(Progress::Stage("fitting the answer model"));
     let (answer, answer_report) =
-        super::answer_fit::answer_stage(&sessions, &ex, &model, &rows, &val_idx)?;
+        super::answer_fit::answer_stage(&utterances, &ex, &model, &rows, &val_idx)?;
     model.answer = answer;
-    super::answer_fit::answer_wordings(&sessions, &ex, &mut model, &cfg.vocabulary);
+    super::answer_fit::answer_wordings(&utterances, &ex, &mut model, &cfg.vocabulary);
     metrics.extend(answer_report);
     metrics.extend(abs.report);
-    bundle(&sessions, cfg, model, &rows, ex.examples.len(), metrics)
+    bundle(&utterances, cfg, model, &rows, ex.examples.len(), metrics)
 }
 
 /// What the abstraction stage makes of the records.
@@ -366,79 +371,13 @@ pub(super) struct Examples {
     pub(super) delays: DelayTable,
 }
 
-/// Stage 2: every decision point with the clerk's response as a robot
-/// action (speech cluster, target formation), the action space those
-/// responses span, and the delay table.
-fn examples(
-    sessions: &[Session],
-    cfg: &FitConfig,
-    threshold: f64,
-    clusters: Vec<SpeechCluster>,
-    cluster_of: &BTreeMap<(usize, usize), u32>,
-) -> Result<Examples, PredictError> {
-    let sets = training_set(sessions, cfg.yields, threshold);
-    let mut examples = Vec::new();
-    for (si, (_, dps)) in sets.iter().enumerate() {
-        for dp in dps {
-            let (action, delay) = match dp.response {
-                Response::NoAction => (None, 0.0),
-                Response::Clerk { first, last, delay } => {
-                    let s = &sessions[si];
-                    let cluster = (first..=last)
-                        .find_map(|i| cluster_of.get(&(si, i)))
-                        .copied()
-                        .filter(|&c| clusters[c as usize].speakable);
-                    let target = FormationKey::from(&target_formation(s, last));
-                    (Some(RobotAction { cluster, target }), delay)
-                }
-            };
-            examples.push(Example {
-                session: si,
-                dp: dp.clone(),
-                action,
-                delay,
-            });
-        }
-    }
-    if examples.is_empty() {
-        return Err(PredictError::NoData("no decision points".into()));
-    }
-    let mut clusters = clusters;
-    super::wordings::contexts(sessions, &sets, cluster_of, &mut clusters, cfg);
-    let space =
-        ActionSpace::from_actions(clusters, examples.iter().filter_map(|e| e.action.clone()));
-    let labels: Vec<u32> = examples
-        .iter()
-        .map(|e| {
-            e.action
-                .as_ref()
-                .and_then(|a| space.class_of(a))
-                .unwrap_or(0)
-        })
-        .collect();
-    let delays = DelayTable::fit(
-        labels
-            .iter()
-            .zip(&examples)
-            .filter(|(l, _)| **l > 0)
-            .map(|(l, e)| (*l, e.delay)),
-    );
-    Ok(Examples {
-        sets,
-        examples,
-        space,
-        labels,
-        delays,
-    })
-}
-
 /// What training gives: the core, what training measured, and the
 /// decision points it held out (none for naive Bayes and the neighbour).
 type Trained = (Core, BTreeMap<String, f64>, Vec<usize>);
 
 /// Stage 4: the predictor proper, and what training measured.
 fn train(
-    sessions: &[Session],
+    utterances: &Utterances,
     cfg: &FitConfig,
     ex: &Examples,
     encoder: &Encoder,
@@ -488,7 +427,7 @@ fn train(
             let responses = ex
                 .examples
                 .iter()
-                .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
+                .map(|e| knn_response(utterances, e))
                 .collect();
             Core::Knn {
                 tree: KdTree::build(&rows.dense(), dim),
@@ -499,7 +438,7 @@ fn train(
             let responses = ex
                 .examples
                 .iter()
-                .map(|e| knn_response(&sessions[e.session], &e.dp, e.delay))
+                .map(|e| knn_response(utterances, e))
                 .collect();
             Core::Retrieval(super::Retrieval::fit(
                 &rows.dense(),
@@ -514,7 +453,7 @@ fn train(
 
 /// Stage 5: golden inputs, the manifest, and the content-hashed bytes.
 fn bundle(
-    sessions: &[Session],
+    utterances: &Utterances,
     cfg: &FitConfig,
     mut model: Model,
     rows: &StepRows,
@@ -522,9 +461,7 @@ fn bundle(
     mut metrics: BTreeMap<String, f64>,
 ) -> Result<(Manifest, Vec<u8>), PredictError> {
     model.golden = golden(&model, rows)?;
-    let mut stores: Vec<String> = sessions.iter().map(|s| s.header.store.clone()).collect();
-    stores.sort();
-    stores.dedup();
+    let stores = utterances.stores.clone();
     metrics.insert("yield_threshold".into(), model.yield_threshold);
     let manifest = Manifest {
         version: cfg.version.clone(),
@@ -532,7 +469,7 @@ fn bundle(
         body_schema: super::BODY_SCHEMA,
         body_sha256: String::new(),
         body_len: 0,
-        sessions: sessions.len(),
+        sessions: utterances.sessions(),
         stores,
         decision_points,
         classes: model.space.classes(),
@@ -579,9 +516,12 @@ fn groups(encoder: &Encoder, steps: usize) -> Vec<std::ops::Range<usize>> {
     out
 }
 
-fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnResponse {
-    let id = &session.header.session;
-    match dp.response {
+/// What the neighbour baselines answer with at a decision point: the
+/// clerk's first words of the response, where they were said, and the
+/// formation the response ends in (the example's target).
+fn knn_response(utterances: &Utterances, e: &Example) -> KnnResponse {
+    let si = e.session;
+    match e.dp.response {
         Response::NoAction => KnnResponse {
             text: None,
             source: None,
@@ -589,16 +529,15 @@ fn knn_response(session: &Session, dp: &DecisionPoint, delay: f64) -> KnnRespons
             delay: 0.0,
         },
         Response::Clerk { first, last, .. } => {
-            let spoken = (first..=last).find(|&i| session.actions[i].speech.is_some());
+            let spoken = (first..=last).find(|&i| utterances.speech(si, i).is_some());
             KnnResponse {
-                text: spoken
-                    .and_then(|i| session.actions[i].speech.as_ref().map(|s| s.text.clone())),
+                text: spoken.and_then(|i| utterances.speech(si, i).map(str::to_owned)),
                 source: spoken.map(|i| SourceRef {
-                    session: id.clone(),
+                    session: utterances.session_ids[si].clone(),
                     index: i,
                 }),
-                target: Some(FormationKey::from(&target_formation(session, last))),
-                delay,
+                target: e.action.as_ref().map(|a| a.target.clone()),
+                delay: e.delay,
             }
         }
     }

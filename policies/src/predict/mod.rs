@@ -14,6 +14,7 @@ mod eval;
 mod fit;
 mod memory;
 mod model;
+mod points;
 mod retrieval;
 mod rows;
 mod runtime;

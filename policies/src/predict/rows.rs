@@ -12,10 +12,10 @@
 use hri_shared::record::Session;
 
 use super::Encoder;
-use super::fit::{Examples, memory_horizon, step_input};
+use super::fit::{Example, memory_horizon, step_input};
 use super::memory::{Memory, Said};
 use super::space::target_formation;
-use crate::actions::HISTORY;
+use crate::actions::{HISTORY, Step};
 use crate::nn::{NnError, Samples};
 
 /// Every decision point's input, each history step stored once.
@@ -40,15 +40,11 @@ pub(super) struct StepRows {
 }
 
 impl StepRows {
-    /// Encodes the examples' inputs: the compact twin of the dense
-    /// `[example][step][dim]` matrix with the memory in the last step.
-    pub(super) fn build(
-        sessions: &[Session],
-        ex: &Examples,
-        encoder: &Encoder,
-        steps: usize,
-        cluster_of: &std::collections::BTreeMap<(usize, usize), u32>,
-    ) -> Self {
+    /// No points yet: the compact twin of the dense
+    /// `[example][step][dim]` matrix with the memory in the last step,
+    /// filled one session at a time ([`Self::push_session`]) so the fit
+    /// never holds every session to encode them.
+    pub(super) fn new(encoder: &Encoder, steps: usize) -> Self {
         let dim = encoder.dim();
         let mut rows = StepRows {
             dim,
@@ -57,50 +53,69 @@ impl StepRows {
             runs: Vec::new(),
             values: Vec::new(),
             step_at: vec![(0, 0)],
-            refs: Vec::with_capacity(ex.examples.len() * steps),
+            refs: Vec::new(),
             memory: Vec::new(),
             memory_at: vec![0],
-            labels: ex.labels.clone(),
-            groups: ex.examples.iter().map(|e| e.session).collect(),
+            labels: Vec::new(),
+            groups: Vec::new(),
         };
         let mut buf = vec![0f32; dim];
         // Step 0 is the padding before a visit's first step.
         encoder.encode(super::encoder::StepInput::Pad, &mut buf);
         rows.push_step(&buf);
-        // The first stored id of each session's steps.
-        let mut first = Vec::with_capacity(sessions.len());
-        for (si, (st, _)) in ex.sets.iter().enumerate() {
-            first.push(rows.step_at.len() - 1);
-            for k in 0..st.len() {
-                encoder.encode(step_input(&sessions[si], st, k), &mut buf);
-                rows.push_step(&buf);
-            }
-        }
-        let mut said: Option<(usize, Vec<Option<Said>>)> = None;
-        for e in &ex.examples {
-            let (st, _) = &ex.sets[e.session];
-            for h in &e.dp.history[HISTORY - steps..] {
-                rows.refs
-                    .push(h.map_or(0, |k| (first[e.session] + k) as u32));
-            }
-            if said.as_ref().is_none_or(|(s, _)| *s != e.session) {
-                let s = &sessions[e.session];
-                let list = (0..s.actions.len())
-                    .map(|ai| {
-                        let c = cluster_of.get(&(e.session, ai))?;
-                        Some((*c, target_formation(s, ai).target))
-                    })
-                    .collect();
-                said = Some((e.session, list));
-            }
-            let list = said.as_ref().map_or(&[][..], |(_, l)| l.as_slice());
-            let memory = Memory::before(list, memory_horizon(st, &e.dp));
-            rows.memory.extend(memory.clusters());
-            rows.memory_at.push(rows.memory.len());
-        }
-        rows.runs.shrink_to_fit();
-        rows.values.shrink_to_fit();
         rows
+    }
+
+    /// Appends session `si`'s steps (`st`, each encoded once) and its
+    /// decision points (`examples`, in order), each point's memory being
+    /// what the clerk side said before it (`cluster_of`).
+    pub(super) fn push_session(
+        &mut self,
+        session: &Session,
+        si: usize,
+        st: &[Step],
+        examples: &[Example],
+        encoder: &Encoder,
+        cluster_of: &std::collections::BTreeMap<(usize, usize), u32>,
+    ) {
+        let mut buf = vec![0f32; self.dim];
+        // The first stored id of this session's steps.
+        let first = self.step_at.len() - 1;
+        for k in 0..st.len() {
+            encoder.encode(step_input(session, st, k), &mut buf);
+            self.push_step(&buf);
+        }
+        if examples.is_empty() {
+            return;
+        }
+        let said: Vec<Option<Said>> = (0..session.actions.len())
+            .map(|ai| {
+                let c = cluster_of.get(&(si, ai))?;
+                Some((*c, target_formation(session, ai).target))
+            })
+            .collect();
+        for e in examples {
+            for h in &e.dp.history[HISTORY - self.steps..] {
+                self.refs.push(h.map_or(0, |k| (first + k) as u32));
+            }
+            let memory = Memory::before(&said, memory_horizon(st, &e.dp));
+            self.memory.extend(memory.clusters());
+            self.memory_at.push(self.memory.len());
+            self.groups.push(si);
+        }
+    }
+
+    /// Sets the points' classes once the action space is known, and
+    /// gives back the room the growing buffers kept spare.
+    pub(super) fn finish(&mut self, labels: Vec<u32>) {
+        debug_assert_eq!(labels.len(), self.groups.len());
+        self.labels = labels;
+        self.runs.shrink_to_fit();
+        self.values.shrink_to_fit();
+        self.step_at.shrink_to_fit();
+        self.refs.shrink_to_fit();
+        self.memory.shrink_to_fit();
+        self.memory_at.shrink_to_fit();
     }
 
     /// Stores one step's vector as its runs of values that are not +0.0

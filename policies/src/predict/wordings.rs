@@ -4,70 +4,69 @@
 
 use std::collections::BTreeMap;
 
-use hri_shared::record::Session;
-
-use super::fit::FitConfig;
-use super::space::{ProductWording, SourceRef, SpeechCluster, Wording, target_formation};
+use super::fit::{Example, FitConfig};
+use super::source::Utterances;
+use super::space::{ProductWording, SourceRef, SpeechCluster, Wording};
 use crate::actions::{DecisionPoint, Response, Step, StepKind};
 use crate::text::{Vocabulary, wording, wording_in};
 
 /// Part of stage 2: each cluster's wording as an answer and after a
 /// yield (see [`wording_in`]), the same at each product, its typical
 /// checked against the catalog's vocabulary, and whether it is a fact
-/// (clerks seldom say it twice in a visit).
+/// (clerks seldom say it twice in a visit). Reads the clerk's speech from
+/// the fit's first pass and the products from the examples' targets, so
+/// no session is held here.
 pub(super) fn contexts(
-    sessions: &[Session],
+    utterances: &Utterances,
     sets: &[(Vec<Step>, Vec<DecisionPoint>)],
+    examples: &[Example],
     cluster_of: &BTreeMap<(usize, usize), u32>,
     clusters: &mut [SpeechCluster],
     cfg: &FitConfig,
 ) {
     let corpus: Vec<&str> = cluster_of
         .keys()
-        .filter_map(|&(si, ai)| sessions[si].actions[ai].speech.as_ref())
-        .map(|s| s.text.as_str())
+        .filter_map(|&(si, ai)| utterances.clerk_speech(si, ai))
         .collect();
     let vocab = Vocabulary::new(cfg.vocabulary.iter().cloned(), &corpus);
     // (cluster, after a yield) -> the members said in that context.
     let mut by_context: BTreeMap<(u32, bool), Vec<(usize, usize)>> = BTreeMap::new();
     // (cluster, product, after a yield) -> the members said there.
     let mut by_product: BTreeMap<(u32, String, bool), Vec<(usize, usize)>> = BTreeMap::new();
-    for (si, (steps, dps)) in sets.iter().enumerate() {
-        for dp in dps {
-            let Response::Clerk { first, last, .. } = dp.response else {
-                continue;
-            };
-            let after_yield = matches!(steps[dp.trigger].kind, StepKind::Yield { .. });
-            if let Some((ai, &c)) =
-                (first..=last).find_map(|i| cluster_of.get(&(si, i)).map(|c| (i, c)))
-            {
-                by_context
-                    .entry((c, after_yield))
+    for e in examples {
+        let (si, dp) = (e.session, &e.dp);
+        let steps = &sets[si].0;
+        let Response::Clerk { first, last, .. } = dp.response else {
+            continue;
+        };
+        let after_yield = matches!(steps[dp.trigger].kind, StepKind::Yield { .. });
+        if let Some((ai, &c)) =
+            (first..=last).find_map(|i| cluster_of.get(&(si, i)).map(|c| (i, c)))
+        {
+            by_context
+                .entry((c, after_yield))
+                .or_default()
+                .push((si, ai));
+            // A clerk response's target is its last action's target formation.
+            let product = e.action.as_ref().and_then(|a| a.target.target.clone());
+            if let Some(p) = product {
+                by_product
+                    .entry((c, p, after_yield))
                     .or_default()
                     .push((si, ai));
-                if let Some(p) = target_formation(&sessions[si], last).target {
-                    by_product
-                        .entry((c, p, after_yield))
-                        .or_default()
-                        .push((si, ai));
-                }
             }
         }
     }
-    let text = |(si, ai): (usize, usize)| -> &str {
-        sessions[si].actions[ai]
-            .speech
-            .as_ref()
-            .map_or("", |s| s.text.as_str())
+    let text = |(si, ai): (usize, usize)| -> &str { utterances.clerk_speech(si, ai).unwrap_or("") };
+    let source = |(si, ai): (usize, usize)| SourceRef {
+        session: utterances.session_ids[si].clone(),
+        index: ai,
     };
     let pick_all = |refs: &[(usize, usize)]| -> Option<Wording> {
         let texts: Vec<&str> = refs.iter().map(|&r| text(r)).collect();
         wording(&texts, &vocab).map(|k| Wording {
             text: texts[k].to_owned(),
-            source: SourceRef {
-                session: sessions[refs[k].0].header.session.clone(),
-                index: refs[k].1,
-            },
+            source: source(refs[k]),
         })
     };
     // Members per cluster, for the wordings, the typical and the facts.
@@ -86,10 +85,7 @@ pub(super) fn contexts(
             .collect();
         wording_in(&texts, &context, &vocab).map(|k| Wording {
             text: texts[k].to_owned(),
-            source: SourceRef {
-                session: sessions[all[k].0].header.session.clone(),
-                index: all[k].1,
-            },
+            source: source(all[k]),
         })
     };
     for ((c, after_yield), refs) in &by_context {
@@ -125,7 +121,9 @@ pub(super) fn contexts(
     let mut seen: std::collections::BTreeSet<(usize, String)> = Default::default();
     let mut opened = vec![(0usize, 0usize); clusters.len()];
     for (&(si, ai), &c) in cluster_of {
-        if let Some(p) = target_formation(&sessions[si], ai).target {
+        let at = utterances.clerk_at(si, ai);
+        if let Some(p) = at.and_then(|k| utterances.clerk_product(k)) {
+            let p = p.to_owned();
             let o = &mut opened[c as usize];
             o.1 += 1;
             o.0 += usize::from(seen.insert((si, p)));
