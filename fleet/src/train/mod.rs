@@ -136,9 +136,9 @@ pub enum TrainError {
     },
 }
 
-/// Store entries as a fit's session source: each pass reads them from the
-/// store one at a time, in the entries' order, so a run never holds all
-/// its training sessions while it fits text models or clusters speech.
+/// Store entries as a fit's session source: each of the fit's two passes
+/// reads them from the store one at a time, in the entries' order, so a
+/// run never holds its training sessions at once.
 pub struct StoredSessions<'a> {
     /// The store read from.
     pub store: &'a SessionStore,
