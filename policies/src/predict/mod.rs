@@ -15,6 +15,7 @@ mod eval;
 mod fit;
 mod memory;
 mod model;
+mod points;
 mod retrieval;
 mod rows;
 mod runtime;
