@@ -120,26 +120,17 @@ pub(super) fn answer_stage(
         let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
             continue;
         };
-        let label: Vec<u32> = (0..classes as u32)
-            .map(|c| probe.label(model.cluster_of_class(c)))
-            .collect();
+        let view = Probe::new(&probe, model, &held_pairs);
         let pc = PoolClasses {
-            label: &label,
+            label: &view.label,
             said: &said,
         };
-        let votes: Vec<Option<Vec<f32>>> = held_pairs
-            .iter()
-            .map(|&&(_, text, _)| probe.retrieval_scores(text))
-            .collect();
         for (d, &damping) in DAMPINGS.iter().enumerate() {
-            let bayes: Vec<Option<Vec<f32>>> = held_pairs
-                .iter()
-                .map(|&&(_, text, _)| probe.scores_damped(text, damping))
-                .collect();
+            let bayes = view.bayes(&held_pairs, damping);
             let at: Vec<usize> = (0..held_pairs.len())
                 .filter(|&i| bayes[i].is_some())
                 .collect();
-            let pts = pool_points(&at, &core, &bayes, &votes, &truth);
+            let pts = pool_points(&at, &core, &bayes, &view.votes, &truth);
             let masses: Vec<_> = pts
                 .iter()
                 .map(|pt| pc.by_label(pt, probe.none() as usize + 1))
@@ -163,22 +154,13 @@ pub(super) fn answer_stage(
     let Some(probe) = fit_on(&|n| !held.contains(&n), group_of) else {
         return Ok((None, report));
     };
-    let label: Vec<u32> = (0..classes as u32)
-        .map(|c| probe.label(model.cluster_of_class(c)))
-        .collect();
+    let view = Probe::new(&probe, model, &held_pairs);
     let pc = PoolClasses {
-        label: &label,
+        label: &view.label,
         said: &said,
     };
-    let bayes: Vec<Option<Vec<f32>>> = held_pairs
-        .iter()
-        .map(|&&(_, text, _)| probe.scores_damped(text, damping))
-        .collect();
-    let votes: Vec<Option<Vec<f32>>> = held_pairs
-        .iter()
-        .map(|&&(_, text, _)| probe.retrieval_scores(text))
-        .collect();
-    let pts = pool_points(&chosen_points, &core, &bayes, &votes, &truth);
+    let bayes = view.bayes(&held_pairs, damping);
+    let pts = pool_points(&chosen_points, &core, &bayes, &view.votes, &truth);
     let masses: Vec<_> = pts
         .iter()
         .map(|pt| pc.by_label(pt, probe.none() as usize + 1))
@@ -237,6 +219,40 @@ pub(super) fn answer_stage(
     m.damping = damping;
     m.repeat = repeat;
     Ok((Some(m), report))
+}
+
+/// What a grouping's answer model, fitted without the held-out points,
+/// says at them: each class's label and the retrieval's votes (the naive
+/// Bayes' scores depend on the damping too, [`Probe::bayes`]). The search
+/// and the report of its choice read it the same way.
+struct Probe<'a> {
+    probe: &'a AnswerModel,
+    label: Vec<u32>,
+    votes: Vec<Option<Vec<f32>>>,
+}
+
+impl<'a> Probe<'a> {
+    fn new(probe: &'a AnswerModel, model: &Model, held: &[&(usize, &str, u32)]) -> Self {
+        let label = (0..model.space.classes() as u32)
+            .map(|c| probe.label(model.cluster_of_class(c)))
+            .collect();
+        let votes = held
+            .iter()
+            .map(|&&(_, text, _)| probe.retrieval_scores(text))
+            .collect();
+        Self {
+            probe,
+            label,
+            votes,
+        }
+    }
+
+    /// The naive Bayes' scores at each held-out point, at `damping`.
+    fn bayes(&self, held: &[&(usize, &str, u32)], damping: f32) -> Vec<Option<Vec<f32>>> {
+        held.iter()
+            .map(|&&(_, text, _)| self.probe.scores_damped(text, damping))
+            .collect()
+    }
 }
 
 /// The pool's view of the held-out points `at`.
