@@ -14,7 +14,7 @@ use hri_edge::UplinkConfig;
 use hri_edge::brain::BrainConfig;
 use hri_edge::log::LiveView;
 use hri_edge::{Agent, AgentSetup};
-use hri_edge::{AgentReport, Latencies, Wiring, run};
+use hri_edge::{AgentReport, Wiring, run};
 use hri_edge::{LiveSource, Pacing, ReplaySource, Source, SourceOptions, sim_sources};
 use hri_edge::{OperatorModel, load_last_good, load_operator_model};
 use hri_policies::abstraction::StoreCalibration;
@@ -25,6 +25,7 @@ use hri_shared::signing::Trust;
 use hri_sim::SimParams;
 
 use crate::abstract_cmd::mcap_files;
+use crate::edge_report::{print_report, progress};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum SourceKind {
@@ -414,31 +415,6 @@ async fn twin(cfg: &EdgeConfig, keys: &Keys, store: &str) -> Result<Option<Strin
     Ok(found?)
 }
 
-/// A long-running agent says what it has done so far, from what is on
-/// disk: visit logs, the outbox, the installed model.
-async fn progress(
-    every: Duration,
-    outbox: Outbox,
-    logs: Option<PathBuf>,
-    models: PathBuf,
-    trust: Trust,
-) {
-    let mut tick = tokio::time::interval(every);
-    tick.tick().await;
-    loop {
-        tick.tick().await;
-        let visits = logs.as_deref().map_or("-".to_owned(), |d| {
-            mcap_files(&[d.to_owned()]).map_or("-".to_owned(), |f| f.len().to_string())
-        });
-        let model =
-            load_last_good(&models, &trust).map_or("none".to_owned(), |i| i.manifest.version);
-        println!(
-            "progress: visit logs {visits}, records waiting in the outbox {}, model {model}",
-            outbox.depth()
-        );
-    }
-}
-
 /// Ctrl-C, or SIGTERM (what `kill` and service managers send): either
 /// ends the agent cleanly, with its report.
 async fn stop_signal() -> bool {
@@ -456,49 +432,5 @@ async fn stop_signal() -> bool {
     #[cfg(not(unix))]
     {
         tokio::signal::ctrl_c().await.is_ok()
-    }
-}
-
-fn us(v: &[u32], q: f64) -> String {
-    Latencies::quantile(v, q).map_or("-".into(), |x| format!("{x} µs"))
-}
-
-fn print_report(r: &AgentReport, logs: Option<&Path>) {
-    for rec in &r.recovered {
-        println!("{}", rec.describe());
-    }
-    let s = &r.stats;
-    println!(
-        "visits {}, records {} ({} not built), cut short and dropped {}, decisions {}, commands {}, model {}",
-        s.visits,
-        s.records,
-        s.record_failures,
-        s.visits_dropped,
-        s.decisions,
-        s.commands,
-        r.model_version.as_deref().unwrap_or("none")
-    );
-    println!(
-        "sensor messages accepted {}, skipped {}; decision errors {}; outbox depth {}",
-        r.accepted,
-        r.skipped,
-        s.predict_errors,
-        r.outbox_depth.unwrap_or(0)
-    );
-    println!(
-        "processing: decide p50 {} p99 {}, command p50 {} p99 {}",
-        us(&r.latencies.decide_us, 0.5),
-        us(&r.latencies.decide_us, 0.99),
-        us(&r.latencies.command_us, 0.5),
-        us(&r.latencies.command_us, 0.99)
-    );
-    if let Some(u) = &r.uplink {
-        println!(
-            "uplink: stored {}, duplicates {}, rejected {}, failed attempts {}",
-            u.stored, u.duplicates, u.rejected, u.failures
-        );
-    }
-    if let Some(d) = logs {
-        println!("visit logs (MCAP, open in Foxglove): {}", d.display());
     }
 }

@@ -14,6 +14,7 @@ mod configs;
 mod deictic;
 mod demo;
 mod edge;
+mod edge_report;
 mod eval;
 mod fleet;
 mod keys;
