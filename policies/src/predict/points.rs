@@ -8,7 +8,8 @@
 
 use std::collections::BTreeMap;
 
-use super::fit::{Example, Examples, FitConfig};
+use super::fit::{Example, Examples};
+use super::fit_config::FitConfig;
 use super::rows::StepRows;
 use super::source::{SessionSource, Utterances};
 use super::space::{FormationKey, SpeechCluster, target_formation};

@@ -4,7 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use super::fit::{Example, FitConfig};
+use super::fit::Example;
+use super::fit_config::FitConfig;
 use super::source::Utterances;
 use super::space::{ProductWording, SourceRef, SpeechCluster, Wording};
 use crate::actions::{DecisionPoint, Response, Step, StepKind};
