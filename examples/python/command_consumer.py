@@ -7,6 +7,7 @@ gives one robot (docs/commands.md), received on
 
 import argparse
 import json
+import signal
 import sys
 import time
 
@@ -37,6 +38,10 @@ def main():
     p.add_argument("--idle", type=float, default=0.0,
                    help="stop after this many seconds without a command (0: never)")
     args = p.parse_args()
+    # Ctrl-C (SIGINT) stops it with its summary line, also when it was
+    # started in the background of a script: such a process inherits
+    # SIGINT ignored, and Python then leaves it ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     session = hri_zenoh.open_session(args)
     key = f"{args.prefix}/{args.store}/{args.robot}/cmd/*"
     sub = session.declare_subscriber(key)
