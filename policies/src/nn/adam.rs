@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::arch::Net;
+use super::pool::Pool;
 
 /// Adam's settings and its moment estimates, one per parameter tensor in [`Net::tensors`] order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,9 @@ pub struct Adam {
     /// kept between steps so they are not reallocated.
     #[serde(skip)]
     pub(crate) grads: Vec<Vec<f32>>,
+    /// The step's activations and scratch, kept between steps likewise.
+    #[serde(skip)]
+    pub(crate) pool: Pool,
 }
 
 impl Adam {
@@ -39,6 +43,7 @@ impl Adam {
             m: zeros.clone(),
             v: zeros,
             grads: Vec::new(),
+            pool: Pool::default(),
         }
     }
 

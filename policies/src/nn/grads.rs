@@ -11,6 +11,7 @@ use std::borrow::Cow;
 use super::arch::{Arch, Net};
 use super::dropout::{self, Masks};
 use super::layers::Dense;
+use super::pool::Pool;
 use super::tensor::softmax_rows;
 
 /// Activations of one forward pass over a batch.
@@ -45,25 +46,47 @@ impl<'a> Tape<'a> {
     /// [`Tape::forward`] with dropout `masks` (drawn for this net and
     /// batch by [`Masks::draw`]).
     pub(crate) fn forward_masked(net: &Net, x: &'a [f32], batch: usize, masks: Masks) -> Tape<'a> {
+        Tape::forward_pooled(net, x, batch, masks, &mut Pool::default())
+    }
+
+    /// [`Tape::forward_masked`] with its buffers from `pool` (handed back
+    /// by [`Tape::recycle`]).
+    pub(crate) fn forward_pooled(
+        net: &Net,
+        x: &'a [f32],
+        batch: usize,
+        masks: Masks,
+        pool: &mut Pool,
+    ) -> Tape<'a> {
         let (steps, dim) = (net.steps, net.input_dim);
         let mut input = match net.arch {
-            Arch::Dnn1 => Cow::Owned(
-                (0..batch)
-                    .flat_map(|b| {
-                        let start = (b * steps + steps - 1) * dim;
-                        x[start..start + dim].iter().copied()
-                    })
-                    .collect(),
-            ),
+            Arch::Dnn1 => {
+                let mut v = pool.scratch(0);
+                for b in 0..batch {
+                    let start = (b * steps + steps - 1) * dim;
+                    v.extend_from_slice(&x[start..start + dim]);
+                }
+                Cow::Owned(v)
+            }
             Arch::Dnn3 | Arch::Dnn3Am => Cow::Borrowed(x),
         };
         if masks.input.is_some() {
+            if let Cow::Borrowed(x) = input {
+                let mut v = pool.scratch(0);
+                v.extend_from_slice(x);
+                input = Cow::Owned(v);
+            }
             dropout::apply(input.to_mut(), masks.input.as_ref());
         }
         let trunk_rows = net.trunk_rows(batch);
         let mut trunk_out: Vec<Vec<f32>> = Vec::with_capacity(net.trunk.len());
         for (i, layer) in net.trunk.iter().enumerate() {
-            let mut y = layer.forward(trunk_out.last().map_or(&input[..], |v| v), trunk_rows);
+            let mut y = pool.scratch(0);
+            layer.forward_into(
+                trunk_out.last().map_or(&input[..], |v| v),
+                trunk_rows,
+                &mut y,
+            );
             net.activation.apply(&mut y);
             dropout::apply(&mut y, masks.trunk.get(i).and_then(Option::as_ref));
             trunk_out.push(y);
@@ -72,16 +95,18 @@ impl<'a> Tape<'a> {
         let (mut gamma, mut alpha, mut pooled) = (None, None, None);
         if let Some(att) = &net.attention {
             let width = att.input;
-            let mut g = att.forward(hidden, trunk_rows);
+            let mut g = pool.scratch(0);
+            att.forward_into(hidden, trunk_rows, &mut g);
             g.iter_mut().for_each(|v| *v = v.tanh());
-            let mut a = g.clone();
+            let mut a = pool.scratch(0);
+            a.extend_from_slice(&g);
             softmax_rows(&mut a, steps);
             let row = if net.context_with_last {
                 2 * width
             } else {
                 width
             };
-            let mut p = vec![0.0f32; batch * row];
+            let mut p = pool.zeroed(batch * row);
             for (b, out) in p.chunks_exact_mut(row).enumerate() {
                 let (ctx, last) = out.split_at_mut(width);
                 for t in 0..steps {
@@ -101,7 +126,8 @@ impl<'a> Tape<'a> {
                 Some(v) => v.as_slice(),
                 None => pooled.as_deref().unwrap_or(hidden),
             };
-            let mut y = layer.forward(inp, batch);
+            let mut y = pool.scratch(0);
+            layer.forward_into(inp, batch, &mut y);
             if i + 1 == net.head.len() {
                 softmax_rows(&mut y, layer.output);
             } else {
@@ -120,6 +146,21 @@ impl<'a> Tape<'a> {
             pooled,
             head_out,
             masks,
+        }
+    }
+
+    /// Hands this pass's buffers to `pool` for the next one.
+    pub(crate) fn recycle(self, pool: &mut Pool) {
+        if let Cow::Owned(v) = self.input {
+            pool.put(v);
+        }
+        let tensors = self.trunk_out.into_iter().chain(self.head_out);
+        for v in tensors
+            .chain(self.gamma)
+            .chain(self.alpha)
+            .chain(self.pooled)
+        {
+            pool.put(v);
         }
     }
 
@@ -160,20 +201,27 @@ impl<'a> Tape<'a> {
     #[cfg(test)]
     pub(crate) fn backward(&self, net: &Net, y: &[u32]) -> Vec<Vec<f32>> {
         let mut out = Vec::new();
-        self.backward_into(net, y, &mut out);
+        self.backward_into(net, y, &mut out, &mut Pool::default());
         out
     }
 
     /// [`Tape::backward`] into reused buffers: fresh multi-megabyte
     /// allocations each step cost more in page faults than the smaller
-    /// products do.
-    pub(crate) fn backward_into(&self, net: &Net, y: &[u32], out: &mut Vec<Vec<f32>>) {
+    /// products do; its scratch comes from (and goes back to) `pool`.
+    pub(crate) fn backward_into(
+        &self,
+        net: &Net,
+        y: &[u32],
+        out: &mut Vec<Vec<f32>>,
+        pool: &mut Pool,
+    ) {
         let (batch, classes, act) = (self.batch, net.classes, net.activation);
         let n_trunk = net.trunk.len();
         let n_att = usize::from(net.attention.is_some());
         out.resize_with(2 * (n_trunk + n_att + net.head.len()), Vec::new);
         let mut slots = Slots(out);
-        let mut d = self.probs().to_vec();
+        let mut d = pool.scratch(self.probs().len());
+        d.copy_from_slice(self.probs());
         for (b, &c) in y.iter().enumerate() {
             d[b * classes + c as usize] -= 1.0;
         }
@@ -189,21 +237,24 @@ impl<'a> Tape<'a> {
             };
             let k = n_trunk + n_att + i;
             let (mut dw, mut db) = slots.take(k, layer);
-            let dx = layer.backward(x_in, &d, batch, &mut dw, &mut db, i > 0 || below_head);
+            let mut dx = (i > 0 || below_head).then(|| pool.scratch(batch * layer.input));
+            layer.backward(x_in, &d, batch, &mut dw, &mut db, dx.as_mut());
             slots.put(k, dw, db);
             if let Some(mut dx) = dx {
                 if i > 0 {
                     act.backward_masked(&self.head_out[i - 1], self.head_mask(i - 1), &mut dx);
                 }
-                d = dx;
+                pool.put(std::mem::replace(&mut d, dx));
             }
         }
 
         // `d` is now the gradient w.r.t. the head input.
         if let (Some(att), Some(alpha), Some(gamma)) = (&net.attention, &self.alpha, &self.gamma) {
             let (steps, width, h) = (net.steps, att.input, self.hidden());
-            let mut dh = vec![0.0f32; self.trunk_rows * width];
-            let mut de = vec![0.0f32; self.trunk_rows];
+            // Every value of both is written below before it is read.
+            let mut dh = pool.scratch(self.trunk_rows * width);
+            let mut de = pool.scratch(self.trunk_rows);
+            let mut da = vec![0.0f32; steps];
             let row = if net.context_with_last {
                 2 * width
             } else {
@@ -212,7 +263,6 @@ impl<'a> Tape<'a> {
             for b in 0..batch {
                 let dp = &d[b * row..][..width];
                 let a = &alpha[b * steps..][..steps];
-                let mut da = vec![0.0f32; steps];
                 for t in 0..steps {
                     let r = (b * steps + t) * width;
                     da[t] = dp.iter().zip(&h[r..r + width]).map(|(x, y)| x * y).sum();
@@ -235,19 +285,15 @@ impl<'a> Tape<'a> {
                 }
             }
             let (mut dw, mut db) = slots.take(n_trunk, att);
-            let dx = att.backward(
-                h,
-                &de,
-                self.trunk_rows,
-                &mut dw,
-                &mut db,
-                !net.trunk.is_empty(),
-            );
+            let mut dx = (!net.trunk.is_empty()).then(|| pool.scratch(self.trunk_rows * width));
+            att.backward(h, &de, self.trunk_rows, &mut dw, &mut db, dx.as_mut());
             if let Some(dx) = dx {
                 dh.iter_mut().zip(&dx).for_each(|(o, g)| *o += g);
+                pool.put(dx);
             }
             slots.put(n_trunk, dw, db);
-            d = dh;
+            pool.put(de);
+            pool.put(std::mem::replace(&mut d, dh));
         }
 
         if let Some(last) = self.trunk_out.last() {
@@ -260,13 +306,15 @@ impl<'a> Tape<'a> {
                 &self.trunk_out[i - 1]
             };
             let (mut dw, mut db) = slots.take(i, layer);
-            let dx = layer.backward(x_in, &d, self.trunk_rows, &mut dw, &mut db, i > 0);
+            let mut dx = (i > 0).then(|| pool.scratch(self.trunk_rows * layer.input));
+            layer.backward(x_in, &d, self.trunk_rows, &mut dw, &mut db, dx.as_mut());
             slots.put(i, dw, db);
             if let Some(mut dx) = dx {
                 act.backward_masked(&self.trunk_out[i - 1], self.trunk_mask(i - 1), &mut dx);
-                d = dx;
+                pool.put(std::mem::replace(&mut d, dx));
             }
         }
+        pool.put(d);
     }
 }
 

@@ -29,11 +29,13 @@ impl Activation {
     /// kept.
     pub(crate) fn backward(self, y: &[f32], d: &mut [f32]) {
         match self {
-            Activation::Relu => d.iter_mut().zip(y).for_each(|(g, y)| {
-                if *y <= 0.0 {
-                    *g = 0.0;
-                }
-            }),
+            // A select, not a branch: half the units are off in no
+            // particular order, and the mispredicted branch made this pass
+            // cost as much as a small matrix product.
+            Activation::Relu => d
+                .iter_mut()
+                .zip(y)
+                .for_each(|(g, y)| *g = if *y <= 0.0 { 0.0 } else { *g }),
             Activation::Tanh => d.iter_mut().zip(y).for_each(|(g, y)| *g *= 1.0 - y * y),
         }
     }
@@ -105,8 +107,16 @@ impl Dense {
     }
 
     /// `rows x input` in, `rows x output` out.
+    #[cfg(test)]
     pub(crate) fn forward(&self, x: &[f32], rows: usize) -> Vec<f32> {
-        let mut y = Vec::with_capacity(rows * self.output);
+        let mut y = Vec::new();
+        self.forward_into(x, rows, &mut y);
+        y
+    }
+
+    /// [`Dense::forward`] into `y` (its old contents are dropped).
+    pub(crate) fn forward_into(&self, x: &[f32], rows: usize, y: &mut Vec<f32>) {
+        y.clear();
         for _ in 0..rows {
             y.extend_from_slice(&self.b);
         }
@@ -118,16 +128,16 @@ impl Dense {
             T::No,
             &self.w,
             T::No,
-            &mut y,
+            y,
             true,
         );
-        y
     }
 
     /// Given the layer input `x` and `dy` (gradient w.r.t. `y`), writes the
-    /// parameter gradients and returns the gradient w.r.t. `x` when asked
-    /// (the first layer's input gradient is never needed: skipping it saves
-    /// the largest product of a step).
+    /// parameter gradients and, into `dx` when given (resized to `rows x
+    /// input`, every value overwritten), the gradient w.r.t. `x` (the first
+    /// layer's input gradient is never needed: skipping it saves the largest
+    /// product of a step).
     pub(crate) fn backward(
         &self,
         x: &[f32],
@@ -135,8 +145,8 @@ impl Dense {
         rows: usize,
         dw: &mut [f32],
         db: &mut [f32],
-        want_dx: bool,
-    ) -> Option<Vec<f32>> {
+        dx: Option<&mut Vec<f32>>,
+    ) {
         gemm(
             self.input,
             rows,
@@ -152,8 +162,8 @@ impl Dense {
         for row in dy.chunks_exact(self.output) {
             db.iter_mut().zip(row).for_each(|(s, v)| *s += v);
         }
-        want_dx.then(|| {
-            let mut dx = vec![0.0f32; rows * self.input];
+        if let Some(dx) = dx {
+            dx.resize(rows * self.input, 0.0);
             gemm(
                 rows,
                 self.output,
@@ -162,11 +172,10 @@ impl Dense {
                 T::No,
                 &self.w,
                 T::Yes,
-                &mut dx,
+                dx,
                 false,
             );
-            dx
-        })
+        }
     }
 }
 

@@ -23,6 +23,7 @@ mod dropout;
 mod grads;
 mod layers;
 pub mod onnx;
+mod pool;
 mod tensor;
 mod train;
 

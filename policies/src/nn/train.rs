@@ -11,6 +11,7 @@ use super::adam::Adam;
 use super::arch::Net;
 use super::dropout::{Dropout, Masks};
 use super::grads::Tape;
+use super::pool::Pool;
 use super::tensor::argmax;
 
 /// Labelled samples: `x` is `len x steps x dim` row-major, `y[i]` the class
@@ -348,10 +349,10 @@ fn step_unchecked(
     batch: usize,
     masks: Masks,
 ) -> f64 {
-    let tape = Tape::forward_masked(net, x, batch, masks);
+    let tape = Tape::forward_pooled(net, x, batch, masks, &mut adam.pool);
     let loss = tape.loss(y, net.classes);
-    tape.backward_into(net, y, &mut adam.grads);
-    drop(tape);
+    tape.backward_into(net, y, &mut adam.grads, &mut adam.pool);
+    tape.recycle(&mut adam.pool);
     adam.step(net);
     loss
 }
@@ -360,9 +361,10 @@ fn step_unchecked(
 fn evaluate(net: &Net, data: &dyn Samples, idx: &[usize], batch: usize) -> (f32, f32) {
     let (mut xb, mut yb) = (Vec::new(), Vec::new());
     let (mut loss, mut hits) = (0.0f64, 0usize);
+    let mut pool = Pool::default();
     for chunk in idx.chunks(batch) {
         gather(data, chunk, &mut xb, &mut yb);
-        let tape = Tape::forward(net, &xb, chunk.len());
+        let tape = Tape::forward_pooled(net, &xb, chunk.len(), Masks::default(), &mut pool);
         loss += tape.loss(&yb, net.classes) * chunk.len() as f64;
         hits += tape
             .probs()
@@ -370,6 +372,7 @@ fn evaluate(net: &Net, data: &dyn Samples, idx: &[usize], batch: usize) -> (f32,
             .zip(&yb)
             .filter(|(p, y)| argmax(p) == **y as usize)
             .count();
+        tape.recycle(&mut pool);
     }
     let n = idx.len().max(1) as f64;
     ((loss / n) as f32, (hits as f64 / n) as f32)

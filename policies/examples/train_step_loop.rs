@@ -1,0 +1,45 @@
+//! Runs DNN-3-AM training steps at the bench's shapes, for `perf record`.
+#![allow(missing_docs)]
+use hri_policies::nn::{Adam, Arch, Net, NetConfig, train_step};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+fn main() {
+    let n: usize = std::env::args().nth(1).map_or(40, |s| s.parse().unwrap());
+    let (dim, steps, classes, batch) = (1240, 3, 800, 256);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut net = Net::new(
+        Arch::Dnn3Am,
+        dim,
+        steps,
+        classes,
+        &NetConfig::default(),
+        &mut rng,
+    )
+    .unwrap();
+    let x: Vec<f32> = (0..batch * steps * dim)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    let y: Vec<u32> = (0..batch)
+        .map(|_| rng.random_range(0..classes as u32))
+        .collect();
+    let mut adam = Adam::new(&net, 1e-3);
+    let mut t: Vec<f64> = (0..n)
+        .map(|_| {
+            let s = Instant::now();
+            train_step(&mut net, &mut adam, &x, &y, batch).unwrap();
+            s.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    let sum: u64 = net
+        .tensors()
+        .iter()
+        .flat_map(|t| t.iter())
+        .fold(0u64, |h, v| h.rotate_left(5) ^ u64::from(v.to_bits()));
+    println!(
+        "median {:.2} ms over {n}, weights hash {sum:016x}",
+        t[n / 2]
+    );
+}
