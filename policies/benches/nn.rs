@@ -9,7 +9,10 @@
 //!
 //! `cargo bench -p hri-policies --bench nn` (the bench profile: release,
 //! README's benchmark table); `taskset -c 0` in front for a one-core
-//! figure (the peer pins itself to one core).
+//! figure (the peer pins itself to one core). Where a release build of
+//! tract does not finish (2 loaded cores), the dev build with our crate
+//! alone optimized as release would: `cargo bench --profile dev --bench nn
+//! --config 'profile.dev.package.hri-policies.opt-level=3'`.
 
 // criterion_group! defines a public function it cannot document.
 #![allow(missing_docs)]
@@ -76,18 +79,21 @@ fn bench(c: &mut Criterion) {
             train_step(&mut net, &mut adam, black_box(x), y, BATCH).expect("step")
         })
     });
-    // The figure set beside JAX's: timed as train_peer.py times its step.
-    let mut steps: Vec<f64> = (0..STEP_RUNS)
+    // The figure set beside JAX's: timed as train_peer.py times its step,
+    // in wall time and in CPU time (on a loaded machine the wall time
+    // mostly says how long the step waited for its core).
+    let (mut steps, mut cpu): (Vec<f64>, Vec<f64>) = (0..STEP_RUNS)
         .map(|_| {
             i += 1;
             let (x, y) = &batches[i % batches.len()];
-            let t = Instant::now();
+            let (t, c) = (Instant::now(), thread_cpu_ms());
             black_box(train_step(&mut net, &mut adam, black_box(x), y, BATCH).expect("step"));
-            t.elapsed().as_secs_f64() * 1e3
+            (t.elapsed().as_secs_f64() * 1e3, thread_cpu_ms() - c)
         })
-        .collect();
+        .unzip();
     steps.sort_by(f64::total_cmp);
-    let step_ms = steps[steps.len() / 2];
+    cpu.sort_by(f64::total_cmp);
+    let (step_ms, step_cpu_ms) = (steps[steps.len() / 2], cpu[cpu.len() / 2]);
 
     let predictor = onnx::OnnxPredictor::load(&onnx::export(&net)).expect("own export loads");
     let one = inputs(&mut rng, 1);
@@ -118,13 +124,14 @@ fn bench(c: &mut Criterion) {
         pct(0.99)
     );
     println!(
-        "DNN-3-AM training step, batch {BATCH}: median {step_ms:.2} ms over {STEP_RUNS} steps"
+        "DNN-3-AM training step, batch {BATCH}: median {step_ms:.2} ms wall, {step_cpu_ms:.2} ms CPU over {STEP_RUNS} steps"
     );
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/train_peer.py");
     let peer = Command::new("python3")
         .arg(script)
         .args(["--steps", &STEP_RUNS.to_string()])
         .args(["--rust-step-ms", &format!("{step_ms:.3}")])
+        .args(["--rust-step-cpu-ms", &format!("{step_cpu_ms:.3}")])
         .status();
     match peer {
         Ok(s) if s.success() => {}
@@ -132,6 +139,15 @@ fn bench(c: &mut Criterion) {
             println!("JAX peer not run ({other:?}): `pip install jax`, then run this bench again")
         }
     }
+}
+
+/// This thread's time on a CPU in ms (Linux `/proc/thread-self/schedstat`;
+/// NaN elsewhere, and the peer then prints no CPU ratio).
+fn thread_cpu_ms() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns / 1e6)
 }
 
 criterion_group!(benches, bench);

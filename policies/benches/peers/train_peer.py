@@ -5,7 +5,7 @@ steps after a warm-up that compiles).
 
     pip install jax
     cargo bench -p hri-policies --bench nn      # runs this script itself
-    python3 policies/benches/peers/train_peer.py --rust-step-ms 29
+    python3 policies/benches/peers/train_peer.py --rust-step-ms 29 --rust-step-cpu-ms 14
 
 The net is `NetConfig::default()` for DNN-3-AM (policies/src/nn/arch.rs):
 per step h_t = relu(x_t W1 + b1) with 1240 -> 256 shared over the 3 steps;
@@ -31,6 +31,7 @@ def parse():
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--steps", type=int, default=30, help="timed training steps")
     p.add_argument("--rust-step-ms", type=float, help="ours, for the ratio")
+    p.add_argument("--rust-step-cpu-ms", type=float, help="ours in CPU time, for that ratio")
     return p.parse_args()
 
 
@@ -106,21 +107,30 @@ def main():
     for i in range(5):  # compile and warm up
         p, m, v, t, loss = step(p, m, v, t, *batches[i % 4])
     loss.block_until_ready()
-    times = []
+    # CPU time of the whole process (XLA computes on its own threads, all
+    # on the one pinned core): on a loaded machine wall time mostly says
+    # how long the step waited for that core.
+    times, cpu = [], []
     for i in range(args.steps):
-        s = time.perf_counter()
+        s, c = time.perf_counter(), time.process_time()
         p, m, v, t, loss = step(p, m, v, t, *batches[i % 4])
         loss.block_until_ready()
         times.append(time.perf_counter() - s)
+        cpu.append(time.process_time() - c)
     times.sort()
+    cpu.sort()
     med = times[len(times) // 2] * 1e3
+    med_cpu = cpu[len(cpu) // 2] * 1e3
     print(f"jax {jax.__version__} (jit, CPU, {args.threads} thread(s)), DNN-3-AM step, "
-          f"batch {BATCH}: median {med:.2f} ms over {args.steps} steps")
+          f"batch {BATCH}: median {med:.2f} ms wall, {med_cpu:.2f} ms CPU over {args.steps} steps")
     if args.rust_step_ms is None:
         print("  (pass --rust-step-ms for the ratio)")
     else:
         print(f"  training step: rust {args.rust_step_ms:.2f} ms, jax {med:.2f} ms, "
               f"rust/jax = {args.rust_step_ms / med:.2f}")
+    if args.rust_step_cpu_ms is not None and args.rust_step_cpu_ms == args.rust_step_cpu_ms:
+        print(f"  training step CPU time: rust {args.rust_step_cpu_ms:.2f} ms, jax {med_cpu:.2f} ms, "
+              f"rust/jax = {args.rust_step_cpu_ms / med_cpu:.2f}")
     return 0
 
 

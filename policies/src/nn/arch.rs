@@ -286,7 +286,10 @@ pub(crate) fn check_input(
             got: x.len(),
         });
     }
-    if x.iter().any(|v| !v.is_finite()) {
+    // Without an exit at every value, so the scan vectorizes: it reads
+    // every input of every training step.
+    let non_finite = |c: &[f32]| c.iter().fold(false, |bad, v| bad | !v.is_finite());
+    if x.chunks(4096).any(non_finite) {
         return Err(NnError::NonFinite("input"));
     }
     Ok(())
