@@ -10,9 +10,10 @@
 //! such as candle: faer is already a dependency (no new crate; candle brings
 //! some 130), its sequential f32 product runs at about 130 GFLOPS on this
 //! machine's AVX-512, so a DNN-3-AM step at the thesis' shapes (batch 256,
-//! 3 x 1240 inputs, 800 classes) takes about 19-26 ms on one thread, and the
-//! gradients of the three nets fit in one file (`grads.rs`), checked element
-//! by element against finite differences.
+//! 3 x 1240 inputs, 800 classes) takes about 12 ms of one core's time, as
+//! long as JAX's jit step (`benches/nn.rs`), and the gradients of the three
+//! nets fit in one file (`grads.rs`), checked element by element against
+//! finite differences.
 //!
 //! Architecture invariant: like the rest of the crate, no I/O, no clock, and
 //! every random draw comes from a seeded generator the caller passes in.
