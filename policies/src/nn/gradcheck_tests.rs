@@ -6,6 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::dropout::{Dropout, Masks};
 use super::grads::Tape;
+use super::pool::Pool;
 use super::{Activation, Arch, Net, NetConfig};
 
 fn loss(net: &Net, x: &[f32], y: &[u32], batch: usize) -> f64 {
@@ -173,4 +174,48 @@ fn dropout_changes_the_training_pass_only() {
     let dropped = Tape::forward_masked(&net, &x, 4, masks).probs().to_vec();
     assert_ne!(plain, dropped);
     assert_eq!(net.forward(&x, 4).unwrap().probs, plain);
+}
+
+/// Buffers a pool lent to earlier passes (other batch sizes, other values)
+/// must not leak into the next one: a batch's probabilities and gradients
+/// are the same bit for bit from a fresh pool and from a used one.
+#[test]
+fn a_used_pool_gives_the_gradients_of_a_fresh_one() {
+    for arch in [Arch::Dnn1, Arch::Dnn3, Arch::Dnn3Am] {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (dim, steps, classes) = (4, 3, 3);
+        let cfg = NetConfig {
+            hidden: vec![5, 4],
+            head_hidden: vec![4],
+            activation: Activation::Relu,
+            context_with_last: true,
+        };
+        let net = Net::new(arch, dim, steps, classes, &cfg, &mut rng).unwrap();
+        let rates = Dropout {
+            input: 0.2,
+            hidden: 0.3,
+        };
+        let mut batch_of = |batch: usize| {
+            let x: Vec<f32> = (0..batch * steps * dim)
+                .map(|_| rng.random_range(-1.5..1.5))
+                .collect();
+            let y: Vec<u32> = (0..batch)
+                .map(|_| rng.random_range(0..classes as u32))
+                .collect();
+            (x, y, Masks::draw(&net, batch, rates, &mut rng))
+        };
+        let (mut pool, mut grads) = (Pool::default(), Vec::new());
+        for batch in [7, 2] {
+            let (x, y, masks) = batch_of(batch);
+            let tape = Tape::forward_pooled(&net, &x, batch, masks, &mut pool);
+            tape.backward_into(&net, &y, &mut grads, &mut pool);
+            tape.recycle(&mut pool);
+        }
+        let (x, y, masks) = batch_of(5);
+        let fresh = Tape::forward_masked(&net, &x, 5, masks.clone());
+        let used = Tape::forward_pooled(&net, &x, 5, masks, &mut pool);
+        assert_eq!(used.probs(), fresh.probs(), "{arch:?}");
+        used.backward_into(&net, &y, &mut grads, &mut pool);
+        assert_eq!(grads, fresh.backward(&net, &y), "{arch:?}");
+    }
 }
