@@ -16,9 +16,8 @@ use super::fit::memory_horizon;
 use super::memory::{Memory, Said};
 use super::model::{Core, Model};
 use super::source::Utterances;
-use super::{AnswerWording, PredictError, RobotAction, Runtime, SourceRef, Wording};
-use crate::actions::{self, Response, StepKind};
-use crate::text::Vocabulary;
+use super::{PredictError, Runtime};
+use crate::actions::{self, StepKind};
 
 /// Cosines of fact vectors at or above which two clusters share a label.
 const FACT_GROUPINGS: [f32; 4] = [0.8, 0.6, 0.5, 0.4];
@@ -343,69 +342,4 @@ fn argmax(p: &[f32]) -> u32 {
             |b, (c, &v)| if v > b.1 { (c, v) } else { b },
         )
         .0 as u32
-}
-
-/// Stage 4c: every cluster's answers with the customer utterance each
-/// answered, in the answer model's retrieval space (see
-/// [`super::SpeechCluster::answer_like`]). A wording with a likely
-/// misrecognition of a catalog word is left out. Nothing without a
-/// retrieval.
-pub(super) fn answer_wordings(
-    utterances: &Utterances,
-    ex: &Examples,
-    model: &mut Model,
-    vocabulary: &[String],
-) {
-    let Some(retrieval) = model.answer.as_ref().and_then(|m| m.retrieval.as_ref()) else {
-        return;
-    };
-    let corpus = utterances.clerk();
-    let vocab = Vocabulary::new(vocabulary.iter().cloned(), &corpus);
-    let mut answers: Vec<Vec<AnswerWording>> = vec![Vec::new(); model.space.clusters.len()];
-    for e in &ex.examples {
-        let Some(RobotAction {
-            cluster: Some(c),
-            target,
-        }) = &e.action
-        else {
-            continue;
-        };
-        let (steps, _) = &ex.sets[e.session];
-        let st = steps[e.dp.trigger];
-        let (StepKind::Action(i), actions::Side::Customer) = (st.kind, st.side) else {
-            continue;
-        };
-        let Response::Clerk { first, last, .. } = e.dp.response else {
-            continue;
-        };
-        let si = e.session;
-        let Some(asked) = utterances.speech(si, i) else {
-            continue;
-        };
-        let Some((ai, said)) =
-            (first..=last).find_map(|j| utterances.clerk_speech(si, j).map(|t| (j, t)))
-        else {
-            continue;
-        };
-        let asked = retrieval.query(asked);
-        if asked.is_empty() || vocab.suspect(said) {
-            continue;
-        }
-        if let Some(list) = answers.get_mut(*c as usize) {
-            list.push(AnswerWording {
-                wording: Wording {
-                    text: said.to_owned(),
-                    source: SourceRef {
-                        session: utterances.session_ids[si].clone(),
-                        index: ai,
-                    },
-                },
-                product: target.target.clone(),
-                asked,
-            });
-        }
-    }
-    for (k, a) in model.space.clusters.iter_mut().zip(answers) {
-        k.answers = a;
-    }
 }

@@ -171,7 +171,7 @@ pub fn fit_from(
     let (answer, answer_report) =
         super::answer_fit::answer_stage(&utterances, &ex, &model, &rows, &val_idx)?;
     model.answer = answer;
-    super::answer_fit::answer_wordings(&utterances, &ex, &mut model, &cfg.vocabulary);
+    super::answer_wordings::answer_wordings(&utterances, &ex, &mut model, &cfg.vocabulary);
     metrics.extend(answer_report);
     metrics.extend(abs.report);
     bundle(&utterances, cfg, model, &rows, ex.examples.len(), metrics)

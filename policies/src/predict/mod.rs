@@ -8,6 +8,7 @@ mod answer_facts;
 mod answer_fit;
 mod answer_pool;
 mod answer_retrieval;
+mod answer_wordings;
 mod choice;
 pub mod compare;
 mod encoder;

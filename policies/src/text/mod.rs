@@ -40,7 +40,9 @@ pub use stopwords::is_stop_word;
 pub use svd::{Truncated, dense_matmul, full_spectrum, randomized_svd, share_dim};
 pub use tfidf::{Csr, Tfidf};
 pub use tokenize::{stems, tokens};
-pub use typical::{TfVectors, Vocabulary, tf_vectors, typical, wording, wording_in};
+pub use typical::{
+    TfVectors, Vocabulary, most_typical_in, tf_vectors, typical, wording, wording_in,
+};
 
 /// What can go wrong fitting or applying the speech models.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

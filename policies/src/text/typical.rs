@@ -137,16 +137,6 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
         return None;
     }
     let tf = tf_vectors(texts);
-    let mut sum = vec![0f64; tf.vocab_len];
-    let mut weight = vec![1f64; texts.len()];
-    for &c in context {
-        weight[c] += 1.0;
-    }
-    for (row, w) in tf.rows.iter().zip(&weight) {
-        for &(j, v) in row {
-            sum[j] += w * v;
-        }
-    }
     let allowed: Vec<usize> = context
         .iter()
         .copied()
@@ -157,6 +147,73 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
     } else {
         &allowed
     };
+    most_typical_in_pool(&tf, context, pool)
+}
+
+/// [`wording_in`] over vectors already made and without a vocabulary: the
+/// member of `context` most like the context and the whole set together.
+/// `total` is [`TfVectors::total`], made once for many contexts: the
+/// score of a member is then its cosine to the total plus to the context,
+/// so a context costs its own size, not the set's.
+pub fn most_typical_in(tf: &TfVectors, total: &[f64], context: &[usize]) -> Option<usize> {
+    let dot = |a: &[(usize, f64)], b: &[(usize, f64)]| -> f64 {
+        let (mut i, mut j, mut s) = (0, 0, 0.0);
+        while i < a.len() && j < b.len() {
+            match a[i].0.cmp(&b[j].0) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => {
+                    s += a[i].1 * b[j].1;
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        s
+    };
+    let score = |i: usize| -> f64 {
+        let row = &tf.rows[i];
+        let whole: f64 = row.iter().map(|&(j, v)| v * total[j]).sum();
+        let near: f64 = context.iter().map(|&c| dot(row, &tf.rows[c])).sum();
+        whole + near - if row.is_empty() { 0.0 } else { 2.0 }
+    };
+    context
+        .iter()
+        .copied()
+        .fold(None, |best: Option<(usize, f64)>, i| {
+            let s = score(i);
+            match best {
+                Some((_, b)) if b >= s - 1e-9 => best,
+                _ => Some((i, s)),
+            }
+        })
+        .map(|(i, _)| i)
+}
+
+impl TfVectors {
+    /// The sum of every row (see [`most_typical_in`]).
+    pub fn total(&self) -> Vec<f64> {
+        let mut sum = vec![0f64; self.vocab_len];
+        for row in &self.rows {
+            for &(j, v) in row {
+                sum[j] += v;
+            }
+        }
+        sum
+    }
+}
+
+fn most_typical_in_pool(tf: &TfVectors, context: &[usize], pool: &[usize]) -> Option<usize> {
+    let mut sum = vec![0f64; tf.vocab_len];
+    let mut weight = vec![1f64; tf.rows.len()];
+    for &c in context {
+        weight[c] += 1.0;
+    }
+    for (row, w) in tf.rows.iter().zip(&weight) {
+        for &(j, v) in row {
+            sum[j] += w * v;
+        }
+    }
     let score = |i: usize| -> f64 {
         let row = &tf.rows[i];
         let dot: f64 = row.iter().map(|&(j, v)| v * sum[j]).sum();

@@ -1,0 +1,181 @@
+//! Stage 4c of [`super::fit`]: what the robot says when it answers, per
+//! cluster the members said in answer to a customer, each with what it
+//! answered.
+
+use super::fit::Examples;
+use super::model::Model;
+use super::source::Utterances;
+use super::{AnswerWording, RobotAction, SourceRef, Wording};
+use crate::actions::{self, Response, StepKind};
+use crate::text::{Vocabulary, most_typical_in, tf_vectors};
+
+/// Stage 4c: every cluster's answers with the customer utterance each
+/// answered, in the answer model's retrieval space (see
+/// [`super::SpeechCluster::answer_like`]). A wording with a likely
+/// misrecognition of a catalog word is left out. Nothing without a
+/// retrieval.
+pub(super) fn answer_wordings(
+    utterances: &Utterances,
+    ex: &Examples,
+    model: &mut Model,
+    vocabulary: &[String],
+) {
+    let Some(retrieval) = model.answer.as_ref().and_then(|m| m.retrieval.as_ref()) else {
+        return;
+    };
+    let corpus = utterances.clerk();
+    let vocab = Vocabulary::new(vocabulary.iter().cloned(), &corpus);
+    let mut answers: Vec<Vec<AnswerWording>> = vec![Vec::new(); model.space.clusters.len()];
+    for e in &ex.examples {
+        let Some(RobotAction {
+            cluster: Some(c),
+            target,
+        }) = &e.action
+        else {
+            continue;
+        };
+        let (steps, _) = &ex.sets[e.session];
+        let st = steps[e.dp.trigger];
+        let (StepKind::Action(i), actions::Side::Customer) = (st.kind, st.side) else {
+            continue;
+        };
+        let Response::Clerk { first, last, .. } = e.dp.response else {
+            continue;
+        };
+        let si = e.session;
+        let Some(asked) = utterances.speech(si, i) else {
+            continue;
+        };
+        let Some((ai, said)) =
+            (first..=last).find_map(|j| utterances.clerk_speech(si, j).map(|t| (j, t)))
+        else {
+            continue;
+        };
+        let asked = retrieval.query(asked);
+        if asked.is_empty() || vocab.suspect(said) {
+            continue;
+        }
+        if let Some(list) = answers.get_mut(*c as usize) {
+            list.push(AnswerWording {
+                wording: Wording {
+                    text: said.to_owned(),
+                    source: SourceRef {
+                        session: utterances.session_ids[si].clone(),
+                        index: ai,
+                    },
+                },
+                product: target.target.clone(),
+                asked,
+            });
+        }
+    }
+    for (k, mut a) in model.space.clusters.iter_mut().zip(answers) {
+        clean_answers(&mut a);
+        k.answers = a;
+    }
+}
+
+/// How many answers, the member's own among them, that were said to the
+/// customer utterances nearest its own lend it their wording.
+const ANSWER_NEIGHBOURS: usize = 5;
+
+/// Each answer keeps what it answered and takes the wording of its
+/// neighbourhood's most typical member (see [`crate::text::wording_in`]):
+/// the answers at its product whose customer utterances are nearest its
+/// own. The retrieval picks one member, and a single member is often a
+/// misrecognized or garbled wording ("this camel about does i'll thousand
+/// photos") that the vocabulary check cannot see, since no catalog word
+/// is in it; the customer hears nothing they can read. Neighbours in what
+/// was asked keep the answer's form (a comparison is asked in other words
+/// than a feature), and measured against the whole cluster the garbled
+/// member loses to a clean neighbour.
+fn clean_answers(answers: &mut [AnswerWording]) {
+    if answers.len() < 2 {
+        return;
+    }
+    let wordings: Vec<Wording> = answers.iter().map(|a| a.wording.clone()).collect();
+    let texts: Vec<&str> = wordings.iter().map(|w| w.text.as_str()).collect();
+    let tf = tf_vectors(&texts);
+    let total = tf.total();
+    let picked: Vec<usize> = (0..answers.len())
+        .map(|i| {
+            let mut near: Vec<(f32, usize)> = (0..answers.len())
+                .filter(|&j| j != i && answers[j].product == answers[i].product)
+                .map(|j| {
+                    let s = super::answer_retrieval::dot(&answers[j].asked, &answers[i].asked);
+                    (s, j)
+                })
+                .filter(|(s, _)| *s > 0.0)
+                .collect();
+            near.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+            let context: Vec<usize> = std::iter::once(i)
+                .chain(near.iter().take(ANSWER_NEIGHBOURS - 1).map(|(_, j)| *j))
+                .collect();
+            most_typical_in(&tf, &total, &context).unwrap_or(i)
+        })
+        .collect();
+    for (a, j) in answers.iter_mut().zip(picked) {
+        a.wording = wordings[j].clone();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn answer(text: &str, product: &str, asked: &[(u32, f32)]) -> AnswerWording {
+        AnswerWording {
+            wording: Wording {
+                text: text.into(),
+                source: SourceRef {
+                    session: "s".into(),
+                    index: 0,
+                },
+            },
+            product: Some(product.into()),
+            asked: asked.to_vec(),
+        }
+    }
+
+    #[test]
+    fn a_garbled_answer_takes_a_clean_neighbours_wording_and_keeps_its_form() {
+        // Term 0: "heavy" questions, term 1: "lighter than" questions.
+        let heavy = [(0, 1.0)];
+        let lighter = [(1, 1.0)];
+        let mut a = vec![
+            answer("this one weighs 302 grams", "canon", &heavy),
+            answer("this one weighs 302 grams", "canon", &heavy),
+            answer("this one me in at three hundred two crams", "canon", &heavy),
+            answer("this one weighs 302 grams", "canon", &heavy),
+            answer(
+                "this one has 302 grams whereas the nikon has 1415 grams",
+                "canon",
+                &lighter,
+            ),
+            answer(
+                "this one has 302 grams whereas the nikon has 1415 grams",
+                "canon",
+                &lighter,
+            ),
+            answer("the sony weighs 250 grams", "sony", &heavy),
+        ];
+        clean_answers(&mut a);
+        assert_eq!(
+            a[2].wording.text, "this one weighs 302 grams",
+            "the garbled one is replaced"
+        );
+        assert_eq!(
+            a[2].asked,
+            heavy.to_vec(),
+            "it still answers what it answered"
+        );
+        assert!(
+            a[4].wording.text.contains("whereas"),
+            "a comparison keeps its form"
+        );
+        assert_eq!(
+            a[6].wording.text, "the sony weighs 250 grams",
+            "another product keeps its own"
+        );
+    }
+}
