@@ -7,7 +7,9 @@ use super::model::Model;
 use super::source::Utterances;
 use super::{AnswerWording, RobotAction, SourceRef, Wording};
 use crate::actions::{self, Response, StepKind};
-use crate::text::{Vocabulary, most_typical_in, tf_vectors};
+use std::collections::BTreeMap;
+
+use crate::text::{Vocabulary, most_typical_in, stems, tf_vectors};
 
 /// Stage 4c: every cluster's answers with the customer utterance each
 /// answered, in the answer model's retrieval space (see
@@ -69,10 +71,56 @@ pub(super) fn answer_wordings(
             });
         }
     }
-    for (k, mut a) in model.space.clusters.iter_mut().zip(answers) {
-        clean_answers(&mut a);
+    let others = names_other(&answers);
+    for ((k, mut a), o) in model.space.clusters.iter_mut().zip(answers).zip(others) {
+        clean_answers(&mut a, &o);
         k.answers = a;
     }
+}
+
+/// A word whose answers fall at one product with at least this share
+/// belongs to that product (as in `answer_facts`).
+const PRODUCT_SHARE: f32 = 0.7;
+
+/// Answers (at known products) below which a word's product is not judged.
+const MIN_SEEN: f32 = 3.0;
+
+/// Per cluster and answer: whether it names a word of a product other
+/// than the one it was said at: a comparison ("302 grams whereas the
+/// nikon has 1415"), where a plain statement names only its own. Which
+/// words belong to one product is learned from every cluster's answers.
+fn names_other(answers: &[Vec<AnswerWording>]) -> Vec<Vec<bool>> {
+    let mut at: BTreeMap<String, BTreeMap<&str, f32>> = BTreeMap::new();
+    for a in answers.iter().flatten() {
+        let Some(p) = a.product.as_deref() else {
+            continue;
+        };
+        for w in stems(&a.wording.text) {
+            *at.entry(w).or_default().entry(p).or_default() += 1.0;
+        }
+    }
+    let product_of = |w: &str| -> Option<&str> {
+        let by = at.get(w)?;
+        let total: f32 = by.values().sum();
+        let (p, top) = by
+            .iter()
+            .fold(("", 0f32), |b, (p, n)| if *n > b.1 { (*p, *n) } else { b });
+        (total >= MIN_SEEN && top / total >= PRODUCT_SHARE).then_some(p)
+    };
+    answers
+        .iter()
+        .map(|list| {
+            list.iter()
+                .map(|a| {
+                    a.product.as_deref().is_some_and(|here| {
+                        stems(&a.wording.text)
+                            .iter()
+                            .any(|w| product_of(w).is_some_and(|p| p != here))
+                    })
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// How many answers, the member's own among them, that were said to the
@@ -81,15 +129,17 @@ const ANSWER_NEIGHBOURS: usize = 5;
 
 /// Each answer keeps what it answered and takes the wording of its
 /// neighbourhood's most typical member (see [`crate::text::wording_in`]):
-/// the answers at its product whose customer utterances are nearest its
-/// own. The retrieval picks one member, and a single member is often a
+/// the answers at its product, of its own form (naming another product,
+/// as comparisons do, or not; see [`names_other`]), whose customer
+/// utterances are nearest its own. The retrieval picks one member, and a single member is often a
 /// misrecognized or garbled wording ("this camel about does i'll thousand
 /// photos") that the vocabulary check cannot see, since no catalog word
-/// is in it; the customer hears nothing they can read. Neighbours in what
-/// was asked keep the answer's form (a comparison is asked in other words
-/// than a feature), and measured against the whole cluster the garbled
+/// is in it; the customer hears nothing they can read. Without the form
+/// kept, a statement in a cluster of mostly comparisons took a comparison's
+/// wording (feature questions answered by comparisons, cameras seed 5:
+/// 75 -> 163). Measured against the whole cluster the garbled
 /// member loses to a clean neighbour.
-fn clean_answers(answers: &mut [AnswerWording]) {
+fn clean_answers(answers: &mut [AnswerWording], compares: &[bool]) {
     if answers.len() < 2 {
         return;
     }
@@ -100,7 +150,9 @@ fn clean_answers(answers: &mut [AnswerWording]) {
     let picked: Vec<usize> = (0..answers.len())
         .map(|i| {
             let mut near: Vec<(f32, usize)> = (0..answers.len())
-                .filter(|&j| j != i && answers[j].product == answers[i].product)
+                .filter(|&j| {
+                    j != i && answers[j].product == answers[i].product && compares[j] == compares[i]
+                })
                 .map(|j| {
                     let s = super::answer_retrieval::dot(&answers[j].asked, &answers[i].asked);
                     (s, j)
@@ -159,7 +211,8 @@ mod tests {
             ),
             answer("the sony weighs 250 grams", "sony", &heavy),
         ];
-        clean_answers(&mut a);
+        let compares = [false, false, false, false, true, true, false];
+        clean_answers(&mut a, &compares);
         assert_eq!(
             a[2].wording.text, "this one weighs 302 grams",
             "the garbled one is replaced"
@@ -177,5 +230,20 @@ mod tests {
             a[6].wording.text, "the sony weighs 250 grams",
             "another product keeps its own"
         );
+    }
+
+    #[test]
+    fn a_comparison_names_another_products_words() {
+        let q = [(0, 1.0)];
+        let cluster = vec![
+            answer("the coolpix weighs 1415 grams", "nikon", &q),
+            answer("the coolpix weighs 1415 grams", "nikon", &q),
+            answer("the coolpix weighs 1415 grams", "nikon", &q),
+            answer("the powershot weighs 302 grams", "canon", &q),
+            answer("the powershot weighs 302 grams", "canon", &q),
+            answer("302 grams here whereas the coolpix has 1415", "canon", &q),
+        ];
+        let o = names_other(&[cluster]);
+        assert_eq!(o[0], vec![false, false, false, false, false, true]);
     }
 }
