@@ -17,9 +17,11 @@ use tokio::sync::{broadcast, watch};
 use zenoh::query::Query;
 
 use crate::budget::{Budget, Permit};
-use crate::sessions::{Incoming, PutOutcome, SessionEntry, SessionStore, relative_path};
+use crate::sessions::{Incoming, SessionEntry, SessionStore, relative_path};
 
-/// Most records written in one batch (one index transaction).
+mod commit;
+
+/// Most queries judged in one batch (one blocking task).
 pub const MAX_BATCH: usize = 64;
 /// At most this many problems are quoted in a rejection.
 const MAX_REASONS: usize = 5;
@@ -151,6 +153,12 @@ pub fn judge(
 /// Serves ingest on `session` until `stop` turns true. Returns an error
 /// only when the queryable cannot be declared; store failures are answered
 /// (error reply) and logged, and serving goes on.
+///
+/// Two stages run at once: this loop judges a batch (decoding and
+/// validation, on a blocking thread) while [`commit::run`] writes and
+/// fsyncs the batches judged before it; whatever was judged while the
+/// disk was busy joins the next commit, so a slow disk makes batches
+/// larger rather than queues longer.
 pub async fn serve(
     session: zenoh::Session,
     keys: Keys,
@@ -178,6 +186,8 @@ pub async fn serve(
             message: e.to_string(),
         })?;
     tracing::info!("ingesting records on {key}");
+    let (judged, to_commit) = tokio::sync::mpsc::unbounded_channel();
+    let committer = tokio::spawn(commit::run(Arc::clone(&store), events.clone(), to_commit));
     loop {
         let first = tokio::select! {
             q = rx.recv() => match q {
@@ -193,17 +203,24 @@ pub async fn serve(
                 _ => break,
             }
         }
-        handle_batch(&keys, &store, &events, batch, limits).await;
+        judge_batch(&keys, &events, batch, limits, &judged).await;
+    }
+    // What was judged is still committed and answered before we return.
+    drop(judged);
+    if let Err(e) = committer.await {
+        tracing::error!("ingest commit task: {e}");
     }
     Ok(())
 }
 
-async fn handle_batch(
+/// Judges `batch` off the executor, answers the rejected queries and hands
+/// the accepted ones to the commit stage.
+async fn judge_batch(
     keys: &Keys,
-    store: &Arc<SessionStore>,
     events: &broadcast::Sender<IngestEvent>,
     batch: Vec<(Query, Permit)>,
     limits: LimitsConfig,
+    judged: &tokio::sync::mpsc::UnboundedSender<commit::Judged>,
 ) {
     // Decoding and validating megabytes is CPU work: off the executor.
     let inputs: Vec<(String, Option<Vec<u8>>)> = batch
@@ -218,7 +235,10 @@ async fn handle_batch(
         inputs
             .into_iter()
             .map(|(key, p)| {
-                let v = judge(&k, &key, p.as_deref(), &limits);
+                // The record's text is rendered here, in parallel with the
+                // commit of the batch before, not under the store's lock.
+                let v = judge(&k, &key, p.as_deref(), &limits)
+                    .map(|item| (record::write_session(&item.session), item));
                 (key, v)
             })
             .collect::<Vec<_>>()
@@ -234,19 +254,24 @@ async fn handle_batch(
                     (q, key)
                 })
                 .collect();
-            return fail_all(qs, events, format!("judging task: {e}")).await;
+            return commit::fail_all(qs, events, format!("judging task: {e}")).await;
         }
     };
-    let mut accepted = Vec::new();
-    let mut items = Vec::new();
-    // The permits are held until every reply of the batch is sent.
-    let mut _permits = Vec::with_capacity(batch.len());
-    for ((q, permit), (key, verdict)) in batch.into_iter().zip(verdicts) {
-        _permits.push(permit);
+    for ((query, permit), (key, verdict)) in batch.into_iter().zip(verdicts) {
         match verdict {
-            Ok(item) => {
-                items.push(item);
-                accepted.push((q, key));
+            Ok((text, item)) => {
+                let j = commit::Judged {
+                    query,
+                    key,
+                    item,
+                    text,
+                    _permit: permit,
+                };
+                if let Err(back) = judged.send(j) {
+                    let j = back.0;
+                    let error = "the learner is stopping".to_owned();
+                    commit::fail_all(vec![(j.query, j.key)], events, error).await;
+                }
             }
             Err(reason) => {
                 tracing::warn!("rejected {key}: {reason}");
@@ -256,98 +281,11 @@ async fn handle_batch(
                 let reply = IngestReply::Rejected {
                     reason: reason.clone(),
                 };
-                send(&q, &key, &reply).await;
+                commit::send(&query, &key, &reply).await;
                 crate::metrics::ingested("refused");
                 let _ = events.send(IngestEvent::Rejected { key, reason });
             }
         }
-    }
-    if items.is_empty() {
-        return;
-    }
-    let st = Arc::clone(store);
-    let written = tokio::task::spawn_blocking(move || st.put_batch(&items)).await;
-    // A due checkpoint flushes after this batch's replies, off their path.
-    let _checkpoint = CheckpointAfter(Arc::clone(store));
-    let outcomes = match written {
-        Ok(Ok(o)) => o,
-        Ok(Err(e)) => return fail_all(accepted, events, e.to_string()).await,
-        Err(e) => return fail_all(accepted, events, format!("store task: {e}")).await,
-    };
-    for ((q, key), outcome) in accepted.into_iter().zip(outcomes) {
-        match outcome {
-            PutOutcome::Stored(entry) => {
-                tracing::debug!("stored {key}");
-                send(&q, &key, &IngestReply::Stored).await;
-                crate::metrics::ingested("stored");
-                let _ = events.send(IngestEvent::Stored(entry));
-            }
-            PutOutcome::Duplicate => {
-                tracing::debug!("duplicate {key}");
-                send(&q, &key, &IngestReply::Duplicate).await;
-                crate::metrics::ingested("duplicate");
-                let _ = events.send(IngestEvent::Duplicate { key });
-            }
-            PutOutcome::Conflict { reason, .. } => {
-                tracing::warn!("conflict on {key}: {reason}");
-                let reply = IngestReply::Conflict {
-                    reason: reason.clone(),
-                };
-                send(&q, &key, &reply).await;
-                crate::metrics::ingested("conflict");
-                let _ = events.send(IngestEvent::Conflict { key, reason });
-            }
-        }
-    }
-}
-
-/// Starts a due checkpoint when dropped, on a blocking thread: at the
-/// end of a batch, whichever way it ends.
-struct CheckpointAfter(Arc<SessionStore>);
-
-impl Drop for CheckpointAfter {
-    fn drop(&mut self) {
-        // Without a runtime (shutting down) the store's own close checkpoints.
-        let Ok(rt) = tokio::runtime::Handle::try_current() else {
-            return;
-        };
-        let st = Arc::clone(&self.0);
-        rt.spawn_blocking(move || {
-            if let Err(e) = st.checkpoint_if_due() {
-                tracing::warn!(
-                    "session store checkpoint failed (the journal keeps the records): {e}"
-                );
-            }
-        });
-    }
-}
-
-async fn fail_all(
-    accepted: Vec<(Query, String)>,
-    events: &broadcast::Sender<IngestEvent>,
-    error: String,
-) {
-    tracing::error!(
-        "storing {} record(s) failed, the edges will retry: {error}",
-        accepted.len()
-    );
-    for (q, key) in accepted {
-        if let Err(e) = q.reply_err(error.clone()).await {
-            tracing::debug!("error reply to {key} not sent: {e}");
-        }
-        crate::metrics::ingested("failed");
-        let _ = events.send(IngestEvent::Failed {
-            key,
-            error: error.clone(),
-        });
-    }
-}
-
-async fn send(q: &Query, key: &str, reply: &IngestReply) {
-    // A lost reply is harmless: the edge times out, sends again and hears
-    // Duplicate.
-    if let Err(e) = q.reply(key, envelope::encode(reply)).await {
-        tracing::debug!("reply to {key} not sent: {e}");
     }
 }
 

@@ -268,6 +268,22 @@ impl SessionStore {
     /// next checkpoint flushes them). When this returns `Ok`, every
     /// `Stored` outcome survives a crash.
     pub fn put_batch(&self, items: &[Incoming]) -> Result<Vec<PutOutcome>, StoreError> {
+        let texts: Vec<String> = items
+            .iter()
+            .map(|it| record::write_session(&it.session))
+            .collect();
+        self.put_rendered(items, &texts)
+    }
+
+    /// [`Self::put_batch`] with each record's text already rendered
+    /// (`texts[i]` is `record::write_session` of `items[i]`), so that
+    /// ingest renders them outside the writers' lock.
+    pub fn put_rendered(
+        &self,
+        items: &[Incoming],
+        texts: &[String],
+    ) -> Result<Vec<PutOutcome>, StoreError> {
+        assert_eq!(items.len(), texts.len(), "one text per record");
         let mut journal = self.write.lock().unwrap_or_else(|p| p.into_inner());
         let now = unix_secs(SystemTime::now());
         let mut outcomes = Vec::with_capacity(items.len());
@@ -289,9 +305,9 @@ impl SessionStore {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        for (it, rel) in items.iter().zip(rels) {
+        for ((it, rel), text) in items.iter().zip(rels).zip(texts) {
             let h = &it.session.header;
-            let text = record::write_session(&it.session);
+            let text = text.clone();
             let earlier = match seen.get(h.session.as_str()) {
                 Some((robot, t)) => Some((robot.to_string(), t.clone())),
                 None => match self.index.get(&h.session)? {
