@@ -186,8 +186,20 @@ impl Outbox {
     /// set aside as rejected (with why), so one bad file cannot stop the
     /// queue.
     pub fn oldest(&self) -> Result<Option<Pending>, OutboxError> {
+        self.oldest_except(&BTreeSet::new())
+    }
+
+    /// [`Self::oldest`] among the entries not in `flying` (those sent and
+    /// not answered yet), for an uplink with several sends in flight.
+    pub fn oldest_except(&self, flying: &BTreeSet<u64>) -> Result<Option<Pending>, OutboxError> {
         loop {
-            let Some(seq) = self.state().waiting.first().copied() else {
+            let next = self
+                .state()
+                .waiting
+                .iter()
+                .find(|s| !flying.contains(s))
+                .copied();
+            let Some(seq) = next else {
                 return Ok(None);
             };
             let path = self.path(seq);
@@ -206,13 +218,17 @@ impl Outbox {
     }
 
     /// Forgets an entry the learner has stored (or already had): the file
-    /// is removed and the folder fsynced, so a forgotten entry stays
-    /// forgotten. A crash between the two steps leaves the entry in the
-    /// queue; the next start sends it again and the learner answers
-    /// `Duplicate` (it stores each session id once).
+    /// is removed, without flushing the folder. Why no flush: the learner
+    /// stores each session id once, so a removal a power cut undoes only
+    /// sends the record again and hears `Duplicate`; a folder fsync per
+    /// record would cost every acknowledgement a disk flush on the edge.
     pub fn remove(&self, seq: u64) -> Result<(), OutboxError> {
         let path = self.path(seq);
-        durable::remove_durable(&path).map_err(io_at(&path))?;
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io_at(&path)(e)),
+        }
         self.state().waiting.remove(&seq);
         Ok(())
     }

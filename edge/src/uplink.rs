@@ -1,5 +1,9 @@
 //! The uplink task: drains the [`Outbox`] to the fleet learner over Zenoh,
-//! oldest record first, one query at a time.
+//! oldest record first, up to [`UplinkConfig::in_flight`] queries at a
+//! time. Why several: the learner makes what arrives together durable with
+//! one flush, so an edge that waited for each answer before the next send
+//! would hand it one record per flush; the records are independent (each
+//! is stored once by session id), so their answers may come in any order.
 //!
 //! Each record is a query with a timeout. When the learner does not answer
 //! (down, unreachable, too slow), the task waits with exponential backoff,
@@ -18,6 +22,10 @@ use crate::outbox::Outbox;
 
 /// Extra wait beyond the query timeout for Zenoh's own timeout reply.
 const GRACE: Duration = Duration::from_millis(500);
+/// Default of [`UplinkConfig::in_flight`]: enough that a backlog fills the
+/// learner's group commits, few enough that a failing learner sees a
+/// handful of retries per edge, not the whole outbox.
+pub const IN_FLIGHT: usize = 8;
 
 /// How the uplink sends and retries.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,6 +36,8 @@ pub struct UplinkConfig {
     pub backoff_min: Duration,
     /// Longest wait between attempts.
     pub backoff_max: Duration,
+    /// Records sent and not yet answered, at most (1: one at a time).
+    pub in_flight: usize,
 }
 
 impl Default for UplinkConfig {
@@ -36,6 +46,7 @@ impl Default for UplinkConfig {
             query_timeout: Duration::from_secs(10),
             backoff_min: Duration::from_millis(250),
             backoff_max: Duration::from_secs(30),
+            in_flight: IN_FLIGHT,
         }
     }
 }
@@ -70,6 +81,8 @@ pub enum UplinkEvent {
         key: String,
         /// The learner's verdict.
         reply: IngestReply,
+        /// From the send to the verdict.
+        took: Duration,
     },
     /// The learner refused the record (`reason`); it moved to `rejected/`.
     Rejected {
@@ -239,6 +252,14 @@ impl Uplink {
     }
 }
 
+/// One answered (or failed) send: its entry, when it was sent, the result.
+type Sent = (
+    u64,
+    String,
+    std::time::Instant,
+    Result<IngestReply, SendError>,
+);
+
 async fn drain(
     session: zenoh::Session,
     outbox: Outbox,
@@ -254,39 +275,68 @@ async fn drain(
             s.depth = outbox.depth();
         })
     };
+    let window = cfg.in_flight.max(1);
+    // Sends in flight (dropped at stop: their records stay queued).
+    let mut sends: tokio::task::JoinSet<Sent> = tokio::task::JoinSet::new();
+    let mut flying = std::collections::BTreeSet::new();
     loop {
         if *stop.borrow() {
             break;
         }
-        let next = match outbox.oldest() {
-            Ok(n) => n,
-            Err(e) => {
-                let wait = backoff.next_wait();
-                tracing::error!("outbox: {e}; retrying in {wait:?}");
-                update(&|s| s.last_error = Some(e.to_string()));
-                tokio::select! {
-                    _ = tokio::time::sleep(wait) => continue,
-                    _ = stop.wait_for(|s| *s) => break,
+        let mut failed = None;
+        while sends.len() < window {
+            match outbox.oldest_except(&flying) {
+                Ok(Some(p)) => {
+                    flying.insert(p.seq);
+                    let (s, timeout) = (session.clone(), cfg.query_timeout);
+                    sends.spawn(async move {
+                        let t0 = std::time::Instant::now();
+                        let r = send_once(&s, &p.key, p.payload, timeout).await;
+                        (p.seq, p.key, t0, r)
+                    });
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    failed = Some(e);
+                    break;
                 }
             }
-        };
-        let Some(p) = next else {
+        }
+        if let Some(e) = failed.filter(|_| sends.is_empty()) {
+            let wait = backoff.next_wait();
+            tracing::error!("outbox: {e}; retrying in {wait:?}");
+            update(&|s| s.last_error = Some(e.to_string()));
+            tokio::select! {
+                _ = tokio::time::sleep(wait) => continue,
+                _ = stop.wait_for(|s| *s) => break,
+            }
+        }
+        if sends.is_empty() {
             update(&|_| {});
             tokio::select! {
                 _ = outbox.changed() => continue,
                 _ = stop.wait_for(|s| *s) => break,
             }
-        };
-        let sent = tokio::select! {
-            r = send_once(&session, &p.key, p.payload, cfg.query_timeout) => r,
+        }
+        let joined = tokio::select! {
+            r = sends.join_next() => r,
             _ = stop.wait_for(|s| *s) => break,
         };
+        let Some(Ok((seq, key, t0, sent))) = joined else {
+            // A send task panicked: its entry is still queued but unknown
+            // here; forget every claim so the next round resends it.
+            if sends.is_empty() {
+                flying.clear();
+            }
+            continue;
+        };
+        flying.remove(&seq);
         let done = match sent {
             // A conflict is set aside like a rejection (kept, never
             // deleted, not resent), its reason saying so.
             Ok(IngestReply::Rejected { reason } | IngestReply::Conflict { reason }) => {
-                outbox.reject(p.seq, &reason).map(|()| {
-                    tracing::warn!("learner rejected {}: {reason}", p.key);
+                outbox.reject(seq, &reason).map(|()| {
+                    tracing::warn!("learner rejected {key}: {reason}");
                     metrics::counter!(crate::metrics::UPLINK_REPLIES, "reply" => "rejected")
                         .increment(1);
                     update(&|s| {
@@ -294,13 +344,13 @@ async fn drain(
                         s.reachable = true;
                     });
                     UplinkEvent::Rejected {
-                        seq: p.seq,
-                        key: p.key.clone(),
+                        seq,
+                        key: key.clone(),
                         reason,
                     }
                 })
             }
-            Ok(reply) => outbox.remove(p.seq).map(|()| {
+            Ok(reply) => remove(&outbox, seq).await.map(|()| {
                 let dup = reply == IngestReply::Duplicate;
                 let name = if dup { "duplicate" } else { "stored" };
                 metrics::counter!(crate::metrics::UPLINK_REPLIES, "reply" => name).increment(1);
@@ -314,15 +364,16 @@ async fn drain(
                     s.last_error = None;
                 });
                 UplinkEvent::Acked {
-                    seq: p.seq,
-                    key: p.key.clone(),
+                    seq,
+                    key: key.clone(),
                     reply,
+                    took: t0.elapsed(),
                 }
             }),
             Err(e) => {
                 let retry_in = backoff.next_wait();
                 metrics::counter!(crate::metrics::UPLINK_RETRIES).increment(1);
-                tracing::debug!("sending {} failed: {e}; retry in {retry_in:?}", p.key);
+                tracing::debug!("sending {key} failed: {e}; retry in {retry_in:?}");
                 let reached = matches!(e, SendError::LearnerError(_) | SendError::BadReply(_));
                 update(&|s| {
                     s.failures += 1;
@@ -330,7 +381,7 @@ async fn drain(
                     s.last_error = Some(e.to_string());
                 });
                 let _ = events.send(UplinkEvent::Failed {
-                    seq: p.seq,
+                    seq,
                     error: e.to_string(),
                     retry_in,
                 });
@@ -351,6 +402,18 @@ async fn drain(
                 tokio::time::sleep(wait).await;
             }
         }
+    }
+}
+
+/// [`Outbox::remove`] on a blocking thread: an unlink waits for the file
+/// system (and for a discard on some mounts), which must not stall the
+/// executor that also runs the agent.
+async fn remove(outbox: &Outbox, seq: u64) -> Result<(), crate::outbox::OutboxError> {
+    let o = outbox.clone();
+    match tokio::task::spawn_blocking(move || o.remove(seq)).await {
+        Ok(r) => r,
+        // The task panicked or the runtime is stopping: remove here.
+        Err(_) => outbox.remove(seq),
     }
 }
 

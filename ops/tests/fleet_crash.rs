@@ -62,6 +62,7 @@ async fn acknowledged_records_survive_kill_9_and_the_rest_arrive_after_restart()
         query_timeout: Duration::from_secs(2),
         backoff_min: Duration::from_millis(50),
         backoff_max: Duration::from_millis(300),
+        ..UplinkConfig::default()
     };
     let (outbox, uplink, mut events) = start_edge(&dir.path().join("edge"), port, cfg).await;
     for i in 0..N {

@@ -9,7 +9,8 @@
 //! with no network at all; that is the ceiling of a store that flushes
 //! every record on its own, which the learner's did before group commit.
 //!
-//! `cargo run --release -p hri-tests --example ingest_bench -- [edges] [records per edge] [actions per record] [--link direct|router|secured|tls] [--compare] [--checkpoint-every MS]`
+//! `cargo build --workspace --example ingest_bench`, then
+//! `$CARGO_TARGET_DIR/debug/examples/ingest_bench [edges] [records per edge] [actions per record] [--link direct|router|secured|tls] [--compare] [--checkpoint-every MS] [--in-flight N]`
 //!
 //! `--link`: edges straight to the learner (default), or through a site
 //! router, open, secured (user/password identities and access control
@@ -22,6 +23,8 @@
 //! acknowledgement latency shows what a checkpoint costs the batches that
 //! arrive while it flushes. It calls only `SessionStore::checkpoint`, so
 //! the same bench measures an older store too.
+//! `--in-flight N`: records each edge sends before hearing back (the
+//! uplink's `in_flight`, default `hri_edge::uplink`'s); 1 is one at a time.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -51,12 +54,20 @@ async fn main() {
         .filter_map(|(_, a)| a.parse().ok())
         .collect();
     let arg = |i: usize, d: usize| numbers.get(i).copied().unwrap_or(d);
+    let in_flight = args.iter().position(|a| a == "--in-flight").map_or(
+        hri_edge::UplinkConfig::default().in_flight,
+        |i| {
+            let n = args.get(i + 1).and_then(|a| a.parse().ok());
+            n.expect("--in-flight takes a number")
+        },
+    );
     let (edges, per_edge, actions) = (arg(0, 4), arg(1, 250), arg(2, 20));
     let shape = Shape {
         edges,
         per_edge,
         actions,
         every,
+        in_flight,
     };
     let rate = if args.iter().any(|a| a == "--compare") {
         let open = run(Link::Router, &shape).await;
@@ -81,6 +92,7 @@ struct Shape {
     per_edge: usize,
     actions: usize,
     every: Option<Duration>,
+    in_flight: usize,
 }
 
 /// Checkpoints `store` every `every` until `stop`; returns how many
@@ -138,20 +150,21 @@ async fn run(link: Link, shape: &Shape) -> f64 {
     let checkpointer = shape
         .every
         .map(|every| checkpoints(Arc::clone(learner.store()), every, Arc::clone(&stop)));
+    let cfg = hri_edge::UplinkConfig {
+        in_flight: shape.in_flight,
+        ..fast_uplink()
+    };
     let t0 = Instant::now();
     let mut running = Vec::new();
     for (outbox, session) in outboxes.iter().zip(sessions) {
-        let (uplink, mut events) = Uplink::spawn(session, outbox.clone(), fast_uplink());
+        let (uplink, mut events) = Uplink::spawn(session, outbox.clone(), cfg.clone());
         let lat = Arc::clone(&latencies);
-        // One send at a time per edge: from one acknowledgement (the next
-        // send starts) to the next is that record's round trip.
+        // Each acknowledgement carries its record's round trip, from its
+        // send to the learner's verdict (several are in flight per edge).
         tokio::spawn(async move {
-            let mut last = t0;
             while let Ok(ev) = events.recv().await {
-                if let UplinkEvent::Acked { .. } = ev {
-                    let now = Instant::now();
-                    lat.lock().expect("latencies").push(now - last);
-                    last = now;
+                if let UplinkEvent::Acked { took, .. } = ev {
+                    lat.lock().expect("latencies").push(took);
                 }
             }
         });
@@ -177,9 +190,10 @@ async fn run(link: Link, shape: &Shape) -> f64 {
     lat.sort();
     let pct = |p: f64| lat[((lat.len() - 1) as f64 * p).round() as usize].as_secs_f64() * 1e3;
     println!(
-        "{link:?}, group commit: {edges} edges x {per_edge} records x {actions} actions: {total} \
+        "{link:?}, group commit, {} in flight per edge: {edges} edges x {per_edge} records x {actions} actions: {total} \
          records in {secs:.2} s: {:.0} records/s, {rate:.0} actions/s; ack latency p50 {:.2} ms, \
          p99 {:.2} ms ({} acks); final checkpoint flushed {flushed} files in {:.0} ms",
+        shape.in_flight,
         total as f64 / secs,
         pct(0.5),
         pct(0.99),

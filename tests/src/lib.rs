@@ -64,6 +64,7 @@ pub fn fast_uplink() -> UplinkConfig {
         query_timeout: Duration::from_secs(3),
         backoff_min: Duration::from_millis(50),
         backoff_max: Duration::from_millis(300),
+        ..UplinkConfig::default()
     }
 }
 
