@@ -156,38 +156,16 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
 /// score of a member is then its cosine to the total plus to the context,
 /// so a context costs its own size, not the set's.
 pub fn most_typical_in(tf: &TfVectors, total: &[f64], context: &[usize]) -> Option<usize> {
-    let dot = |a: &[(usize, f64)], b: &[(usize, f64)]| -> f64 {
-        let (mut i, mut j, mut s) = (0, 0, 0.0);
-        while i < a.len() && j < b.len() {
-            match a[i].0.cmp(&b[j].0) {
-                std::cmp::Ordering::Less => i += 1,
-                std::cmp::Ordering::Greater => j += 1,
-                std::cmp::Ordering::Equal => {
-                    s += a[i].1 * b[j].1;
-                    i += 1;
-                    j += 1;
-                }
-            }
-        }
-        s
-    };
     let score = |i: usize| -> f64 {
         let row = &tf.rows[i];
         let whole: f64 = row.iter().map(|&(j, v)| v * total[j]).sum();
-        let near: f64 = context.iter().map(|&c| dot(row, &tf.rows[c])).sum();
+        let near: f64 = context
+            .iter()
+            .map(|&c| super::sparse_dot(row, &tf.rows[c]))
+            .sum();
         whole + near - if row.is_empty() { 0.0 } else { 2.0 }
     };
-    context
-        .iter()
-        .copied()
-        .fold(None, |best: Option<(usize, f64)>, i| {
-            let s = score(i);
-            match best {
-                Some((_, b)) if b >= s - 1e-9 => best,
-                _ => Some((i, s)),
-            }
-        })
-        .map(|(i, _)| i)
+    best_scored(context, score)
 }
 
 impl TfVectors {
@@ -201,6 +179,22 @@ impl TfVectors {
         }
         sum
     }
+}
+
+/// The first of `candidates` with the highest score (a later one must
+/// beat it by more than rounding).
+fn best_scored(candidates: &[usize], score: impl Fn(usize) -> f64) -> Option<usize> {
+    candidates
+        .iter()
+        .copied()
+        .fold(None, |best: Option<(usize, f64)>, i| {
+            let s = score(i);
+            match best {
+                Some((_, b)) if b >= s - 1e-9 => best,
+                _ => Some((i, s)),
+            }
+        })
+        .map(|(i, _)| i)
 }
 
 fn most_typical_in_pool(tf: &TfVectors, context: &[usize], pool: &[usize]) -> Option<usize> {
@@ -219,16 +213,7 @@ fn most_typical_in_pool(tf: &TfVectors, context: &[usize], pool: &[usize]) -> Op
         let dot: f64 = row.iter().map(|&(j, v)| v * sum[j]).sum();
         dot - if row.is_empty() { 0.0 } else { weight[i] }
     };
-    pool.iter()
-        .copied()
-        .fold(None, |best: Option<(usize, f64)>, i| {
-            let s = score(i);
-            match best {
-                Some((_, b)) if b >= s - 1e-9 => best,
-                _ => Some((i, s)),
-            }
-        })
-        .map(|(i, _)| i)
+    best_scored(pool, score)
 }
 
 /// The catalog's words (product and feature names) and the places they
