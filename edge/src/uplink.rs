@@ -22,10 +22,14 @@ use crate::outbox::Outbox;
 
 /// Extra wait beyond the query timeout for Zenoh's own timeout reply.
 const GRACE: Duration = Duration::from_millis(500);
-/// Default of [`UplinkConfig::in_flight`]: enough that a backlog fills the
-/// learner's group commits, few enough that a failing learner sees a
-/// handful of retries per edge, not the whole outbox.
-pub const IN_FLIGHT: usize = 8;
+/// Default of [`UplinkConfig::in_flight`]: one at a time. Eight fill the
+/// learner's group commits better (49,000 against 34,000 actions/s from
+/// 50 edges over TLS, `ingest_bench`), but Zenoh 1.10's TLS link reads
+/// and writes one rustls stream from two tasks at once (eclipse-zenoh
+/// issue 2557, open), and with eight in flight per edge the benchmark's
+/// process died of it (an invalid instruction on Zenoh's `tx-0` thread)
+/// in 2 of 5 runs; one at a time it has not. Raise it once Zenoh is fixed.
+pub const IN_FLIGHT: usize = 1;
 
 /// How the uplink sends and retries.
 #[derive(Debug, Clone, PartialEq)]
