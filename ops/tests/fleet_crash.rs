@@ -65,7 +65,6 @@ async fn acknowledged_records_survive_kill_9_and_the_rest_arrive_after_restart()
         // Several in flight when the learner dies, each resent and stored
         // once (the window the default holds at 1 for TLS, docs/security.md).
         in_flight: 8,
-        ..UplinkConfig::default()
     };
     let (outbox, uplink, mut events) = start_edge(&dir.path().join("edge"), port, cfg).await;
     for i in 0..N {
