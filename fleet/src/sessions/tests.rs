@@ -1,5 +1,5 @@
 use super::*;
-use hri_shared::record::sample_session;
+use hri_shared::record::{Source, sample_session};
 
 fn count_files(dir: &std::path::Path) -> usize {
     std::fs::read_dir(dir).map_or(0, |rd| {
