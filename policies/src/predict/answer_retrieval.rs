@@ -177,5 +177,17 @@ impl AnswerRetrieval {
 /// Dot product of two sparse vectors sorted by index (the cosine, for
 /// unit vectors).
 pub fn dot<I: Ord>(a: &[(I, f32)], b: &[(I, f32)]) -> f32 {
-    crate::text::sparse_dot(a, b)
+    let (mut i, mut j, mut s) = (0, 0, 0f32);
+    while i < a.len() && j < b.len() {
+        match a[i].0.cmp(&b[j].0) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                s += a[i].1 * b[j].1;
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    s
 }

@@ -38,7 +38,7 @@ pub use micro::spherical_kmeans;
 pub use ngram::ngrams;
 pub use stopwords::is_stop_word;
 pub use svd::{Truncated, dense_matmul, full_spectrum, randomized_svd, share_dim};
-pub use tfidf::{Csr, Tfidf, sparse_dot};
+pub use tfidf::{Csr, Tfidf};
 pub use tokenize::{stems, tokens};
 pub use typical::{
     TfVectors, Vocabulary, most_typical_in, tf_vectors, typical, wording, wording_in,

@@ -142,28 +142,6 @@ impl Tfidf {
     }
 }
 
-/// Dot product of two sparse vectors sorted by index (the cosine, for
-/// unit vectors); one merge walk for every index and value type the
-/// learner's sparse rows use.
-pub fn sparse_dot<I: Ord, V>(a: &[(I, V)], b: &[(I, V)]) -> V
-where
-    V: Copy + Default + std::ops::Mul<Output = V> + std::ops::AddAssign,
-{
-    let (mut i, mut j, mut s) = (0, 0, V::default());
-    while i < a.len() && j < b.len() {
-        match a[i].0.cmp(&b[j].0) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                s += a[i].1 * b[j].1;
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -147,25 +147,39 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
     } else {
         &allowed
     };
-    most_typical_in_pool(&tf, context, pool)
+    most_typical_among(&tf, &tf.total(), context, pool)
 }
 
 /// [`wording_in`] over vectors already made and without a vocabulary: the
 /// member of `context` most like the context and the whole set together.
-/// `total` is [`TfVectors::total`], made once for many contexts: the
-/// score of a member is then its cosine to the total plus to the context,
-/// so a context costs its own size, not the set's.
+/// `total` is [`TfVectors::total`], made once for many contexts, so a
+/// context costs its own size, not the set's.
 pub fn most_typical_in(tf: &TfVectors, total: &[f64], context: &[usize]) -> Option<usize> {
+    most_typical_among(tf, total, context, context)
+}
+
+/// The one typicality score: a member's cosine to the whole set plus its
+/// cosines to the context's members (the context counts twice), less its
+/// cosine to itself in both; the best of `candidates` (members of
+/// `context`) wins.
+fn most_typical_among(
+    tf: &TfVectors,
+    total: &[f64],
+    context: &[usize],
+    candidates: &[usize],
+) -> Option<usize> {
+    let mut near = vec![0f64; tf.vocab_len];
+    for &c in context {
+        for &(j, v) in &tf.rows[c] {
+            near[j] += v;
+        }
+    }
     let score = |i: usize| -> f64 {
         let row = &tf.rows[i];
-        let whole: f64 = row.iter().map(|&(j, v)| v * total[j]).sum();
-        let near: f64 = context
-            .iter()
-            .map(|&c| super::sparse_dot(row, &tf.rows[c]))
-            .sum();
-        whole + near - if row.is_empty() { 0.0 } else { 2.0 }
+        let dot: f64 = row.iter().map(|&(j, v)| v * (total[j] + near[j])).sum();
+        dot - if row.is_empty() { 0.0 } else { 2.0 }
     };
-    best_scored(context, score)
+    best_scored(candidates, score)
 }
 
 impl TfVectors {
@@ -195,25 +209,6 @@ fn best_scored(candidates: &[usize], score: impl Fn(usize) -> f64) -> Option<usi
             }
         })
         .map(|(i, _)| i)
-}
-
-fn most_typical_in_pool(tf: &TfVectors, context: &[usize], pool: &[usize]) -> Option<usize> {
-    let mut sum = vec![0f64; tf.vocab_len];
-    let mut weight = vec![1f64; tf.rows.len()];
-    for &c in context {
-        weight[c] += 1.0;
-    }
-    for (row, w) in tf.rows.iter().zip(&weight) {
-        for &(j, v) in row {
-            sum[j] += w * v;
-        }
-    }
-    let score = |i: usize| -> f64 {
-        let row = &tf.rows[i];
-        let dot: f64 = row.iter().map(|&(j, v)| v * sum[j]).sum();
-        dot - if row.is_empty() { 0.0 } else { weight[i] }
-    };
-    best_scored(pool, score)
 }
 
 /// The catalog's words (product and feature names) and the places they
