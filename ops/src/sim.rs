@@ -46,7 +46,9 @@ pub struct SimArgs {
     /// pending answer dropped by any newer decision, the delay uncapped,
     /// the customer's words left to the core alone, the answer's wording
     /// not retrieved by what was asked, speaking on after the robot's
-    /// goodbye, answers that repeat a fact left undamped (`answer-repeat`).
+    /// goodbye, answers that repeat a fact left undamped (`answer-repeat`),
+    /// the answer's form (comparison or not) left to the core and the
+    /// nearest asker (`answer-form`).
     #[arg(long, value_delimiter = ',')]
     ablate: Vec<Ablation>,
 }
@@ -63,6 +65,7 @@ pub enum Ablation {
     IntroduceFirst,
     StayClosed,
     AnswerRepeat,
+    AnswerForm,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -120,6 +123,7 @@ fn robot(
         introduce_first: off(Ablation::IntroduceFirst),
         stay_closed: off(Ablation::StayClosed),
         answer_repeat: off(Ablation::AnswerRepeat),
+        answer_form: off(Ablation::AnswerForm),
     });
     let cfg = BrainConfig {
         yields: !a.no_yield,

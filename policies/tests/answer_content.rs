@@ -377,6 +377,7 @@ fn a_plain_question_retrieves_the_answer_and_a_comparison_the_comparison() {
             },
             product: Some("canon".into()),
             asked: r.query(text),
+            compares: *l == 1,
         });
     }
     let q = r.query("tell me how the battery compares with the nikon");
@@ -390,6 +391,18 @@ fn a_plain_question_retrieves_the_answer_and_a_comparison_the_comparison() {
         k.answer_like(Some("canon"), &r.query("lens lens"))
             .is_none()
     );
+    // A comparison asked in the words of a plain question ("how long
+    // is the battery good for, next to the other one"): the nearest
+    // asker's answer is the statement, the form asked for picks the
+    // comparison; a form no member has there changes nothing.
+    let q = r.query("how long is the battery good for");
+    let w = k.answer_of_form(Some("canon"), &q, Some(true)).unwrap();
+    assert!(w.compares, "{}", w.wording.text);
+    let w = k.answer_of_form(Some("canon"), &q, Some(false)).unwrap();
+    assert_eq!(w.wording.text, "it lasts about 235 shots");
+    k.answers.retain(|a| !a.compares);
+    let w = k.answer_of_form(Some("canon"), &q, Some(true)).unwrap();
+    assert_eq!(w.wording.text, "it lasts about 235 shots");
 }
 
 fn argmax(s: &[f32]) -> usize {

@@ -19,6 +19,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::answer_form::AnswerForm;
 use super::answer_retrieval::AnswerRetrieval;
 use crate::text::ngrams;
 use crate::text::stems;
@@ -71,6 +72,9 @@ pub struct AnswerModel {
     /// held-out points after the weight). After a yield the decode never
     /// repeats; an answer may, when the customer asks again.
     pub repeat: f32,
+    /// Whether the reply names another product, from the customer's words
+    /// (see [`AnswerForm`]); fitted with the answers' wordings.
+    pub form: Option<AnswerForm>,
 }
 
 /// The terms of an utterance: content-word stems and their pairs.
@@ -139,6 +143,7 @@ impl AnswerModel {
             retrieval,
             retrieval_weight: 0.0,
             repeat: 1.0,
+            form: None,
         })
     }
 

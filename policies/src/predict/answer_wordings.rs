@@ -2,6 +2,7 @@
 //! cluster the members said in answer to a customer, each with what it
 //! answered.
 
+use super::answer_form::AnswerForm;
 use super::fit::Examples;
 use super::model::Model;
 use super::source::Utterances;
@@ -28,6 +29,8 @@ pub(super) fn answer_wordings(
     let corpus = utterances.clerk();
     let vocab = Vocabulary::new(vocabulary.iter().cloned(), &corpus);
     let mut answers: Vec<Vec<AnswerWording>> = vec![Vec::new(); model.space.clusters.len()];
+    // Per cluster, the question each answer answered.
+    let mut questions: Vec<Vec<&str>> = vec![Vec::new(); model.space.clusters.len()];
     for e in &ex.examples {
         let Some(RobotAction {
             cluster: Some(c),
@@ -53,11 +56,13 @@ pub(super) fn answer_wordings(
         else {
             continue;
         };
+        let text = asked;
         let asked = retrieval.query(asked);
         if asked.is_empty() || vocab.suspect(said) {
             continue;
         }
         if let Some(list) = answers.get_mut(*c as usize) {
+            questions[*c as usize].push(text);
             list.push(AnswerWording {
                 wording: Wording {
                     text: said.to_owned(),
@@ -68,12 +73,32 @@ pub(super) fn answer_wordings(
                 },
                 product: target.target.clone(),
                 asked,
+                compares: false,
             });
         }
     }
-    let others = names_other(&answers);
+    let words = product_words(&answers);
+    let others = names_other(&answers, &words);
+    let forms: Vec<(&str, Option<&str>, bool)> = answers
+        .iter()
+        .zip(&questions)
+        .zip(&others)
+        .flat_map(|((a, q), o)| {
+            a.iter()
+                .zip(q)
+                .zip(o)
+                .map(|((a, q), o)| (*q, a.product.as_deref(), *o))
+        })
+        .collect();
+    let form = AnswerForm::fit(&forms, words);
+    if let Some(m) = model.answer.as_mut() {
+        m.form = form;
+    }
     for ((k, mut a), o) in model.space.clusters.iter_mut().zip(answers).zip(others) {
         clean_answers(&mut a, &o);
+        for (a, o) in a.iter_mut().zip(&o) {
+            a.compares = *o;
+        }
         k.answers = a;
     }
 }
@@ -89,7 +114,26 @@ const MIN_SEEN: f32 = 3.0;
 /// than the one it was said at: a comparison ("302 grams whereas the
 /// nikon has 1415"), where a plain statement names only its own. Which
 /// words belong to one product is learned from every cluster's answers.
-fn names_other(answers: &[Vec<AnswerWording>]) -> Vec<Vec<bool>> {
+fn names_other(answers: &[Vec<AnswerWording>], words: &BTreeMap<String, String>) -> Vec<Vec<bool>> {
+    answers
+        .iter()
+        .map(|list| {
+            list.iter()
+                .map(|a| {
+                    a.product.as_deref().is_some_and(|here| {
+                        stems(&a.wording.text)
+                            .iter()
+                            .any(|w| words.get(w).is_some_and(|p| p != here))
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The stems that belong to one product: said in answers at one product
+/// at least [`PRODUCT_SHARE`] of at least [`MIN_SEEN`] times.
+fn product_words(answers: &[Vec<AnswerWording>]) -> BTreeMap<String, String> {
     let mut at: BTreeMap<String, BTreeMap<&str, f32>> = BTreeMap::new();
     for a in answers.iter().flatten() {
         let Some(p) = a.product.as_deref() else {
@@ -99,26 +143,13 @@ fn names_other(answers: &[Vec<AnswerWording>]) -> Vec<Vec<bool>> {
             *at.entry(w).or_default().entry(p).or_default() += 1.0;
         }
     }
-    let product_of = |w: &str| -> Option<&str> {
-        let by = at.get(w)?;
-        let total: f32 = by.values().sum();
-        let (p, top) = by
-            .iter()
-            .fold(("", 0f32), |b, (p, n)| if *n > b.1 { (*p, *n) } else { b });
-        (total >= MIN_SEEN && top / total >= PRODUCT_SHARE).then_some(p)
-    };
-    answers
-        .iter()
-        .map(|list| {
-            list.iter()
-                .map(|a| {
-                    a.product.as_deref().is_some_and(|here| {
-                        stems(&a.wording.text)
-                            .iter()
-                            .any(|w| product_of(w).is_some_and(|p| p != here))
-                    })
-                })
-                .collect()
+    at.iter()
+        .filter_map(|(w, by)| {
+            let total: f32 = by.values().sum();
+            let (p, top) = by
+                .iter()
+                .fold(("", 0f32), |b, (p, n)| if *n > b.1 { (*p, *n) } else { b });
+            (total >= MIN_SEEN && top / total >= PRODUCT_SHARE).then(|| (w.clone(), p.to_owned()))
         })
         .collect()
 }
@@ -186,6 +217,7 @@ mod tests {
             },
             product: Some(product.into()),
             asked: asked.to_vec(),
+            compares: false,
         }
     }
 
@@ -243,7 +275,8 @@ mod tests {
             answer("the powershot weighs 302 grams", "canon", &q),
             answer("302 grams here whereas the coolpix has 1415", "canon", &q),
         ];
-        let o = names_other(&[cluster]);
+        let cluster = [cluster];
+        let o = names_other(&cluster, &product_words(&cluster));
         assert_eq!(o[0], vec![false, false, false, false, false, true]);
     }
 }

@@ -6,6 +6,7 @@
 pub mod answer;
 mod answer_facts;
 mod answer_fit;
+pub mod answer_form;
 mod answer_pool;
 mod answer_retrieval;
 mod answer_wordings;

@@ -19,7 +19,7 @@ use crate::knn::KdTree;
 /// 7: the answer model's weight per expert, no `expert`; 8: clusters'
 /// `opens` counted on the clerk's own initiative, as a lower bound, which
 /// the decode now acts on; 7 and 8 landed together).
-pub const BODY_SCHEMA: u16 = 8;
+pub const BODY_SCHEMA: u16 = 9;
 
 /// The predictor proper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

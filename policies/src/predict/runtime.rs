@@ -2,9 +2,10 @@
 //! on the edge, in evaluation and in the closed-loop simulator.
 
 use hri_shared::bundle::{self, Manifest};
-use hri_shared::record::Formation;
+use hri_shared::record::{Formation, FormationKind};
 
 use super::answer::{AnswerModel, damp_repeats};
+use super::answer_form::weigh_forms;
 use super::choice::{closed, factored_choice, plain_choice, present_first, repeats, speaks};
 use super::encoder::StepInput;
 use super::memory::Memory;
@@ -87,6 +88,10 @@ pub struct Decode {
     /// After a customer yield, the robot waits once it has said a cluster
     /// that closes visits ([`super::SpeechCluster::closes`]).
     pub stay_closed: bool,
+    /// At a customer utterance, the answer takes the form the customer's
+    /// words ask for (a comparison or a statement, see
+    /// [`super::answer_form`]).
+    pub answer_form: bool,
 }
 
 impl Default for Decode {
@@ -108,6 +113,7 @@ impl Default for Decode {
             introduce_first: true,
             stay_closed: true,
             answer_repeat: true,
+            answer_form: true,
         }
     }
 }
@@ -287,10 +293,29 @@ impl Runtime {
                 .map(|(r, sp)| r.query(&sp.text)),
             _ => None,
         };
+        let compares = match history[HISTORY - 1] {
+            StepInput::Action {
+                side: Side::Customer,
+                action,
+            } if self.decode.answer_form && asked.is_some() => self
+                .model
+                .answer
+                .as_ref()
+                .and_then(|m| m.form.as_ref())
+                .zip(action.speech.as_ref())
+                .map(|(f, sp)| {
+                    let here = (action.formation.kind == FormationKind::PresentObject)
+                        .then_some(action.formation.target.as_deref())
+                        .flatten();
+                    f.compares(&sp.text, here)
+                }),
+            _ => None,
+        };
         let cue = Cue {
             after_yield,
             content,
             asked,
+            compares,
         };
         // The batch-1 plan, the encoder writing straight into its input.
         if let (Core::Onnx(_), Some(p)) = (&self.model.core, &self.onnx) {
@@ -320,6 +345,7 @@ impl Runtime {
                 after_yield: false,
                 content: None,
                 asked: None,
+                compares: None,
             },
         )
     }
@@ -375,7 +401,10 @@ impl Runtime {
             after_yield,
             content,
             asked,
+            compares,
         } = cue;
+        // The form the customer asked for: a comparison or a statement.
+        let want = compares.map(|q| q >= 0.5);
         if let Some((m, scores)) = &content {
             m.reweigh(&mut probs, scores, |c| {
                 m.label(self.model.cluster_of_class(c))
@@ -390,6 +419,20 @@ impl Runtime {
                     |c| speaks(&self.model.space, c),
                 );
             }
+        }
+        if let (Some(q), Some(asked)) = (compares, asked.as_deref()) {
+            let space = &self.model.space;
+            weigh_forms(
+                &mut probs,
+                q,
+                |c| {
+                    let a = space.action(c)?;
+                    let k = space.clusters.get(a.cluster? as usize)?;
+                    k.answer_of_form(a.target.target.as_deref(), asked, want)
+                        .map(|w| w.compares)
+                },
+                |c| speaks(space, c),
+            );
         }
         // Facts are not repeated about the same product where the robot
         // takes the initiative. Answers are not masked: the memory holds
@@ -433,8 +476,8 @@ impl Runtime {
             let wording = cluster.map(|(_, k)| {
                 let retrieved = asked
                     .as_deref()
-                    .and_then(|q| k.answer_like(product, q))
-                    .map(|w| (w.text.as_str(), &w.source));
+                    .and_then(|q| k.answer_of_form(product, q, want))
+                    .map(|a| (a.wording.text.as_str(), &a.wording.source));
                 if let Some(w) = retrieved {
                     w
                 } else if self.decode.context_wording {
@@ -493,4 +536,6 @@ struct Cue<'a> {
     after_yield: bool,
     content: Option<(&'a AnswerModel, Vec<f32>)>,
     asked: Option<Vec<(u32, f32)>>,
+    /// The probability that the answer asked for names another product.
+    compares: Option<f32>,
 }

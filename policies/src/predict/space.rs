@@ -87,6 +87,9 @@ pub struct AnswerWording {
     /// The customer utterance it answered, as the answer model's
     /// retrieval vector (sorted `(term, weight)`, unit length).
     pub asked: Vec<(u32, f32)>,
+    /// It names another product than its own (a comparison; see
+    /// [`super::answer_form`]).
+    pub compares: bool,
 }
 
 /// A cluster's wordings at one product, per context as in
@@ -148,6 +151,21 @@ impl SpeechCluster {
     /// screen next to the nikon"). Members at another product are used
     /// when none was said at this one.
     pub fn answer_like(&self, product: Option<&str>, asked: &[(u32, f32)]) -> Option<&Wording> {
+        self.answer_of_form(product, asked, None)
+            .map(|a| &a.wording)
+    }
+
+    /// [`Self::answer_like`] among the members of the form `want` (a
+    /// comparison or not, [`AnswerWording::compares`]) when one of that
+    /// form answered anything like `asked` there: the nearest asker
+    /// alone reads the fact the customer asked for, and their words
+    /// "compared to", said before every fact, hardly move it.
+    pub fn answer_of_form(
+        &self,
+        product: Option<&str>,
+        asked: &[(u32, f32)],
+        want: Option<bool>,
+    ) -> Option<&AnswerWording> {
         let at: Vec<&AnswerWording> = self
             .answers
             .iter()
@@ -158,9 +176,14 @@ impl SpeechCluster {
         } else {
             at
         };
-        pool.into_iter()
+        let near: Vec<(f32, &AnswerWording)> = pool
+            .into_iter()
             .map(|a| (super::answer_retrieval::dot(&a.asked, asked), a))
             .filter(|(s, _)| *s > 0.0)
+            .collect();
+        let of_form = want.is_some_and(|f| near.iter().any(|(_, a)| a.compares == f));
+        near.into_iter()
+            .filter(|(_, a)| !of_form || Some(a.compares) == want)
             .fold(
                 None,
                 |best: Option<(f32, &AnswerWording)>, (s, a)| match best {
@@ -168,7 +191,7 @@ impl SpeechCluster {
                     _ => Some((s, a)),
                 },
             )
-            .map(|(_, a)| &a.wording)
+            .map(|(_, a)| a)
     }
 
     /// What to say in a context: the wording of that trigger, else the
