@@ -393,15 +393,18 @@ fn a_plain_question_retrieves_the_answer_and_a_comparison_the_comparison() {
     );
     // A comparison asked in the words of a plain question ("how long
     // is the battery good for, next to the other one"): the nearest
-    // asker's answer is the statement, the form asked for picks the
-    // comparison; a form no member has there changes nothing.
+    // asker's answer is the statement, a form the customer's words make
+    // likely picks the comparison, a form in doubt leaves the nearest
+    // asker's, and a form no member has there changes nothing.
     let q = r.query("how long is the battery good for");
-    let w = k.answer_of_form(Some("canon"), &q, Some(true)).unwrap();
+    let w = k.answer_of_form(Some("canon"), &q, Some(0.9)).unwrap();
     assert!(w.compares, "{}", w.wording.text);
-    let w = k.answer_of_form(Some("canon"), &q, Some(false)).unwrap();
+    let w = k.answer_of_form(Some("canon"), &q, Some(0.5)).unwrap();
+    assert_eq!(w.wording.text, "it lasts about 235 shots");
+    let w = k.answer_of_form(Some("canon"), &q, Some(0.1)).unwrap();
     assert_eq!(w.wording.text, "it lasts about 235 shots");
     k.answers.retain(|a| !a.compares);
-    let w = k.answer_of_form(Some("canon"), &q, Some(true)).unwrap();
+    let w = k.answer_of_form(Some("canon"), &q, Some(0.9)).unwrap();
     assert_eq!(w.wording.text, "it lasts about 235 shots");
 }
 

@@ -403,8 +403,6 @@ impl Runtime {
             asked,
             compares,
         } = cue;
-        // The form the customer asked for: a comparison or a statement.
-        let want = compares.map(|q| q >= 0.5);
         if let Some((m, scores)) = &content {
             m.reweigh(&mut probs, scores, |c| {
                 m.label(self.model.cluster_of_class(c))
@@ -428,7 +426,7 @@ impl Runtime {
                 |c| {
                     let a = space.action(c)?;
                     let k = space.clusters.get(a.cluster? as usize)?;
-                    k.answer_of_form(a.target.target.as_deref(), asked, want)
+                    k.answer_of_form(a.target.target.as_deref(), asked, compares)
                         .map(|w| w.compares)
                 },
                 |c| speaks(space, c),
@@ -476,7 +474,7 @@ impl Runtime {
             let wording = cluster.map(|(_, k)| {
                 let retrieved = asked
                     .as_deref()
-                    .and_then(|q| k.answer_of_form(product, q, want))
+                    .and_then(|q| k.answer_of_form(product, q, compares))
                     .map(|a| (a.wording.text.as_str(), &a.wording.source));
                 if let Some(w) = retrieved {
                     w

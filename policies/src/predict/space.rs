@@ -155,16 +155,17 @@ impl SpeechCluster {
             .map(|a| &a.wording)
     }
 
-    /// [`Self::answer_like`] among the members of the form `want` (a
-    /// comparison or not, [`AnswerWording::compares`]) when one of that
-    /// form answered anything like `asked` there: the nearest asker
+    /// [`Self::answer_like`] with each member's cosine times the
+    /// probability of its form (`compares`: that the answer asked for is
+    /// a comparison, [`AnswerWording::compares`]): the nearest asker
     /// alone reads the fact the customer asked for, and their words
-    /// "compared to", said before every fact, hardly move it.
+    /// "compared to", said before every fact, hardly move it; where the
+    /// form is in doubt the nearest asker still decides.
     pub fn answer_of_form(
         &self,
         product: Option<&str>,
         asked: &[(u32, f32)],
-        want: Option<bool>,
+        compares: Option<f32>,
     ) -> Option<&AnswerWording> {
         let at: Vec<&AnswerWording> = self
             .answers
@@ -176,14 +177,15 @@ impl SpeechCluster {
         } else {
             at
         };
-        let near: Vec<(f32, &AnswerWording)> = pool
-            .into_iter()
+        let form = |a: &AnswerWording| match compares {
+            None => 1.0,
+            Some(q) if a.compares => q,
+            Some(q) => 1.0 - q,
+        };
+        pool.into_iter()
             .map(|a| (super::answer_retrieval::dot(&a.asked, asked), a))
             .filter(|(s, _)| *s > 0.0)
-            .collect();
-        let of_form = want.is_some_and(|f| near.iter().any(|(_, a)| a.compares == f));
-        near.into_iter()
-            .filter(|(_, a)| !of_form || Some(a.compares) == want)
+            .map(|(s, a)| (s * form(a), a))
             .fold(
                 None,
                 |best: Option<(f32, &AnswerWording)>, (s, a)| match best {
