@@ -87,6 +87,9 @@ pub struct AnswerWording {
     /// The customer utterance it answered, as the answer model's
     /// retrieval vector (sorted `(term, weight)`, unit length).
     pub asked: Vec<(u32, f32)>,
+    /// It names another product than its own (a comparison; see
+    /// [`super::answer_form`]).
+    pub compares: bool,
 }
 
 /// A cluster's wordings at one product, per context as in
@@ -148,6 +151,22 @@ impl SpeechCluster {
     /// screen next to the nikon"). Members at another product are used
     /// when none was said at this one.
     pub fn answer_like(&self, product: Option<&str>, asked: &[(u32, f32)]) -> Option<&Wording> {
+        self.answer_of_form(product, asked, None)
+            .map(|a| &a.wording)
+    }
+
+    /// [`Self::answer_like`] with each member's cosine times the
+    /// probability of its form (`compares`: that the answer asked for is
+    /// a comparison, [`AnswerWording::compares`]): the nearest asker
+    /// alone reads the fact the customer asked for, and their words
+    /// "compared to", said before every fact, hardly move it; where the
+    /// form is in doubt the nearest asker still decides.
+    pub fn answer_of_form(
+        &self,
+        product: Option<&str>,
+        asked: &[(u32, f32)],
+        compares: Option<f32>,
+    ) -> Option<&AnswerWording> {
         let at: Vec<&AnswerWording> = self
             .answers
             .iter()
@@ -158,9 +177,15 @@ impl SpeechCluster {
         } else {
             at
         };
+        let form = |a: &AnswerWording| match compares {
+            None => 1.0,
+            Some(q) if a.compares => q,
+            Some(q) => 1.0 - q,
+        };
         pool.into_iter()
             .map(|a| (super::answer_retrieval::dot(&a.asked, asked), a))
             .filter(|(s, _)| *s > 0.0)
+            .map(|(s, a)| (s * form(a), a))
             .fold(
                 None,
                 |best: Option<(f32, &AnswerWording)>, (s, a)| match best {
@@ -168,7 +193,7 @@ impl SpeechCluster {
                     _ => Some((s, a)),
                 },
             )
-            .map(|(_, a)| &a.wording)
+            .map(|(_, a)| a)
     }
 
     /// What to say in a context: the wording of that trigger, else the
