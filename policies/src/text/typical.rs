@@ -115,12 +115,9 @@ pub fn wording(texts: &[&str], vocabulary: &Vocabulary) -> Option<usize> {
         .copied()
         .filter(|&i| !vocabulary.suspect(texts[i]))
         .collect();
-    let pool = if allowed.is_empty() {
-        &members
-    } else {
-        &allowed
-    };
-    let (k, _) = typical(pool, &weights, &tf, &mut scratch);
+    let pool = if allowed.is_empty() { members } else { allowed };
+    let pool = vocabulary.best_attested(texts, &pool);
+    let (k, _) = typical(&pool, &weights, &tf, &mut scratch);
     Some(pool[k])
 }
 
@@ -143,11 +140,12 @@ pub fn wording_in(texts: &[&str], context: &[usize], vocabulary: &Vocabulary) ->
         .filter(|&i| !vocabulary.suspect(texts[i]))
         .collect();
     let pool = if allowed.is_empty() {
-        context
+        context.to_vec()
     } else {
-        &allowed
+        allowed
     };
-    most_typical_among(&tf, &tf.total(), context, pool)
+    let pool = vocabulary.best_attested(texts, &pool);
+    most_typical_among(&tf, &tf.total(), context, &pool)
 }
 
 /// [`wording_in`] over vectors already made and without a vocabulary: the
@@ -218,10 +216,18 @@ fn best_scored(candidates: &[usize], score: impl Fn(usize) -> f64) -> Option<usi
 /// recognizer's error for it. A recurring confusion ("canon" heard as
 /// "cannon", "color" as "kara") is frequent, so frequency cannot tell it
 /// from the real word; its context can.
+///
+/// It also knows which word triples the corpus says in more than one
+/// utterance ([`Vocabulary::attested`]): a clerk's phrasing is said again,
+/// by other clerks and in other visits, while an ASR garble ("thank you
+/// coming in today", "what i do for you today we have i'm a few new") makes
+/// triples nobody else says.
 #[derive(Debug, Clone, Default)]
 pub struct Vocabulary {
     words: HashSet<String>,
     slots: HashSet<(String, String)>,
+    /// Word triples (sentence ends marked) -> how many utterances say them.
+    triples: HashMap<String, u32>,
 }
 
 impl Vocabulary {
@@ -229,17 +235,62 @@ impl Vocabulary {
     pub fn new(words: impl IntoIterator<Item = String>, corpus: &[&str]) -> Self {
         let words: HashSet<String> = words.into_iter().map(|w| w.to_lowercase()).collect();
         let mut slots = HashSet::new();
-        if !words.is_empty() {
-            for t in corpus {
-                let w = tokens(t);
+        let mut triples: HashMap<String, u32> = HashMap::new();
+        for t in corpus {
+            let w = tokens(t);
+            if !words.is_empty() {
                 for (i, x) in w.iter().enumerate() {
                     if words.contains(x) {
                         slots.insert(slot(&w, i));
                     }
                 }
             }
+            let own: HashSet<String> = word_triples(&w).into_iter().collect();
+            for k in own {
+                *triples.entry(k).or_default() += 1;
+            }
         }
-        Self { words, slots }
+        Self {
+            words,
+            slots,
+            triples,
+        }
+    }
+
+    /// The share of `text`'s word triples (its first and last words
+    /// marked as such) that at least one other utterance of the corpus
+    /// says too; `text` is one of the corpus's utterances. 1 for a text
+    /// too short to have any, and for an empty corpus (nothing to attest).
+    pub fn attested(&self, text: &str) -> f64 {
+        if self.triples.is_empty() {
+            return 1.0;
+        }
+        let w = tokens(text);
+        let (mut all, mut seen) = (0usize, 0usize);
+        for k in word_triples(&w) {
+            all += 1;
+            seen += usize::from(self.triples.get(&k).is_some_and(|&n| n >= 2));
+        }
+        if all == 0 {
+            1.0
+        } else {
+            seen as f64 / all as f64
+        }
+    }
+
+    /// The members of `pool` (indices into `texts`) whose phrasing is the
+    /// best attested ([`Self::attested`]): typicality counts shared words
+    /// and cannot see their order, so a garble that keeps most of a
+    /// phrasing's words in a broken order ("what can i do you today")
+    /// scores like the phrasing itself; among the best attested it decides.
+    pub fn best_attested(&self, texts: &[&str], pool: &[usize]) -> Vec<usize> {
+        let shares: Vec<f64> = pool.iter().map(|&i| self.attested(texts[i])).collect();
+        let best = shares.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        pool.iter()
+            .zip(&shares)
+            .filter(|&(_, &s)| s >= best - 1e-9)
+            .map(|(&i, _)| i)
+            .collect()
     }
 
     /// True without catalog words: then nothing is flagged as suspect.
@@ -258,6 +309,18 @@ impl Vocabulary {
             !self.words.contains(t) && !is_stop(t) && self.slots.contains(&slot(&w, i))
         })
     }
+}
+
+/// A sentence's word triples, its ends marked, each as one key.
+fn word_triples(w: &[String]) -> Vec<String> {
+    if w.is_empty() {
+        return Vec::new();
+    }
+    let padded: Vec<&str> = std::iter::once("<s>")
+        .chain(w.iter().map(String::as_str))
+        .chain(std::iter::once("</s>"))
+        .collect();
+    padded.windows(3).map(|t| t.join(" ")).collect()
 }
 
 fn slot(w: &[String], i: usize) -> (String, String) {
