@@ -332,10 +332,13 @@ impl Brain {
             self.customer = None;
             return Change::None;
         };
-        let est = self.estimator.clone();
+        // The estimator (a whole motion calibration) is copied once per
+        // customer, not per frame: a copy each tick was most of a tick and
+        // pushed the model's weights out of the caches before a decision.
+        let (params, estimator) = (self.cfg.track, &self.estimator);
         let track = self
             .customer
-            .get_or_insert_with(|| PersonTrack::new(self.cfg.track, est));
+            .get_or_insert_with(|| PersonTrack::new(params, estimator.clone()));
         track.push(TrackSample::new(o.t, c.x, c.y), &self.world.landmarks)
     }
 
