@@ -142,6 +142,13 @@ impl AnswerModel {
         })
     }
 
+    /// The term index, the labels and `log p(term | label)` row-major
+    /// `[label][term]`, for the decision-time tables
+    /// ([`super::answer_index::AnswerIndex`]).
+    pub(super) fn likelihoods(&self) -> (&BTreeMap<String, u32>, usize, &[f32]) {
+        (&self.terms, self.labels, &self.log_like)
+    }
+
     /// The "no words" label.
     pub fn none(&self) -> u32 {
         (self.labels - 1) as u32

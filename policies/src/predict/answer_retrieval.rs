@@ -119,7 +119,7 @@ impl AnswerRetrieval {
 
     /// The weighted, unit-length term vector of an utterance's terms,
     /// sorted by term; empty when no known term has weight.
-    fn vector(&self, ts: &[String]) -> Vec<(u32, f32)> {
+    pub(super) fn vector(&self, ts: &[String]) -> Vec<(u32, f32)> {
         let mut v: BTreeMap<u32, f32> = BTreeMap::new();
         for t in ts {
             if let Some(&i) = self.terms.get(t) {
@@ -141,13 +141,19 @@ impl AnswerRetrieval {
         if q.is_empty() {
             return None;
         }
-        let mut sims: Vec<(f32, u32)> = self
+        let sims: Vec<(f32, u32)> = self
             .rows
             .iter()
             .zip(&self.labels)
             .map(|(r, &l)| (dot(&q, r), l))
             .filter(|(s, _)| *s > 0.0)
             .collect();
+        self.vote(sims)
+    }
+
+    /// The scores of [`Self::scores`] from the cosines above 0 of the
+    /// query to the training rows, with their rows' labels, in row order.
+    pub(super) fn vote(&self, mut sims: Vec<(f32, u32)>) -> Option<Vec<f32>> {
         if sims.is_empty() {
             return None;
         }
@@ -163,6 +169,21 @@ impl AnswerRetrieval {
         let top = out.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         out.iter_mut().for_each(|x| *x -= top);
         Some(out)
+    }
+
+    /// Each training row (unit vector sorted by term) with its reply's
+    /// label, for the decision-time index
+    /// ([`super::answer_index::AnswerIndex`]).
+    pub(super) fn rows(&self) -> impl Iterator<Item = (&[(u32, f32)], u32)> {
+        self.rows
+            .iter()
+            .map(Vec::as_slice)
+            .zip(self.labels.iter().copied())
+    }
+
+    /// Terms the retrieval knows.
+    pub(super) fn term_count(&self) -> usize {
+        self.weight.len()
     }
 
     /// How much `term` (a stem, or two joined by a space) tells about the

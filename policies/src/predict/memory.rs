@@ -50,7 +50,13 @@ impl Memory {
 
     /// Whether cluster `c` was said about `product`.
     pub fn said_about(&self, c: u32, product: Option<&str>) -> bool {
-        self.said.contains(&(c, product.map(str::to_owned)))
+        // A scan of `c`'s few entries rather than a lookup by an owned key:
+        // the decode asks this of every class, and a key's String was an
+        // allocation each time.
+        self.said
+            .range((c, None)..)
+            .take_while(|(k, _)| *k == c)
+            .any(|(_, p)| p.as_deref() == product)
     }
 
     /// Whether cluster `c` was said about `product`, an utterance said at

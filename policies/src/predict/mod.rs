@@ -6,6 +6,7 @@
 pub mod answer;
 mod answer_facts;
 mod answer_fit;
+mod answer_index;
 mod answer_pool;
 mod answer_retrieval;
 mod answer_wordings;

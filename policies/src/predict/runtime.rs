@@ -5,6 +5,7 @@ use hri_shared::bundle::{self, Manifest};
 use hri_shared::record::Formation;
 
 use super::answer::{AnswerModel, damp_repeats};
+use super::answer_index::{AnswerIndex, Heard};
 use super::choice::{closed, factored_choice, plain_choice, present_first, repeats, speaks};
 use super::encoder::StepInput;
 use super::memory::Memory;
@@ -55,6 +56,8 @@ pub struct Runtime {
     model: Model,
     onnx: Option<OnnxPredictor>,
     decode: Decode,
+    /// The answer model's decision-time tables, built once here.
+    answers: Option<AnswerIndex>,
 }
 
 /// How probabilities become a decision; the defaults are the method, the
@@ -129,10 +132,12 @@ impl Runtime {
             Core::Onnx(bytes) => Some(OnnxPredictor::load(bytes)?),
             _ => None,
         };
+        let answers = model.answer.as_ref().map(AnswerIndex::new);
         Ok(Runtime {
             model,
             onnx,
             decode: Decode::default(),
+            answers,
         })
     }
 
@@ -261,32 +266,29 @@ impl Runtime {
         cache: Option<&mut StepCache>,
     ) -> Result<(Vec<f32>, Decision), PredictError> {
         let after_yield = matches!(history[HISTORY - 1], StepInput::Yield { .. });
-        let content = match history[HISTORY - 1] {
+        // The customer's words, tokenized once for both experts and the
+        // wording retrieval.
+        let heard = match history[HISTORY - 1] {
             StepInput::Action {
                 side: Side::Customer,
                 action,
-            } if self.decode.content => self.model.answer.as_ref().and_then(|m| {
-                action
-                    .speech
-                    .as_ref()
-                    .and_then(|sp| m.scores(&sp.text))
-                    .map(|s| (m, s))
-            }),
-            _ => None,
-        };
-        let asked = match history[HISTORY - 1] {
-            StepInput::Action {
-                side: Side::Customer,
-                action,
-            } if self.decode.retrieval => self
+            } if self.decode.content || self.decode.retrieval => self
                 .model
                 .answer
                 .as_ref()
-                .and_then(|m| m.retrieval.as_ref())
+                .zip(self.answers.as_ref())
                 .zip(action.speech.as_ref())
-                .map(|(r, sp)| r.query(&sp.text)),
+                .map(|((m, ix), sp)| (m, ix, Heard::new(&sp.text))),
             _ => None,
         };
+        let content = heard
+            .as_ref()
+            .filter(|_| self.decode.content)
+            .and_then(|(m, ix, h)| ix.scores(m, h).map(|s| (*m, s)));
+        let asked = heard
+            .as_ref()
+            .filter(|_| self.decode.retrieval)
+            .and_then(|(m, _, h)| m.retrieval.as_ref().map(|r| r.vector(&h.terms)));
         let cue = Cue {
             after_yield,
             content,
