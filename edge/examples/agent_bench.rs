@@ -273,6 +273,13 @@ fn main() {
         q(&l.decide_us, 0.99),
         l.decide_us.len()
     );
+    if !l.decide_cpu_us.is_empty() {
+        println!(
+            "| decide CPU time p50 / p99 (the loop thread's) | {} / {} µs |",
+            q(&l.decide_cpu_us, 0.5),
+            q(&l.decide_cpu_us, 0.99)
+        );
+    }
     println!(
         "| command latency p50 / p99 | {} / {} µs (n={}) |",
         q(&l.command_us, 0.5),
@@ -296,10 +303,15 @@ fn main() {
         println!("(the model is not a network: no tract or onnxruntime figures)");
         return;
     };
-    let (m50, m99) = model_alone(&onnx);
+    let (m50, m99, mcpu) = model_alone(&onnx, false);
+    let (c50, c99, ccpu) = model_alone(&onnx, true);
     let (a50, a99) = (q(&l.decide_us, 0.5), q(&l.decide_us, 0.99));
     println!(
-        "| model alone (tract, batch-1 plan, {MODEL_RUNS} runs) p50 / p99 | {m50:.1} / {m99:.1} µs |"
+        "| model alone (tract, batch-1 plan, {MODEL_RUNS} runs) p50 / p99, mean CPU | {m50:.1} / {m99:.1} µs, {mcpu:.1} µs |"
+    );
+    println!(
+        "| the same, caches evicted before each of {} runs | {c50:.1} / {c99:.1} µs, {ccpu:.1} µs |",
+        MODEL_RUNS / 5
     );
     println!(
         "| agent / model alone | p50 {:.2}x, p99 {:.2}x |",
@@ -331,10 +343,21 @@ fn main() {
     let _ = std::fs::remove_file(&path);
 }
 
-/// p50 and p99 in microseconds of one decision of the model alone: the
+/// This thread's time on a CPU in µs (Linux; NaN elsewhere).
+fn thread_cpu_us() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns / 1e3)
+}
+
+/// p50 and p99 in microseconds of one decision of the model alone (the
 /// batch-1 plan with a random input written into its tensor, as the
-/// agent's encoder writes it.
-fn model_alone(onnx: &[u8]) -> (f64, f64) {
+/// agent's encoder writes it), and its mean CPU time. `cold`: 64 MB are
+/// written before each run, so the weights come from memory as they do
+/// in the agent, whose sensor stream and logs pass through the caches
+/// between two decisions (a tight loop keeps them cached).
+fn model_alone(onnx: &[u8], cold: bool) -> (f64, f64, f64) {
     let p = OnnxPredictor::load(onnx).expect("the bundle's ONNX loads");
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let x: Vec<f32> = (0..p.steps() * p.dim())
@@ -349,14 +372,27 @@ fn model_alone(onnx: &[u8]) -> (f64, f64) {
     for _ in 0..100 {
         once();
     }
-    let mut times: Vec<f64> = (0..MODEL_RUNS)
-        .map(|_| {
+    let mut junk = if cold {
+        vec![0u8; 64 << 20]
+    } else {
+        Vec::new()
+    };
+    let mut cpu = 0.0;
+    // Evicting costs milliseconds a run: fewer runs.
+    let runs = if cold { MODEL_RUNS / 5 } else { MODEL_RUNS };
+    let mut times: Vec<f64> = (0..runs)
+        .map(|i| {
+            junk.iter_mut().step_by(64).for_each(|b| *b = i as u8);
+            black_box(&junk);
+            let c = thread_cpu_us();
             let t = Instant::now();
             once();
-            t.elapsed().as_secs_f64() * 1e6
+            let wall = t.elapsed().as_secs_f64() * 1e6;
+            cpu += thread_cpu_us() - c;
+            wall
         })
         .collect();
     times.sort_by(f64::total_cmp);
     let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
-    (at(0.5), at(0.99))
+    (at(0.5), at(0.99), cpu / runs as f64)
 }
