@@ -65,7 +65,8 @@ pub struct Latencies {
     pub decide_us: Vec<u32>,
     /// The loop thread's CPU time for the same messages (Linux; empty
     /// elsewhere): on a shared machine the wall time also counts the
-    /// waits for a core, this only the work.
+    /// waits for a core, this only the work. The kernel charges it at
+    /// scheduler ticks, so one sample is 0 or a tick: read the mean.
     pub decide_cpu_us: Vec<u32>,
     /// Message taken to its commands published.
     pub command_us: Vec<u32>,
