@@ -273,16 +273,6 @@ fn main() {
         q(&l.decide_us, 0.99),
         l.decide_us.len()
     );
-    // The kernel charges a thread's CPU time at its scheduler ticks (ms
-    // apart): one message's share reads as 0 or a tick, so only the mean
-    // over many means anything.
-    if !l.decide_cpu_us.is_empty() {
-        let total: f64 = l.decide_cpu_us.iter().map(|&u| f64::from(u)).sum();
-        println!(
-            "| decide CPU time, mean (the loop thread's, tick-sampled) | {:.0} µs |",
-            total / l.decide_cpu_us.len() as f64
-        );
-    }
     println!(
         "| command latency p50 / p99 | {} / {} µs (n={}) |",
         q(&l.command_us, 0.5),

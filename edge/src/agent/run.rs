@@ -63,11 +63,6 @@ const TWIN_YOUNG: Duration = Duration::from_secs(10);
 pub struct Latencies {
     /// Message taken to decisions made, one sample per message that decided.
     pub decide_us: Vec<u32>,
-    /// The loop thread's CPU time for the same messages (Linux; empty
-    /// elsewhere): on a shared machine the wall time also counts the
-    /// waits for a core, this only the work. The kernel charges it at
-    /// scheduler ticks, so one sample is 0 or a tick: read the mean.
-    pub decide_cpu_us: Vec<u32>,
     /// Message taken to its commands published.
     pub command_us: Vec<u32>,
 }
@@ -174,17 +169,12 @@ impl Out {
     async fn take(
         &mut self,
         mut p: Produced,
-        (started, cpu): (Instant, Option<u64>),
+        started: Instant,
         before: AgentStats,
         after: AgentStats,
     ) {
         if !p.decisions.is_empty() {
             self.latencies.decide_us.push(micros(started));
-            if let Some(ns) = cpu {
-                self.latencies
-                    .decide_cpu_us
-                    .push((ns / 1000).min(u64::from(u32::MAX)) as u32);
-            }
         }
         let decided = after.decisions - before.decisions;
         crate::metrics::decided(decided, started.elapsed().as_secs_f64());
@@ -241,17 +231,6 @@ impl Out {
             }
         }
     }
-}
-
-/// This thread's time on a CPU so far, ns (Linux
-/// `/proc/thread-self/schedstat`).
-fn thread_cpu_ns() -> Option<u64> {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()
 }
 
 fn micros(t: Instant) -> u32 {
@@ -390,14 +369,11 @@ pub async fn run(
                 }
                 m = rx.recv() => {
                     let Some(m) = m else { break };
-                    let cpu0 = thread_cpu_ns();
                     let started = Instant::now();
                     let before = agent.stats;
                     let p = agent.handle(&m);
                     let after = agent.stats;
-                    // No await in between: the same thread ran it all.
-                    let cpu = cpu0.zip(thread_cpu_ns()).map(|(a, b)| b.saturating_sub(a));
-                    out.take(p, (started, cpu), before, after).await;
+                    out.take(p, started, before, after).await;
                 }
             }
         }
@@ -418,7 +394,7 @@ pub async fn run(
     let before = agent.stats;
     let p = agent.close();
     let after = agent.stats;
-    out.take(p, (Instant::now(), None), before, after).await;
+    out.take(p, Instant::now(), before, after).await;
     out.reap(true);
     // On a stop the records are safe on disk: leave at once. When the
     // input ran out, give the uplink a moment to deliver them.
