@@ -7,6 +7,7 @@ pub mod answer;
 mod answer_facts;
 mod answer_fit;
 pub mod answer_form;
+mod answer_index;
 mod answer_pool;
 mod answer_retrieval;
 mod answer_wordings;
