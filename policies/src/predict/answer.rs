@@ -172,17 +172,20 @@ impl AnswerModel {
     /// `None` when no term is known.
     pub fn scores(&self, text: &str) -> Option<Vec<f32>> {
         let bayes = self.scores_damped(text, self.damping)?;
-        let vote = self.retrieval_scores(text);
-        Some(
-            bayes
-                .iter()
-                .enumerate()
-                .map(|(l, b)| {
-                    let r = vote.as_ref().and_then(|v| v.get(l)).copied().unwrap_or(0.0);
-                    self.bayes_weight * b + self.retrieval_weight * r
-                })
-                .collect(),
-        )
+        Some(self.combine(&bayes, self.retrieval_scores(text).as_deref()))
+    }
+
+    /// The experts' scores per label weighted and summed (a label the
+    /// retrieval has no vote for gets 0 from it).
+    pub(super) fn combine(&self, bayes: &[f32], vote: Option<&[f32]>) -> Vec<f32> {
+        bayes
+            .iter()
+            .enumerate()
+            .map(|(l, b)| {
+                let r = vote.and_then(|v| v.get(l)).copied().unwrap_or(0.0);
+                self.bayes_weight * b + self.retrieval_weight * r
+            })
+            .collect()
     }
 
     /// The retrieval's log vote per label (see [`AnswerRetrieval::scores`]).

@@ -83,16 +83,7 @@ impl AnswerIndex {
             .retrieval
             .as_ref()
             .and_then(|r| self.retrieval_scores(r, &heard.terms));
-        Some(
-            bayes
-                .iter()
-                .enumerate()
-                .map(|(l, b)| {
-                    let r = vote.as_ref().and_then(|v| v.get(l)).copied().unwrap_or(0.0);
-                    m.bayes_weight * b + m.retrieval_weight * r
-                })
-                .collect(),
-        )
+        Some(m.combine(&bayes, vote.as_deref()))
     }
 
     /// [`AnswerModel::scores_damped`] at the model's damping.
